@@ -1,0 +1,37 @@
+#pragma once
+
+/// @file VdbFile.h
+/// @brief Reading and writing .vdb files with clear errors and atomic output.
+
+#include <openvdb/openvdb.h>
+
+#include <filesystem>
+#include <string>
+
+namespace scanvdb::io {
+
+enum class Compression { Blosc, Zip, None };
+
+/// Parses "blosc", "zip", "none"; throws scanvdb::Error otherwise.
+Compression parseCompression(const std::string& name);
+
+struct VdbWriteOptions {
+    Compression compression = Compression::Blosc;
+    bool overwrite = false;
+};
+
+/// Writes @a grids to @a path through a temporary file. Grids keep their own metadata (and
+/// their save-as-half flag); file-level metadata is @a fileMeta.
+void writeVdb(const std::filesystem::path& path, const openvdb::GridPtrVec& grids,
+              const openvdb::MetaMap& fileMeta, const VdbWriteOptions& options);
+
+/// Reads every grid of a .vdb file. Throws scanvdb::Error naming the file when it is missing,
+/// not a VDB file, truncated or corrupt.
+openvdb::GridPtrVec readVdb(const std::filesystem::path& path);
+
+/// The float grid named @a name, or when @a name is empty the grid named "density", else the
+/// first float grid. Throws scanvdb::Error naming the file and the grids it does hold.
+openvdb::FloatGrid::Ptr findFloatGrid(const openvdb::GridPtrVec& grids, const std::string& name,
+                                      const std::filesystem::path& path);
+
+} // namespace scanvdb::io

@@ -1,0 +1,41 @@
+#pragma once
+
+/// @file Filter.h
+/// @brief Reconstruction filters: the continuous field a renderer sees between voxels.
+///
+/// The surface a renderer finds is only as good as its reconstruction. Trilinear is cheap but
+/// its iso-surface lies ~0.01 voxel from the true one on smooth fields; an interpolating
+/// Catmull-Rom tricubic and a prefiltered cubic B-spline bring that floor to ~1e-4..1e-3 voxel.
+/// All functions here work in index space and are pure: they read through an accessor the
+/// caller owns (one per thread) and never throw.
+
+#include <openvdb/openvdb.h>
+
+namespace scanvdb::render {
+
+enum class FilterKind { Linear, CatmullRom, BSpline };
+
+/// Parses "linear", "catmullrom", "bspline"; throws scanvdb::Error on anything else.
+FilterKind parseFilterKind(const std::string& name);
+const char* filterName(FilterKind kind);
+
+/// Index-space half width of the filter's support, in voxels beyond the cell (1 for Linear,
+/// 2 for the cubics): the apron that min/max acceleration structures must include.
+int filterApron(FilterKind kind);
+
+using FloatAccessor = openvdb::FloatGrid::ConstAccessor;
+
+/// Value of the reconstruction at index-space point @a p.
+/// For BSpline, @a acc must read the prefiltered coefficients (see prefilterBSpline()).
+float sampleValue(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p);
+
+/// Analytic index-space gradient of the reconstruction at @a p, and its value.
+openvdb::Vec3d sampleGradient(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p,
+                              float* value = nullptr);
+
+/// Cubic B-spline coefficients whose B-spline interpolates @a grid at every voxel (Unser's
+/// recursive prefilter along x, y, z over the active bounding box plus the apron).
+/// Built once per grid; iso-independent.
+openvdb::FloatGrid::Ptr prefilterBSpline(const openvdb::FloatGrid& grid);
+
+} // namespace scanvdb::render

@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable per test file: a test file is one concept, and a broken one does not stop
+# the others from building.
+file(GLOB_RECURSE SCANVDB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*Test.cpp)
+foreach(src ${SCANVDB_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/support/TestSupport.cpp)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE scanvdb_lib GTest::gtest GTest::gtest_main)
+  target_compile_options(${name} PRIVATE ${SCANVDB_WARNINGS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                       PROPERTIES ENVIRONMENT "SCANVDB_EXE=$<TARGET_FILE:scanvdb>")
+endforeach()
+
+# CLI behaviour, end to end through the real executable.
+file(GLOB SCANVDB_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
+foreach(script ${SCANVDB_CLI_TESTS})
+  get_filename_component(name ${script} NAME_WE)
+  add_test(NAME cli.${name}
+           COMMAND bash ${script} $<TARGET_FILE:scanvdb> $<TARGET_FILE:make_samples>)
+endforeach()

@@ -1,0 +1,35 @@
+/// @file main.cpp
+/// @brief The `scanvdb` executable: subcommands over the scanvdb library.
+
+#include "Commands.h"
+
+#include <scanvdb/core/Error.h>
+#include <scanvdb/core/Version.h>
+
+#include <openvdb/openvdb.h>
+
+#include <cstdlib>
+#include <exception>
+#include <iostream>
+
+int main(int argc, char** argv)
+{
+    CLI::App app{"scanvdb: CT and MRI scans to sparse OpenVDB grids, and pictures of their "
+                 "iso-surfaces"};
+    app.set_version_flag("--version", std::string("scanvdb ") + scanvdb::kVersion);
+    app.require_subcommand(1);
+    scanvdb::cli::addConvertCommand(app);
+    scanvdb::cli::addInfoCommand(app);
+    scanvdb::cli::addRenderCommand(app);
+
+    try {
+        openvdb::initialize();
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e);
+    } catch (const std::exception& e) {
+        std::cerr << "scanvdb: " << e.what() << "\n";
+        return EXIT_FAILURE;
+    }
+    return EXIT_SUCCESS;
+}
