@@ -1,0 +1,155 @@
+#include <scanvdb/io/ImageFile.h>
+
+#include <scanvdb/core/Error.h>
+#include <scanvdb/io/AtomicOutput.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <cstdint>
+#include <vector>
+
+namespace scanvdb::io {
+
+namespace {
+
+SampleType sampleTypeOf(const OIIO::TypeDesc& format)
+{
+    switch (format.basetype) {
+    case OIIO::TypeDesc::UINT8: return SampleType::UInt8;
+    case OIIO::TypeDesc::UINT16: return SampleType::UInt16;
+    case OIIO::TypeDesc::INT16: return SampleType::Int16;
+    case OIIO::TypeDesc::UINT32: return SampleType::UInt32;
+    case OIIO::TypeDesc::HALF: return SampleType::Half;
+    default: return SampleType::Float;
+    }
+}
+
+/// The OIIO type samples are read in: the stored one for integers (so values stay exact and
+/// no normalisation happens), float for everything else.
+OIIO::TypeDesc readFormatOf(SampleType type)
+{
+    switch (type) {
+    case SampleType::UInt8: return OIIO::TypeDesc::UINT8;
+    case SampleType::UInt16: return OIIO::TypeDesc::UINT16;
+    case SampleType::Int16: return OIIO::TypeDesc::INT16;
+    case SampleType::UInt32: return OIIO::TypeDesc::UINT32;
+    default: return OIIO::TypeDesc::FLOAT;
+    }
+}
+
+template <typename T>
+void convertRows(const unsigned char* raw, std::size_t pixels, int stride, int channel, bool luma,
+                 float* out)
+{
+    const T* src = reinterpret_cast<const T*>(raw);
+    if (luma) {
+        for (std::size_t p = 0; p < pixels; ++p) {
+            const T* px = src + p * stride;
+            out[p] = float(0.2126 * double(px[0]) + 0.7152 * double(px[1]) +
+                           0.0722 * double(px[2]));
+        }
+    } else {
+        for (std::size_t p = 0; p < pixels; ++p) out[p] = float(src[p * stride + channel]);
+    }
+}
+
+} // namespace
+
+ChannelChoice parseChannelChoice(const std::string& name)
+{
+    if (name == "auto") return ChannelChoice::Auto;
+    if (name == "r") return ChannelChoice::R;
+    if (name == "g") return ChannelChoice::G;
+    if (name == "b") return ChannelChoice::B;
+    if (name == "a") return ChannelChoice::A;
+    if (name == "luma") return ChannelChoice::Luma;
+    throw Error("--channel", "unknown channel '" + name + "' (r, g, b, a or luma)");
+}
+
+struct ImageFile::Impl {
+    std::unique_ptr<OIIO::ImageInput> input;
+    int channels = 1;
+    int channel = 0; ///< channel read when not luma
+    bool luma = false;
+    std::vector<unsigned char> scratch;
+};
+
+ImageFile::ImageFile(const std::string& path, ChannelChoice channel)
+    : mImpl(std::make_unique<Impl>()), mPath(path)
+{
+    requireReadable(path);
+    mImpl->input = OIIO::ImageInput::open(path);
+    if (!mImpl->input) {
+        std::string why = OIIO::geterror();
+        if (why.empty()) why = "unknown format";
+        throw Error(path, "cannot read as an image: " + why);
+    }
+    const OIIO::ImageSpec& spec = mImpl->input->spec();
+    mWidth = spec.width;
+    mHeight = spec.height;
+    mImpl->channels = spec.nchannels;
+    mType = sampleTypeOf(spec.format);
+    if (mWidth <= 0 || mHeight <= 0 || spec.depth > 1)
+        throw Error(path, "is not a 2D image");
+
+    const int n = spec.nchannels;
+    auto need = [&](int c, const char* name) {
+        if (c >= n)
+            throw Error(path, std::string("has no channel ") + name + " (it has " +
+                                  std::to_string(n) + ")");
+        mImpl->channel = c;
+    };
+    switch (channel) {
+    case ChannelChoice::Auto:
+        // The only channel of a gray image (or gray+alpha); luma of colour images.
+        if (n >= 3) mImpl->luma = true;
+        break;
+    case ChannelChoice::R: need(0, "r"); break;
+    case ChannelChoice::G: need(1, "g"); break;
+    case ChannelChoice::B: need(2, "b"); break;
+    case ChannelChoice::A:
+        if (spec.alpha_channel >= 0) mImpl->channel = spec.alpha_channel;
+        else if (n == 2 || n == 4) mImpl->channel = n - 1;
+        else throw Error(path, "has no alpha channel");
+        break;
+    case ChannelChoice::Luma:
+        if (n < 3) throw Error(path, "luma needs an RGB image; it has " + std::to_string(n) +
+                                         " channel(s)");
+        mImpl->luma = true;
+        break;
+    }
+}
+
+ImageFile::~ImageFile() = default;
+ImageFile::ImageFile(ImageFile&&) noexcept = default;
+ImageFile& ImageFile::operator=(ImageFile&&) noexcept = default;
+
+void ImageFile::readRows(int y0, int rows, float* out)
+{
+    const OIIO::TypeDesc format = readFormatOf(mType);
+    const int chBegin = mImpl->luma ? 0 : mImpl->channel;
+    const int chCount = mImpl->luma ? 3 : 1;
+    const std::size_t pixels = std::size_t(rows) * std::size_t(mWidth);
+    mImpl->scratch.resize(pixels * chCount * format.size());
+    const OIIO::ImageSpec& spec = mImpl->input->spec();
+    const bool ok = mImpl->input->read_scanlines(0, 0, spec.y + y0, spec.y + y0 + rows, 0,
+                                                 chBegin, chBegin + chCount, format,
+                                                 mImpl->scratch.data());
+    if (!ok) {
+        std::string why = mImpl->input->geterror();
+        throw Error(mPath, "cannot read rows " + std::to_string(y0) + "-" +
+                               std::to_string(y0 + rows - 1) +
+                               " (truncated or corrupt image?): " + why);
+    }
+    const unsigned char* raw = mImpl->scratch.data();
+    const bool luma = mImpl->luma;
+    switch (mType) {
+    case SampleType::UInt8: convertRows<uint8_t>(raw, pixels, chCount, 0, luma, out); break;
+    case SampleType::UInt16: convertRows<uint16_t>(raw, pixels, chCount, 0, luma, out); break;
+    case SampleType::Int16: convertRows<int16_t>(raw, pixels, chCount, 0, luma, out); break;
+    case SampleType::UInt32: convertRows<uint32_t>(raw, pixels, chCount, 0, luma, out); break;
+    default: convertRows<float>(raw, pixels, chCount, 0, luma, out); break;
+    }
+}
+
+} // namespace scanvdb::io

@@ -1,0 +1,49 @@
+#pragma once
+
+/// @file ImageFile.h
+/// @brief One 2D image read through OpenImageIO, as stored numeric values of one channel.
+///
+/// Mosaic and stack readers share this: it opens any format OIIO reads, reports size and
+/// sample type, and reads a band of rows of one channel (or Rec. 709 luma of RGB) as floats
+/// holding the stored values (255 stays 255; mapping to [0,1] is the converter's job).
+
+#include <scanvdb/io/VolumeSource.h>
+
+#include <memory>
+#include <string>
+
+namespace scanvdb::io {
+
+enum class ChannelChoice { Auto, R, G, B, A, Luma };
+
+/// Parses "r", "g", "b", "a", "luma" (and "auto"); throws scanvdb::Error otherwise.
+ChannelChoice parseChannelChoice(const std::string& name);
+
+class ImageFile {
+public:
+    /// Opens @a path and reads its header. Throws scanvdb::Error naming the file when it is
+    /// missing, not an image OIIO can read, or has no channel @a channel.
+    ImageFile(const std::string& path, ChannelChoice channel);
+    ~ImageFile();
+    ImageFile(ImageFile&&) noexcept;
+    ImageFile& operator=(ImageFile&&) noexcept;
+
+    int width() const { return mWidth; }
+    int height() const { return mHeight; }
+    SampleType type() const { return mType; }
+    const std::string& path() const { return mPath; }
+
+    /// Reads rows [y0, y0 + rows) (row 0 = top of the image) of the chosen channel into
+    /// @a out (rows * width floats, row-major, top row first). Throws scanvdb::Error on a
+    /// truncated or corrupt file.
+    void readRows(int y0, int rows, float* out);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+    std::string mPath;
+    int mWidth = 0, mHeight = 0;
+    SampleType mType = SampleType::UInt8;
+};
+
+} // namespace scanvdb::io

@@ -1,0 +1,64 @@
+#pragma once
+
+/// @file ImageWriter.h
+/// @brief Writing rendered films: pictures, multi-channel AOV EXRs, animated GIFs and numbered
+/// frame sequences, all through OpenImageIO and AtomicOutput.
+///
+/// The format follows the file extension (OIIO's choice):
+/// - .exr: float RGBA, linear, as rendered.
+/// - .tif / .tiff: float RGBA, linear.
+/// - .png: 8-bit RGBA; .jpg / .jpeg: 8-bit RGB; .gif: 8-bit RGB. 8-bit files are display
+///   encoded: each linear value is clamped to [0, 1], passed through the sRGB transfer curve
+///   and rounded to the nearest of 256 levels (alpha is only clamped and rounded). Formats
+///   without alpha get the colour as rendered (the renderer already filled misses with the
+///   background colour).
+/// Every file is written to a temporary file beside the target and renamed into place; an
+/// existing target is kept unless @a overwrite. Errors throw scanvdb::Error naming the file.
+
+#include <scanvdb/render/Film.h>
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace scanvdb::io {
+
+/// A 4x4 matrix in Imath M44f order: row-major, row vectors (p' = p * M), translation in the
+/// last row. OpenVDB's Mat4d has the same layout.
+using Matrix44 = std::array<double, 16>;
+
+/// Camera matrices stored as the standard attributes `worldtocamera`, `worldtoscreen` (and
+/// `worldtoNDC`), which OIIO maps to OpenEXR's worldToCamera/worldToScreen/worldToNDC.
+struct CameraMatrices {
+    Matrix44 worldToCamera{};
+    Matrix44 worldToScreen{};
+    Matrix44 worldToNDC{};
+};
+
+/// Writes the film's RGBA in the format of @a path's extension. @a matrices, when given, are
+/// stored as metadata where the format can hold them (EXR, TIFF).
+void writeImage(const std::filesystem::path& path, const render::Film& film, bool overwrite,
+                const CameraMatrices* matrices = nullptr);
+
+/// Writes an EXR with float channels R,G,B,A,Z,P.X,P.Y,P.Z,N.X,N.Y,N.Z: Z is the ray depth
+/// of the hit in world units (+inf where nothing was hit), P the world hit point, N the world
+/// outward unit normal (0 where nothing was hit), plus the camera matrices.
+void writeAovExr(const std::filesystem::path& path, const render::Film& film,
+                 const CameraMatrices& matrices, bool overwrite);
+
+/// True when @a pattern names a frame sequence: it contains a run of '#'.
+bool isFramePattern(const std::string& pattern);
+
+/// @a pattern with its first run of '#' replaced by @a frame, zero padded to the run's length
+/// (frame_###.png, 7 -> frame_007.png). Throws scanvdb::Error when there is no '#'.
+std::string frameFileName(const std::string& pattern, int frame);
+
+/// Writes several films as one animation: a .gif path gets one animated GIF (subimages at
+/// @a fps frames per second, looping forever); a path with '#' gets one file per film,
+/// numbered from 0. Every target is checked before anything is written, so a refused
+/// overwrite leaves all files as they were. All films must have the same size.
+void writeAnimation(const std::string& path, const std::vector<render::Film>& frames, int fps,
+                    bool overwrite);
+
+} // namespace scanvdb::io

@@ -1,0 +1,36 @@
+#include <scanvdb/io/VolumeSource.h>
+
+namespace scanvdb::io {
+
+const char* sampleTypeName(SampleType type)
+{
+    switch (type) {
+    case SampleType::UInt8: return "u8";
+    case SampleType::UInt16: return "u16";
+    case SampleType::Int16: return "i16";
+    case SampleType::UInt32: return "u32";
+    case SampleType::Half: return "f16";
+    case SampleType::Float: return "f32";
+    }
+    return "?";
+}
+
+bool isIntegerType(SampleType type)
+{
+    return type != SampleType::Half && type != SampleType::Float;
+}
+
+double typeMaximum(SampleType type)
+{
+    switch (type) {
+    case SampleType::UInt8: return 255.0;
+    case SampleType::UInt16: return 65535.0;
+    case SampleType::Int16: return 32767.0;
+    case SampleType::UInt32: return 4294967295.0;
+    case SampleType::Half:
+    case SampleType::Float: return 1.0;
+    }
+    return 1.0;
+}
+
+} // namespace scanvdb::io

@@ -1,0 +1,55 @@
+#pragma once
+
+/// @file VolumeSource.h
+/// @brief The one interface every scan reader implements: a volume delivered slice by slice.
+///
+/// Readers know file formats; they do not know grids. They hand out slabs of whole slices so
+/// that conversion can stream: peak memory stays at the output grid plus a few slices, never
+/// the dense volume. A new format (DICOM, NRRD, NIfTI) is one more class behind this interface
+/// and one more branch in openSource() (SourceFactory.h).
+///
+/// Geometry contract, shared by every reader: index (i, j, k) = (column, row, slice), i varies
+/// fastest in a slab. For images, j counts rows from the bottom, so an upright image stays
+/// upright (row 0 of the image is j = ny - 1). Raw and .den volumes have no "top": their
+/// second axis is j as stored.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+namespace scanvdb::io {
+
+/// The numeric type a scan's samples are stored in.
+enum class SampleType { UInt8, UInt16, Int16, UInt32, Half, Float };
+
+const char* sampleTypeName(SampleType type);
+/// True for integer types, whose samples map to [0,1] by the type's maximum by default.
+bool isIntegerType(SampleType type);
+/// The type's largest value (255, 65535, 32767, ...); 1 for floating point types.
+double typeMaximum(SampleType type);
+
+struct VolumeInfo {
+    int nx = 0, ny = 0, nz = 0;
+    SampleType type = SampleType::UInt8;
+    std::string format;      ///< "mosaic", "stack", "raw", "den"
+    std::string description; ///< human-readable layout, e.g. "10x9 tiles of 128x128"
+
+    std::size_t sliceVoxels() const { return std::size_t(nx) * std::size_t(ny); }
+};
+
+class VolumeSource {
+public:
+    virtual ~VolumeSource() = default;
+
+    virtual const VolumeInfo& info() const = 0;
+    /// The file (or directory) the samples come from, for error messages and metadata.
+    virtual const std::string& path() const = 0;
+
+    /// Reads slices [k0, k0 + count) as their stored numeric values (no normalisation), into
+    /// @a out, which holds count * nx * ny floats laid out i fastest, then j, then slice.
+    /// Slices are requested in increasing order; readers may rely on that to stream.
+    /// Throws scanvdb::Error naming the file (and slice) on a read failure.
+    virtual void readSlices(int k0, int count, float* out) = 0;
+};
+
+} // namespace scanvdb::io

@@ -1,0 +1,85 @@
+#pragma once
+
+/// @file GridBuilder.h
+/// @brief Streams a VolumeSource into a sparse OpenVDB FloatGrid, slab by slab.
+///
+/// The grid keeps only what a scene needs. A voxel is kept (active) when it lies within
+/// `halo` voxels (Chebyshev distance) of the "band": the voxels whose 3x3x3 neighbourhood
+/// holds values both <= upper and >= lower, i.e. every corner of a cell the iso-surface of
+/// some iso in [lower, upper] can cross. Within the band the kept values are exact, so with
+/// halo h the following equal the dense volume's wherever they matter (at any point of a
+/// cell that can hold such an iso-surface):
+///   h = 0: trilinear values;
+///   h = 1: + central-difference (CD2) gradients interpolated trilinearly, Catmull-Rom values;
+///   h = 2: + CD2 gradients interpolated with Catmull-Rom (the renderer's default);
+///   h = 3: + CD4 gradients, and so on, one ring per extra stencil radius.
+/// Dropped voxels below the band become inactive background (min(0, data minimum)), dropped
+/// voxels above it become an inactive "inside" value (the data maximum), so no iso-value in
+/// [lower, upper] sees a new crossing. Constant regions collapse into tiles.
+///
+/// Streaming: slices are read once, in order, in slabs of 8 (one leaf layer); the pipeline
+/// holds the slab and the few slices either side that the 3x3x3 band test and the halo need,
+/// so peak memory is the output grid plus about two slabs, never the dense volume.
+
+#include <scanvdb/io/VolumeSource.h>
+
+#include <openvdb/openvdb.h>
+
+#include <functional>
+#include <limits>
+#include <string>
+
+namespace scanvdb::volume {
+
+/// Stored sample -> grid value: value = stored * scale + offset.
+struct ValueMapping {
+    double scale = 1.0;
+    double offset = 0.0;
+};
+
+/// Integers map to [0,1] by the type's maximum; floats keep their values.
+ValueMapping defaultMapping(io::SampleType type);
+
+struct BuildOptions {
+    ValueMapping mapping;
+    /// The iso band to keep; the default (-inf, +inf) keeps every voxel active.
+    float lower = -std::numeric_limits<float>::infinity();
+    float upper = std::numeric_limits<float>::infinity();
+    int halo = 2;
+    openvdb::Vec3d spacing{1.0, 1.0, 1.0}; ///< world size of a voxel along i, j, k
+    openvdb::Vec3d origin{0.0, 0.0, 0.0};  ///< world position of voxel (0,0,0)
+    std::string gridName = "density";
+    /// Called after each slab with (slices done, slices in all); for a progress bar.
+    std::function<void(int, int)> progress;
+
+    bool keepsEverything() const
+    {
+        return lower == -std::numeric_limits<float>::infinity() &&
+               upper == std::numeric_limits<float>::infinity();
+    }
+};
+
+struct BuildReport {
+    openvdb::Index64 activeVoxels = 0;
+    openvdb::Index64 leafNodes = 0;
+    openvdb::Index64 activeTiles = 0;
+    std::size_t memoryBytes = 0; ///< the tree's memory use
+    std::size_t denseBytes = 0;  ///< a dense float array of the same volume
+    float minValue = 0.f, maxValue = 0.f; ///< of every sample read (after mapping)
+    float background = 0.f;
+    double seconds = 0.0;
+};
+
+/// The grid's transform: index (i,j,k) -> world origin + (i*sx, j*sy, k*sz). A uniform
+/// spacing gives a uniform-scale map (what level-set tools require).
+/// Throws scanvdb::Error unless every spacing is finite and positive.
+openvdb::math::Transform::Ptr makeTransform(const openvdb::Vec3d& spacing,
+                                            const openvdb::Vec3d& origin);
+
+/// Builds the grid (class fog volume, named options.gridName). Throws scanvdb::Error naming
+/// the source and slice on a read failure or a NaN/Inf sample (non-finite samples are
+/// refused: a NaN would otherwise reach every filter and gradient that touches it).
+openvdb::FloatGrid::Ptr buildGrid(io::VolumeSource& source, const BuildOptions& options,
+                                  BuildReport* report = nullptr);
+
+} // namespace scanvdb::volume

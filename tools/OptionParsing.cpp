@@ -1,0 +1,68 @@
+#include "OptionParsing.h"
+
+#include <scanvdb/core/Error.h>
+
+#include <charconv>
+#include <cmath>
+#include <system_error>
+
+namespace scanvdb::cli {
+
+namespace {
+
+bool parseDouble(const std::string& s, double& out)
+{
+    if (s.empty()) return false;
+    const char* first = s.data();
+    if (*first == '+') ++first;
+    const auto [ptr, ec] = std::from_chars(first, s.data() + s.size(), out);
+    return ec == std::errc() && ptr == s.data() + s.size() && std::isfinite(out);
+}
+
+bool parseInt(const std::string& s, int& out)
+{
+    if (s.empty()) return false;
+    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
+    return ec == std::errc() && ptr == s.data() + s.size();
+}
+
+} // namespace
+
+std::pair<int, int> parseSize(const std::string& text, const std::string& option)
+{
+    const std::size_t x = text.find_first_of("xX");
+    int w = 0, h = 0;
+    if (x == std::string::npos || !parseInt(text.substr(0, x), w) ||
+        !parseInt(text.substr(x + 1), h) || w <= 0 || h <= 0)
+        throw Error(option, "expected WxH with positive integers, got '" + text + "'");
+    return {w, h};
+}
+
+double parseNumber(const std::string& text, const std::string& option)
+{
+    double v = 0;
+    if (!parseDouble(text, v)) throw Error(option, "expected a finite number, got '" + text + "'");
+    return v;
+}
+
+template <std::size_t N>
+std::array<double, N> parseNumbers(const std::string& text, const std::string& option)
+{
+    std::array<double, N> out{};
+    std::size_t pos = 0;
+    for (std::size_t i = 0; i < N; ++i) {
+        const std::size_t comma = text.find(',', pos);
+        const bool last = i + 1 == N;
+        if (last != (comma == std::string::npos) ||
+            !parseDouble(text.substr(pos, last ? std::string::npos : comma - pos), out[i]))
+            throw Error(option, "expected " + std::to_string(N) +
+                                    " comma-separated finite numbers, got '" + text + "'");
+        pos = comma + 1;
+    }
+    return out;
+}
+
+template std::array<double, 2> parseNumbers<2>(const std::string&, const std::string&);
+template std::array<double, 3> parseNumbers<3>(const std::string&, const std::string&);
+
+} // namespace scanvdb::cli
