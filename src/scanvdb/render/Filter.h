@@ -11,6 +11,8 @@
 
 #include <openvdb/openvdb.h>
 
+#include <string>
+
 namespace scanvdb::render {
 
 enum class FilterKind { Linear, CatmullRom, BSpline };
@@ -33,9 +35,19 @@ float sampleValue(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3
 openvdb::Vec3d sampleGradient(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p,
                               float* value = nullptr);
 
+/// Reads the @a n^3 voxel values of the block whose lowest corner is @a base into @a out
+/// (x slowest, z fastest: out[(i*n + j)*n + k] = value at base + (i,j,k)), straight from the leaf
+/// buffer when the block lies in one leaf (most blocks; ~2x faster than per-voxel lookups) and
+/// through the accessor otherwise.
+void loadBlock(const FloatAccessor& acc, const openvdb::Coord& base, int n, float* out);
+
 /// Cubic B-spline coefficients whose B-spline interpolates @a grid at every voxel (Unser's
 /// recursive prefilter along x, y, z over the active bounding box plus the apron).
-/// Built once per grid; iso-independent.
+/// Values outside the active bounding box are taken as the background (what the grid reads
+/// there), so the coefficients are computed densely over that box plus a margin of 12 voxels
+/// (the prefilter's response decays as 0.268^k: 1.4e-7 at 12) and equal the background beyond.
+/// Memory: one dense float array of the padded box while building. Built once per grid;
+/// iso-independent.
 openvdb::FloatGrid::Ptr prefilterBSpline(const openvdb::FloatGrid& grid);
 
 } // namespace scanvdb::render

@@ -1,0 +1,160 @@
+/// @file VolumeScene.cpp
+/// @brief Bounds, value ranges and the lazily built B-spline companion of a VolumeScene.
+
+#include "scanvdb/render/VolumeScene.h"
+
+#include "scanvdb/core/Error.h"
+#include "scanvdb/render/Filter.h"
+
+#include <openvdb/tools/Morphology.h>
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+
+namespace scanvdb::render {
+
+namespace {
+
+/// Widens @a r by @a v; a non-finite value widens it to -FLT_MAX, since the samplers read
+/// non-finite values as "far below any iso-value".
+void include(VolumeScene::Range& r, float v);
+
+/// Range of one 8^3 block: its leaf's 512 values, or the tile/background value covering it.
+VolumeScene::Range rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc,
+                                 const openvdb::Coord& origin);
+
+} // namespace
+
+VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid)
+    : mGrid(std::move(grid))
+{
+    if (!mGrid) throw Error("volume", "no grid given");
+    if (!mGrid->transform().isLinear()) {
+        throw Error(mGrid->getName(), "the renderer needs an affine transform; this grid has a "
+                                      "non-linear (frustum) transform");
+    }
+    const openvdb::FloatTree& tree = mGrid->tree();
+    const float background = mGrid->background();
+    mOutside = Range{background, background};
+    mMin = mMax = std::isfinite(background) ? background : 0.f;
+    {
+        Range r{mMin, mMax};
+        for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
+            const float* data = leaf->buffer().data();
+            for (openvdb::Index i = 0; i < openvdb::FloatTree::LeafNodeType::SIZE; ++i) {
+                include(r, data[i]);
+            }
+        }
+        auto tile = tree.cbeginValueAll();
+        tile.setMaxDepth(openvdb::FloatTree::ValueAllCIter::LEAF_DEPTH - 1);
+        for (; tile; ++tile) include(r, *tile);
+        mMin = r.min;
+        mMax = r.max;
+    }
+
+    mTopology = std::make_unique<openvdb::BoolTree>(tree, false, openvdb::TopologyCopy());
+    mIndexBounds = mGrid->evalActiveVoxelBoundingBox();
+    if (mGrid->empty() || mIndexBounds.empty()) {
+        mIndexBounds = openvdb::CoordBBox();
+        mWorldBounds = openvdb::BBoxd();
+        return;
+    }
+    openvdb::tools::dilateActiveValues(*mTopology, filterApron(FilterKind::CatmullRom),
+                                       openvdb::tools::NN_FACE_EDGE_VERTEX,
+                                       openvdb::tools::IGNORE_TILES);
+
+    const openvdb::Vec3d lo = mIndexBounds.min().asVec3d() - openvdb::Vec3d(0.5);
+    const openvdb::Vec3d hi = mIndexBounds.max().asVec3d() + openvdb::Vec3d(0.5);
+    mWorldBounds = openvdb::BBoxd();
+    for (int c = 0; c < 8; ++c) {
+        const openvdb::Vec3d corner(c & 4 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(),
+                                    c & 1 ? hi.z() : lo.z());
+        mWorldBounds.expand(mGrid->transform().indexToWorld(corner));
+    }
+
+    // Raw ranges over the blocks touching the active box widened by one block, then each
+    // block widened by its 26 neighbours (the apron of every filter is < one block).
+    const openvdb::Coord bmin((mIndexBounds.min().x() - 8) >> BlockLog2,
+                              (mIndexBounds.min().y() - 8) >> BlockLog2,
+                              (mIndexBounds.min().z() - 8) >> BlockLog2);
+    const openvdb::Coord bmax((mIndexBounds.max().x() + 8) >> BlockLog2,
+                              (mIndexBounds.max().y() + 8) >> BlockLog2,
+                              (mIndexBounds.max().z() + 8) >> BlockLog2);
+    mBlockMin = bmin;
+    mBlockDim = bmax - bmin + openvdb::Coord(1);
+    const int nx = mBlockDim.x(), ny = mBlockDim.y(), nz = mBlockDim.z();
+    auto at = [&](int i, int j, int k) { return (size_t(i) * ny + j) * nz + k; };
+    std::vector<Range> raw(size_t(nx) * ny * nz);
+    auto acc = mGrid->getConstAccessor();
+    for (int i = 0; i < nx; ++i) {
+        for (int j = 0; j < ny; ++j) {
+            for (int k = 0; k < nz; ++k) {
+                const openvdb::Coord origin((bmin.x() + i) << BlockLog2,
+                                            (bmin.y() + j) << BlockLog2,
+                                            (bmin.z() + k) << BlockLog2);
+                raw[at(i, j, k)] = rawBlockRange(acc, origin);
+            }
+        }
+    }
+    mRanges.resize(raw.size());
+    for (int i = 0; i < nx; ++i) {
+        for (int j = 0; j < ny; ++j) {
+            for (int k = 0; k < nz; ++k) {
+                Range r = raw[at(i, j, k)];
+                for (int di = std::max(i - 1, 0); di <= std::min(i + 1, nx - 1); ++di)
+                    for (int dj = std::max(j - 1, 0); dj <= std::min(j + 1, ny - 1); ++dj)
+                        for (int dk = std::max(k - 1, 0); dk <= std::min(k + 1, nz - 1); ++dk) {
+                            const Range& n = raw[at(di, dj, dk)];
+                            r.min = std::min(r.min, n.min);
+                            r.max = std::max(r.max, n.max);
+                        }
+                mRanges[at(i, j, k)] = r;
+            }
+        }
+    }
+}
+
+VolumeScene::~VolumeScene() = default;
+
+const openvdb::FloatGrid&
+VolumeScene::bsplineCoefficients() const
+{
+    std::call_once(mBSplineOnce, [this] { mBSpline = prefilterBSpline(*mGrid); });
+    return *mBSpline;
+}
+
+namespace {
+
+void
+include(VolumeScene::Range& r, float v)
+{
+    if (!std::isfinite(v)) {
+        r.min = -FLT_MAX;
+        return;
+    }
+    r.min = std::min(r.min, v);
+    r.max = std::max(r.max, v);
+}
+
+VolumeScene::Range
+rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb::Coord& origin)
+{
+    if (const auto* leaf = acc.probeConstLeaf(origin)) {
+        const float* data = leaf->buffer().data();
+        VolumeScene::Range r{FLT_MAX, -FLT_MAX};
+        for (openvdb::Index i = 0; i < openvdb::FloatTree::LeafNodeType::SIZE; ++i) {
+            include(r, data[i]);
+        }
+        if (r.max < r.min) r.max = r.min;
+        return r;
+    }
+    VolumeScene::Range r{FLT_MAX, -FLT_MAX};
+    include(r, acc.getValue(origin));
+    if (r.max < r.min) r.max = r.min;
+    return r;
+}
+
+} // namespace
+
+} // namespace scanvdb::render

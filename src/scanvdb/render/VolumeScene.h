@@ -1,0 +1,91 @@
+#pragma once
+
+/// @file VolumeScene.h
+/// @brief The read-only, per-grid data every ray shares: the grid, its bounds and value range,
+/// the leaf-level value ranges that let the march skip space, and lazily built companions
+/// (B-spline coefficients, a gradient grid).
+///
+/// Everything here is iso-independent, so changing the iso-value costs no rebuild.
+
+#include <openvdb/openvdb.h>
+
+#include <memory>
+#include <mutex>
+#include <vector>
+
+namespace scanvdb::render {
+
+/// @warning Construction is not thread-safe; once built, every const method (including the
+/// lazily built companions) may be called from any number of threads.
+class VolumeScene {
+public:
+    /// Voxels per edge of a range block: an OpenVDB leaf.
+    static constexpr int BlockLog2 = 3;
+    /// Value range of a block, widened by the range of its 26 neighbour blocks, so it covers
+    /// the support of any filter (apron <= 2 voxels) evaluated anywhere in the block.
+    struct Range { float min, max; };
+
+    /// Builds the bounds, the value range and the block ranges. An empty grid is allowed (it
+    /// renders empty). Throws scanvdb::Error for a non-affine (e.g. frustum) transform: rays
+    /// are mapped to index space as straight lines.
+    explicit VolumeScene(openvdb::FloatGrid::ConstPtr grid);
+    ~VolumeScene();
+    VolumeScene(const VolumeScene&) = delete;
+    VolumeScene& operator=(const VolumeScene&) = delete;
+
+    const openvdb::FloatGrid& grid() const { return *mGrid; }
+    openvdb::FloatGrid::ConstPtr gridPtr() const { return mGrid; }
+    bool empty() const { return mIndexBounds.empty(); }
+
+    /// World AABB of the index box of the active voxels widened by half a voxel (the voxel
+    /// cells); an empty box for an empty grid.
+    openvdb::BBoxd worldBounds() const { return mWorldBounds; }
+    /// Active voxel bounding box (empty for an empty grid).
+    openvdb::CoordBBox indexBounds() const { return mIndexBounds; }
+
+    /// Range over the leaf voxel values (active or not: the sampler reads both), the tiles and
+    /// the background.
+    float minValue() const { return mMin; }
+    float maxValue() const { return mMax; }
+
+    /// Range of the block holding voxel @a ijk (see Range); blocks outside the table read as
+    /// the background's range (there are only background and tiles there, and tiles outside
+    /// the active box are inactive: the clip to the box never visits them).
+    Range blockRange(const openvdb::Coord& ijk) const
+    {
+        const int bx = (ijk.x() >> BlockLog2) - mBlockMin.x();
+        const int by = (ijk.y() >> BlockLog2) - mBlockMin.y();
+        const int bz = (ijk.z() >> BlockLog2) - mBlockMin.z();
+        if (bx < 0 || by < 0 || bz < 0 || bx >= mBlockDim.x() || by >= mBlockDim.y() ||
+            bz >= mBlockDim.z()) {
+            return mOutside;
+        }
+        return mRanges[(size_t(bx) * mBlockDim.y() + by) * mBlockDim.z() + bz];
+    }
+
+    /// Topology of the active voxels dilated by the widest filter apron (2 voxels), for the
+    /// plain HDDA march (March::Hdda) over active nodes.
+    const openvdb::BoolTree& dilatedTopology() const { return *mTopology; }
+
+    /// Cubic B-spline coefficients of the grid (prefilterBSpline()), built once on first use.
+    const openvdb::FloatGrid& bsplineCoefficients() const;
+
+    /// World-space gradient grid (tools::gradient, second-order central differences through
+    /// the transform) at the active voxels, built once on first use (see VolumeSceneGradient.cpp).
+    const openvdb::Vec3SGrid& gradientGrid() const;
+
+private:
+    openvdb::FloatGrid::ConstPtr mGrid;
+    openvdb::CoordBBox mIndexBounds;
+    openvdb::BBoxd mWorldBounds;
+    float mMin = 0.f, mMax = 0.f;
+    openvdb::Coord mBlockMin, mBlockDim;
+    std::vector<Range> mRanges;
+    Range mOutside{0.f, 0.f};
+    std::unique_ptr<openvdb::BoolTree> mTopology;
+    mutable std::once_flag mBSplineOnce, mGradientOnce;
+    mutable openvdb::FloatGrid::Ptr mBSpline;
+    mutable openvdb::Vec3SGrid::Ptr mGradient;
+};
+
+} // namespace scanvdb::render

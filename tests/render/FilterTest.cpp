@@ -1,0 +1,155 @@
+/// @file FilterTest.cpp
+/// @brief Reconstruction filters against independent truth: interpolation at grid points,
+/// analytic gradients against finite differences, and accuracy on a smooth field.
+
+#include "scanvdb/core/Error.h"
+#include "scanvdb/render/Filter.h"
+#include "scanvdb/render/VolumeScene.h"
+#include "support/AnalyticFields.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+using namespace scanvdb::render;
+using openvdb::Coord;
+using openvdb::Vec3d;
+
+namespace {
+
+class FilterTest : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() { openvdb::initialize(); }
+};
+
+/// A rough, non-smooth grid: random values, so interpolation cannot pass by smoothness.
+openvdb::FloatGrid::Ptr
+makeNoise(int n, unsigned seed)
+{
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> dist(0.f, 1.f);
+    auto grid = openvdb::FloatGrid::create(0.f);
+    auto acc = grid->getAccessor();
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+            for (int k = 0; k < n; ++k) acc.setValueOn(Coord(i, j, k), dist(rng));
+    return grid;
+}
+
+} // namespace
+
+TEST_F(FilterTest, ParsesNamesAndRefusesUnknown)
+{
+    for (auto kind : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline}) {
+        EXPECT_EQ(parseFilterKind(filterName(kind)), kind);
+    }
+    EXPECT_THROW(parseFilterKind("cubic"), scanvdb::Error);
+    EXPECT_EQ(filterApron(FilterKind::Linear), 1);
+    EXPECT_EQ(filterApron(FilterKind::BSpline), 2);
+}
+
+TEST_F(FilterTest, InterpolatingFiltersReproduceVoxelValues)
+{
+    auto grid = makeNoise(20, 1);
+    VolumeScene scene(grid);
+    auto acc = grid->getConstAccessor();
+    auto coeff = scene.bsplineCoefficients().getConstAccessor();
+    double worstLinear = 0, worstCR = 0, worstBS = 0;
+    for (int i = -3; i < 23; ++i) {
+        for (int j = -3; j < 23; j += 3) {
+            for (int k = -3; k < 23; k += 2) {
+                const Coord ijk(i, j, k);
+                const double v = acc.getValue(ijk);
+                worstLinear = std::max(worstLinear,
+                    std::abs(sampleValue(FilterKind::Linear, acc, ijk.asVec3d()) - v));
+                worstCR = std::max(worstCR,
+                    std::abs(sampleValue(FilterKind::CatmullRom, acc, ijk.asVec3d()) - v));
+                worstBS = std::max(worstBS,
+                    std::abs(sampleValue(FilterKind::BSpline, coeff, ijk.asVec3d()) - v));
+            }
+        }
+    }
+    EXPECT_LT(worstLinear, 1e-6);
+    EXPECT_LT(worstCR, 1e-6);
+    // Prefiltered in double, stored in float: a few float ulps of the O(1) coefficients.
+    EXPECT_LT(worstBS, 2e-6);
+    // Without the prefilter the B-spline smooths: it must NOT reproduce the noise.
+    double unfiltered = 0;
+    for (int i = 2; i < 18; ++i) {
+        const Coord ijk(i, 7, 9);
+        unfiltered = std::max(unfiltered,
+            double(std::abs(sampleValue(FilterKind::BSpline, acc, ijk.asVec3d()) - acc.getValue(ijk))));
+    }
+    EXPECT_GT(unfiltered, 0.05);
+}
+
+TEST_F(FilterTest, AnalyticGradientMatchesFiniteDifferenceOfValue)
+{
+    auto grid = makeNoise(16, 2);
+    VolumeScene scene(grid);
+    auto acc = grid->getConstAccessor();
+    auto coeff = scene.bsplineCoefficients().getConstAccessor();
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> pos(2.1, 13.9);
+    for (auto kind : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline}) {
+        const auto& a = kind == FilterKind::BSpline ? coeff : acc;
+        double worst = 0;
+        for (int n = 0; n < 200; ++n) {
+            const Vec3d p(pos(rng), pos(rng), pos(rng));
+            float value = 0;
+            const Vec3d g = sampleGradient(kind, a, p, &value);
+            EXPECT_NEAR(value, sampleValue(kind, a, p), 1e-6);
+            const double h = 1e-3;   // stays inside one cell unless p is within h of a face
+            for (int axis = 0; axis < 3; ++axis) {
+                Vec3d dp(0);
+                dp[axis] = h;
+                if (std::floor(p[axis] + h) != std::floor(p[axis] - h)) continue;
+                const double fd = (double(sampleValue(kind, a, p + dp)) -
+                                   double(sampleValue(kind, a, p - dp))) / (2 * h);
+                worst = std::max(worst, std::abs(fd - g[axis]));
+            }
+        }
+        // float values differenced over 2e-3: ~1e-7 / 2e-3 = 5e-5 of noise, O(h^2) bias.
+        EXPECT_LT(worst, 3e-4) << filterName(kind);
+    }
+}
+
+TEST_F(FilterTest, CubicFiltersBeatTrilinearOnSmoothField)
+{
+    // Gaussian blob sigma = 6 voxels: compare to the analytic field between grid points.
+    const double sigma = 6;
+    const Vec3d c(16.3, 15.7, 16.1);
+    auto grid = scanvdb::test::makeGaussianBlob(sigma, c, Coord(33));
+    VolumeScene scene(grid);
+    auto acc = grid->getConstAccessor();
+    auto coeff = scene.bsplineCoefficients().getConstAccessor();
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> pos(6, 26);
+    double errLinear = 0, errCR = 0, errBS = 0;
+    for (int n = 0; n < 2000; ++n) {
+        const Vec3d p(pos(rng), pos(rng), pos(rng));
+        const double truth = std::exp(-(p - c).lengthSqr() / (2 * sigma * sigma));
+        errLinear = std::max(errLinear, std::abs(sampleValue(FilterKind::Linear, acc, p) - truth));
+        errCR = std::max(errCR, std::abs(sampleValue(FilterKind::CatmullRom, acc, p) - truth));
+        errBS = std::max(errBS, std::abs(sampleValue(FilterKind::BSpline, coeff, p) - truth));
+    }
+    std::printf("max |f - truth| sigma=6: linear %.3g catmullrom %.3g bspline %.3g\n", errLinear,
+                errCR, errBS);
+    // Measured: linear 8.6e-3, Catmull-Rom 2.2e-4, prefiltered B-spline 1.4e-5.
+    EXPECT_LT(errLinear, 0.012);
+    EXPECT_LT(errCR, 4e-4);
+    EXPECT_LT(errBS, 4e-5);
+    EXPECT_GT(errLinear, 10 * errCR);
+    EXPECT_GT(errCR, 5 * errBS);
+}
+
+TEST_F(FilterTest, EmptyGridPrefiltersToEmpty)
+{
+    auto grid = openvdb::FloatGrid::create(0.25f);
+    auto coeff = prefilterBSpline(*grid);
+    EXPECT_TRUE(coeff->empty());
+    EXPECT_EQ(coeff->background(), 0.25f);
+    EXPECT_NEAR(sampleValue(FilterKind::BSpline, coeff->getConstAccessor(), Vec3d(3.3, 1, 2)),
+                0.25f, 1e-7);
+}
