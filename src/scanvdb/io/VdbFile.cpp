@@ -18,6 +18,7 @@ Compression parseCompression(const std::string& name)
 void writeVdb(const std::filesystem::path& path, const openvdb::GridPtrVec& grids,
               const openvdb::MetaMap& fileMeta, const VdbWriteOptions& options)
 {
+    openvdb::initialize(); // idempotent; library users need not remember it
     AtomicOutput out(path, options.overwrite);
     try {
         openvdb::io::File file(out.tempPath().string());
@@ -35,6 +36,7 @@ void writeVdb(const std::filesystem::path& path, const openvdb::GridPtrVec& grid
 
 openvdb::GridPtrVec readVdb(const std::filesystem::path& path)
 {
+    openvdb::initialize();
     requireReadable(path);
     openvdb::GridPtrVec grids;
     try {

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs every Debian package scanvdb needs to build, test, make its samples and run its
+# benchmarks. Idempotent: installs only what is missing. Needs root (or sudo) on Debian bookworm.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config git
+  libopenvdb-dev libboost-iostreams-dev libtbb-dev
+  libopenimageio-dev
+  libcli11-dev nlohmann-json3-dev libgtest-dev
+  libvolpack1-dev       # the real MRI head sample (brainsmall.den)
+  libopenvdb-tools      # vdb_render and vdb_tool: the peer in benchmarks and checks
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages present"
+  exit 0
+fi
+sudo=""
+[ "$(id -u)" -eq 0 ] || sudo="sudo"
+echo "setup: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$sudo apt-get update -qq
+$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
