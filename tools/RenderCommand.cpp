@@ -1,10 +1,356 @@
+/// @file RenderCommand.cpp
+/// @brief `scanvdb render`: pictures of a density grid (slices, x-ray, MIP, iso-surfaces).
+
 #include "Commands.h"
+#include "OptionParsing.h"
+#include "Progress.h"
+
+#include <scanvdb/core/Error.h>
+#include <scanvdb/io/AtomicOutput.h>
+#include <scanvdb/io/ImageWriter.h>
+#include <scanvdb/io/VdbFile.h>
+#include <scanvdb/render/Renderer.h>
+
+#include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <optional>
 
 namespace scanvdb::cli {
 
+namespace {
+
+struct RenderOptions {
+    std::string input, output, grid, aov;
+    std::string mode = "phong";
+    std::optional<double> iso;
+    double step = 0.5;
+    std::string refine = "exact", march = "range", filter = "catmullrom", gradient = "cd2";
+    int fixedSteps = 256;
+    bool normals8 = false, levelSet = false;
+    std::string diffuse = "0.82,0.64,0.45", specular = "1,1,1", background = "0,0,0";
+    double shininess = 40.0, ambient = 0.1;
+    std::string camera = "ortho";
+    double rotate = 0.0, azimuth = 0.0, elevation = 0.0, zoom = 1.0, fov = 40.0;
+    std::optional<double> frame;
+    std::string eye, lookAt, up, size;
+    std::string axis = "z";
+    std::optional<int> index;
+    std::optional<double> at;
+    bool stats = false;
+    int frames = 1, fps = 10;
+    std::vector<std::string> sweep;
+    int threads = 0;
+    bool force = false;
+};
+
+/// A CLI11 validator from one of the strict parsers (the message is the parser's).
+template <typename Parse>
+CLI::Validator strictValidator(Parse parse, const std::string& description)
+{
+    return CLI::Validator(
+        [parse](std::string& text) -> std::string {
+            try {
+                parse(text);
+            } catch (const Error& e) {
+                return e.what();
+            }
+            return {};
+        },
+        description);
+}
+
+const CLI::Validator kFinite =
+    strictValidator([](const std::string& s) { parseNumber(s, "value"); }, "FINITE");
+const CLI::Validator kVec3 =
+    strictValidator([](const std::string& s) { parseNumbers<3>(s, "value"); }, "X,Y,Z");
+const CLI::Validator kPair =
+    strictValidator([](const std::string& s) { parseNumbers<2>(s, "value"); }, "A,B");
+const CLI::Validator kSize = strictValidator(
+    [](const std::string& s) {
+        const auto [w, h] = parseSize(s, "value");
+        if (w > 32768 || h > 32768) throw Error("value", "image size above 32768 pixels");
+    },
+    "WxH");
+const CLI::Validator kFov = strictValidator(
+    [](const std::string& s) {
+        const double v = parseNumber(s, "value");
+        if (!(v > 0.0 && v < 180.0)) throw Error("value", "must lie strictly between 0 and 180");
+    },
+    "(0,180)");
+
+render::Vec3d vec3(const std::string& text, const std::string& option)
+{
+    const auto a = parseNumbers<3>(text, option);
+    return render::Vec3d(a[0], a[1], a[2]);
+}
+
+render::Color3 color(const std::string& text, const std::string& option)
+{
+    const auto a = parseNumbers<3>(text, option);
+    for (double c : a) {
+        if (c < 0.0) throw Error(option, "colour components must not be negative");
+    }
+    return render::Color3(float(a[0]), float(a[1]), float(a[2]));
+}
+
+render::CameraSettings cameraSettings(const RenderOptions& o)
+{
+    render::CameraSettings c;
+    c.projection = o.camera == "persp" ? render::Projection::Perspective
+                                       : render::Projection::Orthographic;
+    if (!o.size.empty()) std::tie(c.width, c.height) = parseSize(o.size, "--size");
+    c.rotateDeg = o.rotate;
+    c.azimuthDeg = o.azimuth;
+    c.elevationDeg = o.elevation;
+    c.zoom = o.zoom;
+    c.fovDeg = o.fov;
+    c.frame = o.frame;
+    if (!o.eye.empty()) c.eye = vec3(o.eye, "--eye");
+    if (!o.lookAt.empty()) c.lookAt = vec3(o.lookAt, "--lookat");
+    if (!o.up.empty()) c.up = vec3(o.up, "--up");
+    return c;
+}
+
+render::RenderSettings renderSettings(const RenderOptions& o)
+{
+    render::RenderSettings s;
+    s.mode = render::parseMode(o.mode);
+    if (o.iso) s.iso.iso = float(*o.iso);
+    s.iso.step = o.step;
+    s.iso.refine = render::parseRefine(o.refine);
+    s.iso.march = render::parseMarch(o.march == "range" ? "hddarange" : o.march);
+    s.iso.fixedSteps = o.fixedSteps;
+    s.iso.refineFilter = render::parseFilterKind(o.filter);
+    s.gradient.kind = render::parseGradientKind(o.gradient);
+    s.gradient.filter = s.iso.refineFilter;
+    s.gradient.quantize8 = o.normals8;
+    s.levelSet = o.levelSet;
+    s.phong.diffuse = color(o.diffuse, "--diffuse");
+    s.phong.specular = color(o.specular, "--specular");
+    s.phong.shininess = float(o.shininess);
+    s.phong.ambient = float(o.ambient);
+    const render::Color3 bg = color(o.background, "--background");
+    s.background = {bg.x(), bg.y(), bg.z(), 1.f};
+    s.slice.axis = o.axis == "x" ? 0 : o.axis == "y" ? 1 : 2;
+    s.slice.index = o.index;
+    s.slice.at = o.at;
+    s.slice.pixelPerVoxel = o.size.empty();
+    return s;
+}
+
+io::Matrix44 toArray(const openvdb::math::Mat4d& m)
+{
+    io::Matrix44 a;
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) a[4 * r + c] = m(r, c);
+    return a;
+}
+
+io::CameraMatrices matrices(const render::Camera& camera)
+{
+    return {toArray(camera.worldToCamera()), toArray(camera.worldToScreen()),
+            toArray(camera.worldToNDC())};
+}
+
+/// Refuses, before any work, outputs that could not be written.
+void checkOutputs(const RenderOptions& o, int frames)
+{
+    if (frames > 1 && io::isFramePattern(o.output)) {
+        for (int f = 0; f < frames; ++f) io::AtomicOutput(io::frameFileName(o.output, f), o.force);
+    } else {
+        io::AtomicOutput(o.output, o.force);
+    }
+    if (!o.aov.empty()) io::AtomicOutput(o.aov, o.force);
+}
+
+void run(const RenderOptions& o)
+{
+    const render::CameraSettings cam = cameraSettings(o);
+    const render::RenderSettings settings = renderSettings(o);
+    std::optional<render::Sweep> sweep;
+    if (!o.sweep.empty()) {
+        render::Sweep s;
+        if (o.sweep[0] == "iso") s.parameter = render::Sweep::Parameter::Iso;
+        else if (o.sweep[0] == "azimuth") s.parameter = render::Sweep::Parameter::Azimuth;
+        else throw Error("--sweep", "expected 'iso A,B' or 'azimuth A,B', got '" + o.sweep[0] + "'");
+        const auto ab = parseNumbers<2>(o.sweep[1], "--sweep");
+        s.from = ab[0];
+        s.to = ab[1];
+        s.frames = o.frames;
+        if (s.parameter == render::Sweep::Parameter::Iso && !render::isIsoMode(settings.mode))
+            throw Error("--sweep", "an iso sweep needs an iso mode (iso, normals or phong)");
+        if (settings.mode == render::Mode::Slice)
+            throw Error("--sweep", "slices do not use the camera: nothing to sweep");
+        sweep = s;
+    } else if (o.frames > 1) {
+        throw Error("--frames", "several frames need --sweep iso A,B or --sweep azimuth A,B");
+    }
+    if (sweep && !o.aov.empty()) throw Error("--aov", "AOVs are written for single pictures only");
+    if (sweep && !io::isFramePattern(o.output) && std::filesystem::path(o.output).extension() != ".gif")
+        throw Error(o.output, "an animation needs a .gif file or a name with '#' (frame_###.png)");
+    checkOutputs(o, sweep ? sweep->frames : 1);
+
+    const openvdb::GridPtrVec grids = io::readVdb(o.input);
+    openvdb::FloatGrid::Ptr grid = io::findFloatGrid(grids, o.grid, o.input);
+    if (grid->empty() || grid->activeVoxelCount() == 0)
+        throw Error(o.input, "grid '" + grid->getName() + "' is empty: nothing to render");
+    const render::VolumeScene scene(grid);
+
+    if (render::isIsoMode(settings.mode)) {
+        auto warnRange = [&](double iso) {
+            if (iso < scene.minValue() || iso > scene.maxValue())
+                std::cerr << "scanvdb: warning: iso-value " << iso << " is outside the grid's "
+                          << "value range [" << scene.minValue() << ", " << scene.maxValue()
+                          << "]: the picture will be empty\n";
+        };
+        if (sweep && sweep->parameter == render::Sweep::Parameter::Iso) {
+            warnRange(std::min(sweep->from, sweep->to));
+            if (sweep->to != sweep->from) warnRange(std::max(sweep->from, sweep->to));
+        } else {
+            warnRange(settings.iso.iso);
+        }
+    }
+
+    std::unique_ptr<tbb::global_control> threads;
+    if (o.threads > 0)
+        threads = std::make_unique<tbb::global_control>(
+            tbb::global_control::max_allowed_parallelism, std::size_t(o.threads));
+
+    // The bar appears only for renders that last: a short one would just flicker.
+    ProgressBar bar("render");
+    const auto start = std::chrono::steady_clock::now();
+    const render::ProgressFn progress = [&](double f) {
+        const double s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        if (s > 0.5) bar.update(long(f * 1000.0), 1000);
+    };
+
+    render::RenderStats stats;
+    if (sweep) {
+        const std::vector<render::Film> frames =
+            render::renderAnimation(scene, cam, settings, *sweep, &stats, progress);
+        io::writeAnimation(o.output, frames, o.fps, o.force);
+    } else {
+        const render::Camera camera(cam, scene.worldBounds());
+        const render::Film film = render::renderImage(scene, camera, settings, &stats, progress);
+        const io::CameraMatrices m = matrices(camera);
+        const bool slice = settings.mode == render::Mode::Slice;
+        io::writeImage(o.output, film, o.force, slice ? nullptr : &m);
+        if (!o.aov.empty()) io::writeAovExr(o.aov, film, m, o.force);
+    }
+    if (o.stats) {
+        nlohmann::json j = nlohmann::json::parse(stats.toJson());
+        j["mode"] = o.mode;
+        j["frames"] = sweep ? sweep->frames : 1;
+        std::cerr << j.dump() << "\n";
+    }
+}
+
+} // namespace
+
 void addRenderCommand(CLI::App& app)
 {
-    app.add_subcommand("render", "render (not yet implemented)");
+    auto opts = std::make_shared<RenderOptions>();
+    CLI::App* cmd = app.add_subcommand(
+        "render", "Render a density grid: slice, x-ray, MIP or an iso-surface (white, normals, "
+                  "Phong with a headlight)");
+    cmd->footer("Example:\n  scanvdb render head.vdb -o head.png --iso 0.3 --azimuth 30 "
+                "--elevation 15 --size 800x800\n  scanvdb render head.vdb -o spin.gif "
+                "--frames 36 --sweep azimuth 0,350\n  scanvdb render head.vdb -o slice.png "
+                "--mode slice --axis z --index 40");
+    RenderOptions& o = *opts;
+
+    cmd->add_option("input", o.input, "Input .vdb file")->required();
+    cmd->add_option("-o,--output", o.output,
+                    "Output picture (.png .exr .tif .jpg .gif); for an animation a .gif or a "
+                    "name with # (frame_###.png)")
+        ->required();
+    cmd->add_option("--grid", o.grid, "Float grid to render (default: density, else the first)");
+    cmd->add_option("--mode", o.mode, "What to show")
+        ->check(CLI::IsMember({"slice", "xray", "mip", "iso", "normals", "phong"}))
+        ->capture_default_str();
+
+    cmd->add_option("--iso", o.iso, "Iso-value (default 0.5)")->check(kFinite);
+    cmd->add_option("--step", o.step, "March step in voxels (iso, x-ray and MIP)")
+        ->check(kFinite & CLI::Range(0.01, 16.0))
+        ->capture_default_str();
+    cmd->add_option("--refine", o.refine, "Crossing refinement")
+        ->check(CLI::IsMember({"none", "bisect", "secant", "exact"}))
+        ->capture_default_str();
+    cmd->add_option("--march", o.march, "Space skipping: fixed steps, HDDA over active nodes, "
+                                        "or HDDA over value ranges")
+        ->check(CLI::IsMember({"fixed", "hdda", "range", "hddarange"}))
+        ->capture_default_str();
+    cmd->add_option("--fixed-steps", o.fixedSteps, "Steps across the box for --march fixed")
+        ->check(CLI::Range(2, 1 << 20))
+        ->capture_default_str();
+    cmd->add_option("--filter", o.filter, "Reconstruction filter of the surface and normals")
+        ->check(CLI::IsMember({"linear", "catmullrom", "bspline"}))
+        ->capture_default_str();
+    cmd->add_option("--gradient", o.gradient, "Normal operator")
+        ->check(CLI::IsMember({"cd2", "cd4", "cd6", "analytic", "grid", "handfd"}))
+        ->capture_default_str();
+    cmd->add_flag("--normals8", o.normals8,
+                  "With --gradient handfd: store normals in 8 bits like the report");
+    cmd->add_flag("--levelset", o.levelSet,
+                  "Trace a level set rebuilt from the iso-surface (OpenVDB's intersector)");
+
+    cmd->add_option("--diffuse", o.diffuse, "Phong diffuse colour R,G,B")
+        ->check(kVec3)->capture_default_str();
+    cmd->add_option("--specular", o.specular, "Phong specular colour R,G,B")
+        ->check(kVec3)->capture_default_str();
+    cmd->add_option("--shininess", o.shininess, "Phong exponent")
+        ->check(kFinite & CLI::Range(0.0, 10000.0))->capture_default_str();
+    cmd->add_option("--ambient", o.ambient, "Ambient fraction of the diffuse colour")
+        ->check(kFinite & CLI::Range(0.0, 1.0))->capture_default_str();
+    cmd->add_option("--background", o.background, "Background colour R,G,B")
+        ->check(kVec3)->capture_default_str();
+
+    cmd->add_option("--camera", o.camera, "Projection")
+        ->check(CLI::IsMember({"ortho", "persp"}))->capture_default_str();
+    cmd->add_option("--size", o.size, "Image size (default 512x512; slices: one pixel per voxel)")
+        ->check(kSize);
+    cmd->add_option("--rotate", o.rotate, "Turn the volume about the vertical z axis (degrees)")
+        ->check(kFinite);
+    cmd->add_option("--azimuth", o.azimuth,
+                    "Orbit about z; 0 looks along +y, 90 along -x (degrees)")
+        ->check(kFinite);
+    cmd->add_option("--elevation", o.elevation, "Orbit up (degrees, |e| < 90)")
+        ->check(kFinite & CLI::Range(-89.99, 89.99));
+    cmd->add_option("--zoom", o.zoom, "Magnification")
+        ->check(kFinite & CLI::Range(1e-3, 1e3))->capture_default_str();
+    cmd->add_option("--frame", o.frame, "Orthographic frame width (world units)")
+        ->check(kFinite & CLI::PositiveNumber);
+    cmd->add_option("--fov", o.fov, "Vertical field of view of --camera persp (degrees)")
+        ->check(kFov)->capture_default_str();
+    cmd->add_option("--eye", o.eye, "Eye position X,Y,Z (world)")->check(kVec3);
+    cmd->add_option("--lookat", o.lookAt, "Point looked at X,Y,Z (default: box centre)")
+        ->check(kVec3);
+    cmd->add_option("--up", o.up, "Up vector X,Y,Z (default 0,0,1)")->check(kVec3);
+
+    cmd->add_option("--axis", o.axis, "Slice axis")
+        ->check(CLI::IsMember({"x", "y", "z"}))->capture_default_str();
+    auto* index = cmd->add_option("--index", o.index, "Slice index (index space)");
+    cmd->add_option("--at", o.at, "Slice at this world coordinate")->check(kFinite)->excludes(index);
+
+    cmd->add_option("--aov", o.aov, "Also write R,G,B,A,Z,P,N and the camera matrices to this .exr");
+    cmd->add_flag("--stats", o.stats, "Print one JSON line of render statistics on stderr");
+    cmd->add_option("--frames", o.frames, "Frames of an animation")
+        ->check(CLI::Range(1, 10000))->capture_default_str();
+    cmd->add_option("--sweep", o.sweep, "Animate: 'iso A,B' or 'azimuth A,B'")
+        ->expected(2);
+    cmd->add_option("--fps", o.fps, "Frames per second of an animated GIF")
+        ->check(CLI::Range(1, 100))->capture_default_str();
+    cmd->add_option("--threads", o.threads, "Worker threads (default: all cores)")
+        ->check(CLI::Range(1, 1024));
+    cmd->add_flag("--force", o.force, "Overwrite existing outputs");
+
+    cmd->callback([opts]() { run(*opts); });
 }
 
 } // namespace scanvdb::cli

@@ -1,0 +1,64 @@
+#include <scanvdb/render/Film.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace scanvdb::render {
+
+float linearToSrgb(float x)
+{
+    if (!(x > 0.f)) return 0.f;
+    if (x >= 1.f) return 1.f;
+    return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.f / 2.4f) - 0.055f;
+}
+
+float srgbToLinear(float x)
+{
+    if (!(x > 0.f)) return 0.f;
+    if (x >= 1.f) return 1.f;
+    return x <= 0.04045f ? x / 12.92f : std::pow((x + 0.055f) / 1.055f, 2.4f);
+}
+
+Film::Film(int width, int height)
+    : mWidth(std::max(width, 0)), mHeight(std::max(height, 0))
+{
+    const std::size_t n = pixelCount();
+    mRgba.assign(4 * n, 0.f);
+    mZ.assign(n, std::numeric_limits<float>::infinity());
+    mP.assign(3 * n, 0.f);
+    mN.assign(3 * n, 0.f);
+    mValue.assign(n, 0.f);
+    mHit.assign(n, 0);
+}
+
+void Film::set(int x, int y, const PixelSample& s)
+{
+    const std::size_t i = index(x, y);
+    std::copy(s.rgba.begin(), s.rgba.end(), mRgba.begin() + 4 * i);
+    std::copy(s.p.begin(), s.p.end(), mP.begin() + 3 * i);
+    std::copy(s.n.begin(), s.n.end(), mN.begin() + 3 * i);
+    mZ[i] = s.hit ? s.z : std::numeric_limits<float>::infinity();
+    mValue[i] = s.value;
+    mHit[i] = s.hit ? 1 : 0;
+}
+
+PixelSample Film::get(int x, int y) const
+{
+    const std::size_t i = index(x, y);
+    PixelSample s;
+    std::copy_n(mRgba.begin() + 4 * i, 4, s.rgba.begin());
+    std::copy_n(mP.begin() + 3 * i, 3, s.p.begin());
+    std::copy_n(mN.begin() + 3 * i, 3, s.n.begin());
+    s.z = mZ[i];
+    s.value = mValue[i];
+    s.hit = mHit[i] != 0;
+    return s;
+}
+
+std::size_t Film::hitCount() const
+{
+    return std::size_t(std::count(mHit.begin(), mHit.end(), std::uint8_t(1)));
+}
+
+} // namespace scanvdb::render

@@ -1,0 +1,393 @@
+#include <scanvdb/render/Renderer.h>
+
+#include <scanvdb/core/Error.h>
+
+#include <openvdb/tools/Interpolation.h>
+
+#include <tbb/blocked_range2d.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <sstream>
+
+namespace scanvdb::render {
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+/// Grey in [0, 1] for @a v over the scene's value range (0 for a constant grid).
+float greyOf(const VolumeScene& scene, float v)
+{
+    const float lo = scene.minValue(), hi = scene.maxValue();
+    if (!(hi > lo)) return 0.f;
+    return std::clamp((v - lo) / (hi - lo), 0.f, 1.f);
+}
+
+void setGrey(PixelSample& s, float grey)
+{
+    const float g = srgbToLinear(grey);
+    s.rgba = {g, g, g, 1.f};
+}
+
+PixelSample background(const RenderSettings& settings)
+{
+    PixelSample s;
+    s.rgba = settings.background;
+    s.z = kInf;
+    return s;
+}
+
+bool isoInRange(const VolumeScene& scene, float iso)
+{
+    return std::isfinite(iso) && iso >= scene.minValue() && iso <= scene.maxValue();
+}
+
+} // namespace
+
+Mode parseMode(const std::string& name)
+{
+    if (name == "slice") return Mode::Slice;
+    if (name == "xray") return Mode::XRay;
+    if (name == "mip") return Mode::Mip;
+    if (name == "iso") return Mode::Iso;
+    if (name == "normals") return Mode::Normals;
+    if (name == "phong") return Mode::Phong;
+    throw Error("--mode", "unknown mode '" + name + "' (slice, xray, mip, iso, normals, phong)");
+}
+
+const char* modeName(Mode mode)
+{
+    switch (mode) {
+    case Mode::Slice: return "slice";
+    case Mode::XRay: return "xray";
+    case Mode::Mip: return "mip";
+    case Mode::Iso: return "iso";
+    case Mode::Normals: return "normals";
+    case Mode::Phong: return "phong";
+    }
+    return "?";
+}
+
+bool isIsoMode(Mode mode)
+{
+    return mode == Mode::Iso || mode == Mode::Normals || mode == Mode::Phong;
+}
+
+void RenderStats::add(const RenderStats& o)
+{
+    rays += o.rays;
+    hits += o.hits;
+    enteredInside += o.enteredInside;
+    samples += o.samples;
+    zeroGradients += o.zeroGradients;
+    traceSeconds += o.traceSeconds;
+}
+
+std::string RenderStats::toJson() const
+{
+    // Written by hand: this header stays free of the JSON library, and the fields are flat.
+    std::ostringstream os;
+    os.precision(6);
+    const double mrays = traceSeconds > 0.0 ? double(rays) / traceSeconds * 1e-6 : 0.0;
+    const double perRay = rays > 0 ? double(samples) / double(rays) : 0.0;
+    os << "{\"rays\":" << rays << ",\"hits\":" << hits << ",\"entered_inside\":" << enteredInside
+       << ",\"samples\":" << samples << ",\"zero_gradients\":" << zeroGradients
+       << ",\"trace_s\":" << traceSeconds << ",\"mrays_per_s\":" << mrays
+       << ",\"samples_per_ray\":" << perRay << "}";
+    return os.str();
+}
+
+PixelContext::PixelContext(const VolumeScene& scene, const Camera& camera,
+                           const RenderSettings& settings)
+    : mScene(scene), mCamera(camera), mSettings(settings), mWidth(camera.width()),
+      mHeight(camera.height()), mAccessor(scene.grid().getConstAccessor())
+{
+    if (settings.mode == Mode::Slice) {
+        const SliceSettings& ss = settings.slice;
+        if (ss.axis < 0 || ss.axis > 2) throw Error("--axis", "slice axis must be x, y or z");
+        if (scene.empty()) throw Error(scene.grid().getName(), "cannot slice an empty grid");
+        const auto& xform = scene.grid().transform();
+        const openvdb::CoordBBox box = scene.indexBounds();
+        SliceRaster& r = mSlice;
+        r.axisW = ss.axis;
+        r.axisU = ss.axis == 0 ? 1 : 0;
+        r.axisV = ss.axis == 2 ? 1 : 2;
+        const int lo = box.min()[r.axisW], hi = box.max()[r.axisW];
+        if (ss.index) {
+            r.slice = *ss.index;
+            if (r.slice < lo || r.slice > hi)
+                throw Error("--index", "slice " + std::to_string(r.slice) + " is outside the "
+                                           "grid's index range " + std::to_string(lo) + ".." +
+                                           std::to_string(hi));
+        } else if (ss.at) {
+            openvdb::Vec3d p = scene.worldBounds().getCenter();
+            p[r.axisW] = *ss.at;
+            const double idx = xform.worldToIndex(p)[r.axisW];
+            if (!std::isfinite(idx) || idx < lo - 0.5 || idx > hi + 0.5) {
+                std::ostringstream os;
+                os << "world coordinate " << *ss.at << " is outside the grid along this axis";
+                throw Error("--at", os.str());
+            }
+            r.slice = std::clamp(int(std::floor(idx + 0.5)), lo, hi);
+        } else {
+            r.slice = lo + (hi - lo) / 2;
+        }
+        r.loU = box.min()[r.axisU];
+        r.loV = box.min()[r.axisV];
+        r.countU = box.max()[r.axisU] - r.loU + 1;
+        r.countV = box.max()[r.axisV] - r.loV + 1;
+        // Flip index axes that run against their world axis, so world up stays up.
+        const openvdb::Vec3d o = xform.indexToWorld(openvdb::Vec3d(0.0));
+        openvdb::Vec3d eu(0.0), ev(0.0);
+        eu[r.axisU] = 1.0;
+        ev[r.axisV] = 1.0;
+        r.flipU = (xform.indexToWorld(eu) - o)[r.axisU] < 0.0;
+        r.flipV = (xform.indexToWorld(ev) - o)[r.axisV] < 0.0;
+        const double du = xform.voxelSize()[r.axisU], dv = xform.voxelSize()[r.axisV];
+        if (ss.pixelPerVoxel) {
+            mWidth = r.countU;
+            mHeight = r.countV;
+            mPixelAspect = du / dv;
+        } else {
+            const double s = std::min(mWidth / (r.countU * du), mHeight / (r.countV * dv));
+            r.scaleU = s * du;
+            r.scaleV = s * dv;
+            r.offsetX = 0.5 * (mWidth - r.countU * r.scaleU);
+            r.offsetY = 0.5 * (mHeight - r.countV * r.scaleV);
+        }
+        return;
+    }
+    if (!isIsoMode(settings.mode) || !isoInRange(scene, settings.iso.iso)) return;
+    if (settings.levelSet) {
+        mLevelSet.emplace(scene, settings.iso.iso);
+    } else {
+        mIso.emplace(scene, settings.iso);
+        if (settings.mode != Mode::Iso) mGradient.emplace(scene, settings.gradient);
+    }
+}
+
+namespace {
+
+/// The slice voxel under a raster position.
+PixelSample shadeSlice(const VolumeScene& scene, const openvdb::FloatGrid::ConstAccessor& acc,
+                       const RenderSettings& settings, const PixelContext::SliceRaster& r,
+                       double px, double py)
+{
+    const double fu = std::floor((px - r.offsetX) / r.scaleU);
+    const double fv = std::floor((py - r.offsetY) / r.scaleV);
+    if (!(fu >= 0.0 && fu < r.countU && fv >= 0.0 && fv < r.countV)) return background(settings);
+    const int cu = int(fu);
+    const int cv = r.countV - 1 - int(fv); // raster rows run down, world V up
+    openvdb::Coord ijk;
+    ijk[r.axisU] = r.flipU ? r.loU + r.countU - 1 - cu : r.loU + cu;
+    ijk[r.axisV] = r.flipV ? r.loV + r.countV - 1 - cv : r.loV + cv;
+    ijk[r.axisW] = r.slice;
+    const float v = acc.getValue(ijk);
+    PixelSample s;
+    s.hit = true;
+    s.value = v;
+    setGrey(s, greyOf(scene, v));
+    const openvdb::Vec3d w = scene.grid().transform().indexToWorld(ijk);
+    s.p = {float(w.x()), float(w.y()), float(w.z())};
+    s.z = 0.f;
+    return s;
+}
+
+/// X-ray integral or MIP maximum along @a worldRay through the voxel cells of the active box,
+/// by the midpoint rule at an index-space step no longer than @a step.
+PixelSample shadeMarch(const VolumeScene& scene, const openvdb::FloatGrid::ConstAccessor& acc,
+                       const RenderSettings& settings, const Ray& worldRay, RenderStats* stats)
+{
+    if (scene.empty()) return background(settings);
+    const auto& xform = scene.grid().transform();
+    // Mapping eye and eye + dir keeps t a world distance along the index-space ray.
+    const openvdb::Vec3d eye = xform.worldToIndex(worldRay.eye());
+    const openvdb::Vec3d dir = xform.worldToIndex(worldRay.eye() + worldRay.dir()) - eye;
+    const Ray indexRay(eye, dir, 0.0, std::numeric_limits<double>::max());
+    const openvdb::CoordBBox ib = scene.indexBounds();
+    const openvdb::math::BBox<openvdb::Vec3d> cells(ib.min().asVec3d() - openvdb::Vec3d(0.5),
+                                                    ib.max().asVec3d() + openvdb::Vec3d(0.5));
+    double t0, t1;
+    if (!indexRay.intersects(cells, t0, t1) || !(t1 > t0)) return background(settings);
+
+    const double indexPerWorld = dir.length();
+    const double step = std::max(settings.iso.step, 1e-3);
+    const double lengthIndex = (t1 - t0) * indexPerWorld;
+    const int n = std::max(1, int(std::ceil(lengthIndex / step - 1e-9)));
+    const double dt = (t1 - t0) / n;
+    double sum = 0.0;
+    float maxV = -std::numeric_limits<float>::max();
+    for (int k = 0; k < n; ++k) {
+        const openvdb::Vec3d p = indexRay(t0 + (k + 0.5) * dt);
+        const float v = openvdb::tools::BoxSampler::sample(acc, p);
+        sum += double(v);
+        maxV = std::max(maxV, v);
+    }
+    if (stats) stats->samples += std::uint64_t(n);
+
+    PixelSample s;
+    s.hit = true;
+    s.z = float(t0);
+    const openvdb::Vec3d entry = worldRay(t0);
+    s.p = {float(entry.x()), float(entry.y()), float(entry.z())};
+    if (settings.mode == Mode::XRay) {
+        s.value = float(sum * dt); // dt is a world length
+        s.rgba = {s.value, s.value, s.value, 1.f};
+    } else {
+        s.value = maxV;
+        setGrey(s, greyOf(scene, maxV));
+    }
+    return s;
+}
+
+} // namespace
+
+PixelSample shadePixel(const PixelContext& ctx, double px, double py, RenderStats* stats)
+{
+    const RenderSettings& settings = ctx.settings();
+    if (settings.mode == Mode::Slice) {
+        return shadeSlice(ctx.scene(), ctx.mAccessor, settings, ctx.mSlice, px, py);
+    }
+    const Ray ray = ctx.camera().ray(px, py);
+    if (stats) ++stats->rays;
+    if (settings.mode == Mode::XRay || settings.mode == Mode::Mip)
+        return shadeMarch(ctx.scene(), ctx.mAccessor, settings, ray, stats);
+
+    std::optional<IsoHit> hit;
+    std::optional<openvdb::Vec3d> normal;
+    if (ctx.mLevelSet) {
+        openvdb::Vec3d n;
+        hit = ctx.mLevelSet->intersect(ray, &n);
+        if (hit && n.lengthSqr() > 0.0) normal = n;
+    } else if (ctx.mIso) {
+        int samples = 0;
+        hit = ctx.mIso->intersect(ray, &samples);
+        if (stats) stats->samples += std::uint64_t(std::max(samples, 0));
+        if (hit && ctx.mGradient) normal = ctx.mGradient->normal(hit->index);
+    }
+    if (!hit) return background(settings);
+
+    PixelSample s;
+    s.hit = true;
+    s.z = float(hit->t);
+    s.p = {float(hit->world.x()), float(hit->world.y()), float(hit->world.z())};
+    s.value = settings.iso.iso;
+    const openvdb::Vec3d toEye = -ray.dir();
+    if (stats) {
+        ++stats->hits;
+        if (hit->enteredInside) ++stats->enteredInside;
+    }
+    if (settings.mode != Mode::Iso && !normal) {
+        normal = toEye; // a flat spot of the field: face the viewer rather than go black
+        if (stats) ++stats->zeroGradients;
+    }
+    if (normal) s.n = {float(normal->x()), float(normal->y()), float(normal->z())};
+    Color3 c;
+    switch (settings.mode) {
+    case Mode::Normals: c = shadeNormal(*normal); break;
+    case Mode::Phong: c = shadePhong(settings.phong, *normal, toEye); break;
+    default: c = shadeIso(); break;
+    }
+    s.rgba = {c.x(), c.y(), c.z(), 1.f};
+    return s;
+}
+
+Film renderImage(const VolumeScene& scene, const Camera& camera, const RenderSettings& settings,
+                 RenderStats* stats, const ProgressFn& progress)
+{
+    // The first context checks the settings on this thread (errors surface here, not in a
+    // worker), gives the image size, and is copied once per worker thread: copies share what
+    // is expensive to build (the level set) and own their accessors.
+    const PixelContext probe(scene, camera, settings);
+    const int width = probe.width(), height = probe.height();
+    Film film(width, height);
+    film.setPixelAspect(probe.pixelAspect());
+
+    tbb::enumerable_thread_specific<std::optional<PixelContext>> contexts;
+    tbb::enumerable_thread_specific<RenderStats> localStats;
+    const int tile = std::max(1, settings.tileSize);
+    const std::size_t total = film.pixelCount();
+    std::atomic<std::size_t> done{0};
+    std::mutex progressMutex;
+
+    const auto start = std::chrono::steady_clock::now();
+    tbb::parallel_for(
+        tbb::blocked_range2d<int>(0, height, tile, 0, width, tile),
+        [&](const tbb::blocked_range2d<int>& r) {
+            std::optional<PixelContext>& ctx = contexts.local();
+            if (!ctx) ctx.emplace(probe);
+            RenderStats& st = localStats.local();
+            for (int y = r.rows().begin(); y != r.rows().end(); ++y) {
+                for (int x = r.cols().begin(); x != r.cols().end(); ++x)
+                    film.set(x, y, shadePixel(*ctx, x + 0.5, y + 0.5, &st));
+            }
+            const std::size_t n = std::size_t(r.rows().size()) * std::size_t(r.cols().size());
+            const std::size_t now = done.fetch_add(n) + n;
+            if (progress) {
+                std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
+                if (lock) progress(double(now) / double(std::max<std::size_t>(total, 1)));
+            }
+        });
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    if (settings.mode == Mode::XRay) {
+        // Normalised after the loop, so the picture does not depend on the tiling.
+        float peak = 0.f;
+        for (int y = 0; y < height; ++y)
+            for (int x = 0; x < width; ++x) peak = std::max(peak, film.value(x, y));
+        for (int y = 0; y < height; ++y) {
+            for (int x = 0; x < width; ++x) {
+                if (!film.hit(x, y)) continue;
+                const float g = srgbToLinear(peak > 0.f ? film.value(x, y) / peak : 0.f);
+                float* px = film.rgba(x, y);
+                px[0] = px[1] = px[2] = g;
+            }
+        }
+    }
+    if (progress) progress(1.0);
+    if (stats) {
+        RenderStats sum;
+        for (const RenderStats& s : localStats) sum.add(s);
+        sum.traceSeconds = seconds;
+        stats->add(sum);
+    }
+    return film;
+}
+
+std::vector<Film> renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSettings,
+                                  const RenderSettings& settings, const Sweep& sweep,
+                                  RenderStats* stats, const ProgressFn& progress)
+{
+    if (sweep.frames < 1) throw Error("--frames", "an animation needs at least one frame");
+    if (!std::isfinite(sweep.from) || !std::isfinite(sweep.to))
+        throw Error("--sweep", "sweep bounds must be finite");
+    std::vector<Film> frames;
+    frames.reserve(std::size_t(sweep.frames));
+    for (int f = 0; f < sweep.frames; ++f) {
+        const double a = sweep.frames > 1 ? double(f) / double(sweep.frames - 1) : 0.0;
+        const double value = sweep.from + a * (sweep.to - sweep.from);
+        CameraSettings cs = cameraSettings;
+        RenderSettings rs = settings;
+        if (sweep.parameter == Sweep::Parameter::Azimuth) cs.azimuthDeg = value;
+        else rs.iso.iso = float(value);
+        const Camera camera(cs, scene.worldBounds());
+        ProgressFn frameProgress;
+        if (progress) {
+            frameProgress = [&progress, f, n = sweep.frames](double x) {
+                progress((f + x) / n);
+            };
+        }
+        frames.push_back(renderImage(scene, camera, rs, stats, frameProgress));
+    }
+    return frames;
+}
+
+} // namespace scanvdb::render

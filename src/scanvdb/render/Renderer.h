@@ -1,0 +1,174 @@
+#pragma once
+
+/// @file Renderer.h
+/// @brief The pictures of `scanvdb render`: slices, x-ray, MIP, and iso-surfaces shown white,
+/// as normals or Phong shaded (the views of the course report, done on a sparse grid).
+///
+/// Two layers, so that another back end (NanoVDB on a GPU) can replace either:
+/// - shadePixel(): a pure function of a per-thread PixelContext and a raster position;
+/// - renderImage(): the TBB loop over image tiles that calls it and fills a Film.
+/// The picture does not depend on the thread count: every pixel is computed on its own, and
+/// the only image-wide quantity (the x-ray normalisation) is taken after the loop.
+/// The library never sets a thread count; the caller (the CLI) may, with tbb::global_control.
+///
+/// Display values: the iso modes store linear colour; the data modes (slice, xray, mip) store
+/// srgbToLinear(grey) with grey the value mapped linearly to [0, 1] (see Film.h), while the
+/// Film's value plane keeps the raw number (voxel value, integral, maximum).
+
+#include <scanvdb/render/Camera.h>
+#include <scanvdb/render/Film.h>
+#include <scanvdb/render/Gradient.h>
+#include <scanvdb/render/IsoIntersector.h>
+#include <scanvdb/render/LevelSetPath.h>
+#include <scanvdb/render/Shading.h>
+#include <scanvdb/render/VolumeScene.h>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace scanvdb::render {
+
+enum class Mode { Slice, XRay, Mip, Iso, Normals, Phong };
+
+/// Parses "slice", "xray", "mip", "iso", "normals", "phong"; throws scanvdb::Error otherwise.
+Mode parseMode(const std::string& name);
+const char* modeName(Mode mode);
+/// True for the modes that trace an iso-surface (iso, normals, phong).
+bool isIsoMode(Mode mode);
+
+/// One axis-aligned slice through the grid.
+/// Orientation (each the view of the matching camera, with the image axes along world axes):
+/// - z: world +x right, world +y up (seen from +z);
+/// - y: world +x right, world +z up (seen from -y, the default camera's front view);
+/// - x: world +y right, world +z up (seen from +x, azimuth 90).
+/// Index axes whose world direction is negative are flipped so that these stay true.
+struct SliceSettings {
+    int axis = 2; ///< 0 = x, 1 = y, 2 = z
+    /// Index-space slice; unset: from @a at, else the middle of the active box.
+    std::optional<int> index;
+    /// World coordinate along the axis, rounded to the nearest voxel slice.
+    std::optional<double> at;
+    /// True: one pixel per voxel (the film's size is the slice's, the camera's size is
+    /// ignored) and Film::pixelAspect() records the voxel shape. False: the slice is fitted
+    /// into the camera's image with square pixels and nearest-voxel lookup.
+    bool pixelPerVoxel = true;
+};
+
+struct RenderSettings {
+    Mode mode = Mode::Phong;
+    /// The iso-surface search; its step (index-space voxels) is also the x-ray / MIP step.
+    IsoSettings iso;
+    GradientSettings gradient;
+    PhongParams phong;
+    SliceSettings slice;
+    /// Trace with the level-set comparison path (LevelSetPath) instead of IsoIntersector.
+    bool levelSet = false;
+    /// Colour and alpha of pixels whose ray misses.
+    std::array<float, 4> background{0.f, 0.f, 0.f, 1.f};
+    /// Edge of the square image tiles given to one task.
+    int tileSize = 16;
+};
+
+/// Counters of one render. Sums of integers, so they are the same for any thread count.
+struct RenderStats {
+    std::uint64_t rays = 0;
+    std::uint64_t hits = 0;
+    /// Hits whose ray started inside the iso-surface (the eye or the box entry was inside).
+    std::uint64_t enteredInside = 0;
+    /// Field samples taken (march, refinement, x-ray and MIP samples).
+    std::uint64_t samples = 0;
+    /// Hits whose gradient vanished; their normal falls back to facing the viewer.
+    std::uint64_t zeroGradients = 0;
+    /// Wall time of the tracing loop alone (no I/O, no scene set-up).
+    double traceSeconds = 0.0;
+
+    void add(const RenderStats& other);
+    /// One JSON object: rays, hits, entered_inside, samples, zero_gradients, trace_s,
+    /// mrays_per_s, samples_per_ray.
+    std::string toJson() const;
+};
+
+/// Called with the finished fraction in [0, 1].
+/// @warning Called from worker threads, one call at a time; keep it short.
+using ProgressFn = std::function<void(double)>;
+
+/// Per-thread state of shadePixel(): the intersector and gradient sampler (each holds value
+/// accessors, which are caches, not shared state) and the slice raster.
+/// Copying is cheap (copies share the scene and the level set, and own fresh caches): build
+/// one, then copy it into each worker thread.
+/// @warning One per thread; reuse it for many pixels.
+class PixelContext {
+public:
+    /// Builds what @a settings.mode needs. Throws scanvdb::Error for settings the scene
+    /// cannot honour (a slice index outside the grid, an axis other than 0..2).
+    PixelContext(const VolumeScene& scene, const Camera& camera, const RenderSettings& settings);
+
+    const VolumeScene& scene() const { return mScene; }
+    const Camera& camera() const { return mCamera; }
+    const RenderSettings& settings() const { return mSettings; }
+    /// Size of the image this context renders (the camera's, or the slice raster's).
+    int width() const { return mWidth; }
+    int height() const { return mHeight; }
+    double pixelAspect() const { return mPixelAspect; }
+
+    /// The slice's raster: image x runs along index axis axisU, image up along axisV, over
+    /// the active box [loU, loU + countU) x [loV, loV + countV) of slice @a slice on axisW.
+    struct SliceRaster {
+        int axisU = 0, axisV = 1, axisW = 2;
+        int slice = 0;
+        int loU = 0, loV = 0, countU = 1, countV = 1;
+        bool flipU = false, flipV = false;
+        /// Pixels per voxel and the raster offset of the slice's corner (1 and 0 for one pixel
+        /// per voxel).
+        double scaleU = 1.0, scaleV = 1.0, offsetX = 0.0, offsetY = 0.0;
+    };
+    const SliceRaster& sliceRaster() const { return mSlice; }
+
+private:
+    friend PixelSample shadePixel(const PixelContext&, double, double, RenderStats*);
+
+    const VolumeScene& mScene;
+    const Camera& mCamera;
+    const RenderSettings& mSettings;
+    int mWidth, mHeight;
+    double mPixelAspect = 1.0;
+    SliceRaster mSlice;
+    /// The tracers hold mutable caches; shadePixel() is logically pure, hence mutable.
+    mutable std::optional<IsoIntersector> mIso;
+    mutable std::optional<GradientSampler> mGradient;
+    mutable std::optional<LevelSetPath> mLevelSet;
+    mutable openvdb::FloatGrid::ConstAccessor mAccessor;
+};
+
+/// The sample of raster position (@a px, @a py) (pixel centres at +0.5): colour, AOVs and the
+/// raw value. Never throws; a ray that misses returns the background with hit = false. X-ray
+/// pixels come back with their raw integral as grey (renderImage() normalises the image).
+/// @param stats counters to add to (may be null)
+PixelSample shadePixel(const PixelContext& ctx, double px, double py,
+                       RenderStats* stats = nullptr);
+
+/// Renders the whole image over tiles in parallel. Throws scanvdb::Error for impossible
+/// settings (see PixelContext). An iso-value outside the scene's value range renders an
+/// empty picture (every pixel the background).
+Film renderImage(const VolumeScene& scene, const Camera& camera, const RenderSettings& settings,
+                 RenderStats* stats = nullptr, const ProgressFn& progress = {});
+
+/// What an animation varies, linearly from @a from (first frame) to @a to (last frame).
+struct Sweep {
+    enum class Parameter { Iso, Azimuth };
+    Parameter parameter = Parameter::Azimuth;
+    double from = 0.0, to = 360.0;
+    int frames = 1;
+};
+
+/// Renders @a sweep.frames pictures, each with its own camera (built from @a cameraSettings
+/// with the swept azimuth) or iso-value. @a stats sums all frames.
+std::vector<Film> renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSettings,
+                                  const RenderSettings& settings, const Sweep& sweep,
+                                  RenderStats* stats = nullptr, const ProgressFn& progress = {});
+
+} // namespace scanvdb::render
