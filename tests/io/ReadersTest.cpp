@@ -1,0 +1,193 @@
+/// Readers: layout rules, natural order, raw and .den headers, and the errors users meet.
+
+#include <scanvdb/core/Error.h>
+#include <scanvdb/io/MosaicReader.h>
+#include <scanvdb/io/RawReader.h>
+#include <scanvdb/io/SourceFactory.h>
+#include <scanvdb/io/StackReader.h>
+
+#include "support/ImageFixtures.h"
+#include "support/TestSupport.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+using namespace scanvdb;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Runs @a f and returns the scanvdb::Error message it throws ("" if none).
+template <typename F>
+std::string errorOf(F&& f)
+{
+    try {
+        f();
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
+}
+
+} // namespace
+
+TEST(Readers, NaturalOrder)
+{
+    EXPECT_TRUE(io::naturalLess("s2", "s10"));
+    EXPECT_FALSE(io::naturalLess("s10", "s2"));
+    EXPECT_TRUE(io::naturalLess("slice_9.png", "slice_10.png"));
+    EXPECT_TRUE(io::naturalLess("a1b2", "a1b10"));
+    EXPECT_TRUE(io::naturalLess("1", "01")); // equal value: fewer leading zeros first
+    EXPECT_FALSE(io::naturalLess("x", "x"));
+}
+
+TEST(Readers, MosaicLayoutRules)
+{
+    io::MosaicLayout l;
+    l.tileWidth = 256;
+    l.tileHeight = 256;
+    l.slices = 100;
+    const auto r = io::resolveMosaicLayout(l, 2560, 2560, "m.png"); // the report's texture
+    EXPECT_EQ(r.columns, 10);
+    EXPECT_EQ(r.rows, 10);
+    EXPECT_EQ(r.slices, 100);
+
+    io::MosaicLayout g;
+    g.columns = 3;
+    g.rows = 2;
+    g.gutter = 2;
+    EXPECT_EQ(io::resolveMosaicLayout(g, 3 * 10 + 2 * 2, 2 * 7 + 2, "m").tileWidth, 10);
+    g.rows = 3;
+    EXPECT_EQ(io::resolveMosaicLayout(g, 3 * 12, 3 * 9, "m").tileWidth, 10); // trailing gutter
+    EXPECT_EQ(io::resolveMosaicLayout(g, 3 * 12, 3 * 9, "m").tileHeight, 7);
+    // When both readings fit (the gutter a multiple of the count), no trailing gutter is read.
+    g.rows = 2;
+    EXPECT_EQ(io::resolveMosaicLayout(g, 3 * 12, 2 * 9, "m").tileHeight, 8);
+
+    l.tileWidth = 300;
+    EXPECT_NE(errorOf([&] { io::resolveMosaicLayout(l, 2560, 2560, "m.png"); }).find("does not divide"),
+              std::string::npos);
+    l.tileWidth = 256;
+    l.slices = 101;
+    EXPECT_NE(errorOf([&] { io::resolveMosaicLayout(l, 2560, 2560, "m.png"); }).find("only 100 tiles"),
+              std::string::npos);
+    io::MosaicLayout none;
+    EXPECT_FALSE(errorOf([&] { io::resolveMosaicLayout(none, 10, 10, "m"); }).empty());
+}
+
+TEST(Readers, RawChecksSizeAndByteOrder)
+{
+    test::ScratchDir dir("raw");
+    const fs::path p = dir / "v.raw";
+    {
+        std::ofstream out(p, std::ios::binary);
+        out << "HDR!";
+        // 2x2x1 u16 big-endian: 1, 256, 513, 65535
+        const unsigned char bytes[] = {0, 1, 1, 0, 2, 1, 255, 255};
+        out.write(reinterpret_cast<const char*>(bytes), sizeof(bytes));
+    }
+    io::RawLayout layout;
+    layout.nx = 2;
+    layout.ny = 2;
+    layout.nz = 1;
+    layout.type = io::SampleType::UInt16;
+    layout.endian = io::Endian::Big;
+    layout.headerBytes = 4;
+    io::RawReader reader(p.string(), layout);
+    float v[4];
+    reader.readSlices(0, 1, v);
+    EXPECT_EQ(v[0], 1.f);
+    EXPECT_EQ(v[1], 256.f);
+    EXPECT_EQ(v[2], 513.f);
+    EXPECT_EQ(v[3], 65535.f);
+
+    layout.nz = 2;
+    const std::string e = errorOf([&] { io::RawReader(p.string(), layout); });
+    EXPECT_NE(e.find(p.string()), std::string::npos);
+    EXPECT_NE(e.find("12 bytes"), std::string::npos) << e;
+}
+
+TEST(Readers, DenHeaderOfTheMriHead)
+{
+    const std::string den = "/usr/share/doc/libvolpack1-dev/examples/brainsmall.den";
+    if (!fs::exists(den)) GTEST_SKIP() << den << " missing (scripts/setup.sh installs libvolpack1-dev)";
+    const io::RawLayout l = io::readDenHeader(den);
+    EXPECT_EQ(l.nx, 128);
+    EXPECT_EQ(l.ny, 128);
+    EXPECT_EQ(l.nz, 84);
+    EXPECT_EQ(l.headerBytes, 62u);
+    EXPECT_EQ(fs::file_size(den), 62u + 128u * 128u * 84u);
+}
+
+TEST(Readers, DenRefusesOtherFiles)
+{
+    test::ScratchDir dir("den");
+    const fs::path p = dir / "x.den";
+    std::ofstream(p) << std::string(100, 'x');
+    EXPECT_NE(errorOf([&] { io::readDenHeader(p.string()); }).find("not a VolPack"), std::string::npos);
+}
+
+TEST(Readers, StackRefusesMismatchedSlices)
+{
+    test::ScratchDir dir("stack");
+    test::writeGray16(dir / "s1.png", 8, 8, [](int, int) { return uint16_t(1); });
+    test::writeGray16(dir / "s2.png", 9, 8, [](int, int) { return uint16_t(1); });
+    const std::string e = errorOf([&] { io::StackReader(io::listStackFiles({dir.path().string()}),
+                                                        io::ChannelChoice::Auto); });
+    EXPECT_NE(e.find("s2.png"), std::string::npos) << e;
+    EXPECT_NE(e.find("9x8"), std::string::npos) << e;
+}
+
+TEST(Readers, TruncatedImageIsAnErrorNotACrash)
+{
+    test::ScratchDir dir("trunc");
+    const fs::path good = dir / "m.png", bad = dir / "t.png";
+    test::writeGray16(good, 64, 64, [](int x, int y) { return uint16_t(x * 1000 + y); });
+    {
+        std::ifstream in(good, std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        std::ofstream(bad, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    }
+    io::SourceOptions so;
+    so.inputs = {bad.string()};
+    so.mosaic.tileWidth = 32;
+    so.mosaic.tileHeight = 32;
+    const std::string e = errorOf([&] {
+        auto src = io::openSource(so);
+        std::vector<float> buf(src->info().sliceVoxels() * src->info().nz);
+        src->readSlices(0, src->info().nz, buf.data());
+    });
+    EXPECT_NE(e.find(bad.string()), std::string::npos) << e;
+}
+
+TEST(Readers, ColourChannelsAndLuma)
+{
+    test::ScratchDir dir("rgb");
+    const fs::path p = dir / "c.png";
+    {
+        const unsigned char rgb[4 * 3] = {10, 20, 30, 40, 50, 60, 70, 80, 90, 100, 110, 120};
+        auto out = OIIO::ImageOutput::create(p.string());
+        OIIO::ImageSpec spec(2, 2, 3, OIIO::TypeDesc::UINT8);
+        ASSERT_TRUE(out->open(p.string(), spec) && out->write_image(OIIO::TypeDesc::UINT8, rgb) &&
+                    out->close());
+    }
+    io::ImageFile g(p.string(), io::ChannelChoice::G);
+    float v[4];
+    g.readRows(0, 2, v);
+    EXPECT_EQ(v[0], 20.f);
+    EXPECT_EQ(v[3], 110.f);
+    io::ImageFile luma(p.string(), io::ChannelChoice::Auto);
+    luma.readRows(0, 1, v);
+    EXPECT_FLOAT_EQ(v[0], float(0.2126 * 10 + 0.7152 * 20 + 0.0722 * 30));
+    EXPECT_NE(errorOf([&] { io::ImageFile(p.string(), io::ChannelChoice::A); }).find("no alpha"),
+              std::string::npos);
+}
+
+TEST(Readers, MissingFileNamesIt)
+{
+    io::SourceOptions so;
+    so.inputs = {"/nonexistent/scan.png"};
+    const std::string e = errorOf([&] { io::openSource(so); });
+    EXPECT_EQ(e, "/nonexistent/scan.png: no such file");
+}
