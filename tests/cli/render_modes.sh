@@ -1,0 +1,123 @@
+#!/usr/bin/env bash
+# scanvdb render end to end: every mode writes a picture; a slice PNG holds the grid's values
+# (grey = round(255 * (v - min) / (max - min))); stats, AOVs and animations; the same bytes
+# for 1 and 2 threads; an iso-value outside the data warns and renders empty.
+set -euo pipefail
+SCANVDB="$1"
+T="$(mktemp -d)"
+trap 'rm -rf "$T"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+# A 16x12x8 float volume: a soft ball off centre plus a ramp, written x fastest.
+python3 - "$T/vol.raw" <<'PY'
+import math, struct, sys
+nx, ny, nz = 16, 12, 8
+vals = []
+for k in range(nz):
+    for j in range(ny):
+        for i in range(nx):
+            r2 = (i - 7.0) ** 2 + (j - 6.0) ** 2 + (k - 4.0) ** 2
+            vals.append(math.exp(-r2 / 18.0) + 0.01 * i)
+open(sys.argv[1], "wb").write(struct.pack("<%df" % len(vals), *vals))
+PY
+"$SCANVDB" convert --raw 16,12,8 --type f32 "$T/vol.raw" -o "$T/vol.vdb" >/dev/null
+
+# A minimal PNG reader (8-bit, no interlace): width, height, channels, rows.
+cat > "$T/png.py" <<'PY'
+import struct, zlib
+def read_png(path):
+    data = open(path, "rb").read()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
+    pos, idat = 8, b""
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            w, h, depth, ctype = struct.unpack(">IIBB", body[:10])
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    assert depth == 8
+    ch = {0: 1, 2: 3, 4: 2, 6: 4}[ctype]
+    raw, stride, rows, prev = zlib.decompress(idat), w * ch, [], bytearray(w * ch)
+    for y in range(h):
+        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for x in range(stride):
+            a = line[x - ch] if x >= ch else 0
+            b, c = prev[x], prev[x - ch] if x >= ch else 0
+            p = a + b - c
+            pred = [0, a, b, (a + b) // 2,
+                    a if abs(p - a) <= abs(p - b) and abs(p - a) <= abs(p - c)
+                    else (b if abs(p - b) <= abs(p - c) else c)][f]
+            line[x] = (line[x] + pred) & 255
+        rows.append(line)
+        prev = line
+    return w, h, ch, rows
+PY
+
+# Slice z = 3: 16x12 pixels, world +y up, grey linear in the value.
+"$SCANVDB" render "$T/vol.vdb" -o "$T/slice.png" --mode slice --axis z --index 3
+python3 - "$T" <<'PY' || fail "slice PNG does not hold the grid values"
+import math, struct, sys
+sys.path.insert(0, sys.argv[1])
+from png import read_png
+nx, ny, nz = 16, 12, 8
+v = struct.unpack("<%df" % (nx * ny * nz), open(sys.argv[1] + "/vol.raw", "rb").read())
+lo, hi = min(v), max(min(v), max(v))
+lo = min(lo, 0.0)  # the background (0) is part of the grid's value range
+w, h, ch, rows = read_png(sys.argv[1] + "/slice.png")
+assert (w, h) == (nx, ny), (w, h)
+for y in range(h):
+    for x in range(w):
+        j, k = ny - 1 - y, 3
+        want = round(255 * (v[(k * ny + j) * nx + x] - lo) / (hi - lo))
+        got = rows[y][x * ch]
+        assert abs(got - want) <= 1, (x, y, got, want)
+PY
+
+for mode in xray mip iso normals phong; do
+    "$SCANVDB" render "$T/vol.vdb" -o "$T/$mode.png" --mode "$mode" --iso 0.5 --size 64x48 \
+        --azimuth 30 --elevation 20
+    python3 -c "
+import sys; sys.path.insert(0, '$T'); from png import read_png
+w, h, ch, rows = read_png('$T/$mode.png')
+assert (w, h) == (64, 48)
+assert any(any(r[x] > 40 for x in range(0, len(r), ch)) for r in rows), 'picture is black'
+" || fail "$mode picture"
+done
+
+# Stats: one JSON line on stderr; AOVs beside the picture.
+"$SCANVDB" render "$T/vol.vdb" -o "$T/p.exr" --iso 0.5 --size 32x32 --stats --aov "$T/aov.exr" \
+    2> "$T/stats.txt"
+python3 - "$T/stats.txt" <<'PY' || fail "--stats JSON"
+import json, sys
+lines = open(sys.argv[1]).read().splitlines()
+assert len(lines) == 1, lines
+j = json.loads(lines[0])
+for key in ("rays", "hits", "trace_s", "mrays_per_s", "samples_per_ray", "zero_gradients"):
+    assert key in j, key
+assert j["rays"] == 32 * 32 and 0 < j["hits"] < j["rays"], j
+PY
+[ -s "$T/aov.exr" ] || fail "no AOV file"
+
+# The same bytes for any thread count.
+# (PNG: an EXR carries its creation time.)
+for mode in phong xray; do
+    for n in 1 2; do
+        "$SCANVDB" render "$T/vol.vdb" -o "$T/$mode$n.png" --mode $mode --iso 0.4 --size 40x40 \
+            --azimuth 60 --threads $n
+    done
+    cmp -s "$T/${mode}1.png" "$T/${mode}2.png" || fail "$mode: 1 and 2 threads differ"
+done
+
+# Animations: an animated GIF and a numbered sequence.
+"$SCANVDB" render "$T/vol.vdb" -o "$T/spin.gif" --size 32x32 --frames 4 --sweep azimuth 0,90
+[ "$(head -c 6 "$T/spin.gif" | tr -d '\0')" = "GIF89a" ] || fail "not a GIF"
+"$SCANVDB" render "$T/vol.vdb" -o "$T/iso_###.png" --size 32x32 --frames 3 --sweep iso 0.3,0.7
+for f in iso_000.png iso_001.png iso_002.png; do [ -s "$T/$f" ] || fail "missing $f"; done
+
+# An iso-value outside the data: a warning, an empty picture, success.
+"$SCANVDB" render "$T/vol.vdb" -o "$T/empty.png" --iso 5 --size 16x16 2> "$T/warn.txt"
+grep -q "warning" "$T/warn.txt" || fail "no warning for an iso-value outside the data"
+[ -s "$T/empty.png" ] || fail "no picture for an iso-value outside the data"
+echo "render_modes: ok"

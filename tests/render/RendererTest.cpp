@@ -1,0 +1,236 @@
+/// @file RendererTest.cpp
+/// @brief Each render mode against an independent truth: slices against the voxels, x-ray
+/// against a direct sum, MIP against a direct maximum, the blob's iso render against its
+/// known sphere; and the same picture for any thread count.
+
+#include <scanvdb/core/Error.h>
+#include <scanvdb/render/Renderer.h>
+
+#include "support/AnalyticFields.h"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+using namespace scanvdb::render;
+using openvdb::Coord;
+
+namespace {
+
+class RendererTest : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() { openvdb::initialize(); }
+};
+
+/// Random values in [0, 1) at every voxel of [0, dims-1], voxel size @a voxel.
+openvdb::FloatGrid::Ptr randomGrid(const Coord& dims, const openvdb::Vec3d& voxel)
+{
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(0.f, 1.f);
+    return scanvdb::test::makeGrid(dims, scanvdb::test::makeScaleTranslate(voxel, {3, -2, 1}),
+                                   [&](const openvdb::Vec3d&) { return u(rng); });
+}
+
+} // namespace
+
+TEST_F(RendererTest, SliceEqualsTheVoxels)
+{
+    const Coord dims(7, 5, 3);
+    auto grid = randomGrid(dims, {1.0, 2.0, 3.0});
+    const VolumeScene scene(grid);
+    const Camera camera(CameraSettings{}, scene.worldBounds());
+    auto acc = grid->getConstAccessor();
+    RenderSettings s;
+    s.mode = Mode::Slice;
+
+    s.slice.axis = 2;
+    s.slice.index = 1;
+    Film z = renderImage(scene, camera, s);
+    ASSERT_EQ(z.width(), 7);
+    ASSERT_EQ(z.height(), 5);
+    EXPECT_DOUBLE_EQ(z.pixelAspect(), 0.5); // 1 wide by 2 tall voxels
+    for (int y = 0; y < 5; ++y)
+        for (int x = 0; x < 7; ++x) {
+            EXPECT_EQ(z.value(x, y), acc.getValue(Coord(x, 4 - y, 1))); // +y up
+            ASSERT_TRUE(z.hit(x, y));
+        }
+
+    s.slice.axis = 0;
+    s.slice.index.reset();
+    s.slice.at = grid->transform().indexToWorld(Coord(5, 0, 0)).x() + 0.3;
+    Film xs = renderImage(scene, camera, s);
+    ASSERT_EQ(xs.width(), 5);
+    ASSERT_EQ(xs.height(), 3);
+    for (int y = 0; y < 3; ++y)
+        for (int x = 0; x < 5; ++x) EXPECT_EQ(xs.value(x, y), acc.getValue(Coord(5, x, 2 - y)));
+
+    // Grey = value over the range, stored so that the sRGB encoding is linear in the value.
+    const float g = (z.value(3, 2) - scene.minValue()) / (scene.maxValue() - scene.minValue());
+    EXPECT_NEAR(linearToSrgb(z.rgba(3, 2)[0]), g, 1e-5);
+
+    s.slice.at.reset();
+    s.slice.index = 3;
+    s.slice.axis = 2;
+    EXPECT_THROW(renderImage(scene, camera, s), scanvdb::Error);
+}
+
+TEST_F(RendererTest, XRayIsTheDirectSumAndMipTheMax)
+{
+    // Anisotropic along the view (y) only, so that square pixels meet voxel centres.
+    const Coord dims(6, 5, 4);
+    const double dy = 2.5;
+    auto grid = randomGrid(dims, {1.0, dy, 1.0});
+    const VolumeScene scene(grid);
+    CameraSettings cs;
+    cs.width = 6;
+    cs.height = 4;
+    cs.frame = 6.0; // one pixel per voxel column, through the voxel centres
+    const Camera camera(cs, scene.worldBounds());
+    RenderSettings s;
+    s.iso.step = 1.0;
+    auto acc = grid->getConstAccessor();
+
+    s.mode = Mode::XRay;
+    RenderStats stats;
+    const Film xray = renderImage(scene, camera, s, &stats);
+    s.mode = Mode::Mip;
+    const Film mip = renderImage(scene, camera, s);
+    EXPECT_EQ(stats.rays, 24u);
+    float peak = 0.f;
+    for (int y = 0; y < 4; ++y) {
+        for (int x = 0; x < 6; ++x) {
+            double sum = 0.0;
+            float mx = -1.f;
+            for (int j = 0; j < 5; ++j) {
+                const float v = acc.getValue(Coord(x, j, 3 - y));
+                sum += v * dy;
+                mx = std::max(mx, v);
+            }
+            EXPECT_NEAR(xray.value(x, y), sum, 1e-5 * sum);
+            EXPECT_NEAR(mip.value(x, y), mx, 1e-6);
+            peak = std::max(peak, xray.value(x, y));
+        }
+    }
+    // Display: normalised by the image maximum.
+    for (int y = 0; y < 4; ++y)
+        for (int x = 0; x < 6; ++x)
+            EXPECT_NEAR(linearToSrgb(xray.rgba(x, y)[0]), xray.value(x, y) / peak, 1e-5);
+}
+
+TEST_F(RendererTest, SamePictureForOneAndTwoThreads)
+{
+    auto grid = scanvdb::test::makeGaussianBlob(5.0, {12, 12, 12}, Coord(25));
+    const VolumeScene scene(grid);
+    CameraSettings cs;
+    cs.width = cs.height = 64;
+    cs.azimuthDeg = 30;
+    cs.elevationDeg = 20;
+    const Camera camera(cs, scene.worldBounds());
+    for (Mode mode : {Mode::Phong, Mode::XRay}) {
+        RenderSettings s;
+        s.mode = mode;
+        s.tileSize = 8;
+        Film one, two;
+        RenderStats st1, st2;
+        {
+            tbb::global_control c(tbb::global_control::max_allowed_parallelism, 1);
+            one = renderImage(scene, camera, s, &st1);
+        }
+        {
+            tbb::global_control c(tbb::global_control::max_allowed_parallelism, 2);
+            two = renderImage(scene, camera, s, &st2);
+        }
+        ASSERT_EQ(one.pixelCount(), two.pixelCount());
+        EXPECT_EQ(std::memcmp(one.rgba(), two.rgba(), one.pixelCount() * 4 * sizeof(float)), 0);
+        EXPECT_EQ(std::memcmp(one.n(), two.n(), one.pixelCount() * 3 * sizeof(float)), 0);
+        EXPECT_EQ(st1.samples, st2.samples);
+        EXPECT_EQ(st1.hits, st2.hits);
+    }
+}
+
+TEST_F(RendererTest, BlobIsoRenderIsItsSphere)
+{
+    const double sigma = 6.0;
+    const float iso = 0.5f;
+    const openvdb::Vec3d centreIndex(16, 16, 16);
+    auto grid = scanvdb::test::makeGaussianBlob(sigma, centreIndex, Coord(33));
+    const VolumeScene scene(grid);
+    const double radius = scanvdb::test::gaussianBlobRadius(sigma, iso);
+    const openvdb::Vec3d centre = scanvdb::test::gaussianBlobCentre(centreIndex);
+
+    CameraSettings cs;
+    cs.width = cs.height = 160;
+    cs.frame = 32.0; // 0.2 world units per pixel
+    cs.azimuthDeg = 40;
+    cs.elevationDeg = -25;
+    const Camera camera(cs, scene.worldBounds());
+    for (Mode mode : {Mode::Iso, Mode::Normals, Mode::Phong}) {
+        RenderSettings s;
+        s.mode = mode;
+        s.iso.iso = iso;
+        RenderStats stats;
+        const Film film = renderImage(scene, camera, s, &stats);
+        const double pixelArea = 0.2 * 0.2;
+        const double disc = M_PI * radius * radius / pixelArea;
+        EXPECT_NEAR(double(film.hitCount()), disc, 0.02 * disc) << modeName(mode);
+        EXPECT_EQ(stats.hits, film.hitCount());
+        EXPECT_EQ(stats.zeroGradients, 0u);
+        double maxRadiusErr = 0.0, minNormalDot = 1.0;
+        for (int y = 0; y < film.height(); ++y) {
+            for (int x = 0; x < film.width(); ++x) {
+                if (!film.hit(x, y)) continue;
+                const PixelSample p = film.get(x, y);
+                const openvdb::Vec3d pw(p.p[0], p.p[1], p.p[2]);
+                maxRadiusErr = std::max(maxRadiusErr, std::abs((pw - centre).length() - radius));
+                // Z is the distance along the ray to P.
+                const openvdb::Vec3d back = camera.pixelRay(x, y)(p.z);
+                EXPECT_NEAR((back - pw).length(), 0.0, 1e-3);
+                if (mode != Mode::Iso) {
+                    const openvdb::Vec3d n(p.n[0], p.n[1], p.n[2]);
+                    minNormalDot = std::min(minNormalDot, n.dot((pw - centre).unitSafe()));
+                }
+            }
+        }
+        EXPECT_LT(maxRadiusErr, 0.02) << modeName(mode);
+        if (mode != Mode::Iso) {
+            EXPECT_GT(minNormalDot, 0.99) << modeName(mode);
+        }
+    }
+}
+
+TEST_F(RendererTest, PhongFacingHitIsDiffusePlusAmbientPlusSpecular)
+{
+    auto grid = scanvdb::test::makeGaussianBlob(5.0, {12, 12, 12}, Coord(25));
+    const VolumeScene scene(grid);
+    CameraSettings cs;
+    cs.width = cs.height = 33;
+    const Camera camera(cs, scene.worldBounds());
+    RenderSettings s;
+    s.iso.iso = 0.5f;
+    const Film film = renderImage(scene, camera, s);
+    // The centre pixel sees the sphere head on: N = L = V, so every term is at its maximum.
+    const float* c = film.rgba(16, 16);
+    const PhongParams& ph = s.phong;
+    EXPECT_NEAR(c[0], ph.diffuse.x() * (1 + ph.ambient) + ph.specular.x(), 0.02);
+    EXPECT_NEAR(c[2], ph.diffuse.z() * (1 + ph.ambient) + ph.specular.z(), 0.02);
+}
+
+TEST_F(RendererTest, IsoOutsideTheValueRangeRendersEmpty)
+{
+    auto grid = scanvdb::test::makeGaussianBlob(4.0, {8, 8, 8}, Coord(17));
+    const VolumeScene scene(grid);
+    CameraSettings cs;
+    cs.width = cs.height = 16;
+    const Camera camera(cs, scene.worldBounds());
+    RenderSettings s;
+    s.iso.iso = 2.0f;
+    s.background = {0.1f, 0.2f, 0.3f, 1.f};
+    RenderStats stats;
+    const Film film = renderImage(scene, camera, s, &stats);
+    EXPECT_EQ(film.hitCount(), 0u);
+    EXPECT_EQ(stats.hits, 0u);
+    EXPECT_FLOAT_EQ(film.rgba(5, 5)[2], 0.3f);
+}
