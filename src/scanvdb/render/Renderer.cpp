@@ -253,12 +253,20 @@ PixelSample shadePixel(const PixelContext& ctx, double px, double py, RenderStat
 {
     const RenderSettings& settings = ctx.settings();
     if (settings.mode == Mode::Slice) {
-        return shadeSlice(ctx.scene(), ctx.mAccessor, settings, ctx.mSlice, px, py);
+        PixelSample s = shadeSlice(ctx.scene(), ctx.mAccessor, settings, ctx.mSlice, px, py);
+        if (stats) {
+            ++stats->rays; // one lookup per pixel
+            if (s.hit) ++stats->hits;
+        }
+        return s;
     }
     const Ray ray = ctx.camera().ray(px, py);
     if (stats) ++stats->rays;
-    if (settings.mode == Mode::XRay || settings.mode == Mode::Mip)
-        return shadeMarch(ctx.scene(), ctx.mAccessor, settings, ray, stats);
+    if (settings.mode == Mode::XRay || settings.mode == Mode::Mip) {
+        PixelSample s = shadeMarch(ctx.scene(), ctx.mAccessor, settings, ray, stats);
+        if (stats && s.hit) ++stats->hits; // the ray crossed the box
+        return s;
+    }
 
     std::optional<IsoHit> hit;
     std::optional<openvdb::Vec3d> normal;
