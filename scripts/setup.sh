@@ -10,6 +10,11 @@ packages=(
   libcli11-dev nlohmann-json3-dev libgtest-dev
   libvolpack1-dev       # the real MRI head sample (brainsmall.den)
   libopenvdb-tools      # vdb_render and vdb_tool: the peer in benchmarks and checks
+  python3               # small PNG/JSON checks in the CLI tests
+  libnanovdb-dev        # convert --nanovdb (OpenToNanoVDB, IO)
+  libnanovdb-tools      # nanovdb_validate: checks what convert --nanovdb writes
+  python3-openvdb       # the interchange test reads our files with pyopenvdb
+  blender               # the interchange test imports and renders our files headless
 )
 
 missing=()

@@ -147,7 +147,6 @@ struct ImageFile::Impl {
     int channels = 1;
     int channel = 0; ///< channel read when not luma
     bool luma = false;
-    std::vector<unsigned char> scratch;
 };
 
 ImageFile::ImageFile(const std::string& path, ChannelChoice channel)
@@ -206,12 +205,14 @@ void ImageFile::readRows(int y0, int rows, float* out)
     const int chBegin = mImpl->luma ? 0 : mImpl->channel;
     const int chCount = mImpl->luma ? 3 : 1;
     const std::size_t pixels = std::size_t(rows) * std::size_t(mWidth);
-    mImpl->scratch.resize(pixels * chCount * format.size());
+    // One scratch buffer per thread, reused across files: a stack opens one file per slice.
+    thread_local std::vector<unsigned char> scratch;
+    scratch.resize(pixels * chCount * format.size());
     const OIIO::ImageSpec& spec = mImpl->input->spec();
     StderrCapture capture;
     const bool ok = mImpl->input->read_scanlines(0, 0, spec.y + y0, spec.y + y0 + rows, 0,
                                                  chBegin, chBegin + chCount, format,
-                                                 mImpl->scratch.data());
+                                                 scratch.data());
     if (!ok) {
         capture.failed();
         const std::string why = firstLine(mImpl->input->geterror());
@@ -224,7 +225,7 @@ void ImageFile::readRows(int y0, int rows, float* out)
                                std::to_string(y0 + rows - 1) +
                                " (truncated or corrupt image?): " + why);
     }
-    const unsigned char* raw = mImpl->scratch.data();
+    const unsigned char* raw = scratch.data();
     const bool luma = mImpl->luma;
     switch (mType) {
     case SampleType::UInt8: convertRows<uint8_t>(raw, pixels, chCount, 0, luma, out); break;

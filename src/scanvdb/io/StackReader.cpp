@@ -137,12 +137,12 @@ void StackReader::readSlices(int k0, int count, float* out)
     // Slices are separate files: decode them in parallel (decoding dominates a stack's cost).
     tbb::parallel_for(k0, k0 + count, [&](int k) {
         ImageFile image(mFiles.at(std::size_t(k)), mChannel);
-        std::vector<float> rows(mInfo.sliceVoxels());
-        image.readRows(0, ny, rows.data());
         float* slice = out + std::size_t(k - k0) * mInfo.sliceVoxels();
-        for (int row = 0; row < ny; ++row)
-            std::memcpy(slice + std::size_t(ny - 1 - row) * nx, rows.data() + std::size_t(row) * nx,
-                        sizeof(float) * nx);
+        image.readRows(0, ny, slice);
+        // Image row 0 is the top: reverse the rows in place so that j = 0 is the bottom.
+        for (int a = 0, b = ny - 1; a < b; ++a, --b)
+            std::swap_ranges(slice + std::size_t(a) * nx, slice + std::size_t(a + 1) * nx,
+                             slice + std::size_t(b) * nx);
     });
 }
 

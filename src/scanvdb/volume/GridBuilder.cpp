@@ -12,7 +12,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
-#include <map>
 #include <memory>
 #include <vector>
 
@@ -53,7 +52,8 @@ constexpr int kLeaf = int(LeafT::DIM); // 8
 /// Marks a dropped voxel above the band until the data maximum is known.
 constexpr float kInsideMark = std::numeric_limits<float>::max();
 
-/// out(i,j) = op over the (2r+1)^2 box around (i,j), clipped to the slice (separable).
+/// out(i,j) = op over the (2r+1)^2 box around (i,j), clipped to the slice. Separable, and
+/// written as whole-row passes per offset so that the compiler vectorises them.
 template <typename T, typename Op>
 void boxReduce2D(const T* in, T* out, int nx, int ny, int r, Op op, std::vector<T>& tmp)
 {
@@ -61,33 +61,37 @@ void boxReduce2D(const T* in, T* out, int nx, int ny, int r, Op op, std::vector<
     for (int j = 0; j < ny; ++j) {
         const T* row = in + std::size_t(j) * nx;
         T* t = tmp.data() + std::size_t(j) * nx;
-        for (int i = 0; i < nx; ++i) {
-            T acc = row[i];
-            for (int d = std::max(0, i - r); d <= std::min(nx - 1, i + r); ++d) acc = op(acc, row[d]);
-            t[i] = acc;
+        std::memcpy(t, row, sizeof(T) * nx);
+        for (int d = 1; d <= r && d < nx; ++d) {
+            for (int i = 0; i < nx - d; ++i) t[i] = op(t[i], row[i + d]);
+            for (int i = d; i < nx; ++i) t[i] = op(t[i], row[i - d]);
         }
     }
     for (int j = 0; j < ny; ++j) {
         T* o = out + std::size_t(j) * nx;
         std::memcpy(o, tmp.data() + std::size_t(j) * nx, sizeof(T) * nx);
         for (int d = std::max(0, j - r); d <= std::min(ny - 1, j + r); ++d) {
+            if (d == j) continue;
             const T* t = tmp.data() + std::size_t(d) * nx;
             for (int i = 0; i < nx; ++i) o[i] = op(o[i], t[i]);
         }
     }
 }
 
+/// Everything the pipeline derives from one slice. Buffers are recycled through a pool:
+/// fresh multi-megabyte allocations per slice cost more in page faults than the work.
 struct SliceData {
     std::vector<float> values;
     std::vector<float> min2, max2; ///< 3x3 neighbourhood min and max within the slice
     std::vector<uint8_t> bandXY;   ///< band test of this slice, dilated by the halo in x and y
+    bool hasMinMax = false, hasBand = false;
     float lo = 0.f, hi = 0.f;
 };
 
 class SlabPipeline {
 public:
     SlabPipeline(io::VolumeSource& source, const BuildOptions& options)
-        : mSource(source), mOpt(options), mInfo(source.info())
+        : mSource(source), mOpt(options), mInfo(source.info()), mSlices(std::size_t(mInfo.nz))
     {
     }
 
@@ -95,19 +99,31 @@ public:
 
 private:
     void readUpTo(int kEnd);
-    SliceData& slice(int k) { return mSlices.at(k); }
+    SliceData& slice(int k) { return *mSlices[std::size_t(k)]; }
     void computeMinMax(int kBegin, int kEnd);
     void computeBand(int kBegin, int kEnd);
     void buildLayer(int k0, int k1, FloatTree& tree);
+    void release(int k);
 
     io::VolumeSource& mSource;
     const BuildOptions& mOpt;
     const io::VolumeInfo& mInfo;
-    std::map<int, SliceData> mSlices;
+    std::vector<std::unique_ptr<SliceData>> mSlices; ///< by slice index; null when not held
+    std::vector<std::unique_ptr<SliceData>> mPool;
+    std::vector<std::vector<uint8_t>> mKept; ///< per slice of the current layer
+    std::vector<float> mChunk;
     int mNextRead = 0;
     float mMin = std::numeric_limits<float>::infinity();
     float mMax = -std::numeric_limits<float>::infinity();
 };
+
+void SlabPipeline::release(int k)
+{
+    auto& held = mSlices[std::size_t(k)];
+    if (!held) return;
+    held->hasMinMax = held->hasBand = false;
+    mPool.push_back(std::move(held));
+}
 
 void SlabPipeline::readUpTo(int kEnd)
 {
@@ -115,25 +131,31 @@ void SlabPipeline::readUpTo(int kEnd)
     if (kEnd <= mNextRead) return;
     const int k0 = mNextRead, count = kEnd - k0;
     const std::size_t n = mInfo.sliceVoxels();
-    std::vector<float> chunk(n * std::size_t(count));
-    mSource.readSlices(k0, count, chunk.data());
-    for (int k = k0; k < kEnd; ++k) mSlices[k];
+    mChunk.resize(n * std::size_t(count));
+    mSource.readSlices(k0, count, mChunk.data());
+    for (int k = k0; k < kEnd; ++k) {
+        if (mPool.empty()) {
+            mSlices[std::size_t(k)] = std::make_unique<SliceData>();
+        } else {
+            mSlices[std::size_t(k)] = std::move(mPool.back());
+            mPool.pop_back();
+        }
+    }
     tbb::parallel_for(k0, kEnd, [&](int k) {
-        SliceData& s = mSlices.at(k);
-        s.values.assign(chunk.begin() + std::ptrdiff_t(n * (k - k0)),
-                        chunk.begin() + std::ptrdiff_t(n * (k - k0 + 1)));
+        SliceData& s = slice(k);
+        s.values.resize(n);
+        const float* stored = mChunk.data() + n * std::size_t(k - k0);
         const double scale = mOpt.mapping.scale, offset = mOpt.mapping.offset;
         float lo = std::numeric_limits<float>::infinity(), hi = -lo;
         for (std::size_t p = 0; p < n; ++p) {
-            const float stored = s.values[p];
-            if (!std::isfinite(stored)) {
+            if (!std::isfinite(stored[p])) {
                 const int i = int(p % mInfo.nx), j = int(p / mInfo.nx);
                 throw Error(mSource.path(), "slice " + std::to_string(k) + " voxel (" +
                                                 std::to_string(i) + ", " + std::to_string(j) +
-                                                ") holds " + (std::isnan(stored) ? "NaN" : "Inf") +
+                                                ") holds " + (std::isnan(stored[p]) ? "NaN" : "Inf") +
                                                 "; non-finite samples are refused");
             }
-            const float v = float(double(stored) * scale + offset);
+            const float v = float(double(stored[p]) * scale + offset);
             s.values[p] = v;
             lo = std::min(lo, v);
             hi = std::max(hi, v);
@@ -142,8 +164,8 @@ void SlabPipeline::readUpTo(int kEnd)
         s.hi = hi;
     });
     for (int k = k0; k < kEnd; ++k) {
-        mMin = std::min(mMin, mSlices.at(k).lo);
-        mMax = std::max(mMax, mSlices.at(k).hi);
+        mMin = std::min(mMin, slice(k).lo);
+        mMax = std::max(mMax, slice(k).hi);
     }
     mNextRead = kEnd;
 }
@@ -154,15 +176,16 @@ void SlabPipeline::computeMinMax(int kBegin, int kEnd)
     kEnd = std::min(kEnd, mInfo.nz);
     tbb::parallel_for(kBegin, kEnd, [&](int k) {
         SliceData& s = slice(k);
-        if (!s.min2.empty()) return;
+        if (s.hasMinMax) return;
         const std::size_t n = mInfo.sliceVoxels();
-        std::vector<float> tmp;
+        thread_local std::vector<float> tmp;
         s.min2.resize(n);
         s.max2.resize(n);
         boxReduce2D(s.values.data(), s.min2.data(), mInfo.nx, mInfo.ny, 1,
                     [](float a, float b) { return std::min(a, b); }, tmp);
         boxReduce2D(s.values.data(), s.max2.data(), mInfo.nx, mInfo.ny, 1,
                     [](float a, float b) { return std::max(a, b); }, tmp);
+        s.hasMinMax = true;
     });
 }
 
@@ -172,22 +195,25 @@ void SlabPipeline::computeBand(int kBegin, int kEnd)
     kEnd = std::min(kEnd, mInfo.nz);
     tbb::parallel_for(kBegin, kEnd, [&](int k) {
         SliceData& s = slice(k);
-        if (!s.bandXY.empty()) return;
+        if (s.hasBand) return;
         const std::size_t n = mInfo.sliceVoxels();
-        std::vector<uint8_t> band(n);
-        const int za = std::max(0, k - 1), zb = std::min(mInfo.nz - 1, k + 1);
+        thread_local std::vector<uint8_t> band, tmp;
+        band.resize(n);
+        // The 3x3x3 range is the 3x3 ranges of this slice and its neighbours along z.
+        const float* lo3[3] = {s.min2.data(), s.min2.data(), s.min2.data()};
+        const float* hi3[3] = {s.max2.data(), s.max2.data(), s.max2.data()};
+        if (k > 0) lo3[0] = slice(k - 1).min2.data(), hi3[0] = slice(k - 1).max2.data();
+        if (k + 1 < mInfo.nz) lo3[2] = slice(k + 1).min2.data(), hi3[2] = slice(k + 1).max2.data();
+        const float lower = mOpt.lower, upper = mOpt.upper;
         for (std::size_t p = 0; p < n; ++p) {
-            float lo = s.min2[p], hi = s.max2[p];
-            for (int z = za; z <= zb; ++z) {
-                lo = std::min(lo, mSlices.at(z).min2[p]);
-                hi = std::max(hi, mSlices.at(z).max2[p]);
-            }
-            band[p] = uint8_t(lo <= mOpt.upper && hi >= mOpt.lower);
+            const float lo = std::min(std::min(lo3[0][p], lo3[1][p]), lo3[2][p]);
+            const float hi = std::max(std::max(hi3[0][p], hi3[1][p]), hi3[2][p]);
+            band[p] = uint8_t((lo <= upper) & (hi >= lower));
         }
-        std::vector<uint8_t> tmp;
         s.bandXY.resize(n);
         boxReduce2D(band.data(), s.bandXY.data(), mInfo.nx, mInfo.ny, mOpt.halo,
                     [](uint8_t a, uint8_t b) { return uint8_t(a | b); }, tmp);
+        s.hasBand = true;
     });
 }
 
@@ -197,44 +223,87 @@ void SlabPipeline::buildLayer(int k0, int k1, FloatTree& tree)
     const std::size_t n = mInfo.sliceVoxels();
     const bool all = mOpt.keepsEverything();
 
-    // kept[k - k0][p]: the voxel is active (band within the halo along z too).
-    std::vector<std::vector<uint8_t>> kept(std::size_t(k1 - k0));
+    // mKept[k - k0][p]: the voxel is active (band within the halo along z too).
+    mKept.resize(std::size_t(k1 - k0));
     if (!all) {
         tbb::parallel_for(k0, k1, [&](int k) {
-            std::vector<uint8_t>& out = kept[std::size_t(k - k0)];
-            out = slice(k).bandXY;
+            std::vector<uint8_t>& out = mKept[std::size_t(k - k0)];
+            out.assign(slice(k).bandXY.begin(), slice(k).bandXY.end());
             for (int z = std::max(0, k - h); z <= std::min(mInfo.nz - 1, k + h); ++z) {
                 if (z == k) continue;
-                const std::vector<uint8_t>& b = slice(z).bandXY;
-                for (std::size_t p = 0; p < n; ++p) out[p] |= b[p];
+                const uint8_t* b = slice(z).bandXY.data();
+                uint8_t* o = out.data();
+                for (std::size_t p = 0; p < n; ++p) o[p] |= b[p];
             }
         });
     }
 
+    // One leaf per 8x8 column of the layer: a leaf whose 512 voxels are all kept with one
+    // value becomes an active tile at once (a solid interior would otherwise hold every
+    // leaf until a final prune), one with nothing kept and nothing inside is not made.
+    struct Column {
+        std::unique_ptr<LeafT> leaf;
+        bool tile = false;
+        float tileValue = 0.f;
+    };
     const int bx = (nx + kLeaf - 1) / kLeaf, by = (ny + kLeaf - 1) / kLeaf;
-    std::vector<std::unique_ptr<LeafT>> leaves(std::size_t(bx) * by);
+    std::vector<Column> columns(std::size_t(bx) * by);
     const float upper = mOpt.upper;
+    const bool fullDepth = k1 - k0 == kLeaf;
     tbb::parallel_for(0, bx * by, [&](int c) {
         const int x0 = (c % bx) * kLeaf, y0 = (c / bx) * kLeaf;
-        std::unique_ptr<LeafT> leaf;
+        const int x1 = std::min(nx, x0 + kLeaf), y1 = std::min(ny, y0 + kLeaf);
+        const bool fullColumn = fullDepth && x1 - x0 == kLeaf && y1 - y0 == kLeaf;
+        int keptCount = 0, insideCount = 0;
+        bool constant = true;
+        const float first = slice(k0).values[std::size_t(y0) * nx + x0];
         for (int k = k0; k < k1; ++k) {
-            const std::vector<float>& v = slice(k).values;
-            for (int j = y0; j < std::min(ny, y0 + kLeaf); ++j) {
-                for (int i = x0; i < std::min(nx, x0 + kLeaf); ++i) {
+            const float* v = slice(k).values.data();
+            const uint8_t* kept = all ? nullptr : mKept[std::size_t(k - k0)].data();
+            for (int j = y0; j < y1; ++j)
+                for (int i = x0; i < x1; ++i) {
                     const std::size_t p = std::size_t(j) * nx + i;
-                    const bool on = all || kept[std::size_t(k - k0)][p];
-                    if (!on && !(v[p] > upper)) continue;
-                    if (!leaf) leaf = std::make_unique<LeafT>(Coord(x0, y0, k0), 0.f, false);
-                    const openvdb::Index offset = LeafT::coordToOffset(Coord(i, j, k));
-                    if (on) leaf->setValueOn(offset, v[p]);
-                    else leaf->setValueOff(offset, kInsideMark);
+                    const bool on = all || kept[p];
+                    keptCount += on;
+                    insideCount += !on && v[p] > upper;
+                    constant &= v[p] == first;
                 }
-            }
         }
-        leaves[std::size_t(c)] = std::move(leaf);
+        Column& col = columns[std::size_t(c)];
+        if (keptCount == 0 && insideCount == 0) return;
+        if (fullColumn && constant && keptCount == kLeaf * kLeaf * kLeaf) {
+            col.tile = true;
+            col.tileValue = first;
+            return;
+        }
+        col.leaf = std::make_unique<LeafT>(Coord(x0, y0, k0), 0.f, false);
+        float* data = col.leaf->buffer().data();
+        auto& mask = col.leaf->getValueMask();
+        for (int k = k0; k < k1; ++k) {
+            const float* v = slice(k).values.data();
+            const uint8_t* kept = all ? nullptr : mKept[std::size_t(k - k0)].data();
+            for (int j = y0; j < y1; ++j)
+                for (int i = x0; i < x1; ++i) {
+                    const std::size_t p = std::size_t(j) * nx + i;
+                    const openvdb::Index offset = LeafT::coordToOffset(Coord(i, j, k));
+                    if (all || kept[p]) {
+                        data[offset] = v[p];
+                        mask.setOn(offset);
+                    } else if (v[p] > upper) {
+                        data[offset] = kInsideMark;
+                    }
+                }
+        }
     });
-    for (auto& leaf : leaves)
-        if (leaf) tree.addLeaf(leaf.release());
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+        Column& col = columns[c];
+        if (col.leaf) {
+            tree.addLeaf(col.leaf.release());
+        } else if (col.tile) {
+            const Coord origin(int(c % std::size_t(bx)) * kLeaf, int(c / std::size_t(bx)) * kLeaf, k0);
+            tree.addTile(/*level=*/1, origin, col.tileValue, /*active=*/true);
+        }
+    }
 }
 
 FloatTree::Ptr SlabPipeline::run(BuildReport& report)
@@ -254,8 +323,7 @@ FloatTree::Ptr SlabPipeline::run(BuildReport& report)
         buildLayer(k0, k1, *tree);
         // Keep what the next slab's band and halo still read.
         const int keepFrom = all ? k1 : k1 - h - 1;
-        for (auto it = mSlices.begin(); it != mSlices.end() && it->first < keepFrom;)
-            it = mSlices.erase(it);
+        for (int k = std::max(0, k0 - h - 1); k < keepFrom; ++k) release(k);
         if (mOpt.progress) mOpt.progress(k1, nz);
     }
 
