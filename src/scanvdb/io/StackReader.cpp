@@ -3,7 +3,6 @@
 #include <scanvdb/core/Error.h>
 
 #include <OpenImageIO/imageio.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cctype>
@@ -134,8 +133,7 @@ StackReader::StackReader(const std::vector<std::string>& files, ChannelChoice ch
 void StackReader::readSlices(int k0, int count, float* out)
 {
     const int nx = mInfo.nx, ny = mInfo.ny;
-    // Slices are separate files: decode them in parallel (decoding dominates a stack's cost).
-    tbb::parallel_for(k0, k0 + count, [&](int k) {
+    for (int k = k0; k < k0 + count; ++k) {
         ImageFile image(mFiles.at(std::size_t(k)), mChannel);
         float* slice = out + std::size_t(k - k0) * mInfo.sliceVoxels();
         image.readRows(0, ny, slice);
@@ -143,7 +141,7 @@ void StackReader::readSlices(int k0, int count, float* out)
         for (int a = 0, b = ny - 1; a < b; ++a, --b)
             std::swap_ranges(slice + std::size_t(a) * nx, slice + std::size_t(a + 1) * nx,
                              slice + std::size_t(b) * nx);
-    });
+    }
 }
 
 } // namespace scanvdb::io

@@ -29,7 +29,9 @@ public:
     const std::string& path() const override { return mPath; }
     const std::vector<std::string>& files() const { return mFiles; }
 
+    /// Thread-safe for disjoint slices: every call opens its own files.
     void readSlices(int k0, int count, float* out) override;
+    bool concurrentSlices() const override { return true; }
 
 private:
     std::vector<std::string> mFiles;

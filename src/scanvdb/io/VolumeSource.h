@@ -50,6 +50,10 @@ public:
     /// Slices are requested in increasing order; readers may rely on that to stream.
     /// Throws scanvdb::Error naming the file (and slice) on a read failure.
     virtual void readSlices(int k0, int count, float* out) = 0;
+
+    /// True when readSlices() may run concurrently for disjoint slices (a stack: one file per
+    /// slice, so decoding parallelises); false for sources read front to back.
+    virtual bool concurrentSlices() const { return false; }
 };
 
 } // namespace scanvdb::io

@@ -82,9 +82,8 @@ void boxReduce2D(const T* in, T* out, int nx, int ny, int r, Op op, std::vector<
 /// fresh multi-megabyte allocations per slice cost more in page faults than the work.
 struct SliceData {
     std::vector<float> values;
-    std::vector<float> min2, max2; ///< 3x3 neighbourhood min and max within the slice
-    std::vector<uint8_t> bandXY;   ///< band test of this slice, dilated by the halo in x and y
-    bool hasMinMax = false, hasBand = false;
+    std::vector<uint8_t> bandXY; ///< band test of this slice, dilated by the halo in x and y
+    bool hasBand = false;
     float lo = 0.f, hi = 0.f;
 };
 
@@ -100,7 +99,6 @@ public:
 private:
     void readUpTo(int kEnd);
     SliceData& slice(int k) { return *mSlices[std::size_t(k)]; }
-    void computeMinMax(int kBegin, int kEnd);
     void computeBand(int kBegin, int kEnd);
     void buildLayer(int k0, int k1, FloatTree& tree);
     void release(int k);
@@ -111,7 +109,6 @@ private:
     std::vector<std::unique_ptr<SliceData>> mSlices; ///< by slice index; null when not held
     std::vector<std::unique_ptr<SliceData>> mPool;
     std::vector<std::vector<uint8_t>> mKept; ///< per slice of the current layer
-    std::vector<float> mChunk;
     int mNextRead = 0;
     float mMin = std::numeric_limits<float>::infinity();
     float mMax = -std::numeric_limits<float>::infinity();
@@ -121,7 +118,7 @@ void SlabPipeline::release(int k)
 {
     auto& held = mSlices[std::size_t(k)];
     if (!held) return;
-    held->hasMinMax = held->hasBand = false;
+    held->hasBand = false;
     mPool.push_back(std::move(held));
 }
 
@@ -129,10 +126,8 @@ void SlabPipeline::readUpTo(int kEnd)
 {
     kEnd = std::min(kEnd, mInfo.nz);
     if (kEnd <= mNextRead) return;
-    const int k0 = mNextRead, count = kEnd - k0;
+    const int k0 = mNextRead;
     const std::size_t n = mInfo.sliceVoxels();
-    mChunk.resize(n * std::size_t(count));
-    mSource.readSlices(k0, count, mChunk.data());
     for (int k = k0; k < kEnd; ++k) {
         if (mPool.empty()) {
             mSlices[std::size_t(k)] = std::make_unique<SliceData>();
@@ -140,53 +135,44 @@ void SlabPipeline::readUpTo(int kEnd)
             mSlices[std::size_t(k)] = std::move(mPool.back());
             mPool.pop_back();
         }
+        slice(k).values.resize(n);
     }
-    tbb::parallel_for(k0, kEnd, [&](int k) {
+    // Each slice is read straight into its own buffer, in parallel where the source allows.
+    auto mapSlice = [&](int k) {
         SliceData& s = slice(k);
-        s.values.resize(n);
-        const float* stored = mChunk.data() + n * std::size_t(k - k0);
         const double scale = mOpt.mapping.scale, offset = mOpt.mapping.offset;
         float lo = std::numeric_limits<float>::infinity(), hi = -lo;
         for (std::size_t p = 0; p < n; ++p) {
-            if (!std::isfinite(stored[p])) {
+            const float stored = s.values[p];
+            if (!std::isfinite(stored)) {
                 const int i = int(p % mInfo.nx), j = int(p / mInfo.nx);
                 throw Error(mSource.path(), "slice " + std::to_string(k) + " voxel (" +
                                                 std::to_string(i) + ", " + std::to_string(j) +
-                                                ") holds " + (std::isnan(stored[p]) ? "NaN" : "Inf") +
+                                                ") holds " + (std::isnan(stored) ? "NaN" : "Inf") +
                                                 "; non-finite samples are refused");
             }
-            const float v = float(double(stored[p]) * scale + offset);
+            const float v = float(double(stored) * scale + offset);
             s.values[p] = v;
             lo = std::min(lo, v);
             hi = std::max(hi, v);
         }
         s.lo = lo;
         s.hi = hi;
-    });
+    };
+    if (mSource.concurrentSlices()) {
+        tbb::parallel_for(k0, kEnd, [&](int k) {
+            mSource.readSlices(k, 1, slice(k).values.data());
+            mapSlice(k);
+        });
+    } else {
+        for (int k = k0; k < kEnd; ++k) mSource.readSlices(k, 1, slice(k).values.data());
+        tbb::parallel_for(k0, kEnd, mapSlice);
+    }
     for (int k = k0; k < kEnd; ++k) {
         mMin = std::min(mMin, slice(k).lo);
         mMax = std::max(mMax, slice(k).hi);
     }
     mNextRead = kEnd;
-}
-
-void SlabPipeline::computeMinMax(int kBegin, int kEnd)
-{
-    kBegin = std::max(kBegin, 0);
-    kEnd = std::min(kEnd, mInfo.nz);
-    tbb::parallel_for(kBegin, kEnd, [&](int k) {
-        SliceData& s = slice(k);
-        if (s.hasMinMax) return;
-        const std::size_t n = mInfo.sliceVoxels();
-        thread_local std::vector<float> tmp;
-        s.min2.resize(n);
-        s.max2.resize(n);
-        boxReduce2D(s.values.data(), s.min2.data(), mInfo.nx, mInfo.ny, 1,
-                    [](float a, float b) { return std::min(a, b); }, tmp);
-        boxReduce2D(s.values.data(), s.max2.data(), mInfo.nx, mInfo.ny, 1,
-                    [](float a, float b) { return std::max(a, b); }, tmp);
-        s.hasMinMax = true;
-    });
 }
 
 void SlabPipeline::computeBand(int kBegin, int kEnd)
@@ -197,22 +183,31 @@ void SlabPipeline::computeBand(int kBegin, int kEnd)
         SliceData& s = slice(k);
         if (s.hasBand) return;
         const std::size_t n = mInfo.sliceVoxels();
-        thread_local std::vector<uint8_t> band, tmp;
-        band.resize(n);
-        // The 3x3x3 range is the 3x3 ranges of this slice and its neighbours along z.
-        const float* lo3[3] = {s.min2.data(), s.min2.data(), s.min2.data()};
-        const float* hi3[3] = {s.max2.data(), s.max2.data(), s.max2.data()};
-        if (k > 0) lo3[0] = slice(k - 1).min2.data(), hi3[0] = slice(k - 1).max2.data();
-        if (k + 1 < mInfo.nz) lo3[2] = slice(k + 1).min2.data(), hi3[2] = slice(k + 1).max2.data();
-        const float lower = mOpt.lower, upper = mOpt.upper;
+        // The 3x3x3 range: min and max along z over k-1..k+1 first, then 3x3 in the slice.
+        // Transient per-thread buffers: only the band is kept per slice.
+        thread_local std::vector<float> zlo, zhi, lo, hi, tmpf;
+        thread_local std::vector<uint8_t> band, tmpb;
+        zlo.resize(n);
+        zhi.resize(n);
+        const float* a = slice(std::max(0, k - 1)).values.data();
+        const float* b = s.values.data();
+        const float* c = slice(std::min(mInfo.nz - 1, k + 1)).values.data();
         for (std::size_t p = 0; p < n; ++p) {
-            const float lo = std::min(std::min(lo3[0][p], lo3[1][p]), lo3[2][p]);
-            const float hi = std::max(std::max(hi3[0][p], hi3[1][p]), hi3[2][p]);
-            band[p] = uint8_t((lo <= upper) & (hi >= lower));
+            zlo[p] = std::min(std::min(a[p], b[p]), c[p]);
+            zhi[p] = std::max(std::max(a[p], b[p]), c[p]);
         }
+        lo.resize(n);
+        hi.resize(n);
+        boxReduce2D(zlo.data(), lo.data(), mInfo.nx, mInfo.ny, 1,
+                    [](float x, float y) { return std::min(x, y); }, tmpf);
+        boxReduce2D(zhi.data(), hi.data(), mInfo.nx, mInfo.ny, 1,
+                    [](float x, float y) { return std::max(x, y); }, tmpf);
+        band.resize(n);
+        const float lower = mOpt.lower, upper = mOpt.upper;
+        for (std::size_t p = 0; p < n; ++p) band[p] = uint8_t((lo[p] <= upper) & (hi[p] >= lower));
         s.bandXY.resize(n);
         boxReduce2D(band.data(), s.bandXY.data(), mInfo.nx, mInfo.ny, mOpt.halo,
-                    [](uint8_t a, uint8_t b) { return uint8_t(a | b); }, tmp);
+                    [](uint8_t x, uint8_t y) { return uint8_t(x | y); }, tmpb);
         s.hasBand = true;
     });
 }
@@ -317,12 +312,12 @@ FloatTree::Ptr SlabPipeline::run(BuildReport& report)
             readUpTo(k1);
         } else {
             readUpTo(k1 + h + 1);
-            computeMinMax(k0 - h - 1, k1 + h + 1);
             computeBand(k0 - h, k1 + h);
         }
         buildLayer(k0, k1, *tree);
-        // Keep what the next slab's band and halo still read.
-        const int keepFrom = all ? k1 : k1 - h - 1;
+        // Keep what the next slab still reads: the bands of its halo (from k1 - h) and the
+        // values its first new band test reads (slice k1 + h - 1).
+        const int keepFrom = all ? k1 : std::min(k1 - h, k1 + h - 1);
         for (int k = std::max(0, k0 - h - 1); k < keepFrom; ++k) release(k);
         if (mOpt.progress) mOpt.progress(k1, nz);
     }
