@@ -8,14 +8,22 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/Version.h>
 #include <scanvdb/io/AtomicOutput.h>
+#include <scanvdb/io/MeshWriter.h>
+#include <scanvdb/io/NanoVdbWriter.h>
 #include <scanvdb/io/SourceFactory.h>
 #include <scanvdb/io/VdbFile.h>
 #include <scanvdb/volume/GridBuilder.h>
+#include <scanvdb/volume/IsoMesh.h>
+#include <scanvdb/volume/LevelSetBuilder.h>
+#include <scanvdb/volume/NormalGrid.h>
 
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <string>
+#include <vector>
 
 namespace scanvdb::cli {
 
@@ -39,7 +47,44 @@ struct ConvertOptions {
     std::string compression = "blosc";
     bool half = false;
     bool force = false;
+    std::optional<double> levelSetIso, meshIso;
+    double adaptivity = 0.0;
+    std::string mesh, nanovdb;
+    bool normals = false;
+    std::string up = "z";
 };
+
+/// A CLI11 validator from one of the strict parsers (the message is the parser's).
+const CLI::Validator kFinite(
+    [](std::string& text) -> std::string {
+        try {
+            parseNumber(text, "value");
+        } catch (const Error& e) {
+            return e.what();
+        }
+        return {};
+    },
+    "FINITE");
+
+/// --up y: the world turned so that the scan's z axis (scanvdb's up, Blender's) becomes +Y
+/// (Houdini's up): (x, y, z) -> (x, z, -y), a rotation of -90 degrees about x.
+void makeYUp(openvdb::GridBase& grid)
+{
+    openvdb::math::Transform::Ptr xform = grid.transform().copy();
+    xform->postRotate(-M_PI / 2.0, openvdb::math::X_AXIS);
+    grid.setTransform(xform);
+}
+
+/// The iso-value must lie where the grid keeps exact values, or the surface would follow the
+/// edge of the kept region instead of the data.
+void checkIsoInBand(double iso, const volume::BuildOptions& b, const std::string& option)
+{
+    if (iso < b.lower || iso > b.upper) {
+        throw Error(option, "iso-value " + std::to_string(iso) + " lies outside the kept band [" +
+                                std::to_string(b.lower) + ", " + std::to_string(b.upper) +
+                                "] (widen it with --threshold or --iso-range)");
+    }
+}
 
 std::string mebibytes(std::size_t bytes)
 {
@@ -119,8 +164,18 @@ void runConvert(const ConvertOptions& o)
     volume::BuildOptions build = buildOptions(o, info);
     const io::Compression compression = io::parseCompression(o.compression);
 
-    // Fail on the output before spending time on the conversion.
+    const std::optional<double> meshIso = o.meshIso ? o.meshIso : o.levelSetIso;
+    if (!o.mesh.empty() && !meshIso)
+        throw Error("--mesh", "needs an iso-value: give --mesh-iso or --levelset");
+    if (o.meshIso && o.mesh.empty()) throw Error("--mesh-iso", "only applies with --mesh");
+    if (!o.mesh.empty()) io::meshFormatFromPath(o.mesh);
+    if (o.levelSetIso) checkIsoInBand(*o.levelSetIso, build, "--levelset");
+    if (meshIso && !o.mesh.empty()) checkIsoInBand(*meshIso, build, "--mesh-iso");
+
+    // Fail on the outputs before spending time on the conversion.
     { io::AtomicOutput probe(o.output, o.force); }
+    if (!o.mesh.empty()) io::AtomicOutput probe(o.mesh, o.force);
+    if (!o.nanovdb.empty()) io::AtomicOutput probe(o.nanovdb, o.force);
 
     ProgressBar bar("converting");
     build.progress = [&bar](int done, int total) { bar.update(done, total); };
@@ -141,13 +196,63 @@ void runConvert(const ConvertOptions& o)
     grid->insertMeta("band_lower", openvdb::FloatMetadata(build.lower));
     grid->insertMeta("band_upper", openvdb::FloatMetadata(build.upper));
     grid->insertMeta("halo", openvdb::Int32Metadata(build.halo));
+    grid->insertMeta("up_axis", openvdb::StringMetadata(o.up));
+    if (o.up == "y") makeYUp(*grid);
+
+    openvdb::GridPtrVec grids{grid};
+    std::vector<openvdb::FloatGrid::ConstPtr> nanoGrids{grid};
+    std::string extra;
+    if (o.levelSetIso) {
+        volume::LevelSetOptions ls;
+        ls.iso = float(*o.levelSetIso);
+        openvdb::FloatGrid::Ptr surface = volume::buildLevelSet(*grid, ls);
+        surface->setSaveFloatAsHalf(o.half);
+        surface->insertMeta("scanvdb_version", openvdb::StringMetadata(kVersion));
+        surface->insertMeta("up_axis", openvdb::StringMetadata(o.up));
+        grids.push_back(surface);
+        nanoGrids.push_back(surface);
+        char buf[160];
+        std::snprintf(buf, sizeof(buf), "grid 'surface': level set of iso %g, %llu active voxels, "
+                      "voxel %g, half width %g voxels\n", ls.iso,
+                      (unsigned long long)surface->activeVoxelCount(), surface->voxelSize()[0],
+                      ls.halfWidth);
+        extra += buf;
+    }
+    if (o.normals) {
+        openvdb::Vec3SGrid::Ptr normals = volume::buildNormalGrid(*grid);
+        normals->setSaveFloatAsHalf(o.half);
+        grids.push_back(normals);
+        char buf[120];
+        std::snprintf(buf, sizeof(buf), "grid 'normal': outward unit normals, %llu active voxels\n",
+                      (unsigned long long)normals->activeVoxelCount());
+        extra += buf;
+    }
+    if (!o.mesh.empty()) {
+        const volume::IsoMesh mesh = volume::extractIsoMesh(*grid, float(*meshIso), o.adaptivity);
+        io::MeshWriteOptions mo;
+        // OBJ is Y-up: a Z-up world goes in as (x, z, -y), a Y-up world (--up y) as it is.
+        mo.zUpToYUp = io::meshFormatFromPath(o.mesh) == io::MeshFormat::Obj && o.up == "z";
+        mo.overwrite = o.force;
+        mo.comment = std::string("scanvdb ") + kVersion + " iso " + std::to_string(*meshIso) +
+                     " of " + source->path();
+        io::writeMesh(o.mesh, mesh, mo);
+        char buf[160];
+        std::snprintf(buf, sizeof(buf), "mesh: %zu vertices, %zu faces at iso %g -> %s\n",
+                      mesh.points.size(), mesh.faceCount(), *meshIso, o.mesh.c_str());
+        extra += buf;
+    }
+    if (!o.nanovdb.empty()) {
+        io::writeNanoVdb(o.nanovdb, nanoGrids, o.force);
+        extra += "nanovdb: " + std::to_string(nanoGrids.size()) + " float grid(s) -> " +
+                 o.nanovdb + "\n";
+    }
 
     openvdb::MetaMap fileMeta;
     fileMeta.insertMeta("creator", openvdb::StringMetadata(std::string("scanvdb ") + kVersion));
     io::VdbWriteOptions wo;
     wo.compression = compression;
     wo.overwrite = o.force;
-    io::writeVdb(o.output, {grid}, fileMeta, wo);
+    io::writeVdb(o.output, grids, fileMeta, wo);
 
     const double total = double(info.sliceVoxels()) * info.nz;
     std::printf("%s: %s %dx%dx%d %s (%s) -> %s\n", source->path().c_str(), info.format.c_str(),
@@ -163,6 +268,7 @@ void runConvert(const ConvertOptions& o)
                 mebibytes(report.memoryBytes).c_str(),
                 100.0 * double(report.memoryBytes) / double(report.denseBytes),
                 mebibytes(report.denseBytes).c_str(), report.seconds);
+    std::fputs(extra.c_str(), stdout);
 }
 
 } // namespace
@@ -207,13 +313,34 @@ void addConvertCommand(CLI::App& app)
         ->check(CLI::IsMember({"blosc", "zip", "none"}))
         ->capture_default_str();
     cmd->add_flag("--half", opt->half, "Save values as half float (half the file)");
-    cmd->add_flag("-f,--force", opt->force, "Overwrite an existing output");
+    cmd->add_flag("-f,--force", opt->force, "Overwrite existing outputs");
+    auto* interchange = cmd->add_option_group("interchange", "Grids and files for Blender, Houdini "
+                                                             "and GPU renderers (docs/INTERCHANGE.md)");
+    interchange->add_option("--levelset", opt->levelSetIso,
+                            "Add the level set 'surface' (negative inside) of iso-value ISO")
+        ->check(kFinite);
+    interchange->add_option("--mesh", opt->mesh, "Write the iso-surface as a mesh (.obj or .ply)");
+    interchange->add_option("--mesh-iso", opt->meshIso, "Iso-value of --mesh (default: --levelset's)")
+        ->check(kFinite);
+    interchange->add_option("--adaptivity", opt->adaptivity,
+                            "Mesh simplification: 0 keeps every voxel's quad, 1 merges most")
+        ->check(kFinite & CLI::Range(0.0, 1.0))
+        ->capture_default_str();
+    interchange->add_option("--nanovdb", opt->nanovdb, "Also write the float grids as NanoVDB (.nvdb)");
+    interchange->add_flag("--normals", opt->normals,
+                          "Add the Vec3 grid 'normal': outward unit normals -grad/|grad| (world)");
+    interchange->add_option("--up", opt->up, "World up axis: z (scanvdb, Blender) or y (Houdini; "
+                                             "turns the world so the scan's z becomes +Y)")
+        ->check(CLI::IsMember({"z", "y"}))
+        ->capture_default_str();
     cmd->footer("Examples:\n"
                 "  scanvdb convert skull.png --tile 256x256 --slices 100 -o skull.vdb\n"
                 "  scanvdb convert slices/ --spacing 0.5,0.5,2.5 -o ct.vdb\n"
                 "  scanvdb convert ct.raw --raw 512,512,300 --type i16 --raw-values "
                 "--threshold -500 -o ct.vdb\n"
-                "  scanvdb convert brainsmall.den -o head.vdb");
+                "  scanvdb convert brainsmall.den -o head.vdb\n"
+                "  scanvdb convert brainsmall.den --levelset 0.3 --mesh head.obj --nanovdb "
+                "head.nvdb --normals -o head.vdb");
     cmd->callback([opt] { runConvert(*opt); });
 }
 

@@ -1,0 +1,110 @@
+/// @file MeshWriter.cpp
+/// @brief OBJ (text) and binary PLY: the two mesh formats every DCC tool imports.
+
+#include <scanvdb/io/MeshWriter.h>
+
+#include <scanvdb/core/Error.h>
+#include <scanvdb/io/AtomicOutput.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+namespace scanvdb::io {
+
+namespace {
+
+struct FileCloser {
+    void operator()(std::FILE* f) const
+    {
+        if (f) std::fclose(f);
+    }
+};
+using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
+
+void writeObj(std::FILE* f, const volume::IsoMesh& mesh, const MeshWriteOptions& o)
+{
+    if (!o.comment.empty()) std::fprintf(f, "# %s\n", o.comment.c_str());
+    std::fprintf(f, "# %zu vertices, %zu faces; axes: %s\n", mesh.points.size(), mesh.faceCount(),
+                 o.zUpToYUp ? "Y-up (x, z, -y of the Z-up world)" : "world (x, y, z)");
+    for (const auto& p : mesh.points) {
+        const openvdb::Vec3s v = fileCoordinates(p, o);
+        std::fprintf(f, "v %.9g %.9g %.9g\n", v[0], v[1], v[2]);
+    }
+    for (const auto& q : mesh.quads)
+        std::fprintf(f, "f %u %u %u %u\n", q[0] + 1, q[1] + 1, q[2] + 1, q[3] + 1);
+    for (const auto& t : mesh.triangles)
+        std::fprintf(f, "f %u %u %u\n", t[0] + 1, t[1] + 1, t[2] + 1);
+}
+
+template <typename T>
+void put(std::vector<char>& buf, T value)
+{
+    char bytes[sizeof(T)];
+    std::memcpy(bytes, &value, sizeof(T)); // x86-64 and every target Debian ships: little endian
+    buf.insert(buf.end(), bytes, bytes + sizeof(T));
+}
+
+void writePly(std::FILE* f, const volume::IsoMesh& mesh, const MeshWriteOptions& o)
+{
+    std::fprintf(f, "ply\nformat binary_little_endian 1.0\n");
+    if (!o.comment.empty()) std::fprintf(f, "comment %s\n", o.comment.c_str());
+    std::fprintf(f, "element vertex %zu\nproperty float x\nproperty float y\nproperty float z\n"
+                    "element face %zu\nproperty list uchar int vertex_indices\nend_header\n",
+                 mesh.points.size(), mesh.faceCount());
+    std::vector<char> buf;
+    buf.reserve(mesh.points.size() * 12 + mesh.quads.size() * 17 + mesh.triangles.size() * 13);
+    for (const auto& p : mesh.points) {
+        const openvdb::Vec3s v = fileCoordinates(p, o);
+        for (int a = 0; a < 3; ++a) put(buf, v[a]);
+    }
+    for (const auto& q : mesh.quads) {
+        put(buf, uint8_t(4));
+        for (int a = 0; a < 4; ++a) put(buf, int32_t(q[a]));
+    }
+    for (const auto& t : mesh.triangles) {
+        put(buf, uint8_t(3));
+        for (int a = 0; a < 3; ++a) put(buf, int32_t(t[a]));
+    }
+    std::fwrite(buf.data(), 1, buf.size(), f);
+}
+
+} // namespace
+
+MeshFormat meshFormatFromPath(const std::filesystem::path& path)
+{
+    std::string ext = path.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    if (ext == ".obj") return MeshFormat::Obj;
+    if (ext == ".ply") return MeshFormat::Ply;
+    throw Error(path.string(), "unknown mesh format (use .obj or .ply)");
+}
+
+openvdb::Vec3s fileCoordinates(const openvdb::Vec3s& world, const MeshWriteOptions& options)
+{
+    return options.zUpToYUp ? openvdb::Vec3s(world[0], world[2], -world[1]) : world;
+}
+
+void writeMesh(const std::filesystem::path& path, const volume::IsoMesh& mesh,
+               const MeshWriteOptions& options)
+{
+    const MeshFormat format = meshFormatFromPath(path);
+    AtomicOutput out(path, options.overwrite);
+    {
+        FilePtr f(std::fopen(out.tempPath().c_str(), "wb"));
+        if (!f) throw Error(path.string(), std::string("cannot write: ") + std::strerror(errno));
+        if (format == MeshFormat::Obj) writeObj(f.get(), mesh, options);
+        else writePly(f.get(), mesh, options);
+        const bool failed = std::ferror(f.get()) != 0;
+        if (std::fclose(f.release()) != 0 || failed)
+            throw Error(path.string(), "write failed (disk full?)");
+    }
+    out.commit();
+}
+
+} // namespace scanvdb::io
