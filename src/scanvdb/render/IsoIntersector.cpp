@@ -1,0 +1,490 @@
+/// @file IsoIntersector.cpp
+/// @brief Space-skipping march, exact trilinear cell walk and bracketed refinement.
+
+#include "scanvdb/render/IsoIntersector.h"
+
+#include "scanvdb/core/Error.h"
+
+#include <algorithm>
+#include <cfloat>
+#include <cmath>
+#include <limits>
+
+namespace scanvdb::render {
+
+namespace {
+
+constexpr double Inf = std::numeric_limits<double>::infinity();
+
+/// Non-finite values read as far below any iso-value, so they never start a surface and
+/// never turn into NaN in an interpolation.
+inline float finiteOrLow(float v) { return std::isfinite(v) ? v : -FLT_MAX; }
+
+/// First root in [x0, x1] of a function increasing through zero there (g(x0) < 0 <= g(x1)),
+/// by the Illinois variant of regula falsi, to an absolute tolerance @a tol.
+template<typename Func>
+double illinois(Func g, double x0, double g0, double x1, double g1, double tol, int maxIter);
+
+/// A 3D DDA over cubic cells of edge 2^Log2 voxels along an index ray, visiting each cell the
+/// ray crosses in [t0, t1] with its entry and exit parameters, in order. Robust to zero
+/// direction components; bounded by a step count so it always terminates.
+template<int Log2>
+class CellWalk {
+public:
+    CellWalk(const openvdb::Vec3d& origin, const openvdb::Vec3d& dir, double t0, double t1);
+    /// The current cell and its span; false once past t1.
+    bool valid() const { return mT < mT1 && mSteps >= 0; }
+    const openvdb::Coord& cell() const { return mCell; }
+    double tEnter() const { return mT; }
+    double tExit() const { return std::min(mT1, std::min(mNext[0], std::min(mNext[1], mNext[2]))); }
+    void step();
+
+private:
+    openvdb::Coord mCell;
+    int mStep[3];
+    double mNext[3], mDelta[3];
+    double mT, mT1;
+    int mSteps;
+};
+
+} // namespace
+
+Refine
+parseRefine(const std::string& name)
+{
+    if (name == "none") return Refine::None;
+    if (name == "bisect") return Refine::Bisect;
+    if (name == "secant") return Refine::Secant;
+    if (name == "exact") return Refine::Exact;
+    throw Error("refine", "unknown refinement \"" + name + "\" (expected none, bisect, secant or exact)");
+}
+
+March
+parseMarch(const std::string& name)
+{
+    if (name == "fixed") return March::Fixed;
+    if (name == "hdda") return March::Hdda;
+    if (name == "hddarange") return March::HddaRange;
+    throw Error("march", "unknown march \"" + name + "\" (expected fixed, hdda or hddarange)");
+}
+
+const char*
+refineName(Refine refine)
+{
+    switch (refine) {
+    case Refine::None: return "none";
+    case Refine::Bisect: return "bisect";
+    case Refine::Secant: return "secant";
+    case Refine::Exact: return "exact";
+    }
+    return "unknown";
+}
+
+const char*
+marchName(March march)
+{
+    switch (march) {
+    case March::Fixed: return "fixed";
+    case March::Hdda: return "hdda";
+    case March::HddaRange: return "hddarange";
+    }
+    return "unknown";
+}
+
+IsoIntersector::IsoIntersector(const VolumeScene& scene, const IsoSettings& settings)
+    : mScene(&scene)
+    , mSettings(settings)
+    , mAcc(scene.grid().getConstAccessor())
+    , mTopoAcc(scene.dilatedTopology())
+{
+    if (!(mSettings.step > 0.0) || !std::isfinite(mSettings.step)) mSettings.step = 0.5;
+    mSettings.step = std::max(mSettings.step, 1e-3);
+    mSettings.fixedSteps = std::max(mSettings.fixedSteps, 1);
+    if (mSettings.marchFilter == FilterKind::BSpline ||
+        mSettings.refineFilter == FilterKind::BSpline) {
+        mCoeffAcc = std::make_unique<FloatAccessor>(scene.bsplineCoefficients().getConstAccessor());
+    }
+}
+
+IsoIntersector::IsoIntersector(const IsoIntersector& other)
+    : mScene(other.mScene)
+    , mSettings(other.mSettings)
+    , mAcc(other.mScene->grid().getConstAccessor())
+    , mTopoAcc(other.mScene->dilatedTopology())
+{
+    if (other.mCoeffAcc) {
+        mCoeffAcc = std::make_unique<FloatAccessor>(
+            mScene->bsplineCoefficients().getConstAccessor());
+    }
+}
+
+IsoIntersector::~IsoIntersector() = default;
+
+std::optional<IsoHit>
+IsoIntersector::intersect(const Ray& worldRay, int* samples)
+{
+    mCount = 0;
+    struct CountOnExit {
+        int* out; const int& count;
+        ~CountOnExit() { if (out) *out += count; }
+    } countOnExit{samples, mCount};
+
+    if (mScene->empty()) return std::nullopt;
+    const openvdb::Vec3d& eye = worldRay.eye();
+    const openvdb::Vec3d& dir = worldRay.dir();
+    if (!eye.isFinite() || !dir.isFinite() || dir.lengthSqr() == 0.0) return std::nullopt;
+
+    const auto& xform = mScene->grid().transform();
+    IndexRay ray;
+    ray.origin = xform.worldToIndex(eye);
+    ray.dir = xform.baseMap()->applyInverseJacobian(dir);
+    ray.speed = ray.dir.length();
+    if (!ray.origin.isFinite() || !ray.dir.isFinite() || !(ray.speed > 0.0)) return std::nullopt;
+
+    double t0 = worldRay.t0(), t1 = worldRay.t1();
+    if (std::isnan(t0) || std::isnan(t1)) return std::nullopt;
+    if (!clipToBox(ray, t0, t1)) return std::nullopt;
+
+    // March from the box entry (local parameter u = t - t0): a far eye (1e30 away) would
+    // otherwise leave no precision for the steps, and OpenVDB's DDA stalls when t + dt == t.
+    const double tBase = t0;
+    ray.origin += tBase * ray.dir;
+    t1 -= tBase;
+    t0 = 0.0;
+
+    const float iso = mSettings.iso;
+    auto makeHit = [&](double u, bool inside) {
+        IsoHit hit;
+        hit.t = tBase + u;
+        hit.index = ray.origin + u * ray.dir;
+        hit.world = xform.indexToWorld(hit.index);
+        hit.enteredInside = inside;
+        return hit;
+    };
+
+    const float f0 = sample(mSettings.marchFilter, ray.origin);
+    if (f0 >= iso) return makeHit(0.0, true);
+
+    const bool exactCells =
+        mSettings.refine == Refine::Exact && mSettings.refineFilter == FilterKind::Linear;
+    std::optional<double> t;
+    if (mSettings.march == March::Fixed) {
+        t = marchSamples(ray, t0, t1);
+    } else {
+        collectSpans(ray, t0, t1);
+        for (const auto& span : mSpans) {
+            t = exactCells ? walkCells(ray, span.t0, span.t1) : marchSamples(ray, span.t0, span.t1);
+            if (t) break;
+        }
+    }
+    if (!t || !std::isfinite(*t)) return std::nullopt;
+    return makeHit(*t, false);
+}
+
+float
+IsoIntersector::sample(FilterKind kind, const openvdb::Vec3d& p)
+{
+    ++mCount;
+    switch (kind) {
+    case FilterKind::Linear: return finiteOrLow(sampleLinear(p));
+    case FilterKind::CatmullRom: return finiteOrLow(sampleValue(kind, mAcc, p));
+    case FilterKind::BSpline: return finiteOrLow(sampleValue(kind, *mCoeffAcc, p));
+    }
+    return -FLT_MAX;
+}
+
+float
+IsoIntersector::sampleLinear(const openvdb::Vec3d& p)
+{
+    const double fx = std::floor(p.x()), fy = std::floor(p.y()), fz = std::floor(p.z());
+    const openvdb::Coord c{int(fx), int(fy), int(fz)};
+    const double u = p.x() - fx, v = p.y() - fy, w = p.z() - fz;
+    float b[8];
+    loadBlock(mAcc, c, 2, b);
+    for (float& x : b) x = finiteOrLow(x);
+    const double x00 = b[0] + (b[4] - b[0]) * u, x01 = b[1] + (b[5] - b[1]) * u;
+    const double x10 = b[2] + (b[6] - b[2]) * u, x11 = b[3] + (b[7] - b[3]) * u;
+    const double y0 = x00 + (x10 - x00) * v, y1 = x01 + (x11 - x01) * v;
+    return float(y0 + (y1 - y0) * w);
+}
+
+bool
+IsoIntersector::clipToBox(const IndexRay& ray, double& t0, double& t1) const
+{
+    const openvdb::CoordBBox box = mScene->indexBounds();
+    for (int a = 0; a < 3; ++a) {
+        const double lo = box.min()[a] - 0.5, hi = box.max()[a] + 0.5;
+        if (ray.dir[a] == 0.0) {
+            if (ray.origin[a] < lo || ray.origin[a] > hi) return false;
+            continue;
+        }
+        double ta = (lo - ray.origin[a]) / ray.dir[a], tb = (hi - ray.origin[a]) / ray.dir[a];
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+    }
+    return t0 <= t1 && std::isfinite(t0) && std::isfinite(t1);
+}
+
+void
+IsoIntersector::collectSpans(const IndexRay& ray, double t0, double t1)
+{
+    mSpans.clear();
+    if (mSettings.march == March::Hdda) {
+        using Hdda = openvdb::math::VolumeHDDA<openvdb::BoolTree, Ray, 2>;
+        Ray iray(ray.origin, ray.dir, t0, t1);
+        Hdda hdda;
+        hdda.hits(iray, mTopoAcc, mSpans);
+        for (auto& span : mSpans) {
+            span.t0 = std::max(span.t0, t0);
+            span.t1 = std::min(span.t1, t1);
+        }
+        return;
+    }
+    const float iso = mSettings.iso;
+    for (CellWalk<VolumeScene::BlockLog2> walk(ray.origin, ray.dir, t0, t1); walk.valid(); walk.step()) {
+        const VolumeScene::Range r = mScene->blockRange(walk.cell() << VolumeScene::BlockLog2);
+        if (!(r.min < iso && r.max >= iso)) continue;
+        const double a = walk.tEnter(), b = walk.tExit();
+        if (!mSpans.empty() && mSpans.back().t1 >= a) {
+            mSpans.back().t1 = b;
+        } else {
+            mSpans.emplace_back(a, b);
+        }
+    }
+}
+
+std::optional<double>
+IsoIntersector::marchSamples(const IndexRay& ray, double t0, double t1)
+{
+    const float iso = mSettings.iso;
+    const FilterKind kind = mSettings.marchFilter;
+    const double dt = mSettings.march == March::Fixed ? (t1 - t0) / mSettings.fixedSteps
+                                                      : mSettings.step / ray.speed;
+    if (!(dt > 0.0)) return std::nullopt;
+    double ta = t0;
+    float fa = sample(kind, ray.origin + ta * ray.dir);
+    if (fa >= iso) return ta;
+    const long n = long(std::ceil((t1 - t0) / dt));
+    for (long i = 1; i <= n; ++i) {
+        const double tb = i == n ? t1 : t0 + double(i) * dt;
+        const float fb = sample(kind, ray.origin + tb * ray.dir);
+        if (fb >= iso) return refine(ray, ta, fa, tb, fb, t0, t1);
+        ta = tb;
+        fa = fb;
+    }
+    return std::nullopt;
+}
+
+std::optional<double>
+IsoIntersector::walkCells(const IndexRay& ray, double t0, double t1)
+{
+    for (CellWalk<0> walk(ray.origin, ray.dir, t0, t1); walk.valid(); walk.step()) {
+        if (auto t = cellRoot(ray, walk.cell(), walk.tEnter(), walk.tExit())) return t;
+    }
+    return std::nullopt;
+}
+
+std::optional<double>
+IsoIntersector::cellRoot(const IndexRay& ray, const openvdb::Coord& cell, double ta, double tb)
+{
+    ++mCount;
+    const double iso = mSettings.iso;
+    float b[8];
+    loadBlock(mAcc, cell, 2, b);
+    double c[8], lo = Inf, hi = -Inf;
+    for (int i = 0; i < 8; ++i) {
+        c[i] = double(finiteOrLow(b[i])) - iso;
+        lo = std::min(lo, c[i]);
+        hi = std::max(hi, c[i]);
+    }
+    if (hi < 0.0) return std::nullopt;
+    if (lo >= 0.0) return ta;
+
+    // The trilinear interpolant along p(ta + u) = a + u d is a cubic in u: expand each
+    // corner's product of three linear weights.
+    const openvdb::Vec3d a = ray.origin + ta * ray.dir - cell.asVec3d();
+    const openvdb::Vec3d& d = ray.dir;
+    double k0 = 0, k1 = 0, k2 = 0, k3 = 0;
+    for (int i = 0; i < 8; ++i) {
+        const int ix = (i >> 2) & 1, iy = (i >> 1) & 1, iz = i & 1;
+        const double p0 = ix ? a.x() : 1.0 - a.x(), p1 = ix ? d.x() : -d.x();
+        const double q0 = iy ? a.y() : 1.0 - a.y(), q1 = iy ? d.y() : -d.y();
+        const double r0 = iz ? a.z() : 1.0 - a.z(), r1 = iz ? d.z() : -d.z();
+        k0 += c[i] * p0 * q0 * r0;
+        k1 += c[i] * (p1 * q0 * r0 + p0 * q1 * r0 + p0 * q0 * r1);
+        k2 += c[i] * (p1 * q1 * r0 + p1 * q0 * r1 + p0 * q1 * r1);
+        k3 += c[i] * p1 * q1 * r1;
+    }
+    auto g = [&](double u) { return ((k3 * u + k2) * u + k1) * u + k0; };
+    const double len = tb - ta;
+    const double g0 = g(0.0);
+    if (g0 >= 0.0) return ta;
+
+    // Split [0, len] at the cubic's extrema (roots of 3 k3 u^2 + 2 k2 u + k1) into monotone
+    // pieces; the first piece whose end is at/above zero holds the first root.
+    double cuts[4];
+    int n = 0;
+    cuts[n++] = 0.0;
+    {
+        const double A = 3.0 * k3, B = 2.0 * k2, C = k1;
+        double r[2];
+        int nr = 0;
+        if (A == 0.0) {
+            if (B != 0.0) r[nr++] = -C / B;
+        } else {
+            const double disc = B * B - 4.0 * A * C;
+            if (disc >= 0.0) {
+                const double q = -0.5 * (B + std::copysign(std::sqrt(disc), B));
+                r[nr++] = q / A;
+                if (q != 0.0) r[nr++] = C / q;
+            }
+        }
+        if (nr == 2 && r[0] > r[1]) std::swap(r[0], r[1]);
+        for (int i = 0; i < nr; ++i) {
+            if (std::isfinite(r[i]) && r[i] > 0.0 && r[i] < len) cuts[n++] = r[i];
+        }
+    }
+    cuts[n++] = len;
+    const double tol = 1e-9 / ray.speed;
+    double x0 = 0.0, y0 = g0;
+    for (int i = 1; i < n; ++i) {
+        const double x1 = cuts[i], y1 = g(x1);
+        if (y1 >= 0.0) return ta + illinois(g, x0, y0, x1, y1, tol, 100);
+        x0 = x1;
+        y0 = y1;
+    }
+    return std::nullopt;
+}
+
+double
+IsoIntersector::refine(const IndexRay& ray, double a, float fa, double b, float fb, double tMin,
+                       double tMax)
+{
+    const Refine mode = mSettings.refine;
+    if (mode == Refine::None) return b;
+    if (mode == Refine::Exact && mSettings.refineFilter == FilterKind::Linear) {
+        if (auto t = walkCells(ray, a, b)) return *t;
+        return b;
+    }
+    const float iso = mSettings.iso;
+    const FilterKind kind = mSettings.refineFilter;
+    auto f = [&](double t) { return double(sample(kind, ray.origin + t * ray.dir)) - iso; };
+
+    // The march bracket holds a crossing of the march filter; the refine filter's surface is
+    // near it but may lie just outside: widen the bracket in quarter-voxel steps up to 4
+    // voxels, and keep the march filter's bracket if that finds none.
+    double ga = double(fa) - iso, gb = double(fb) - iso;
+    bool bracketed = true;
+    if (kind != mSettings.marchFilter) {
+        ga = f(a);
+        gb = f(b);
+        const double h = 0.25 / ray.speed;
+        for (int i = 0; i < 16 && gb < 0.0 && b < tMax; ++i) {
+            a = b;
+            ga = gb;
+            b = std::min(b + h, tMax);
+            gb = f(b);
+        }
+        for (int i = 0; i < 16 && ga >= 0.0 && a > tMin; ++i) {
+            b = a;
+            gb = ga;
+            a = std::max(a - h, tMin);
+            ga = f(a);
+        }
+        bracketed = ga < 0.0 && gb >= 0.0;
+    }
+    if (!bracketed) return b;
+    switch (mode) {
+    case Refine::Secant: return a + (b - a) * (-ga / (gb - ga));
+    case Refine::Bisect:
+        for (int i = 0; i < 10; ++i) {
+            const double m = 0.5 * (a + b);
+            const double gm = f(m);
+            if (gm >= 0.0) {
+                b = m;
+            } else {
+                a = m;
+            }
+        }
+        return b;
+    default: return illinois(f, a, ga, b, gb, 1e-6 / ray.speed, 60);
+    }
+}
+
+namespace {
+
+template<typename Func>
+double
+illinois(Func g, double x0, double g0, double x1, double g1, double tol, int maxIter)
+{
+    if (g1 == 0.0) return x1;
+    int side = 0;
+    for (int i = 0; i < maxIter && std::abs(x1 - x0) > tol; ++i) {
+        const double denom = g1 - g0;
+        double x = denom != 0.0 ? x0 - g0 * (x1 - x0) / denom : 0.5 * (x0 + x1);
+        if (!(x > std::min(x0, x1) && x < std::max(x0, x1))) x = 0.5 * (x0 + x1);
+        const double gx = g(x);
+        if (gx >= 0.0) {
+            if (gx == 0.0) return x;
+            x1 = x;
+            g1 = gx;
+            if (side == 1) g0 *= 0.5;
+            side = 1;
+        } else {
+            x0 = x;
+            g0 = gx;
+            if (side == -1) g1 *= 0.5;
+            side = -1;
+        }
+    }
+    return x1;
+}
+
+template<int Log2>
+CellWalk<Log2>::CellWalk(const openvdb::Vec3d& origin, const openvdb::Vec3d& dir, double t0,
+                         double t1)
+    : mT(t0), mT1(t1), mSteps(0)
+{
+    constexpr double size = double(1 << Log2);
+    const openvdb::Vec3d p = origin + t0 * dir;
+    // Enter slightly inside so a start exactly on a face picks the cell the ray goes into.
+    const double nudge = 1e-9 * std::max(1.0, (t1 - t0));
+    const openvdb::Vec3d q = origin + std::min(t0 + nudge, 0.5 * (t0 + t1)) * dir;
+    long total = 0;
+    for (int a = 0; a < 3; ++a) {
+        const double cf = std::floor(q[a] / size);
+        mCell[a] = int(cf);
+        if (dir[a] > 0.0) {
+            mStep[a] = 1;
+            mDelta[a] = size / dir[a];
+            mNext[a] = t0 + ((cf + 1.0) * size - p[a]) / dir[a];
+        } else if (dir[a] < 0.0) {
+            mStep[a] = -1;
+            mDelta[a] = -size / dir[a];
+            mNext[a] = t0 + (cf * size - p[a]) / dir[a];
+        } else {
+            mStep[a] = 0;
+            mDelta[a] = Inf;
+            mNext[a] = Inf;
+        }
+        const double pEnd = (origin + t1 * dir)[a];
+        total += long(std::abs(std::floor(pEnd / size) - cf)) + 1;
+    }
+    mSteps = int(std::min<long>(total + 3, std::numeric_limits<int>::max()));
+}
+
+template<int Log2>
+void
+CellWalk<Log2>::step()
+{
+    const int a = mNext[0] < mNext[1] ? (mNext[0] < mNext[2] ? 0 : 2) : (mNext[1] < mNext[2] ? 1 : 2);
+    mT = std::max(mT, mNext[a]);
+    mCell[a] += mStep[a];
+    mNext[a] += mDelta[a];
+    if (--mSteps < 0 || !std::isfinite(mT)) mT = mT1;
+}
+
+} // namespace
+
+} // namespace scanvdb::render

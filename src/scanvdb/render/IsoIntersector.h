@@ -1,0 +1,112 @@
+#pragma once
+
+/// @file IsoIntersector.h
+/// @brief First crossing of an iso-surface along a ray: a march that skips space which cannot
+/// hold the iso-value, then a refinement onto the surface of a chosen reconstruction filter.
+///
+/// The default (march trilinear samples over leaves whose value range holds the iso-value,
+/// refine onto the Catmull-Rom surface) gives hits at the cubic accuracy floor for close to the
+/// cost of trilinear marching. Exact refinement with the Linear filter instead walks every cell
+/// of the candidate leaves and solves the cubic that the trilinear interpolant is along a ray
+/// (Parker et al. 1998, Marmitt et al. 2004), so no crossing is missed however thin.
+
+#include "scanvdb/render/Filter.h"
+#include "scanvdb/render/VolumeScene.h"
+
+#include <openvdb/math/DDA.h>
+#include <openvdb/math/Ray.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace scanvdb::render {
+
+/// How a crossing bracketed by two march samples is refined.
+/// None: the first sample at/above iso. Bisect: 10 halvings (error <= bracket/1024). Secant:
+/// one linear interpolation between the bracketing values. Exact: the root of the refine
+/// filter to ~1e-6 voxel (Illinois), or for Linear the exact cubic root per cell.
+enum class Refine { None, Bisect, Secant, Exact };
+
+/// Fixed: fixedSteps equal steps across the clipped box (the report's method). Hdda:
+/// OpenVDB's math::VolumeHDDA over the active leaves/tiles dilated by the filter apron (assumes
+/// inactive space reads below iso, true for a background below it). HddaRange: a DDA over 8^3
+/// leaf blocks that skips blocks whose value range, widened by their neighbours, cannot contain
+/// the iso-value (correct for any background and tiles).
+enum class March { Fixed, Hdda, HddaRange };
+
+/// Parse "none", "bisect", "secant", "exact" / "fixed", "hdda", "hddarange"; throw
+/// scanvdb::Error on anything else.
+Refine parseRefine(const std::string& name);
+March parseMarch(const std::string& name);
+const char* refineName(Refine refine);
+const char* marchName(March march);
+
+struct IsoSettings {
+    float iso = 0.5f;
+    /// Index-space distance (voxels) between march samples inside candidate space.
+    double step = 0.5;
+    Refine refine = Refine::Exact;
+    /// Filter sampled while marching (detection only).
+    FilterKind marchFilter = FilterKind::Linear;
+    /// Filter whose iso-surface the hit is refined onto.
+    FilterKind refineFilter = FilterKind::CatmullRom;
+    March march = March::HddaRange;
+    int fixedSteps = 256;
+};
+
+struct IsoHit {
+    /// Ray parameter of the hit: the world distance for a normalised world direction.
+    double t = 0;
+    openvdb::Vec3d world, index;
+    /// The ray's first point inside the box (its entry, or its origin when that lies inside)
+    /// was already at/above iso: a cut-open face or a camera inside the surface. The hit is
+    /// that point; callers count such hits apart.
+    bool enteredInside = false;
+};
+
+/// @warning Not thread-safe (it owns accessors and scratch space): copy one per thread.
+class IsoIntersector {
+public:
+    using Ray = openvdb::math::Ray<double>;
+
+    IsoIntersector(const VolumeScene& scene, const IsoSettings& settings);
+    IsoIntersector(const IsoIntersector& other);
+    IsoIntersector& operator=(const IsoIntersector&) = delete;
+    ~IsoIntersector();
+
+    const IsoSettings& settings() const { return mSettings; }
+
+    /// First crossing (value going from below iso to >= iso; a value exactly == iso is a hit)
+    /// along @a worldRay within [t0, t1] clipped to the active box widened by half a voxel.
+    /// Never throws; nullopt on a miss. Non-finite voxels read as far below iso.
+    /// @param samples if given, incremented by the number of filter evaluations (a cell of the
+    ///        exact trilinear walk counts as one).
+    std::optional<IsoHit> intersect(const Ray& worldRay, int* samples = nullptr);
+
+private:
+    /// The ray in index space: p(t) = mOrigin + t * mDir, t the world ray's parameter.
+    struct IndexRay { openvdb::Vec3d origin, dir; double speed; };
+
+    float sample(FilterKind kind, const openvdb::Vec3d& indexPos);
+    float sampleLinear(const openvdb::Vec3d& indexPos);
+    bool clipToBox(const IndexRay& ray, double& t0, double& t1) const;
+    void collectSpans(const IndexRay& ray, double t0, double t1);
+    std::optional<double> marchSamples(const IndexRay& ray, double t0, double t1);
+    std::optional<double> walkCells(const IndexRay& ray, double t0, double t1);
+    std::optional<double> cellRoot(const IndexRay& ray, const openvdb::Coord& cell, double ta,
+                                   double tb);
+    double refine(const IndexRay& ray, double a, float fa, double b, float fb, double tMin,
+                  double tMax);
+
+    const VolumeScene* mScene;
+    IsoSettings mSettings;
+    FloatAccessor mAcc;
+    std::unique_ptr<FloatAccessor> mCoeffAcc;
+    openvdb::tree::ValueAccessor<const openvdb::BoolTree> mTopoAcc;
+    std::vector<Ray::TimeSpan> mSpans;
+    int mCount = 0;
+};
+
+} // namespace scanvdb::render
