@@ -1,0 +1,174 @@
+/// @file Gradient.cpp
+/// @brief Gradient operators for normals: OpenVDB's ISGradient stencils, analytic filter
+/// gradients, a precomputed gradient grid and the report's hand-written differences.
+
+#include "scanvdb/render/Gradient.h"
+
+#include "scanvdb/core/Error.h"
+
+#include <openvdb/math/Operators.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace scanvdb::render {
+
+namespace {
+
+/// Catmull-Rom weights at offsets -1, 0, 1, 2 around fraction @a t.
+void catmullRomWeights(double t, double w[4]);
+
+/// The report's Listing 5 at @a ijk: (f(x+1) - f(x-1)) / 2 per index axis.
+openvdb::Vec3d handDifference(const FloatAccessor& acc, const openvdb::Coord& ijk);
+
+} // namespace
+
+GradientKind
+parseGradientKind(const std::string& name)
+{
+    if (name == "cd2") return GradientKind::CD2;
+    if (name == "cd4") return GradientKind::CD4;
+    if (name == "cd6") return GradientKind::CD6;
+    if (name == "analytic") return GradientKind::Analytic;
+    if (name == "grid") return GradientKind::Precomputed;
+    if (name == "handfd") return GradientKind::HandFD;
+    throw Error("gradient", "unknown gradient \"" + name +
+                                "\" (expected cd2, cd4, cd6, analytic, grid or handfd)");
+}
+
+const char*
+gradientName(GradientKind kind)
+{
+    switch (kind) {
+    case GradientKind::CD2: return "cd2";
+    case GradientKind::CD4: return "cd4";
+    case GradientKind::CD6: return "cd6";
+    case GradientKind::Analytic: return "analytic";
+    case GradientKind::Precomputed: return "grid";
+    case GradientKind::HandFD: return "handfd";
+    }
+    return "unknown";
+}
+
+GradientSampler::GradientSampler(const VolumeScene& scene, const GradientSettings& settings)
+    : mScene(&scene)
+    , mSettings(settings)
+    , mAcc(scene.grid().getConstAccessor())
+{
+    if (mSettings.kind == GradientKind::Analytic && mSettings.filter == FilterKind::BSpline) {
+        mCoeffAcc = std::make_unique<FloatAccessor>(scene.bsplineCoefficients().getConstAccessor());
+    }
+    if (mSettings.kind == GradientKind::Precomputed) {
+        mGradAcc = std::make_unique<openvdb::Vec3SGrid::ConstAccessor>(
+            scene.gradientGrid().getConstAccessor());
+    }
+}
+
+GradientSampler::GradientSampler(const GradientSampler& other)
+    : GradientSampler(*other.mScene, other.mSettings)
+{
+}
+
+GradientSampler::~GradientSampler() = default;
+
+openvdb::Vec3d
+GradientSampler::gridPointGradient(const openvdb::Coord& ijk)
+{
+    using namespace openvdb::math;
+    switch (mSettings.kind) {
+    case GradientKind::CD4: return ISGradient<CD_4TH>::result(mAcc, ijk);
+    case GradientKind::CD6: return ISGradient<CD_6TH>::result(mAcc, ijk);
+    case GradientKind::Precomputed: return mGradAcc->getValue(ijk);
+    case GradientKind::HandFD: {
+        const openvdb::Vec3d g = handDifference(mAcc, ijk);
+        const double len = g.length();
+        if (!(len > 0.0) || !std::isfinite(len)) return openvdb::Vec3d(0);
+        openvdb::Vec3d n = -g / len;
+        if (mSettings.quantize8) {
+            for (int a = 0; a < 3; ++a) {
+                const auto c = static_cast<unsigned char>((n[a] + 1.0) / 2 * 255.);
+                n[a] = 2.0 * c / 255.0 - 1.0;
+            }
+        }
+        return -n;
+    }
+    default: return ISGradient<CD_2ND>::result(mAcc, ijk);
+    }
+}
+
+std::optional<openvdb::Vec3d>
+GradientSampler::normal(const openvdb::Vec3d& p)
+{
+    if (!p.isFinite()) return std::nullopt;
+    openvdb::Vec3d g(0);
+    if (mSettings.kind == GradientKind::Analytic) {
+        const FloatAccessor& acc = mCoeffAcc ? *mCoeffAcc : mAcc;
+        g = sampleGradient(mSettings.filter, acc, p);
+    } else {
+        const openvdb::Vec3d fl(std::floor(p.x()), std::floor(p.y()), std::floor(p.z()));
+        const openvdb::Vec3d t = p - fl;
+        const openvdb::Coord cell(int(fl.x()), int(fl.y()), int(fl.z()));
+        if (mSettings.filter == FilterKind::Linear) {
+            for (int i = 0; i < 8; ++i) {
+                const int ix = (i >> 2) & 1, iy = (i >> 1) & 1, iz = i & 1;
+                const double w = (ix ? t.x() : 1 - t.x()) * (iy ? t.y() : 1 - t.y()) *
+                                 (iz ? t.z() : 1 - t.z());
+                if (w != 0.0) g += w * gridPointGradient(cell.offsetBy(ix, iy, iz));
+            }
+        } else {
+            double wx[4], wy[4], wz[4];
+            catmullRomWeights(t.x(), wx);
+            catmullRomWeights(t.y(), wy);
+            catmullRomWeights(t.z(), wz);
+            for (int i = 0; i < 4; ++i)
+                for (int j = 0; j < 4; ++j)
+                    for (int k = 0; k < 4; ++k) {
+                        const double w = wx[i] * wy[j] * wz[k];
+                        if (w != 0.0) {
+                            g += w * gridPointGradient(cell.offsetBy(i - 1, j - 1, k - 1));
+                        }
+                    }
+        }
+    }
+    // Below float resolution of the data's range per voxel the direction is rounding noise
+    // (a cubic's derivative weights sum to zero only up to rounding on a plateau).
+    const double scale = std::max(1e-30, double(mScene->maxValue()) - double(mScene->minValue()));
+    if (mSettings.kind != GradientKind::Precomputed && !(g.length() > 1e-7 * scale)) {
+        return std::nullopt;
+    }
+    // Precomputed holds world gradients already; HandFD deliberately stays in index space.
+    if (mSettings.kind != GradientKind::Precomputed && mSettings.kind != GradientKind::HandFD) {
+        g = mScene->grid().transform().baseMap()->applyIJT(g, p);
+    }
+    const double len = g.length();
+    if (!(len > 0.0) || !std::isfinite(len)) return std::nullopt;
+    return -g / len;
+}
+
+namespace {
+
+void
+catmullRomWeights(double t, double w[4])
+{
+    const double t2 = t * t, t3 = t2 * t;
+    w[0] = 0.5 * (-t3 + 2.0 * t2 - t);
+    w[1] = 0.5 * (3.0 * t3 - 5.0 * t2 + 2.0);
+    w[2] = 0.5 * (-3.0 * t3 + 4.0 * t2 + t);
+    w[3] = 0.5 * (t3 - t2);
+}
+
+openvdb::Vec3d
+handDifference(const FloatAccessor& acc, const openvdb::Coord& ijk)
+{
+    const double gx = (double(acc.getValue(ijk.offsetBy(1, 0, 0))) -
+                       double(acc.getValue(ijk.offsetBy(-1, 0, 0)))) / 2.0;
+    const double gy = (double(acc.getValue(ijk.offsetBy(0, 1, 0))) -
+                       double(acc.getValue(ijk.offsetBy(0, -1, 0)))) / 2.0;
+    const double gz = (double(acc.getValue(ijk.offsetBy(0, 0, 1))) -
+                       double(acc.getValue(ijk.offsetBy(0, 0, -1)))) / 2.0;
+    return openvdb::Vec3d(gx, gy, gz);
+}
+
+} // namespace
+
+} // namespace scanvdb::render

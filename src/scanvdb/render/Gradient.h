@@ -1,0 +1,64 @@
+#pragma once
+
+/// @file Gradient.h
+/// @brief Surface normals at hit points, from several gradient operators, so they can be
+/// compared: OpenVDB's central differences of order 2/4/6 at grid points interpolated to the
+/// hit, a filter's analytic gradient, a precomputed tools::gradient grid, and the report's
+/// hand-written finite differences (section 3.1, Listings 4-6).
+
+#include "scanvdb/render/Filter.h"
+#include "scanvdb/render/VolumeScene.h"
+
+#include <openvdb/openvdb.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+
+namespace scanvdb::render {
+
+enum class GradientKind { CD2, CD4, CD6, Analytic, Precomputed, HandFD };
+
+/// Parses "cd2", "cd4", "cd6", "analytic", "grid", "handfd"; throws scanvdb::Error otherwise.
+GradientKind parseGradientKind(const std::string& name);
+const char* gradientName(GradientKind kind);
+
+struct GradientSettings {
+    GradientKind kind = GradientKind::CD2;
+    /// CD*, Precomputed, HandFD: how grid-point gradients are interpolated to the hit (Linear
+    /// or CatmullRom; BSpline reads as CatmullRom). Analytic: whose analytic gradient.
+    FilterKind filter = FilterKind::CatmullRom;
+    /// HandFD only: store each grid-point normal in 8 bits per axis like the report
+    /// ((unsigned char)((-g/|g| + 1)/2*255), decoded as 2c/255 - 1).
+    bool quantize8 = false;
+};
+
+/// @warning Not thread-safe (it owns accessors): one per thread.
+class GradientSampler {
+public:
+    /// Precomputed uses the scene's cached gradient grid (built once, on first use).
+    GradientSampler(const VolumeScene& scene, const GradientSettings& settings);
+    GradientSampler(const GradientSampler& other);
+    GradientSampler& operator=(const GradientSampler&) = delete;
+    ~GradientSampler();
+
+    /// Outward unit normal in WORLD space (-grad f / |grad f|: out of the dense side) at index
+    /// position @a indexPos. Index-space gradients go to world space through the inverse
+    /// transpose of the transform's Jacobian, so anisotropic voxels get correct normals
+    /// (except HandFD, which by design ignores the voxel spacing like the report).
+    /// nullopt when the gradient is zero or non-finite; never NaN.
+    std::optional<openvdb::Vec3d> normal(const openvdb::Vec3d& indexPos);
+
+    /// Index-space gradient at grid point @a ijk for the grid-point kinds (CD*, HandFD); for
+    /// HandFD it is the report's unit vector -normal (quantised if asked), not a raw gradient.
+    openvdb::Vec3d gridPointGradient(const openvdb::Coord& ijk);
+
+private:
+    const VolumeScene* mScene;
+    GradientSettings mSettings;
+    FloatAccessor mAcc;
+    std::unique_ptr<FloatAccessor> mCoeffAcc;
+    std::unique_ptr<openvdb::Vec3SGrid::ConstAccessor> mGradAcc;
+};
+
+} // namespace scanvdb::render

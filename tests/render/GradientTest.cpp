@@ -1,0 +1,171 @@
+/// @file GradientTest.cpp
+/// @brief Normals against the known radial normal of a Gaussian blob's iso-sphere, for every
+/// gradient operator, on isotropic and anisotropic voxels; the report's hand-written differences
+/// against OpenVDB's CD_2ND.
+
+#include "scanvdb/core/Error.h"
+#include "scanvdb/render/Gradient.h"
+#include "support/AnalyticFields.h"
+
+#include <openvdb/math/Operators.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <random>
+
+using namespace scanvdb::render;
+using openvdb::Coord;
+using openvdb::Vec3d;
+
+namespace {
+
+class GradientTest : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() { openvdb::initialize(); }
+};
+
+double
+angleDeg(const Vec3d& a, const Vec3d& b)
+{
+    return std::atan2(a.cross(b).length(), a.dot(b)) * 180.0 / M_PI;
+}
+
+/// Max angle (degrees) between the sampler's normal and the outward radial direction at 500
+/// random points of the iso-0.5 sphere.
+double
+maxRadialAngle(const VolumeScene& scene, const GradientSettings& gs, const Vec3d& centreWorld,
+               double radius, int* failures = nullptr)
+{
+    GradientSampler sampler(scene, gs);
+    std::mt19937 rng(11);
+    std::normal_distribution<double> gauss;
+    double worst = 0;
+    for (int n = 0; n < 500; ++n) {
+        const Vec3d u = Vec3d(gauss(rng), gauss(rng), gauss(rng)).unitSafe();
+        const Vec3d w = centreWorld + radius * u;
+        auto nrm = sampler.normal(scene.grid().transform().worldToIndex(w));
+        if (!nrm) {
+            if (failures) ++*failures;
+            continue;
+        }
+        EXPECT_NEAR(nrm->length(), 1.0, 1e-9);
+        worst = std::max(worst, angleDeg(*nrm, u));
+    }
+    return worst;
+}
+
+} // namespace
+
+TEST_F(GradientTest, ParsesNames)
+{
+    for (auto k : {GradientKind::CD2, GradientKind::CD4, GradientKind::CD6, GradientKind::Analytic,
+                   GradientKind::Precomputed, GradientKind::HandFD}) {
+        EXPECT_EQ(parseGradientKind(gradientName(k)), k);
+    }
+    EXPECT_EQ(parseGradientKind("grid"), GradientKind::Precomputed);
+    EXPECT_THROW(parseGradientKind("sobel"), scanvdb::Error);
+}
+
+TEST_F(GradientTest, HandFDEqualsOpenVDBCentralDifferencesAtGridPoints)
+{
+    auto grid = scanvdb::test::makeGaussianBlob(5, Vec3d(10.3, 9.8, 10.1), Coord(21));
+    VolumeScene scene(grid);
+    GradientSettings gs;
+    gs.kind = GradientKind::HandFD;
+    GradientSampler hand(scene, gs);
+    auto acc = grid->getConstAccessor();
+    double worst = 0;
+    for (int i = 1; i < 20; ++i)
+        for (int j = 1; j < 20; j += 2)
+            for (int k = 1; k < 20; k += 3) {
+                const Coord ijk(i, j, k);
+                const Vec3d cd2 = openvdb::math::ISGradient<openvdb::math::CD_2ND>::result(acc, ijk);
+                const Vec3d h = hand.gridPointGradient(ijk);
+                worst = std::max(worst, (h - cd2.unitSafe()).length());
+            }
+    EXPECT_LT(worst, 1e-6);
+}
+
+TEST_F(GradientTest, NormalsAreRadialOnIsotropicVoxels)
+{
+    const double sigma = 12;
+    const Vec3d c(32.3, 31.7, 32.1);
+    auto grid = scanvdb::test::makeGaussianBlob(sigma, c, Coord(64));
+    VolumeScene scene(grid);
+    const double R = scanvdb::test::gaussianBlobRadius(sigma, 0.5f);
+    struct Case { GradientKind kind; FilterKind filter; bool q8; double maxDeg; };
+    // Bounds: about twice the measured worst angle (printed below).
+    const Case cases[] = {
+        {GradientKind::CD2, FilterKind::CatmullRom, false, 0.05},
+        {GradientKind::CD2, FilterKind::Linear, false, 0.12},
+        {GradientKind::CD4, FilterKind::CatmullRom, false, 0.005},
+        {GradientKind::CD6, FilterKind::CatmullRom, false, 0.005},
+        {GradientKind::Analytic, FilterKind::Linear, false, 5},
+        {GradientKind::Analytic, FilterKind::CatmullRom, false, 0.25},
+        {GradientKind::Analytic, FilterKind::BSpline, false, 0.003},
+        {GradientKind::Precomputed, FilterKind::CatmullRom, false, 0.05},
+        {GradientKind::HandFD, FilterKind::CatmullRom, false, 0.05},
+        {GradientKind::HandFD, FilterKind::CatmullRom, true, 1.4},
+    };
+    double cd2Linear = 0, analyticLinear = 0;
+    for (const Case& k : cases) {
+        GradientSettings gs{k.kind, k.filter, k.q8};
+        int failures = 0;
+        const double deg = maxRadialAngle(scene, gs, c, R, &failures);
+        std::printf("%-9s %-10s %s max angle %.3g deg\n", gradientName(k.kind),
+                    filterName(k.filter), k.q8 ? "8-bit" : "     ", deg);
+        EXPECT_EQ(failures, 0);
+        EXPECT_LT(deg, k.maxDeg) << gradientName(k.kind) << " " << filterName(k.filter);
+        if (k.kind == GradientKind::CD2 && k.filter == FilterKind::Linear) cd2Linear = deg;
+        if (k.kind == GradientKind::Analytic && k.filter == FilterKind::Linear) analyticLinear = deg;
+    }
+    // FACTS: the trilinear analytic gradient is far worse than interpolated differences.
+    EXPECT_GT(analyticLinear, 5 * cd2Linear);
+}
+
+TEST_F(GradientTest, AnisotropicVoxelsGoThroughTheJacobianExceptHandFD)
+{
+    const Vec3d voxel(1, 1, 2.5), origin(-300, 20, 1e5);
+    const double sigma = 12;
+    const Vec3d ci(32.2, 31.6, 12.9);
+    auto grid = scanvdb::test::makeGaussianBlob(sigma, ci, Coord(64, 64, 26), voxel, origin);
+    VolumeScene scene(grid);
+    const Vec3d c = scanvdb::test::gaussianBlobCentre(ci, voxel, origin);
+    const double R = scanvdb::test::gaussianBlobRadius(sigma, 0.5f, voxel);
+    for (auto kind : {GradientKind::CD2, GradientKind::CD4, GradientKind::CD6,
+                      GradientKind::Analytic, GradientKind::Precomputed}) {
+        const double deg = maxRadialAngle(scene, GradientSettings{kind, FilterKind::CatmullRom, false}, c, R);
+        std::printf("anisotropic %-9s max angle %.3g deg\n", gradientName(kind), deg);
+        // Measured: cd2 0.45, cd4 0.037, cd6 0.023, analytic 0.51, grid 0.45 degrees.
+        EXPECT_LT(deg, kind == GradientKind::CD4 || kind == GradientKind::CD6 ? 0.08 : 1.0)
+            << gradientName(kind);
+    }
+    // The report's differences ignore the 2.5x spacing: normals tilt by tens of degrees.
+    const double hand = maxRadialAngle(scene, GradientSettings{GradientKind::HandFD, FilterKind::CatmullRom, false}, c, R);
+    std::printf("anisotropic handfd    max angle %.3g deg (spacing ignored by design)\n", hand);
+    EXPECT_GT(hand, 20.0);
+}
+
+TEST_F(GradientTest, ZeroOrNonFiniteGradientGivesNoNormal)
+{
+    auto flat = openvdb::FloatGrid::create(0.f);
+    flat->fill(openvdb::CoordBBox(Coord(0), Coord(15)), 0.7f, true);
+    VolumeScene scene(flat);
+    for (auto kind : {GradientKind::CD2, GradientKind::CD6, GradientKind::Analytic,
+                      GradientKind::Precomputed, GradientKind::HandFD}) {
+        GradientSampler s(scene, GradientSettings{kind, FilterKind::CatmullRom, true});
+        EXPECT_FALSE(s.normal(Vec3d(7.3, 8.1, 6.6))) << gradientName(kind);
+        EXPECT_FALSE(s.normal(Vec3d(std::numeric_limits<double>::quiet_NaN(), 1, 1)));
+    }
+    auto bad = openvdb::FloatGrid::create(0.f);
+    bad->fill(openvdb::CoordBBox(Coord(0), Coord(7)), std::numeric_limits<float>::infinity(), true);
+    VolumeScene badScene(bad);
+    GradientSampler s(badScene, GradientSettings{});
+    auto n = s.normal(Vec3d(3.5, 3.5, 3.5));
+    if (n) {
+        EXPECT_TRUE(n->isFinite());
+    }
+}
