@@ -1,0 +1,135 @@
+/// @file LevelSetPath.cpp
+/// @brief levelSetRebuild and LevelSetRayIntersector, kept in their own file: both are heavy
+/// to instantiate.
+
+#include "scanvdb/render/LevelSetPath.h"
+
+#include "scanvdb/core/Error.h"
+
+#include <openvdb/tools/LevelSetRebuild.h>
+#include <openvdb/tools/RayIntersector.h>
+
+#include <cmath>
+
+namespace scanvdb::render {
+
+namespace {
+
+/// A copy of @a grid with every value negated: levelSetRebuild treats values below the
+/// iso-value as inside, while in a density grid the dense side is above it.
+openvdb::FloatGrid::Ptr negated(const openvdb::FloatGrid& grid);
+
+} // namespace
+
+struct LevelSetPath::Impl {
+    using Intersector = openvdb::tools::LevelSetRayIntersector<openvdb::FloatGrid>;
+    explicit Impl(const openvdb::FloatGrid& levelSet) : intersector(levelSet, 0.f) {}
+    Intersector intersector;
+};
+
+LevelSetPath::LevelSetPath(const VolumeScene& scene, float iso)
+    : mScene(&scene)
+    , mIso(iso)
+{
+    if (!scene.grid().hasUniformVoxels()) {
+        throw Error(scene.grid().getName(),
+                    "the level-set path needs cubic voxels (OpenVDB's LevelSetRayIntersector "
+                    "refuses others); render without --levelset");
+    }
+    build();
+}
+
+LevelSetPath::LevelSetPath(const LevelSetPath& other)
+    : mScene(other.mScene)
+    , mIso(other.mIso)
+    , mLevelSet(other.mLevelSet)
+{
+    if (other.mImpl) mImpl = std::make_unique<Impl>(*other.mImpl);
+}
+
+LevelSetPath::~LevelSetPath() = default;
+
+void
+LevelSetPath::setIso(float iso)
+{
+    if (iso == mIso && mLevelSet) return;
+    mIso = iso;
+    build();
+}
+
+void
+LevelSetPath::build()
+{
+    const openvdb::FloatGrid& grid = mScene->grid();
+    openvdb::FloatGrid::Ptr ls;
+    mImpl.reset();
+    if (!mScene->empty() && mIso > mScene->minValue() && mIso < mScene->maxValue()) {
+        try {
+            ls = openvdb::tools::levelSetRebuild(*negated(grid), -mIso, 3.f);
+        } catch (const std::exception& e) {
+            throw Error(grid.getName(), std::string("level-set rebuild failed: ") + e.what());
+        }
+    }
+    if (!ls) ls = openvdb::createLevelSet<openvdb::FloatGrid>(grid.voxelSize().x(), 3.0);
+    ls->setTransform(grid.transform().copy());
+    ls->setGridClass(openvdb::GRID_LEVEL_SET);
+    mLevelSet = ls;
+    if (!ls->empty()) {
+        try {
+            mImpl = std::make_unique<Impl>(*ls);
+        } catch (const std::exception& e) {
+            throw Error(grid.getName(), std::string("level-set intersector refused: ") + e.what());
+        }
+    }
+}
+
+std::optional<IsoHit>
+LevelSetPath::intersect(const Ray& worldRay, openvdb::Vec3d* worldNormal)
+{
+    if (!mImpl) return std::nullopt;
+    if (!worldRay.eye().isFinite() || !worldRay.dir().isFinite()) return std::nullopt;
+    const double len2 = worldRay.dir().lengthSqr();
+    if (!(len2 > 0.0)) return std::nullopt;
+    openvdb::Vec3d xyz, n;
+    bool hit = false;
+    try {
+        // The (ray, xyz, normal) overload: the (ray, t) one reads a stale t in OpenVDB 10.0.1.
+        hit = mImpl->intersector.intersectsWS(worldRay, xyz, n);
+    } catch (...) {
+        return std::nullopt;
+    }
+    if (!hit || !xyz.isFinite()) return std::nullopt;
+    IsoHit result;
+    result.t = (xyz - worldRay.eye()).dot(worldRay.dir()) / len2;
+    result.world = xyz;
+    result.index = mLevelSet->transform().worldToIndex(xyz);
+    if (worldNormal) {
+        const double nl = n.length();
+        *worldNormal = nl > 0.0 && std::isfinite(nl) ? n / nl : openvdb::Vec3d(0);
+    }
+    return result;
+}
+
+namespace {
+
+openvdb::FloatGrid::Ptr
+negated(const openvdb::FloatGrid& grid)
+{
+    auto out = openvdb::FloatGrid::create(-grid.background());
+    out->setTransform(grid.transform().copy());
+    auto acc = out->getAccessor();
+    for (auto it = grid.cbeginValueOn(); it; ++it) {
+        if (it.isVoxelValue()) {
+            acc.setValueOn(it.getCoord(), -*it);
+        } else {
+            openvdb::CoordBBox box;
+            it.getBoundingBox(box);
+            out->tree().fill(box, -*it, true);
+        }
+    }
+    return out;
+}
+
+} // namespace
+
+} // namespace scanvdb::render
