@@ -7,6 +7,7 @@
 #include <openvdb/tree/LeafManager.h>
 
 #include <tbb/parallel_for.h>
+#include <tbb/task_group.h>
 
 #include <algorithm>
 #include <chrono>
@@ -97,7 +98,12 @@ public:
     FloatTree::Ptr run(BuildReport& report);
 
 private:
-    void readUpTo(int kEnd);
+    /// Reading is split so that the next slab's slices decode while this slab is built:
+    /// acquire() takes buffers (main thread only), fill() reads and maps (any thread),
+    /// finish() folds the value range in (main thread, after fill()).
+    void acquire(int k0, int k1);
+    void fill(int k0, int k1);
+    void finish(int k0, int k1);
     SliceData& slice(int k) { return *mSlices[std::size_t(k)]; }
     void computeBand(int kBegin, int kEnd);
     void buildLayer(int k0, int k1, FloatTree& tree);
@@ -109,7 +115,6 @@ private:
     std::vector<std::unique_ptr<SliceData>> mSlices; ///< by slice index; null when not held
     std::vector<std::unique_ptr<SliceData>> mPool;
     std::vector<std::vector<uint8_t>> mKept; ///< per slice of the current layer
-    int mNextRead = 0;
     float mMin = std::numeric_limits<float>::infinity();
     float mMax = -std::numeric_limits<float>::infinity();
 };
@@ -122,13 +127,10 @@ void SlabPipeline::release(int k)
     mPool.push_back(std::move(held));
 }
 
-void SlabPipeline::readUpTo(int kEnd)
+void SlabPipeline::acquire(int k0, int k1)
 {
-    kEnd = std::min(kEnd, mInfo.nz);
-    if (kEnd <= mNextRead) return;
-    const int k0 = mNextRead;
     const std::size_t n = mInfo.sliceVoxels();
-    for (int k = k0; k < kEnd; ++k) {
+    for (int k = k0; k < k1; ++k) {
         if (mPool.empty()) {
             mSlices[std::size_t(k)] = std::make_unique<SliceData>();
         } else {
@@ -137,6 +139,11 @@ void SlabPipeline::readUpTo(int kEnd)
         }
         slice(k).values.resize(n);
     }
+}
+
+void SlabPipeline::fill(int k0, int k1)
+{
+    const std::size_t n = mInfo.sliceVoxels();
     // Each slice is read straight into its own buffer, in parallel where the source allows.
     auto mapSlice = [&](int k) {
         SliceData& s = slice(k);
@@ -160,19 +167,22 @@ void SlabPipeline::readUpTo(int kEnd)
         s.hi = hi;
     };
     if (mSource.concurrentSlices()) {
-        tbb::parallel_for(k0, kEnd, [&](int k) {
+        tbb::parallel_for(k0, k1, [&](int k) {
             mSource.readSlices(k, 1, slice(k).values.data());
             mapSlice(k);
         });
     } else {
-        for (int k = k0; k < kEnd; ++k) mSource.readSlices(k, 1, slice(k).values.data());
-        tbb::parallel_for(k0, kEnd, mapSlice);
+        for (int k = k0; k < k1; ++k) mSource.readSlices(k, 1, slice(k).values.data());
+        tbb::parallel_for(k0, k1, mapSlice);
     }
-    for (int k = k0; k < kEnd; ++k) {
+}
+
+void SlabPipeline::finish(int k0, int k1)
+{
+    for (int k = k0; k < k1; ++k) {
         mMin = std::min(mMin, slice(k).lo);
         mMax = std::max(mMax, slice(k).hi);
     }
-    mNextRead = kEnd;
 }
 
 void SlabPipeline::computeBand(int kBegin, int kEnd)
@@ -306,15 +316,30 @@ FloatTree::Ptr SlabPipeline::run(BuildReport& report)
     auto tree = std::make_shared<FloatTree>(0.f);
     const int nz = mInfo.nz, h = mOpt.halo;
     const bool all = mOpt.keepsEverything();
+    // Slices slab [k0, k1) needs read: itself, plus the halo and band margin beyond it.
+    auto needed = [&](int k1) { return std::min(nz, all ? k1 : k1 + h + 1); };
+    int read = needed(std::min(nz, kLeaf));
+    acquire(0, read);
+    fill(0, read);
+    finish(0, read);
     for (int k0 = 0; k0 < nz; k0 += kLeaf) {
         const int k1 = std::min(nz, k0 + kLeaf);
-        if (all) {
-            readUpTo(k1);
-        } else {
-            readUpTo(k1 + h + 1);
-            computeBand(k0 - h, k1 + h);
+        // Read ahead what the next slab needs while this one is built; the two touch
+        // disjoint slices.
+        const int next = needed(std::min(nz, k1 + kLeaf));
+        acquire(read, next);
+        tbb::task_group ahead;
+        ahead.run([this, read, next] { fill(read, next); });
+        try {
+            if (!all) computeBand(k0 - h, k1 + h);
+            buildLayer(k0, k1, *tree);
+        } catch (...) {
+            ahead.wait();
+            throw;
         }
-        buildLayer(k0, k1, *tree);
+        ahead.wait();
+        finish(read, next);
+        read = next;
         // Keep what the next slab still reads: the bands of its halo (from k1 - h) and the
         // values its first new band test reads (slice k1 + h - 1).
         const int keepFrom = all ? k1 : std::min(k1 - h, k1 + h - 1);
