@@ -10,8 +10,9 @@ foreach(src ${SCANVDB_TEST_SOURCES})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(${name} PRIVATE scanvdb_lib GTest::gtest GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${SCANVDB_WARNINGS})
+  # A per-test TIMEOUT makes a hang (an endless march) fail instead of blocking CI.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "SCANVDB_EXE=$<TARGET_FILE:scanvdb>")
+                       PROPERTIES ENVIRONMENT "SCANVDB_EXE=$<TARGET_FILE:scanvdb>" TIMEOUT 300)
 endforeach()
 
 # CLI behaviour, end to end through the real executable.
@@ -20,4 +21,6 @@ foreach(script ${SCANVDB_CLI_TESTS})
   get_filename_component(name ${script} NAME_WE)
   add_test(NAME cli.${name}
            COMMAND bash ${script} $<TARGET_FILE:scanvdb> $<TARGET_FILE:make_samples>)
+  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 900)
+  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 900)
 endforeach()
