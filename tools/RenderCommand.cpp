@@ -171,7 +171,7 @@ void checkOutputs(const RenderOptions& o, int frames)
 void run(const RenderOptions& o)
 {
     const render::CameraSettings cam = cameraSettings(o);
-    const render::RenderSettings settings = renderSettings(o);
+    render::RenderSettings settings = renderSettings(o);
     std::optional<render::Sweep> sweep;
     if (!o.sweep.empty()) {
         render::Sweep s;
@@ -199,7 +199,20 @@ void run(const RenderOptions& o)
     openvdb::FloatGrid::Ptr grid = io::findFloatGrid(grids, o.grid, o.input);
     if (grid->empty() || grid->activeVoxelCount() == 0)
         throw Error(o.input, "grid '" + grid->getName() + "' is empty: nothing to render");
-    const render::VolumeScene scene(grid);
+    // The scene names the grid in its errors (e.g. a frustum transform); say which file, too.
+    std::unique_ptr<render::VolumeScene> scenePtr;
+    try {
+        scenePtr = std::make_unique<render::VolumeScene>(grid);
+    } catch (const Error& e) {
+        throw Error(o.input, e.what());
+    }
+    const render::VolumeScene& scene = *scenePtr;
+    if (grid->getGridClass() == openvdb::GRID_LEVEL_SET && render::isIsoMode(settings.mode)) {
+        // A level set (convert --levelset's `surface`, Houdini's SDFs) is traced directly with
+        // OpenVDB's LevelSetRayIntersector, at its zero crossing unless --iso says otherwise.
+        settings.levelSet = true;
+        if (!o.iso) settings.iso.iso = 0.f;
+    }
 
     if (render::isIsoMode(settings.mode)) {
         auto warnRange = [&](double iso) {
@@ -270,12 +283,14 @@ void addRenderCommand(CLI::App& app)
                     "Output picture (.png .exr .tif .jpg .gif); for an animation a .gif or a "
                     "name with # (frame_###.png)")
         ->required();
-    cmd->add_option("--grid", o.grid, "Float grid to render (default: density, else the first)");
+    cmd->add_option("--grid", o.grid, "Float grid to render (default: density, else the first "
+                                      "float grid; vector grids are skipped; a level set is "
+                                      "traced at its zero crossing)");
     cmd->add_option("--mode", o.mode, "What to show")
         ->check(CLI::IsMember({"slice", "xray", "mip", "iso", "normals", "phong"}))
         ->capture_default_str();
 
-    cmd->add_option("--iso", o.iso, "Iso-value (default 0.5)")->check(kFinite);
+    cmd->add_option("--iso", o.iso, "Iso-value (default 0.5; 0 for a level set)")->check(kFinite);
     cmd->add_option("--step", o.step, "March step in voxels (iso, x-ray and MIP)")
         ->check(kFinite & CLI::Range(0.01, 16.0))
         ->capture_default_str();

@@ -10,6 +10,7 @@
 #include <openvdb/tools/RayIntersector.h>
 
 #include <cmath>
+#include <string>
 
 namespace scanvdb::render {
 
@@ -23,7 +24,7 @@ openvdb::FloatGrid::Ptr negated(const openvdb::FloatGrid& grid);
 
 struct LevelSetPath::Impl {
     using Intersector = openvdb::tools::LevelSetRayIntersector<openvdb::FloatGrid>;
-    explicit Impl(const openvdb::FloatGrid& levelSet) : intersector(levelSet, 0.f) {}
+    Impl(const openvdb::FloatGrid& levelSet, float iso) : intersector(levelSet, iso) {}
     Intersector intersector;
 };
 
@@ -61,8 +62,27 @@ void
 LevelSetPath::build()
 {
     const openvdb::FloatGrid& grid = mScene->grid();
-    openvdb::FloatGrid::Ptr ls;
     mImpl.reset();
+    if (grid.getGridClass() == openvdb::GRID_LEVEL_SET) {
+        // Already a level set (convert --levelset's `surface`, Houdini's SDFs): trace it as it
+        // is, at the iso-value (0 by default), which must lie inside its narrow band.
+        const float band = std::abs(grid.background());
+        if (!(mIso > -band && mIso < band)) {
+            throw Error(grid.getName(), "iso-value " + std::to_string(mIso) + " lies outside the "
+                                        "level set's narrow band (-" + std::to_string(band) +
+                                        ", " + std::to_string(band) + ")");
+        }
+        mLevelSet = mScene->gridPtr();
+        if (!mScene->empty()) {
+            try {
+                mImpl = std::make_unique<Impl>(grid, mIso);
+            } catch (const std::exception& e) {
+                throw Error(grid.getName(), std::string("level-set intersector refused: ") + e.what());
+            }
+        }
+        return;
+    }
+    openvdb::FloatGrid::Ptr ls;
     if (!mScene->empty() && mIso > mScene->minValue() && mIso < mScene->maxValue()) {
         try {
             ls = openvdb::tools::levelSetRebuild(*negated(grid), -mIso, 3.f);
@@ -76,7 +96,7 @@ LevelSetPath::build()
     mLevelSet = ls;
     if (!ls->empty()) {
         try {
-            mImpl = std::make_unique<Impl>(*ls);
+            mImpl = std::make_unique<Impl>(*ls, 0.f);
         } catch (const std::exception& e) {
             throw Error(grid.getName(), std::string("level-set intersector refused: ") + e.what());
         }

@@ -29,7 +29,8 @@ public:
 
     /// Throws scanvdb::Error when the voxels are not uniform (LevelSetRayIntersector refuses
     /// them) or the rebuild fails. An iso-value outside the data gives an empty level set,
-    /// which every ray misses.
+    /// which every ray misses. A scene whose grid is itself a level set (class level set) is
+    /// traced as it is, at @a iso, which must then lie inside its narrow band (else Error).
     LevelSetPath(const VolumeScene& scene, float iso);
     LevelSetPath(const LevelSetPath& other);
     LevelSetPath& operator=(const LevelSetPath&) = delete;
@@ -39,7 +40,8 @@ public:
     /// Rebuilds the level set if @a iso differs from the cached one (affects this object only;
     /// copies made earlier keep theirs).
     void setIso(float iso);
-    /// The narrow-band level set: negative inside (density above iso), in world units.
+    /// The narrow-band level set: negative inside (density above iso), in world units; for a
+    /// level-set scene, the scene's grid.
     const openvdb::FloatGrid& levelSet() const { return *mLevelSet; }
 
     /// First zero crossing of the level set along @a worldRay (t = world distance along a
