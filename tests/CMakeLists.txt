@@ -22,5 +22,4 @@ foreach(script ${SCANVDB_CLI_TESTS})
   add_test(NAME cli.${name}
            COMMAND bash ${script} $<TARGET_FILE:scanvdb> $<TARGET_FILE:make_samples>)
   set_tests_properties(cli.${name} PROPERTIES TIMEOUT 900)
-  set_tests_properties(cli.${name} PROPERTIES TIMEOUT 900)
 endforeach()
