@@ -9,5 +9,9 @@ bash samples/make_samples.sh build
 mkdir -p out
 build/scanvdb convert samples/data/mri-mosaic.png --tile 128x128 --slices 84 -o out/head.vdb --force
 build/scanvdb info out/head.vdb
-build/scanvdb render out/head.vdb -o out/head.png --iso 0.3 --size 512x512 --force --stats
-echo "demo: wrote out/head.vdb and out/head.png"
+# The sample holds sagittal slices: its face looks along -x with the top of the head at -y.
+face=(--eye -300,72.5,41.5 --lookat 63.5,72.5,41.5 --up 0,-1,0)
+build/scanvdb render out/head.vdb -o out/head.png --iso 0.2 --size 512x512 "${face[@]}" --force --stats
+build/scanvdb render out/head.vdb -o out/head-sweep.gif --size 256x256 "${face[@]}" \
+  --frames 12 --sweep iso 0.15,0.45 --force
+echo "demo: wrote out/head.vdb, out/head.png and out/head-sweep.gif"
