@@ -259,21 +259,26 @@ void SlabPipeline::buildLayer(int k0, int k1, FloatTree& tree)
         const int x0 = (c % bx) * kLeaf, y0 = (c / bx) * kLeaf;
         const int x1 = std::min(nx, x0 + kLeaf), y1 = std::min(ny, y0 + kLeaf);
         const bool fullColumn = fullDepth && x1 - x0 == kLeaf && y1 - y0 == kLeaf;
+        // Calls f(ijk, value, kept) for every voxel of the column inside the volume.
+        auto visit = [&](auto&& f) {
+            for (int k = k0; k < k1; ++k) {
+                const float* v = slice(k).values.data();
+                const uint8_t* kept = all ? nullptr : mKept[std::size_t(k - k0)].data();
+                for (int j = y0; j < y1; ++j)
+                    for (int i = x0; i < x1; ++i) {
+                        const std::size_t p = std::size_t(j) * nx + i;
+                        f(Coord(i, j, k), v[p], all || kept[p]);
+                    }
+            }
+        };
         int keptCount = 0, insideCount = 0;
         bool constant = true;
         const float first = slice(k0).values[std::size_t(y0) * nx + x0];
-        for (int k = k0; k < k1; ++k) {
-            const float* v = slice(k).values.data();
-            const uint8_t* kept = all ? nullptr : mKept[std::size_t(k - k0)].data();
-            for (int j = y0; j < y1; ++j)
-                for (int i = x0; i < x1; ++i) {
-                    const std::size_t p = std::size_t(j) * nx + i;
-                    const bool on = all || kept[p];
-                    keptCount += on;
-                    insideCount += !on && v[p] > upper;
-                    constant &= v[p] == first;
-                }
-        }
+        visit([&](const Coord&, float v, bool on) {
+            keptCount += on;
+            insideCount += !on && v > upper;
+            constant &= v == first;
+        });
         Column& col = columns[std::size_t(c)];
         if (keptCount == 0 && insideCount == 0) return;
         if (fullColumn && constant && keptCount == kLeaf * kLeaf * kLeaf) {
@@ -284,21 +289,15 @@ void SlabPipeline::buildLayer(int k0, int k1, FloatTree& tree)
         col.leaf = std::make_unique<LeafT>(Coord(x0, y0, k0), 0.f, false);
         float* data = col.leaf->buffer().data();
         auto& mask = col.leaf->getValueMask();
-        for (int k = k0; k < k1; ++k) {
-            const float* v = slice(k).values.data();
-            const uint8_t* kept = all ? nullptr : mKept[std::size_t(k - k0)].data();
-            for (int j = y0; j < y1; ++j)
-                for (int i = x0; i < x1; ++i) {
-                    const std::size_t p = std::size_t(j) * nx + i;
-                    const openvdb::Index offset = LeafT::coordToOffset(Coord(i, j, k));
-                    if (all || kept[p]) {
-                        data[offset] = v[p];
-                        mask.setOn(offset);
-                    } else if (v[p] > upper) {
-                        data[offset] = kInsideMark;
-                    }
-                }
-        }
+        visit([&](const Coord& ijk, float v, bool on) {
+            const openvdb::Index offset = LeafT::coordToOffset(ijk);
+            if (on) {
+                data[offset] = v;
+                mask.setOn(offset);
+            } else if (v > upper) {
+                data[offset] = kInsideMark;
+            }
+        });
     });
     for (std::size_t c = 0; c < columns.size(); ++c) {
         Column& col = columns[c];
