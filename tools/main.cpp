@@ -26,7 +26,11 @@ int main(int argc, char** argv)
         openvdb::initialize();
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-        return app.exit(e);
+        // --help and --version exit 0 through CLI11; a usage error gets one line naming the
+        // option, like every other error (CLI11's own handler adds a second line).
+        if (e.get_exit_code() == 0) return app.exit(e);
+        std::cerr << "scanvdb: " << e.what() << " (see --help)\n";
+        return e.get_exit_code();
     } catch (const std::exception& e) {
         std::cerr << "scanvdb: " << e.what() << "\n";
         return EXIT_FAILURE;
