@@ -4,6 +4,7 @@
 /// @brief The benchmarks of `scanvdb_bench`, one function per subcommand.
 
 #include <string>
+#include <vector>
 
 namespace scanvdb::bench {
 
@@ -16,5 +17,21 @@ struct ConvertBenchOptions {
 };
 
 int runConvertBench(const ConvertBenchOptions& options);
+
+/// Options of `scanvdb_bench accuracy` (see AccuracyBench.cpp and docs/BENCHMARKS.md).
+struct AccuracyBenchOptions {
+    std::string outDir = "docs";                 ///< BENCHMARKS.md, accuracy.csv, accuracy.png
+    std::string workDir = "/tmp/scanvdb-accuracy"; ///< the peer's VDB and EXR files
+    std::string head = "/usr/share/doc/libvolpack1-dev/examples/brainsmall.den";
+    std::string plotScript = "bench/accuracy_plot.gp";
+    std::string notesFile = "bench/AccuracyNotes.md"; ///< conclusions placed atop the section
+    int size = 128;                              ///< image edge: size^2 rays per scene
+    int repeats = 2;                             ///< timed passes per setting (best kept)
+    int floorPoints = 2000;                      ///< true surface points per scene
+    std::vector<double> steps{1.0, 0.5, 0.25};
+    bool peer = true;
+};
+
+int runAccuracyBench(const AccuracyBenchOptions& options);
 
 } // namespace scanvdb::bench

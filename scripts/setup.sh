@@ -10,6 +10,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libgtest-dev
   libvolpack1-dev       # the real MRI head sample (brainsmall.den)
   libopenvdb-tools      # vdb_render and vdb_tool: the peer in benchmarks and checks
+  gnuplot-nox           # the speed-against-error plot of scanvdb_bench accuracy
   python3               # small PNG/JSON checks in the CLI tests
   libnanovdb-dev        # convert --nanovdb (OpenToNanoVDB, IO)
   libnanovdb-tools      # nanovdb_validate: checks what convert --nanovdb writes
