@@ -6,6 +6,7 @@
 
 #include "scanvdb/core/Error.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -76,16 +77,37 @@ loadBlock(const FloatAccessor& acc, const openvdb::Coord& base, int n, float* ou
             return;
         }
     }
-    openvdb::Coord ijk;
-    for (int i = 0; i < n; ++i) {
-        ijk[0] = base.x() + i;
-        for (int j = 0; j < n; ++j) {
-            ijk[1] = base.y() + j;
-            for (int k = 0; k < n; ++k) {
-                ijk[2] = base.z() + k;
-                *out++ = acc.getValue(ijk);
+    // Piece by piece, one per 8^3 leaf region the block overlaps: one probe per piece, and a
+    // region without a leaf is one tile or background value throughout.
+    for (int x0 = 0; x0 < n;) {
+        const int px = base.x() + x0, nx = std::min(n - x0, 8 - (px & 7));
+        for (int y0 = 0; y0 < n;) {
+            const int py = base.y() + y0, ny = std::min(n - y0, 8 - (py & 7));
+            for (int z0 = 0; z0 < n;) {
+                const int pz = base.z() + z0, nz = std::min(n - z0, 8 - (pz & 7));
+                const openvdb::Coord corner(px, py, pz);
+                if (const auto* leaf = acc.probeConstLeaf(corner)) {
+                    const float* data = leaf->buffer().data();
+                    for (int i = 0; i < nx; ++i)
+                        for (int j = 0; j < ny; ++j) {
+                            const float* row =
+                                data + (((px & 7) + i) << 6) + (((py & 7) + j) << 3) + (pz & 7);
+                            float* dst = out + ((x0 + i) * n + y0 + j) * n + z0;
+                            for (int k = 0; k < nz; ++k) dst[k] = row[k];
+                        }
+                } else {
+                    const float v = acc.getValue(corner);
+                    for (int i = 0; i < nx; ++i)
+                        for (int j = 0; j < ny; ++j) {
+                            float* dst = out + ((x0 + i) * n + y0 + j) * n + z0;
+                            for (int k = 0; k < nz; ++k) dst[k] = v;
+                        }
+                }
+                z0 += nz;
             }
+            y0 += ny;
         }
+        x0 += nx;
     }
 }
 
@@ -93,6 +115,22 @@ float
 sampleValue(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p)
 {
     return float(evaluate(kind, acc, p, nullptr));
+}
+
+float
+sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t)
+{
+    if (kind == FilterKind::Linear) {
+        const double wx[2] = {1.0 - t.x(), t.x()}, wy[2] = {1.0 - t.y(), t.y()},
+                     wz[2] = {1.0 - t.z(), t.z()};
+        return float(tensorProduct(block, 2, wx, wy, wz, nullptr, nullptr, nullptr, nullptr));
+    }
+    double wx[4], wy[4], wz[4], dw[4];
+    auto weights = kind == FilterKind::CatmullRom ? catmullRomWeights : bsplineWeights;
+    weights(t.x(), wx, dw);
+    weights(t.y(), wy, dw);
+    weights(t.z(), wz, dw);
+    return float(tensorProduct(block, 4, wx, wy, wz, nullptr, nullptr, nullptr, nullptr));
 }
 
 openvdb::Vec3d

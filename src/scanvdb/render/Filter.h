@@ -38,8 +38,14 @@ openvdb::Vec3d sampleGradient(FilterKind kind, const FloatAccessor& acc, const o
 /// Reads the @a n^3 voxel values of the block whose lowest corner is @a base into @a out
 /// (x slowest, z fastest: out[(i*n + j)*n + k] = value at base + (i,j,k)), straight from the leaf
 /// buffer when the block lies in one leaf (most blocks; ~2x faster than per-voxel lookups) and
-/// through the accessor otherwise.
+/// otherwise piece by piece, one leaf probe per 8^3 leaf region the block overlaps.
 void loadBlock(const FloatAccessor& acc, const openvdb::Coord& base, int n, float* out);
+
+/// Value of the reconstruction at fraction @a t (each in [0, 1]) of a cell, from the cell's
+/// block as loadBlock() reads it: 2^3 from the cell for Linear, 4^3 from the cell - (1,1,1) for
+/// the cubics. Equals sampleValue() at that point; lets a caller that samples one cell many
+/// times (a root search) load its block once.
+float sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t);
 
 /// Cubic B-spline coefficients whose B-spline interpolates @a grid at every voxel (Unser's
 /// recursive prefilter along x, y, z over the active bounding box plus the apron).

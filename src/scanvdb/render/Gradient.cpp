@@ -18,6 +18,13 @@ namespace {
 /// Catmull-Rom weights at offsets -1, 0, 1, 2 around fraction @a t.
 void catmullRomWeights(double t, double w[4]);
 
+/// CD2 gradients at the 4^3 grid points around the cell of @a block (the 6^3 voxels from the
+/// cell - (2,2,2)), interpolated with the Catmull-Rom weights @a wx, @a wy, @a wz: the same
+/// sum as interpolating gridPointGradient(), but linear in the voxels, so it is three
+/// separable passes with 6-tap difference weights over one block load.
+openvdb::Vec3d cd2CatmullRom(const float* block, const double wx[4], const double wy[4],
+                             const double wz[4]);
+
 /// The report's Listing 5 at @a ijk: (f(x+1) - f(x-1)) / 2 per index axis.
 openvdb::Vec3d handDifference(const FloatAccessor& acc, const openvdb::Coord& ijk);
 
@@ -120,7 +127,15 @@ GradientSampler::normal(const openvdb::Vec3d& p)
             catmullRomWeights(t.x(), wx);
             catmullRomWeights(t.y(), wy);
             catmullRomWeights(t.z(), wz);
-            for (int i = 0; i < 4; ++i)
+            bool fast = false;
+            if (mSettings.kind == GradientKind::CD2) {
+                float block[216];
+                loadBlock(mAcc, cell.offsetBy(-2), 6, block);
+                // Non-finite voxels take the per-point path, whose zero weights skip them.
+                fast = std::all_of(block, block + 216, [](float v) { return std::isfinite(v); });
+                if (fast) g = cd2CatmullRom(block, wx, wy, wz);
+            }
+            for (int i = 0; i < 4 && !fast; ++i)
                 for (int j = 0; j < 4; ++j)
                     for (int k = 0; k < 4; ++k) {
                         const double w = wx[i] * wy[j] * wz[k];
@@ -155,6 +170,42 @@ catmullRomWeights(double t, double w[4])
     w[1] = 0.5 * (3.0 * t3 - 5.0 * t2 + 2.0);
     w[2] = 0.5 * (-3.0 * t3 + 4.0 * t2 + t);
     w[3] = 0.5 * (t3 - t2);
+}
+
+openvdb::Vec3d
+cd2CatmullRom(const float* block, const double wx[4], const double wy[4], const double wz[4])
+{
+    // Per axis over the 6 voxels (offsets -2..3 from the cell): W[m] is the Catmull-Rom weight
+    // of grid point m (zero at the two ends, which only the differences reach) and
+    // D[m] = (W[m-1] - W[m+1]) / 2 the weight of voxel m in the interpolated central difference.
+    double W[3][6], D[3][6];
+    const double* w[3] = {wx, wy, wz};
+    for (int a = 0; a < 3; ++a) {
+        W[a][0] = W[a][5] = 0.0;
+        for (int i = 0; i < 4; ++i) W[a][i + 1] = w[a][i];
+        for (int m = 0; m < 6; ++m) {
+            D[a][m] = 0.5 * ((m > 0 ? W[a][m - 1] : 0.0) - (m < 5 ? W[a][m + 1] : 0.0));
+        }
+    }
+    double gx = 0.0, gy = 0.0, gz = 0.0;
+    for (int i = 0; i < 6; ++i) {
+        double sWW = 0.0, sDW = 0.0, sWD = 0.0;
+        for (int j = 0; j < 6; ++j) {
+            const float* row = block + (i * 6 + j) * 6;
+            double rW = 0.0, rD = 0.0;
+            for (int k = 0; k < 6; ++k) {
+                rW += W[2][k] * row[k];
+                rD += D[2][k] * row[k];
+            }
+            sWW += W[1][j] * rW;
+            sDW += D[1][j] * rW;
+            sWD += W[1][j] * rD;
+        }
+        gx += D[0][i] * sWW;
+        gy += W[0][i] * sDW;
+        gz += W[0][i] * sWD;
+    }
+    return openvdb::Vec3d(gx, gy, gz);
 }
 
 openvdb::Vec3d

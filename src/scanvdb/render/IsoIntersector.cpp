@@ -169,11 +169,15 @@ IsoIntersector::intersect(const Ray& worldRay, int* samples)
         mSettings.refine == Refine::Exact && mSettings.refineFilter == FilterKind::Linear;
     std::optional<double> t;
     if (mSettings.march == March::Fixed) {
-        t = marchSamples(ray, t0, t1);
+        t = marchSpan(ray, t0, t1, t1, (t1 - t0) / mSettings.fixedSteps);
+    } else if (mSettings.march == March::HddaRange && !exactCells) {
+        t = marchRanges(ray, t1, mSettings.step / ray.speed);
     } else {
         collectSpans(ray, t0, t1);
+        const double dt = mSettings.step / ray.speed;
         for (const auto& span : mSpans) {
-            t = exactCells ? walkCells(ray, span.t0, span.t1) : marchSamples(ray, span.t0, span.t1);
+            t = exactCells ? walkCells(ray, span.t0, span.t1)
+                           : marchSpan(ray, span.t0, span.t1, t1, dt);
             if (t) break;
         }
     }
@@ -187,8 +191,8 @@ IsoIntersector::sample(FilterKind kind, const openvdb::Vec3d& p)
     ++mCount;
     switch (kind) {
     case FilterKind::Linear: return finiteOrLow(sampleLinear(p));
-    case FilterKind::CatmullRom: return finiteOrLow(sampleValue(kind, mAcc, p));
-    case FilterKind::BSpline: return finiteOrLow(sampleValue(kind, *mCoeffAcc, p));
+    case FilterKind::CatmullRom: return finiteOrLow(sampleCubic(kind, mAcc, p));
+    case FilterKind::BSpline: return finiteOrLow(sampleCubic(kind, *mCoeffAcc, p));
     }
     return -FLT_MAX;
 }
@@ -200,12 +204,45 @@ IsoIntersector::sampleLinear(const openvdb::Vec3d& p)
     const openvdb::Coord c{int(fx), int(fy), int(fz)};
     const double u = p.x() - fx, v = p.y() - fy, w = p.z() - fz;
     float b[8];
-    loadBlock(mAcc, c, 2, b);
+    const int lx = c.x() & 7, ly = c.y() & 7, lz = c.z() & 7;
+    const openvdb::Coord leafOrigin(c.x() & ~7, c.y() & ~7, c.z() & ~7);
+    if (leafOrigin != mLeafOrigin) {
+        const auto* leaf = mAcc.probeConstLeaf(c);
+        mLeafOrigin = leafOrigin;
+        mLeafData = leaf ? leaf->buffer().data() : nullptr;
+    }
+    if (mLeafData && lx < 7 && ly < 7 && lz < 7) {
+        // The 2^3 corners lie in the cached leaf: read them straight from its buffer.
+        const float* q = mLeafData + (lx << 6) + (ly << 3) + lz;
+        b[0] = q[0];
+        b[1] = q[1];
+        b[2] = q[8];
+        b[3] = q[9];
+        b[4] = q[64];
+        b[5] = q[65];
+        b[6] = q[72];
+        b[7] = q[73];
+    } else {
+        loadBlock(mAcc, c, 2, b);
+    }
     for (float& x : b) x = finiteOrLow(x);
     const double x00 = b[0] + (b[4] - b[0]) * u, x01 = b[1] + (b[5] - b[1]) * u;
     const double x10 = b[2] + (b[6] - b[2]) * u, x11 = b[3] + (b[7] - b[3]) * u;
     const double y0 = x00 + (x10 - x00) * v, y1 = x01 + (x11 - x01) * v;
     return float(y0 + (y1 - y0) * w);
+}
+
+float
+IsoIntersector::sampleCubic(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p)
+{
+    const openvdb::Vec3d fl(std::floor(p.x()), std::floor(p.y()), std::floor(p.z()));
+    const openvdb::Coord cell(int(fl.x()), int(fl.y()), int(fl.z()));
+    if (cell != mCubicCell || kind != mCubicKind) {
+        loadBlock(acc, cell.offsetBy(-1), 4, mCubicBlock);
+        mCubicCell = cell;
+        mCubicKind = kind;
+    }
+    return sampleBlock(kind, mCubicBlock, p - fl);
 }
 
 bool
@@ -255,23 +292,57 @@ IsoIntersector::collectSpans(const IndexRay& ray, double t0, double t1)
 }
 
 std::optional<double>
-IsoIntersector::marchSamples(const IndexRay& ray, double t0, double t1)
+IsoIntersector::marchRanges(const IndexRay& ray, double tEnd, double dt)
 {
+    constexpr int BlockLog2 = VolumeScene::BlockLog2, SubLog2 = VolumeScene::SubLog2;
+    constexpr int M = VolumeScene::SubPerBlock;
+    if (!(dt > 0.0)) return std::nullopt;
+    const float iso = mSettings.iso;
+    // Sub-block ranges bound the trilinear interpolant only (cubics overshoot their voxels).
+    const bool fine = mSettings.marchFilter == FilterKind::Linear;
+    for (CellWalk<BlockLog2> blocks(ray.origin, ray.dir, 0.0, tEnd); blocks.valid();
+         blocks.step()) {
+        const openvdb::Coord origin = blocks.cell() << BlockLog2;
+        const VolumeScene::Range r = mScene->blockRange(origin);
+        if (!(r.min < iso && r.max >= iso)) continue;
+        const double a = blocks.tEnter(), b = blocks.tExit();
+        const VolumeScene::Range* sub = fine ? mScene->subRanges(origin) : nullptr;
+        if (!sub) {
+            if (auto t = marchSpan(ray, a, b, tEnd, dt)) return t;
+            continue;
+        }
+        const openvdb::Coord first = blocks.cell() << (BlockLog2 - SubLog2);
+        for (CellWalk<SubLog2> cells(ray.origin, ray.dir, a, b); cells.valid(); cells.step()) {
+            // Rounding may put the walk's cell just outside the block: clamp (the ranges'
+            // one-voxel slack covers such samples).
+            const openvdb::Coord c = cells.cell() - first;
+            const int i = std::clamp(c.x(), 0, M - 1), j = std::clamp(c.y(), 0, M - 1),
+                      k = std::clamp(c.z(), 0, M - 1);
+            const VolumeScene::Range& s = sub[(i * M + j) * M + k];
+            if (!(s.min < iso && s.max >= iso)) continue;
+            if (auto t = marchSpan(ray, cells.tEnter(), cells.tExit(), tEnd, dt)) return t;
+        }
+    }
+    return std::nullopt;
+}
+
+std::optional<double>
+IsoIntersector::marchSpan(const IndexRay& ray, double a, double b, double tEnd, double dt)
+{
+    if (!(dt > 0.0) || !(b >= a)) return std::nullopt;
     const float iso = mSettings.iso;
     const FilterKind kind = mSettings.marchFilter;
-    const double dt = mSettings.march == March::Fixed ? (t1 - t0) / mSettings.fixedSteps
-                                                      : mSettings.step / ray.speed;
-    if (!(dt > 0.0)) return std::nullopt;
-    double ta = t0;
-    float fa = sample(kind, ray.origin + ta * ray.dir);
-    if (fa >= iso) return ta;
-    const long n = long(std::ceil((t1 - t0) / dt));
-    for (long i = 1; i <= n; ++i) {
-        const double tb = i == n ? t1 : t0 + double(i) * dt;
+    for (double i = std::max(0.0, std::ceil(a / dt));; i += 1.0) {
+        double tb = i * dt;
+        const bool last = tb >= tEnd;
+        if (last) tb = tEnd;
+        if (tb > b) break;
         const float fb = sample(kind, ray.origin + tb * ray.dir);
-        if (fb >= iso) return refine(ray, ta, fa, tb, fb, t0, t1);
-        ta = tb;
-        fa = fb;
+        if (fb >= iso) {
+            const double ta = i > 0.0 ? std::min((i - 1.0) * dt, tb) : tb;
+            return refine(ray, ta, tb, fb, 0.0, tEnd);
+        }
+        if (last) break;
     }
     return std::nullopt;
 }
@@ -358,7 +429,7 @@ IsoIntersector::cellRoot(const IndexRay& ray, const openvdb::Coord& cell, double
 }
 
 double
-IsoIntersector::refine(const IndexRay& ray, double a, float fa, double b, float fb, double tMin,
+IsoIntersector::refine(const IndexRay& ray, double a, double b, float fb, double tMin,
                        double tMax)
 {
     const Refine mode = mSettings.refine;
@@ -374,9 +445,14 @@ IsoIntersector::refine(const IndexRay& ray, double a, float fa, double b, float 
     // The march bracket holds a crossing of the march filter; the refine filter's surface is
     // near it but may lie just outside: widen the bracket in quarter-voxel steps up to 4
     // voxels, and keep the march filter's bracket if that finds none.
-    double ga = double(fa) - iso, gb = double(fb) - iso;
+    double ga = 0.0, gb = double(fb) - iso;
     bool bracketed = true;
-    if (kind != mSettings.marchFilter) {
+    if (kind == mSettings.marchFilter) {
+        // The sample before the crossing may have been skipped (its value was known to be
+        // below iso): take it now.
+        ga = double(sample(kind, ray.origin + a * ray.dir)) - iso;
+        bracketed = ga < 0.0;
+    } else {
         ga = f(a);
         gb = f(b);
         const double h = 0.25 / ray.speed;

@@ -16,6 +16,7 @@
 #include <openvdb/math/DDA.h>
 #include <openvdb/math/Ray.h>
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -91,14 +92,23 @@ private:
 
     float sample(FilterKind kind, const openvdb::Vec3d& indexPos);
     float sampleLinear(const openvdb::Vec3d& indexPos);
+    /// A cubic filter's value, reusing the 4^3 block of the last cell sampled.
+    float sampleCubic(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& indexPos);
     bool clipToBox(const IndexRay& ray, double& t0, double& t1) const;
     void collectSpans(const IndexRay& ray, double t0, double t1);
-    std::optional<double> marchSamples(const IndexRay& ray, double t0, double t1);
+    /// HddaRange: a DDA over blocks, and inside each candidate block (for the trilinear
+    /// march) a DDA over its sub-blocks, marching only where the iso-value can be reached.
+    std::optional<double> marchRanges(const IndexRay& ray, double tEnd, double dt);
+    /// The march samples at u = i * dt (and the last at @a tEnd), the same positions for any
+    /// skipping, that lie in [a, b]; the first at/above iso is refined.
+    std::optional<double> marchSpan(const IndexRay& ray, double a, double b, double tEnd,
+                                    double dt);
     std::optional<double> walkCells(const IndexRay& ray, double t0, double t1);
     std::optional<double> cellRoot(const IndexRay& ray, const openvdb::Coord& cell, double ta,
                                    double tb);
-    double refine(const IndexRay& ray, double a, float fa, double b, float fb, double tMin,
-                  double tMax);
+    /// Refines the crossing bracketed by march samples at @a a (below iso) and @a b (value
+    /// @a fb at/above iso) within [tMin, tMax].
+    double refine(const IndexRay& ray, double a, double b, float fb, double tMin, double tMax);
 
     const VolumeScene* mScene;
     IsoSettings mSettings;
@@ -107,6 +117,13 @@ private:
     openvdb::tree::ValueAccessor<const openvdb::BoolTree> mTopoAcc;
     std::vector<Ray::TimeSpan> mSpans;
     int mCount = 0;
+    /// The leaf of the last trilinear sample (null: none, or a tile there).
+    openvdb::Coord mLeafOrigin{std::numeric_limits<int>::max()};
+    const float* mLeafData = nullptr;
+    /// The 4^3 block of the last cubic sample's cell, and which filter's data it holds.
+    openvdb::Coord mCubicCell{std::numeric_limits<int>::max()};
+    FilterKind mCubicKind = FilterKind::Linear;
+    float mCubicBlock[64];
 };
 
 } // namespace scanvdb::render

@@ -8,6 +8,9 @@
 
 #include <openvdb/tools/Morphology.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -23,6 +26,12 @@ void include(VolumeScene::Range& r, float v);
 /// Range of one 8^3 block: its leaf's 512 values, or the tile/background value covering it.
 VolumeScene::Range rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc,
                                  const openvdb::Coord& origin);
+
+/// The fine ranges of the block at @a origin (see VolumeScene::subRanges()): a min/max filter
+/// of width 2^SubLog2 + 3 and stride 2^SubLog2 over the block's voxels and a margin of one
+/// voxel below and two above, separably along z, y, x.
+void subBlockRanges(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb::Coord& origin,
+                    VolumeScene::Range* out);
 
 } // namespace
 
@@ -113,6 +122,32 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid)
             }
         }
     }
+    buildSubRanges();
+}
+
+void
+VolumeScene::buildSubRanges()
+{
+    // Only blocks some iso-value could straddle get fine ranges (the others are skipped whole).
+    mSubSlot.assign(mRanges.size(), -1);
+    std::int32_t slots = 0;
+    for (size_t b = 0; b < mRanges.size(); ++b) {
+        if (mRanges[b].min < mRanges[b].max) mSubSlot[b] = slots++;
+    }
+    mSubRanges.resize(size_t(slots) * SubCount);
+    const int ny = mBlockDim.y(), nz = mBlockDim.z();
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, mRanges.size(), 64),
+                      [&](const tbb::blocked_range<size_t>& r) {
+        auto acc = mGrid->getConstAccessor();
+        for (size_t b = r.begin(); b != r.end(); ++b) {
+            if (mSubSlot[b] < 0) continue;
+            const openvdb::Coord origin(
+                (mBlockMin.x() + int(b / (size_t(ny) * nz))) << BlockLog2,
+                (mBlockMin.y() + int((b / nz) % ny)) << BlockLog2,
+                (mBlockMin.z() + int(b % nz)) << BlockLog2);
+            subBlockRanges(acc, origin, &mSubRanges[size_t(mSubSlot[b]) * SubCount]);
+        }
+    });
 }
 
 VolumeScene::~VolumeScene() = default;
@@ -153,6 +188,48 @@ rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb::Coord
     include(r, acc.getValue(origin));
     if (r.max < r.min) r.max = r.min;
     return r;
+}
+
+void
+subBlockRanges(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb::Coord& origin,
+               VolumeScene::Range* out)
+{
+    constexpr int S = 1 << VolumeScene::SubLog2, M = VolumeScene::SubPerBlock;
+    constexpr int W = S + 3;                            // window: [s - 1, s + S + 1]
+    constexpr int N = (1 << VolumeScene::BlockLog2) + 3; // voxels [o - 1, o + 9]
+    float v[N * N * N];
+    loadBlock(acc, origin.offsetBy(-1), N, v);
+    VolumeScene::Range z[N * N * M], y[N * M * M];
+    for (int i = 0; i < N; ++i)
+        for (int j = 0; j < N; ++j)
+            for (int k = 0; k < M; ++k) {
+                VolumeScene::Range r{FLT_MAX, -FLT_MAX};
+                for (int w = 0; w < W; ++w) include(r, v[(i * N + j) * N + k * S + w]);
+                z[(i * N + j) * M + k] = r;
+            }
+    for (int i = 0; i < N; ++i)
+        for (int j = 0; j < M; ++j)
+            for (int k = 0; k < M; ++k) {
+                VolumeScene::Range r{FLT_MAX, -FLT_MAX};
+                for (int w = 0; w < W; ++w) {
+                    const VolumeScene::Range& n = z[(i * N + j * S + w) * M + k];
+                    r.min = std::min(r.min, n.min);
+                    r.max = std::max(r.max, n.max);
+                }
+                y[(i * M + j) * M + k] = r;
+            }
+    for (int i = 0; i < M; ++i)
+        for (int j = 0; j < M; ++j)
+            for (int k = 0; k < M; ++k) {
+                VolumeScene::Range r{FLT_MAX, -FLT_MAX};
+                for (int w = 0; w < W; ++w) {
+                    const VolumeScene::Range& n = y[((i * S + w) * M + j) * M + k];
+                    r.min = std::min(r.min, n.min);
+                    r.max = std::max(r.max, n.max);
+                }
+                if (r.max < r.min) r.max = r.min;
+                out[(i * M + j) * M + k] = r;
+            }
 }
 
 } // namespace

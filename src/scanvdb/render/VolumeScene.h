@@ -9,6 +9,7 @@
 
 #include <openvdb/openvdb.h>
 
+#include <cstdint>
 #include <memory>
 #include <mutex>
 #include <vector>
@@ -63,6 +64,31 @@ public:
         return mRanges[(size_t(bx) * mBlockDim.y() + by) * mBlockDim.z() + bz];
     }
 
+    /// Voxels per edge of a fine range sub-block (2^SubLog2), and sub-blocks per block edge.
+    static constexpr int SubLog2 = 1;
+    static constexpr int SubPerBlock = 1 << (BlockLog2 - SubLog2);
+    static constexpr int SubCount = SubPerBlock * SubPerBlock * SubPerBlock;
+
+    /// Fine ranges of the block holding voxel @a ijk: SubCount ranges, sub-block (i, j, k) of
+    /// the block at [(i * SubPerBlock + j) * SubPerBlock + k]. Each covers the voxels that the
+    /// trilinear cells of its sub-block read, plus one voxel of slack on every side (so a
+    /// sample whose position rounds into a neighbouring sub-block is still covered): a march
+    /// on trilinear samples skips a sub-block whose range cannot hold the iso-value without
+    /// changing which sample first reaches it. nullptr for blocks whose (widened) range is a
+    /// single value, which no iso-value can straddle.
+    const Range* subRanges(const openvdb::Coord& ijk) const
+    {
+        const int bx = (ijk.x() >> BlockLog2) - mBlockMin.x();
+        const int by = (ijk.y() >> BlockLog2) - mBlockMin.y();
+        const int bz = (ijk.z() >> BlockLog2) - mBlockMin.z();
+        if (bx < 0 || by < 0 || bz < 0 || bx >= mBlockDim.x() || by >= mBlockDim.y() ||
+            bz >= mBlockDim.z()) {
+            return nullptr;
+        }
+        const std::int32_t slot = mSubSlot[(size_t(bx) * mBlockDim.y() + by) * mBlockDim.z() + bz];
+        return slot < 0 ? nullptr : &mSubRanges[size_t(slot) * SubCount];
+    }
+
     /// Topology of the active voxels dilated by the widest filter apron (2 voxels), for the
     /// plain HDDA march (March::Hdda) over active nodes.
     const openvdb::BoolTree& dilatedTopology() const { return *mTopology; }
@@ -75,12 +101,17 @@ public:
     const openvdb::Vec3SGrid& gradientGrid() const;
 
 private:
+    void buildSubRanges();
+
     openvdb::FloatGrid::ConstPtr mGrid;
     openvdb::CoordBBox mIndexBounds;
     openvdb::BBoxd mWorldBounds;
     float mMin = 0.f, mMax = 0.f;
     openvdb::Coord mBlockMin, mBlockDim;
     std::vector<Range> mRanges;
+    /// Per block: index of its SubCount fine ranges in mSubRanges, or -1.
+    std::vector<std::int32_t> mSubSlot;
+    std::vector<Range> mSubRanges;
     Range mOutside{0.f, 0.f};
     std::unique_ptr<openvdb::BoolTree> mTopology;
     mutable std::once_flag mBSplineOnce, mGradientOnce;
