@@ -318,8 +318,9 @@ IsoIntersector::marchRanges(const IndexRay& ray, double tEnd, double dt)
             const openvdb::Coord c = cells.cell() - first;
             const int i = std::clamp(c.x(), 0, M - 1), j = std::clamp(c.y(), 0, M - 1),
                       k = std::clamp(c.z(), 0, M - 1);
-            const VolumeScene::Range& s = sub[(i * M + j) * M + k];
-            if (!(s.min < iso && s.max >= iso)) continue;
+            // Only sub-blocks wholly below iso are skipped: one wholly above may follow a
+            // straddling one whose short span held no sample, and its first sample is the hit.
+            if (!(sub[(i * M + j) * M + k].max >= iso)) continue;
             if (auto t = marchSpan(ray, cells.tEnter(), cells.tExit(), tEnd, dt)) return t;
         }
     }

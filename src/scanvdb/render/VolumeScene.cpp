@@ -28,8 +28,8 @@ VolumeScene::Range rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc,
                                  const openvdb::Coord& origin);
 
 /// The fine ranges of the block at @a origin (see VolumeScene::subRanges()): a min/max filter
-/// of width 2^SubLog2 + 3 and stride 2^SubLog2 over the block's voxels and a margin of one
-/// voxel below and two above, separably along z, y, x.
+/// of width 2^SubLog2 + 1 and stride 2^SubLog2 over the block's voxels and the next voxel
+/// above, separably along z, y, x.
 void subBlockRanges(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb::Coord& origin,
                     VolumeScene::Range* out);
 
@@ -195,10 +195,10 @@ subBlockRanges(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb::Coor
                VolumeScene::Range* out)
 {
     constexpr int S = 1 << VolumeScene::SubLog2, M = VolumeScene::SubPerBlock;
-    constexpr int W = S + 3;                            // window: [s - 1, s + S + 1]
-    constexpr int N = (1 << VolumeScene::BlockLog2) + 3; // voxels [o - 1, o + 9]
+    constexpr int W = S + 1;                            // window: [s, s + S]
+    constexpr int N = (1 << VolumeScene::BlockLog2) + 1; // voxels [o, o + 8]
     float v[N * N * N];
-    loadBlock(acc, origin.offsetBy(-1), N, v);
+    loadBlock(acc, origin, N, v);
     VolumeScene::Range z[N * N * M], y[N * M * M];
     for (int i = 0; i < N; ++i)
         for (int j = 0; j < N; ++j)
