@@ -59,6 +59,7 @@ gradientName(GradientKind kind)
 
 GradientSampler::GradientSampler(const VolumeScene& scene, const GradientSettings& settings)
     : mScene(&scene)
+    , mMap(scene.grid().transform().baseMap())
     , mSettings(settings)
     , mAcc(scene.grid().getConstAccessor())
 {
@@ -153,7 +154,7 @@ GradientSampler::normal(const openvdb::Vec3d& p)
     }
     // Precomputed holds world gradients already; HandFD deliberately stays in index space.
     if (mSettings.kind != GradientKind::Precomputed && mSettings.kind != GradientKind::HandFD) {
-        g = mScene->grid().transform().baseMap()->applyIJT(g, p);
+        g = mMap->applyIJT(g, p);
     }
     const double len = g.length();
     if (!(len > 0.0) || !std::isfinite(len)) return std::nullopt;

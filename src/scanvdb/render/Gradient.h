@@ -55,6 +55,8 @@ public:
 
 private:
     const VolumeScene* mScene;
+    /// The grid's map, held once (Transform::baseMap() copies a shared pointer per call).
+    openvdb::math::MapBase::ConstPtr mMap;
     GradientSettings mSettings;
     FloatAccessor mAcc;
     std::unique_ptr<FloatAccessor> mCoeffAcc;

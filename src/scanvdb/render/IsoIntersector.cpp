@@ -93,6 +93,7 @@ marchName(March march)
 
 IsoIntersector::IsoIntersector(const VolumeScene& scene, const IsoSettings& settings)
     : mScene(&scene)
+    , mMap(scene.grid().transform().baseMap())
     , mSettings(settings)
     , mAcc(scene.grid().getConstAccessor())
     , mTopoAcc(scene.dilatedTopology())
@@ -108,6 +109,7 @@ IsoIntersector::IsoIntersector(const VolumeScene& scene, const IsoSettings& sett
 
 IsoIntersector::IsoIntersector(const IsoIntersector& other)
     : mScene(other.mScene)
+    , mMap(other.mMap)
     , mSettings(other.mSettings)
     , mAcc(other.mScene->grid().getConstAccessor())
     , mTopoAcc(other.mScene->dilatedTopology())
@@ -137,7 +139,7 @@ IsoIntersector::intersect(const Ray& worldRay, int* samples)
     const auto& xform = mScene->grid().transform();
     IndexRay ray;
     ray.origin = xform.worldToIndex(eye);
-    ray.dir = xform.baseMap()->applyInverseJacobian(dir);
+    ray.dir = mMap->applyInverseJacobian(dir);
     ray.speed = ray.dir.length();
     if (!ray.origin.isFinite() || !ray.dir.isFinite() || !(ray.speed > 0.0)) return std::nullopt;
 

@@ -111,6 +111,9 @@ private:
     double refine(const IndexRay& ray, double a, double b, float fb, double tMin, double tMax);
 
     const VolumeScene* mScene;
+    /// The grid's map, held once: Transform::baseMap() returns a shared pointer by value, an
+    /// atomic count update per ray that threads would contend on.
+    openvdb::math::MapBase::ConstPtr mMap;
     IsoSettings mSettings;
     FloatAccessor mAcc;
     std::unique_ptr<FloatAccessor> mCoeffAcc;
