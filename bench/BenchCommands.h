@@ -34,4 +34,18 @@ struct AccuracyBenchOptions {
 
 int runAccuracyBench(const AccuracyBenchOptions& options);
 
+/// Options of `scanvdb_bench render` (see RenderBench.cpp and docs/BENCHMARKS.md).
+struct RenderBenchOptions {
+    std::string head = "samples/data/brainsmall.den"; ///< converted in-process, like convert
+    std::string vdb;                                  ///< a .vdb to render instead of @a head
+    std::string workDir = "/tmp/scanvdb-render";      ///< head.vdb, the level set, pictures
+    double iso = 0.3;
+    int width = 512, height = 512;
+    std::vector<int> threads{1, 2};
+    int repeats = 3;
+    bool peer = true;
+};
+
+int runRenderBench(const RenderBenchOptions& options);
+
 } // namespace scanvdb::bench

@@ -35,11 +35,24 @@ int main(int argc, char** argv)
     a->add_option("--plot-script", acc.plotScript, "gnuplot script (empty: no plot)");
     a->add_option("--notes", acc.notesFile, "Markdown placed atop the section");
     a->add_flag("!--no-peer", acc.peer, "Skip vdb_tool / vdb_render");
+    scanvdb::bench::RenderBenchOptions ren;
+    auto* r = app.add_subcommand("render", "Iso-surface trace throughput on the MRI head, "
+                                           "side by side with vdb_tool -iso2ls + vdb_render");
+    r->add_option("--head", ren.head, "The MRI head (.den), converted in-process");
+    r->add_option("--vdb", ren.vdb, "Render this .vdb instead of converting --head");
+    r->add_option("--work", ren.workDir, "Scratch directory: head.vdb, level set, pictures");
+    r->add_option("--iso", ren.iso, "Iso-value");
+    r->add_option("--width", ren.width, "Image width");
+    r->add_option("--height", ren.height, "Image height");
+    r->add_option("--threads", ren.threads, "Thread counts to measure (the first is the base)");
+    r->add_option("--repeats", ren.repeats, "Runs per configuration (median reported)");
+    r->add_flag("!--no-peer", ren.peer, "Skip vdb_tool / vdb_render");
     try {
         app.parse(argc, argv);
         openvdb::initialize();
         if (*c) return scanvdb::bench::runConvertBench(conv);
         if (*a) return scanvdb::bench::runAccuracyBench(acc);
+        if (*r) return scanvdb::bench::runRenderBench(ren);
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
     } catch (const std::exception& e) {

@@ -1,0 +1,297 @@
+/// @file RenderBench.cpp
+/// @brief `scanvdb_bench render`: iso-surface trace throughput on the MRI head against
+/// OpenVDB's own renderer (vdb_tool -iso2ls, then vdb_render), side by side in one run.
+///
+/// Both render the same orthographic camera (scanvdb's default view: its eye, look-at point,
+/// up vector and frame width are handed to vdb_render) at the same resolution. Trace time is
+/// the tracing loop alone on both sides: RenderStats::traceSeconds for scanvdb, and for
+/// vdb_render the time it prints with -v around its ray-tracing call (after the file is read,
+/// before the image is written). Wall time is what a loaded machine gives; CPU time (getrusage
+/// over the loop) says how much of a core the work took, which other users cannot inflate.
+
+#include "BenchCommands.h"
+
+#include <scanvdb/core/Error.h>
+#include <scanvdb/io/ImageWriter.h>
+#include <scanvdb/io/SourceFactory.h>
+#include <scanvdb/io/VdbFile.h>
+#include <scanvdb/render/Renderer.h>
+#include <scanvdb/volume/GridBuilder.h>
+
+#include <tbb/global_control.h>
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <regex>
+#include <sstream>
+#include <vector>
+
+namespace scanvdb::bench {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+double seconds(Clock::time_point start)
+{
+    return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+/// User plus system CPU seconds of this process so far (all threads).
+double cpuSeconds()
+{
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+           1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+double median(std::vector<double> v)
+{
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+struct CommandResult {
+    int rc = -1;
+    std::string output;
+    double wallSeconds = 0.0;
+};
+
+CommandResult runCommand(const std::string& command)
+{
+    CommandResult r;
+    const auto start = Clock::now();
+    FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+    if (!pipe) return r;
+    std::array<char, 4096> buf;
+    while (size_t n = fread(buf.data(), 1, buf.size(), pipe)) r.output.append(buf.data(), n);
+    r.rc = pclose(pipe);
+    r.wallSeconds = seconds(start);
+    return r;
+}
+
+std::string vec(const openvdb::Vec3d& v)
+{
+    std::ostringstream os;
+    os << std::setprecision(17) << v.x() << "," << v.y() << "," << v.z();
+    return os.str();
+}
+
+std::string fmt(double v, int precision = 3)
+{
+    std::ostringstream os;
+    os << std::fixed << std::setprecision(precision) << v;
+    return os.str();
+}
+
+/// One measured configuration of scanvdb's renderer.
+struct Run {
+    render::RenderStats stats;
+    double traceSeconds = 0.0; ///< median wall time of the tracing loop
+    double cpuSeconds = 0.0;   ///< CPU time of that run's loop
+    render::Film film;
+};
+
+Run renderRepeated(const render::VolumeScene& scene, const render::Camera& camera,
+                   const render::RenderSettings& settings, int threads, int repeats)
+{
+    const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                    std::size_t(threads));
+    std::vector<double> wall, cpu;
+    Run run;
+    for (int i = 0; i < std::max(1, repeats); ++i) {
+        render::RenderStats stats;
+        const double c0 = cpuSeconds();
+        run.film = render::renderImage(scene, camera, settings, &stats);
+        cpu.push_back(cpuSeconds() - c0);
+        wall.push_back(stats.traceSeconds);
+        run.stats = stats;
+    }
+    run.traceSeconds = median(wall);
+    run.cpuSeconds = median(cpu);
+    return run;
+}
+
+bool sameFilm(const render::Film& a, const render::Film& b)
+{
+    if (a.width() != b.width() || a.height() != b.height()) return false;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x)
+            for (int c = 0; c < 4; ++c)
+                if (a.rgba(x, y)[c] != b.rgba(x, y)[c]) return false;
+    return true;
+}
+
+/// vdb_render's -v trace time: the "completed in" line after "ray-tracing".
+double peerTraceSeconds(const std::string& output)
+{
+    const auto pos = output.find("ray-tracing");
+    if (pos == std::string::npos) return -1.0;
+    std::smatch m;
+    const std::string rest = output.substr(pos);
+    if (!std::regex_search(rest, m, std::regex("completed in ([0-9.eE+-]+) sec"))) return -1.0;
+    return std::stod(m[1].str());
+}
+
+openvdb::FloatGrid::Ptr loadHead(const RenderBenchOptions& o, fs::path& vdbPath)
+{
+    if (!o.vdb.empty()) {
+        vdbPath = o.vdb;
+        return io::findFloatGrid(io::readVdb(vdbPath), "", vdbPath);
+    }
+    // What `scanvdb convert head.den -o head.vdb` builds: [0,1] values, band from 0.05.
+    io::SourceOptions so;
+    so.inputs = {o.head};
+    auto source = io::openSource(so);
+    volume::BuildOptions build;
+    build.mapping = volume::defaultMapping(source->info().type);
+    build.lower = 0.05f;
+    openvdb::FloatGrid::Ptr grid = volume::buildGrid(*source, build);
+    vdbPath = fs::path(o.workDir) / "head.vdb";
+    io::VdbWriteOptions wo;
+    wo.overwrite = true;
+    io::writeVdb(vdbPath, {grid}, openvdb::MetaMap(), wo);
+    return grid;
+}
+
+} // namespace
+
+int runRenderBench(const RenderBenchOptions& o)
+{
+    fs::create_directories(o.workDir);
+    fs::path vdbPath;
+    openvdb::FloatGrid::Ptr grid = loadHead(o, vdbPath);
+
+    // The scene's one-time build (bounds, block and sub-block ranges), median of 5.
+    std::vector<double> builds;
+    for (int i = 0; i < 5; ++i) {
+        const auto start = Clock::now();
+        const render::VolumeScene probe(grid);
+        builds.push_back(seconds(start));
+    }
+    const double buildSeconds = median(builds);
+    const render::VolumeScene scene(grid);
+
+    render::CameraSettings cs;
+    cs.width = o.width;
+    cs.height = o.height;
+    const render::Camera camera(cs, scene.worldBounds());
+    render::RenderSettings settings;
+    settings.mode = render::Mode::Phong;
+    settings.iso.iso = float(o.iso);
+
+    std::cout << "## Render: scanvdb against vdb_render\n\n"
+              << "Input " << vdbPath.string() << ", " << grid->activeVoxelCount()
+              << " active voxels, iso " << o.iso << ", " << o.width << "x" << o.height
+              << " phong, orthographic default camera; median of " << o.repeats << " runs.\n\n";
+
+    std::cout << "| renderer | threads | rays | hits | trace s | Mrays/s | Mrays/s per core "
+                 "(wall) | Mrays/s per CPU-s | samples/ray | ns per sample |\n"
+              << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    std::vector<Run> runs;
+    for (int threads : o.threads) {
+        runs.push_back(renderRepeated(scene, camera, settings, threads, o.repeats));
+        const Run& r = runs.back();
+        const double rays = double(r.stats.rays);
+        const double perRay = double(r.stats.samples) / std::max(1.0, rays);
+        const double mrays = rays / r.traceSeconds * 1e-6;
+        std::cout << "| scanvdb | " << threads << " | " << r.stats.rays << " | " << r.stats.hits
+                  << " | " << fmt(r.traceSeconds, 4) << " | " << fmt(mrays, 2) << " | "
+                  << fmt(mrays / threads, 2) << " | " << fmt(rays / r.cpuSeconds * 1e-6, 2)
+                  << " | " << fmt(perRay, 1) << " | "
+                  << fmt(r.cpuSeconds / std::max<double>(1.0, double(r.stats.samples)) * 1e9, 1)
+                  << " |\n";
+    }
+    bool identical = true;
+    for (const Run& r : runs) identical = identical && sameFilm(r.film, runs.front().film);
+    io::writeImage(fs::path(o.workDir) / "scanvdb.png", runs.front().film, true, nullptr);
+
+    // The peer: a level set per iso-value, then its renderer on the same camera.
+    std::vector<std::pair<int, double>> peer;
+    double iso2lsSeconds = -1.0;
+    std::string peerNote;
+    const fs::path ls = fs::path(o.workDir) / "head_ls.vdb";
+    if (o.peer) {
+        std::ostringstream iso;
+        iso << "vdb_tool -read " << vdbPath.string() << " -iso2ls iso=" << o.iso << " -write "
+            << ls.string();
+        const CommandResult ri = runCommand(iso.str());
+        if (ri.rc != 0) {
+            peerNote = "vdb_tool failed: " + ri.output.substr(0, 300);
+        } else {
+            iso2lsSeconds = ri.wallSeconds;
+            std::ostringstream cmd;
+            cmd << "vdb_render " << ls.string() << " " << (fs::path(o.workDir) / "peer.png").string()
+                << " -res " << o.width << "x" << o.height << " -camera ortho -translate "
+                << vec(camera.eye()) << " -lookat " << vec(camera.eye() + camera.forward())
+                << " -up " << vec(camera.up()) << " -frame " << std::setprecision(17)
+                << camera.frameWidth() << " -shader diffuse -v -cpus ";
+            std::cout << "\nPeer commands:\n\n    " << iso.str() << "\n    " << cmd.str()
+                      << "N\n";
+            for (int threads : o.threads) {
+                std::vector<double> times;
+                for (int i = 0; i < std::max(1, o.repeats); ++i) {
+                    const CommandResult rr = runCommand(cmd.str() + std::to_string(threads));
+                    const double t = rr.rc == 0 ? peerTraceSeconds(rr.output) : -1.0;
+                    if (t <= 0.0) {
+                        peerNote = "vdb_render failed: " + rr.output.substr(0, 300);
+                        break;
+                    }
+                    times.push_back(t);
+                }
+                if (!times.empty()) peer.emplace_back(threads, median(times));
+            }
+        }
+    }
+
+    std::cout << "\n| renderer | threads | rays | trace s | Mrays/s | Mrays/s per core | "
+                 "scanvdb / peer |\n|---|---:|---:|---:|---:|---:|---:|\n";
+    const double rays = double(o.width) * double(o.height);
+    for (const auto& [threads, t] : peer) {
+        const Run* ours = nullptr;
+        for (size_t i = 0; i < o.threads.size(); ++i)
+            if (o.threads[i] == threads) ours = &runs[i];
+        const double mrays = rays / t * 1e-6;
+        std::cout << "| vdb_render (level set, diffuse) | " << threads << " | "
+                  << std::size_t(rays) << " | " << fmt(t, 4) << " | " << fmt(mrays, 2) << " | "
+                  << fmt(mrays / threads, 2) << " | "
+                  << (ours ? fmt(t / ours->traceSeconds, 1) + "x" : std::string("-")) << " |\n";
+    }
+    if (iso2lsSeconds >= 0.0) {
+        std::cout << "\nPeer per iso-value: vdb_tool -iso2ls (read, rebuild, write) "
+                  << fmt(iso2lsSeconds, 3) << " s wall.\n";
+    }
+    if (!peerNote.empty()) std::cout << "\nPeer: " << peerNote << "\n";
+
+    // Changing the iso-value or the camera rebuilds nothing: only the trace runs again.
+    render::RenderSettings newIso = settings;
+    newIso.iso.iso = float(o.iso + 0.05);
+    render::CameraSettings turned = cs;
+    turned.azimuthDeg = 30.0;
+    turned.elevationDeg = 15.0;
+    const render::Camera newCamera(turned, scene.worldBounds());
+    const int t1 = o.threads.front();
+    const Run isoRun = renderRepeated(scene, camera, newIso, t1, o.repeats);
+    const Run camRun = renderRepeated(scene, newCamera, settings, t1, o.repeats);
+    std::cout << "\n| on the built scene (" << t1 << " thread) | seconds |\n|---|---:|\n"
+              << "| VolumeScene build (once per grid) | " << fmt(buildSeconds, 4) << " |\n"
+              << "| re-render, iso " << newIso.iso.iso << " | " << fmt(isoRun.traceSeconds, 4)
+              << " |\n"
+              << "| re-render, azimuth 30 elevation 15 | " << fmt(camRun.traceSeconds, 4)
+              << " |\n";
+    std::cout << "\nPictures for 1 and 2 threads identical: " << (identical ? "yes" : "NO")
+              << "; images in " << o.workDir << " (scanvdb.png, peer.png).\n";
+    return identical ? 0 : 1;
+}
+
+} // namespace scanvdb::bench
