@@ -34,7 +34,9 @@ enum class Refine { None, Bisect, Secant, Exact };
 /// OpenVDB's math::VolumeHDDA over the active leaves/tiles dilated by the filter apron (assumes
 /// inactive space reads below iso, true for a background below it). HddaRange: a DDA over 8^3
 /// leaf blocks that skips blocks whose value range, widened by their neighbours, cannot contain
-/// the iso-value (correct for any background and tiles).
+/// the iso-value (correct for any background and tiles), and for the trilinear march a DDA
+/// over the 2^3 sub-blocks of the others that skips those wholly below iso. Every march
+/// samples at the same positions from the box entry, so skipping changes speed, not hits.
 enum class March { Fixed, Hdda, HddaRange };
 
 /// Parse "none", "bisect", "secant", "exact" / "fixed", "hdda", "hddarange"; throw
