@@ -29,7 +29,7 @@ struct RenderOptions {
     std::string mode = "phong";
     std::optional<double> iso;
     double step = 0.5;
-    std::string refine = "exact", march = "range", filter = "catmullrom", gradient = "cd2";
+    std::string refine = "exact", march = "range", filter = "bspline", gradient = "cd2";
     int fixedSteps = 256;
     bool normals8 = false, levelSet = false;
     std::string diffuse = "0.82,0.64,0.45", specular = "1,1,1", background = "0,0,0";

@@ -252,30 +252,37 @@ TEST_F(IsoIntersectorTest, OpenSurfaceReachingTheBoundary)
     // Marschner-Lobb at 41^3: iso 0.5 reaches the box; its bottom face is above iso.
     auto grid = scanvdb::test::makeMarschnerLobb(41);   // voxel 2/40 = 0.05
     VolumeScene scene(grid);
-    IsoSettings s;
-    IsoIntersector isect(scene, s);
-    auto acc = grid->getConstAccessor();
-    int down = 0, up = 0;
-    for (int i = 0; i < 30; ++i) {
-        for (int j = 0; j < 30; ++j) {
-            const double x = -0.95 + 1.9 * i / 29, y = -0.95 + 1.9 * j / 29;
-            auto hit = isect.intersect(Ray(Vec3d(x, y, 3), Vec3d(0, 0, -1)));
-            ASSERT_TRUE(hit);
-            EXPECT_FALSE(hit->enteredInside);
-            EXPECT_NEAR(sampleValue(FilterKind::CatmullRom, acc, hit->index), 0.5, 1e-5);
-            ++down;
-            auto below = isect.intersect(Ray(Vec3d(x, y, -3), Vec3d(0, 0, 1)));
-            // The box reaches half a voxel past the last voxel centres and reads background
-            // (0) there, so the above-iso bottom face shows where that blend crosses iso:
-            // between the face (z = -1.025) and the last centres (z = -1).
-            ASSERT_TRUE(below);
-            EXPECT_GE(below->world.z(), -1 - 0.5 * 2.0 / 40 - 1e-9);
-            EXPECT_LE(below->world.z(), -1.0 + 1e-9);
-            ++up;
+    // Hits lie on the surface of the filter they were refined onto (B-spline values are read
+    // from its coefficients).
+    for (FilterKind f : {FilterKind::CatmullRom, FilterKind::BSpline}) {
+        IsoSettings s;
+        s.refineFilter = f;
+        IsoIntersector isect(scene, s);
+        const openvdb::FloatGrid& values =
+            f == FilterKind::BSpline ? scene.bsplineCoefficients() : *grid;
+        auto acc = values.getConstAccessor();
+        int down = 0, up = 0;
+        for (int i = 0; i < 30; ++i) {
+            for (int j = 0; j < 30; ++j) {
+                const double x = -0.95 + 1.9 * i / 29, y = -0.95 + 1.9 * j / 29;
+                auto hit = isect.intersect(Ray(Vec3d(x, y, 3), Vec3d(0, 0, -1)));
+                ASSERT_TRUE(hit);
+                EXPECT_FALSE(hit->enteredInside);
+                EXPECT_NEAR(sampleValue(f, acc, hit->index), 0.5, 1e-5);
+                ++down;
+                auto below = isect.intersect(Ray(Vec3d(x, y, -3), Vec3d(0, 0, 1)));
+                // The box reaches half a voxel past the last voxel centres and reads background
+                // (0) there, so the above-iso bottom face shows where that blend crosses iso:
+                // between the face (z = -1.025) and the last centres (z = -1).
+                ASSERT_TRUE(below);
+                EXPECT_GE(below->world.z(), -1 - 0.5 * 2.0 / 40 - 1e-9);
+                EXPECT_LE(below->world.z(), -1.0 + 1e-9);
+                ++up;
+            }
         }
+        EXPECT_EQ(down, 900);
+        EXPECT_EQ(up, 900);
     }
-    EXPECT_EQ(down, 900);
-    EXPECT_EQ(up, 900);
 }
 
 TEST_F(IsoIntersectorTest, HardCasesTerminateWithoutNaN)

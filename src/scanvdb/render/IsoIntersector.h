@@ -53,8 +53,10 @@ struct IsoSettings {
     Refine refine = Refine::Exact;
     /// Filter sampled while marching (detection only).
     FilterKind marchFilter = FilterKind::Linear;
-    /// Filter whose iso-surface the hit is refined onto.
-    FilterKind refineFilter = FilterKind::CatmullRom;
+    /// Filter whose iso-surface the hit is refined onto. The prefiltered B-spline by default:
+    /// on smooth fields its floor is ~100x below Catmull-Rom's at the same cost per ray, and
+    /// on noise and thin shells it is within 1.5x of the best filter (docs/BENCHMARKS.md).
+    FilterKind refineFilter = FilterKind::BSpline;
     March march = March::HddaRange;
     int fixedSteps = 256;
 };
