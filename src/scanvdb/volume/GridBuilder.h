@@ -18,8 +18,9 @@
 /// [lower, upper] sees a new crossing. Constant regions collapse into tiles.
 ///
 /// Streaming: slices are read once, in order, in slabs of 8 (one leaf layer); the pipeline
-/// holds the slab and the few slices either side that the 3x3x3 band test and the halo need,
-/// so peak memory is the output grid plus about two slabs, never the dense volume.
+/// holds the slab, the few slices either side that the 3x3x3 band test and the halo need, and
+/// the next slab (read while this one is built), so peak memory is the output grid plus a few
+/// slabs, never the dense volume.
 
 #include <scanvdb/io/VolumeSource.h>
 
