@@ -144,7 +144,6 @@ ChannelChoice parseChannelChoice(const std::string& name)
 
 struct ImageFile::Impl {
     std::unique_ptr<OIIO::ImageInput> input;
-    int channels = 1;
     int channel = 0; ///< channel read when not luma
     bool luma = false;
 };
@@ -162,7 +161,6 @@ ImageFile::ImageFile(const std::string& path, ChannelChoice channel)
     const OIIO::ImageSpec& spec = mImpl->input->spec();
     mWidth = spec.width;
     mHeight = spec.height;
-    mImpl->channels = spec.nchannels;
     mType = sampleTypeOf(spec.format);
     if (mWidth <= 0 || mHeight <= 0 || spec.depth > 1)
         throw Error(path, "is not a 2D image");
