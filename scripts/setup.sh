@@ -16,6 +16,18 @@ packages=(
   libnanovdb-tools      # nanovdb_validate: checks what convert --nanovdb writes
   python3-openvdb       # the interchange test reads our files with pyopenvdb
   blender               # the interchange test imports and renders our files headless
+  clang-format          # the format check (scripts/check_format.sh)
+  clang libclang-rt-14-dev  # libFuzzer targets and the sanitizer build
+  libgdcm-dev           # DICOM series (decoding, sorting, geometry)
+  libnifti2-dev         # NIfTI-1/2
+  libteem-dev teem-apps # NRRD (and unu, which makes the NRRD sample)
+  python3-pydicom python3-nibabel python3-numpy  # independent geometry checks; DICOM samples
+  invesalius-examples   # a real head CT (Cranium.inv3), made into DICOM/NIfTI/NRRD samples
+  insighttoolkit5-examples  # NIfTI volumes with a label file
+  libcpp-httplib-dev    # the viewer's HTTP server
+  chromium chromium-driver python3-selenium  # the viewer's browser test
+  libhwy-dev            # SIMD with run-time dispatch
+  parallel              # the split-and-merge test
 )
 
 missing=()
