@@ -12,9 +12,9 @@
 #include "BenchCommands.h"
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/io/ImageWriter.h>
+#include <scanvdb/output/ImageWriter.h>
 #include <scanvdb/io/SourceFactory.h>
-#include <scanvdb/io/VdbFile.h>
+#include <scanvdb/volume/VdbFile.h>
 #include <scanvdb/render/Renderer.h>
 #include <scanvdb/volume/GridBuilder.h>
 
@@ -147,7 +147,7 @@ openvdb::FloatGrid::Ptr loadHead(const RenderBenchOptions& o, fs::path& vdbPath)
 {
     if (!o.vdb.empty()) {
         vdbPath = o.vdb;
-        return io::findFloatGrid(io::readVdb(vdbPath), "", vdbPath);
+        return volume::findFloatGrid(volume::readVdb(vdbPath), "", vdbPath);
     }
     // What `scanvdb convert head.den -o head.vdb` builds: [0,1] values, band from 0.05.
     io::SourceOptions so;
@@ -158,9 +158,9 @@ openvdb::FloatGrid::Ptr loadHead(const RenderBenchOptions& o, fs::path& vdbPath)
     build.lower = 0.05f;
     openvdb::FloatGrid::Ptr grid = volume::buildGrid(*source, build);
     vdbPath = fs::path(o.workDir) / "head.vdb";
-    io::VdbWriteOptions wo;
+    volume::VdbWriteOptions wo;
     wo.overwrite = true;
-    io::writeVdb(vdbPath, {grid}, openvdb::MetaMap(), wo);
+    volume::writeVdb(vdbPath, {grid}, openvdb::MetaMap(), wo);
     return grid;
 }
 
@@ -214,7 +214,7 @@ int runRenderBench(const RenderBenchOptions& o)
     }
     bool identical = true;
     for (const Run& r : runs) identical = identical && sameFilm(r.film, runs.front().film);
-    io::writeImage(fs::path(o.workDir) / "scanvdb.png", runs.front().film, true, nullptr);
+    output::writeImage(fs::path(o.workDir) / "scanvdb.png", runs.front().film, true, nullptr);
 
     // The peer: a level set per iso-value, then its renderer on the same camera.
     std::vector<std::pair<int, double>> peer;

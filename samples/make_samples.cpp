@@ -9,7 +9,7 @@
 /// k / cols) from the top-left, image row 0 = the slice's top (largest j).
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/io/AtomicOutput.h>
+#include <scanvdb/core/AtomicOutput.h>
 #include <scanvdb/io/RawReader.h>
 
 #include <CLI/CLI.hpp>
@@ -36,7 +36,7 @@ void writeMosaic(const std::string& path, const std::vector<T>& volume, int nx, 
                 image[std::size_t(ty + ny - 1 - j) * w + tx + i] =
                     volume[(std::size_t(k) * ny + j) * nx + i];
     }
-    scanvdb::io::AtomicOutput out(path, true);
+    scanvdb::core::AtomicOutput out(path, true);
     auto img = OIIO::ImageOutput::create(out.tempPath().string());
     if (!img) throw scanvdb::Error(path, "cannot create image: " + OIIO::geterror());
     OIIO::ImageSpec spec(w, h, 1, type);

@@ -7,11 +7,11 @@
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/Version.h>
-#include <scanvdb/io/AtomicOutput.h>
-#include <scanvdb/io/MeshWriter.h>
-#include <scanvdb/io/NanoVdbWriter.h>
+#include <scanvdb/core/AtomicOutput.h>
+#include <scanvdb/output/MeshWriter.h>
+#include <scanvdb/output/NanoVdbWriter.h>
 #include <scanvdb/io/SourceFactory.h>
-#include <scanvdb/io/VdbFile.h>
+#include <scanvdb/volume/VdbFile.h>
 #include <scanvdb/volume/GridBuilder.h>
 #include <scanvdb/volume/IsoMesh.h>
 #include <scanvdb/volume/LevelSetBuilder.h>
@@ -162,20 +162,20 @@ void runConvert(const ConvertOptions& o)
     auto source = io::openSource(srcOpt);
     const io::VolumeInfo& info = source->info();
     volume::BuildOptions build = buildOptions(o, info);
-    const io::Compression compression = io::parseCompression(o.compression);
+    const volume::Compression compression = volume::parseCompression(o.compression);
 
     const std::optional<double> meshIso = o.meshIso ? o.meshIso : o.levelSetIso;
     if (!o.mesh.empty() && !meshIso)
         throw Error("--mesh", "needs an iso-value: give --mesh-iso or --levelset");
     if (o.meshIso && o.mesh.empty()) throw Error("--mesh-iso", "only applies with --mesh");
-    if (!o.mesh.empty()) io::meshFormatFromPath(o.mesh);
+    if (!o.mesh.empty()) output::meshFormatFromPath(o.mesh);
     if (o.levelSetIso) checkIsoInBand(*o.levelSetIso, build, "--levelset");
     if (meshIso && !o.mesh.empty()) checkIsoInBand(*meshIso, build, "--mesh-iso");
 
     // Fail on the outputs before spending time on the conversion.
-    { io::AtomicOutput probe(o.output, o.force); }
-    if (!o.mesh.empty()) io::AtomicOutput probe(o.mesh, o.force);
-    if (!o.nanovdb.empty()) io::AtomicOutput probe(o.nanovdb, o.force);
+    { core::AtomicOutput probe(o.output, o.force); }
+    if (!o.mesh.empty()) core::AtomicOutput probe(o.mesh, o.force);
+    if (!o.nanovdb.empty()) core::AtomicOutput probe(o.nanovdb, o.force);
 
     ProgressBar bar("converting");
     build.progress = [&bar](int done, int total) { bar.update(done, total); };
@@ -229,30 +229,30 @@ void runConvert(const ConvertOptions& o)
     }
     if (!o.mesh.empty()) {
         const volume::IsoMesh mesh = volume::extractIsoMesh(*grid, float(*meshIso), o.adaptivity);
-        io::MeshWriteOptions mo;
+        output::MeshWriteOptions mo;
         // OBJ is Y-up: a Z-up world goes in as (x, z, -y), a Y-up world (--up y) as it is.
-        mo.zUpToYUp = io::meshFormatFromPath(o.mesh) == io::MeshFormat::Obj && o.up == "z";
+        mo.zUpToYUp = output::meshFormatFromPath(o.mesh) == output::MeshFormat::Obj && o.up == "z";
         mo.overwrite = o.force;
         mo.comment = std::string("scanvdb ") + kVersion + " iso " + std::to_string(*meshIso) +
                      " of " + source->path();
-        io::writeMesh(o.mesh, mesh, mo);
+        output::writeMesh(o.mesh, mesh, mo);
         char buf[160];
         std::snprintf(buf, sizeof(buf), "mesh: %zu vertices, %zu faces at iso %g -> %s\n",
                       mesh.points.size(), mesh.faceCount(), *meshIso, o.mesh.c_str());
         extra += buf;
     }
     if (!o.nanovdb.empty()) {
-        io::writeNanoVdb(o.nanovdb, nanoGrids, o.force);
+        output::writeNanoVdb(o.nanovdb, nanoGrids, o.force);
         extra += "nanovdb: " + std::to_string(nanoGrids.size()) + " float grid(s) -> " +
                  o.nanovdb + "\n";
     }
 
     openvdb::MetaMap fileMeta;
     fileMeta.insertMeta("creator", openvdb::StringMetadata(std::string("scanvdb ") + kVersion));
-    io::VdbWriteOptions wo;
+    volume::VdbWriteOptions wo;
     wo.compression = compression;
     wo.overwrite = o.force;
-    io::writeVdb(o.output, grids, fileMeta, wo);
+    volume::writeVdb(o.output, grids, fileMeta, wo);
 
     const double total = double(info.sliceVoxels()) * info.nz;
     std::printf("%s: %s %dx%dx%d %s (%s) -> %s\n", source->path().c_str(), info.format.c_str(),

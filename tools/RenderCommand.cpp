@@ -6,9 +6,9 @@
 #include "Progress.h"
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/io/AtomicOutput.h>
-#include <scanvdb/io/ImageWriter.h>
-#include <scanvdb/io/VdbFile.h>
+#include <scanvdb/core/AtomicOutput.h>
+#include <scanvdb/output/ImageWriter.h>
+#include <scanvdb/volume/VdbFile.h>
 #include <scanvdb/render/Renderer.h>
 
 #include <nlohmann/json.hpp>
@@ -143,15 +143,15 @@ render::RenderSettings renderSettings(const RenderOptions& o)
     return s;
 }
 
-io::Matrix44 toArray(const openvdb::math::Mat4d& m)
+output::Matrix44 toArray(const openvdb::math::Mat4d& m)
 {
-    io::Matrix44 a;
+    output::Matrix44 a;
     for (int r = 0; r < 4; ++r)
         for (int c = 0; c < 4; ++c) a[4 * r + c] = m(r, c);
     return a;
 }
 
-io::CameraMatrices matrices(const render::Camera& camera)
+output::CameraMatrices matrices(const render::Camera& camera)
 {
     return {toArray(camera.worldToCamera()), toArray(camera.worldToScreen()),
             toArray(camera.worldToNDC())};
@@ -160,12 +160,12 @@ io::CameraMatrices matrices(const render::Camera& camera)
 /// Refuses, before any work, outputs that could not be written.
 void checkOutputs(const RenderOptions& o, int frames)
 {
-    if (frames > 1 && io::isFramePattern(o.output)) {
-        for (int f = 0; f < frames; ++f) io::AtomicOutput(io::frameFileName(o.output, f), o.force);
+    if (frames > 1 && output::isFramePattern(o.output)) {
+        for (int f = 0; f < frames; ++f) core::AtomicOutput(output::frameFileName(o.output, f), o.force);
     } else {
-        io::AtomicOutput(o.output, o.force);
+        core::AtomicOutput(o.output, o.force);
     }
-    if (!o.aov.empty()) io::AtomicOutput(o.aov, o.force);
+    if (!o.aov.empty()) core::AtomicOutput(o.aov, o.force);
 }
 
 void run(const RenderOptions& o)
@@ -191,12 +191,12 @@ void run(const RenderOptions& o)
         throw Error("--frames", "several frames need --sweep iso A,B or --sweep azimuth A,B");
     }
     if (sweep && !o.aov.empty()) throw Error("--aov", "AOVs are written for single pictures only");
-    if (sweep && !io::isFramePattern(o.output) && std::filesystem::path(o.output).extension() != ".gif")
+    if (sweep && !output::isFramePattern(o.output) && std::filesystem::path(o.output).extension() != ".gif")
         throw Error(o.output, "an animation needs a .gif file or a name with '#' (frame_###.png)");
     checkOutputs(o, sweep ? sweep->frames : 1);
 
-    const openvdb::GridPtrVec grids = io::readVdb(o.input);
-    openvdb::FloatGrid::Ptr grid = io::findFloatGrid(grids, o.grid, o.input);
+    const openvdb::GridPtrVec grids = volume::readVdb(o.input);
+    openvdb::FloatGrid::Ptr grid = volume::findFloatGrid(grids, o.grid, o.input);
     if (grid->empty() || grid->activeVoxelCount() == 0)
         throw Error(o.input, "grid '" + grid->getName() + "' is empty: nothing to render");
     // The scene names the grid in its errors (e.g. a frustum transform); say which file, too.
@@ -247,14 +247,14 @@ void run(const RenderOptions& o)
     if (sweep) {
         const std::vector<render::Film> frames =
             render::renderAnimation(scene, cam, settings, *sweep, &stats, progress);
-        io::writeAnimation(o.output, frames, o.fps, o.force);
+        output::writeAnimation(o.output, frames, o.fps, o.force);
     } else {
         const render::Camera camera(cam, scene.worldBounds());
         const render::Film film = render::renderImage(scene, camera, settings, &stats, progress);
-        const io::CameraMatrices m = matrices(camera);
+        const output::CameraMatrices m = matrices(camera);
         const bool slice = settings.mode == render::Mode::Slice;
-        io::writeImage(o.output, film, o.force, slice ? nullptr : &m);
-        if (!o.aov.empty()) io::writeAovExr(o.aov, film, m, o.force);
+        output::writeImage(o.output, film, o.force, slice ? nullptr : &m);
+        if (!o.aov.empty()) output::writeAovExr(o.aov, film, m, o.force);
     }
     if (o.stats) {
         nlohmann::json j = nlohmann::json::parse(stats.toJson());

@@ -2,6 +2,7 @@
 /// @brief The `scanvdb` executable: subcommands over the scanvdb library.
 
 #include "Commands.h"
+#include "ErrorReport.h"
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/Version.h>
@@ -32,7 +33,7 @@ int main(int argc, char** argv)
         std::cerr << "scanvdb: " << e.what() << " (see --help)\n";
         return e.get_exit_code();
     } catch (const std::exception& e) {
-        std::cerr << "scanvdb: " << e.what() << "\n";
+        std::cerr << "scanvdb: " << scanvdb::cli::describeError(e) << "\n";
         return EXIT_FAILURE;
     }
     return EXIT_SUCCESS;

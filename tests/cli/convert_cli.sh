@@ -52,7 +52,7 @@ expect_error "more slices than tiles" "only 100 tiles" "$out" -- convert "$tmp/p
 expect_error "zero spacing" "spacing" "$out" -- convert "$tmp/phantom.png" --tile 256x256 --spacing 1,0,1 -o "$out"
 expect_error "negative spacing" "spacing" "$out" -- convert "$tmp/phantom.png" --tile 256x256 --spacing 1,1,-2 -o "$out"
 expect_error "garbage spacing" "spacing" "$out" -- convert "$tmp/phantom.png" --tile 256x256 --spacing 1,1,2x -o "$out"
-expect_error "one image without layout" "needs --tile" "$out" -- convert "$tmp/phantom.png" -o "$out"
+expect_error "one image without layout" "(--tile WxH or --tiles COLSxROWS)" "$out" -- convert "$tmp/phantom.png" -o "$out"
 expect_error "missing output dir" "does not exist" "$tmp/nodir/o.vdb" -- convert "$tmp/phantom.png" --tile 256x256 -o "$tmp/nodir/o.vdb"
 expect_error "unwritable output" "/proc/scanvdb-test.vdb" "/proc/scanvdb-test.vdb" -- convert "$tmp/phantom.png" --tile 256x256 -o /proc/scanvdb-test.vdb
 

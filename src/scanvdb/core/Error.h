@@ -33,14 +33,23 @@ private:
     std::string mWhat;
 };
 
-/// A setting outside what the library can honour. The subject is the parameter's name as the
-/// library's option structs spell it in lowerCamel (e.g. "eye", "isoRange", "spacing").
+/// A setting outside what the library can honour, named as the library's option structs
+/// spell it in lowerCamel (e.g. "eye", "isoRange", "spacing"). The subject is the parameter,
+/// or the file the setting did not fit (a tile size that does not divide an image).
 class ParameterError : public Error {
 public:
-    ParameterError(const std::string& parameter, const std::string& what) : Error(parameter, what)
+    ParameterError(const std::string& parameter, const std::string& what)
+        : Error(parameter, what), mParameter(parameter)
     {
     }
-    const std::string& parameter() const { return subject(); }
+    ParameterError(const std::string& parameter, const std::string& what, const std::string& file)
+        : Error(file, what), mParameter(parameter)
+    {
+    }
+    const std::string& parameter() const { return mParameter; }
+
+private:
+    std::string mParameter;
 };
 
 /// An output that exists and that the caller did not allow to be replaced. The subject is the

@@ -1,7 +1,7 @@
 #include <scanvdb/io/ImageFile.h>
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/io/AtomicOutput.h>
+#include <scanvdb/core/AtomicOutput.h>
 
 #include <OpenImageIO/imageio.h>
 
@@ -139,7 +139,7 @@ ChannelChoice parseChannelChoice(const std::string& name)
     if (name == "b") return ChannelChoice::B;
     if (name == "a") return ChannelChoice::A;
     if (name == "luma") return ChannelChoice::Luma;
-    throw Error("--channel", "unknown channel '" + name + "' (r, g, b, a or luma)");
+    throw ParameterError("channel", "unknown channel '" + name + "' (r, g, b, a or luma)");
 }
 
 struct ImageFile::Impl {
@@ -151,7 +151,7 @@ struct ImageFile::Impl {
 ImageFile::ImageFile(const std::string& path, ChannelChoice channel)
     : mImpl(std::make_unique<Impl>()), mPath(path)
 {
-    requireReadable(path);
+    core::requireReadable(path);
     StderrCapture capture;
     mImpl->input = OIIO::ImageInput::open(path);
     if (!mImpl->input) {

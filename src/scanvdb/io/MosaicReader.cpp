@@ -42,7 +42,7 @@ MosaicLayout resolveMosaicLayout(const MosaicLayout& requested, int width, int h
     const bool bySize = l.tileWidth > 0 || l.tileHeight > 0;
     const bool byCount = l.columns > 0 || l.rows > 0;
     if (bySize == byCount)
-        throw Error(path, "give exactly one of --tile WxH or --tiles COLSxROWS for a mosaic");
+        throw ParameterError("mosaic", "give exactly one of a tile size and a tile grid", path);
     if (bySize) {
         if (l.tileWidth <= 0 || l.tileHeight <= 0) throw Error(path, "tile size must be positive");
         l.columns = countTiles(width, l.tileWidth, l.gutter);

@@ -1,7 +1,7 @@
 #include <scanvdb/io/RawReader.h>
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/io/AtomicOutput.h>
+#include <scanvdb/core/AtomicOutput.h>
 
 #include <cstdint>
 #include <cstring>
@@ -52,20 +52,20 @@ SampleType parseRawType(const std::string& name)
     if (name == "u16") return SampleType::UInt16;
     if (name == "i16") return SampleType::Int16;
     if (name == "f32") return SampleType::Float;
-    throw Error("--type", "unknown raw type '" + name + "' (u8, u16, i16 or f32)");
+    throw ParameterError("type", "unknown raw type '" + name + "' (u8, u16, i16 or f32)");
 }
 
 Endian parseEndian(const std::string& name)
 {
     if (name == "little") return Endian::Little;
     if (name == "big") return Endian::Big;
-    throw Error("--endian", "unknown byte order '" + name + "' (little or big)");
+    throw ParameterError("endian", "unknown byte order '" + name + "' (little or big)");
 }
 
 RawReader::RawReader(const std::string& path, const RawLayout& layout, std::string format)
     : mPath(path), mLayout(layout)
 {
-    requireReadable(path);
+    core::requireReadable(path);
     if (layout.nx <= 0 || layout.ny <= 0 || layout.nz <= 0)
         throw Error(path, "raw dimensions must be positive");
     const std::size_t bps = bytesPerSample(layout.type);
@@ -116,7 +116,7 @@ void RawReader::readSlices(int k0, int count, float* out)
 
 RawLayout readDenHeader(const std::string& path)
 {
-    requireReadable(path);
+    core::requireReadable(path);
     std::ifstream in(path, std::ios::binary);
     unsigned char header[62];
     if (!in.read(reinterpret_cast<char*>(header), sizeof(header)))

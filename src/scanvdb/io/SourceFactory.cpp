@@ -1,7 +1,7 @@
 #include <scanvdb/io/SourceFactory.h>
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/io/AtomicOutput.h>
+#include <scanvdb/core/AtomicOutput.h>
 #include <scanvdb/io/StackReader.h>
 
 #include <algorithm>
@@ -26,13 +26,13 @@ std::unique_ptr<VolumeSource> openSource(const SourceOptions& options)
 {
     const auto& inputs = options.inputs;
     if (inputs.empty()) throw Error("", "no input given");
-    for (const auto& in : inputs) requireReadable(in, /*allowDirectory=*/true);
+    for (const auto& in : inputs) core::requireReadable(in, /*allowDirectory=*/true);
     const bool single = inputs.size() == 1;
     const bool directory = single && fs::is_directory(inputs[0]);
 
     if (options.raw) {
-        if (!single || directory) throw Error(inputs[0], "--raw needs exactly one file");
-        if (options.isMosaic()) throw Error(inputs[0], "--raw and mosaic tile options exclude each other");
+        if (!single || directory) throw ParameterError("raw", "a raw volume is exactly one file", inputs[0]);
+        if (options.isMosaic()) throw ParameterError("raw", "a raw layout and a mosaic layout exclude each other", inputs[0]);
         return std::make_unique<RawReader>(inputs[0], *options.raw);
     }
     if (single && !directory && hasExtension(inputs[0], ".den")) {
@@ -43,8 +43,10 @@ std::unique_ptr<VolumeSource> openSource(const SourceOptions& options)
         return std::make_unique<MosaicReader>(inputs[0], options.mosaic, options.channel);
     }
     if (single && !directory)
-        throw Error(inputs[0], "one image needs --tile WxH or --tiles COLSxROWS (a mosaic); "
-                               "for a stack give a directory or several slice files");
+        throw ParameterError("mosaic",
+                             "one image is read as a mosaic and needs its tile size or tile grid; "
+                             "a stack is a directory or several slice files",
+                             inputs[0]);
     return std::make_unique<StackReader>(listStackFiles(inputs), options.channel);
 }
 

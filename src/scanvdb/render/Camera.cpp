@@ -33,19 +33,19 @@ Camera::Camera(const CameraSettings& s, const openvdb::math::BBox<Vec3d>& bounds
     : mProjection(s.projection), mWidth(s.width), mHeight(s.height)
 {
     if (s.width < 1 || s.height < 1 || s.width > kMaxSize || s.height > kMaxSize)
-        throw Error("--size", "image size " + std::to_string(s.width) + "x" +
+        throw ParameterError("width", "image size " + std::to_string(s.width) + "x" +
                                   std::to_string(s.height) + " is outside 1.." +
                                   std::to_string(kMaxSize));
     if (!std::isfinite(s.zoom) || s.zoom <= 0.0)
-        throw Error("--zoom", "zoom must be a positive finite number");
+        throw ParameterError("zoom", "zoom must be a positive finite number");
     if (!std::isfinite(s.azimuthDeg) || !std::isfinite(s.elevationDeg) ||
         !std::isfinite(s.rotateDeg))
         throw Error("camera", "angles must be finite");
     if (s.projection == Projection::Perspective &&
         !(std::isfinite(s.fovDeg) && s.fovDeg > 0.0 && s.fovDeg < 180.0))
-        throw Error("--fov", "field of view must lie strictly between 0 and 180 degrees");
+        throw ParameterError("fovDeg", "field of view must lie strictly between 0 and 180 degrees");
     if (s.frame && !(std::isfinite(*s.frame) && *s.frame > 0.0))
-        throw Error("--frame", "frame width must be a positive finite number");
+        throw ParameterError("frame", "frame width must be a positive finite number");
     if ((s.eye && !finite(*s.eye)) || (s.lookAt && !finite(*s.lookAt)) ||
         (s.up && !finite(*s.up)))
         throw Error("camera", "eye, lookat and up must be finite");
@@ -60,20 +60,20 @@ Camera::Camera(const CameraSettings& s, const openvdb::math::BBox<Vec3d>& bounds
     if (s.eye) {
         mForward = lookAt - *s.eye;
         if (mForward.length() <= 1e-12 * std::max(1.0, lookAt.length()))
-            throw Error("--eye", "eye and lookat coincide");
+            throw ParameterError("eye", "eye and lookat coincide");
         mForward.normalize();
     } else {
         if (std::abs(s.elevationDeg) >= 90.0)
-            throw Error("--elevation", "elevation must lie strictly between -90 and 90 degrees");
+            throw ParameterError("elevationDeg", "elevation must lie strictly between -90 and 90 degrees");
         const double az = (s.azimuthDeg - s.rotateDeg) * kDegToRad;
         const double el = s.elevationDeg * kDegToRad;
         mForward = Vec3d(-std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), -std::sin(el));
     }
     const Vec3d upHint = s.up ? *s.up : Vec3d(0, 0, 1);
-    if (upHint.length() <= 0.0) throw Error("--up", "up vector is zero");
+    if (upHint.length() <= 0.0) throw ParameterError("up", "up vector is zero");
     mRight = mForward.cross(upHint);
     if (mRight.length() <= 1e-9 * upHint.length())
-        throw Error("--up", "up vector is parallel to the viewing direction");
+        throw ParameterError("up", "up vector is parallel to the viewing direction");
     mRight.normalize();
     mUp = mRight.cross(mForward);
     mUp.normalize();

@@ -41,7 +41,7 @@ parseFilterKind(const std::string& name)
     if (name == "linear") return FilterKind::Linear;
     if (name == "catmullrom") return FilterKind::CatmullRom;
     if (name == "bspline") return FilterKind::BSpline;
-    throw Error("filter", "unknown filter \"" + name + "\" (expected linear, catmullrom or bspline)");
+    throw ParameterError("filter", "unknown filter \"" + name + "\" (expected linear, catmullrom or bspline)");
 }
 
 const char*

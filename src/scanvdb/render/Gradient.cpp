@@ -39,7 +39,7 @@ parseGradientKind(const std::string& name)
     if (name == "analytic") return GradientKind::Analytic;
     if (name == "grid") return GradientKind::Precomputed;
     if (name == "handfd") return GradientKind::HandFD;
-    throw Error("gradient", "unknown gradient \"" + name +
+    throw ParameterError("gradient", "unknown gradient \"" + name +
                                 "\" (expected cd2, cd4, cd6, analytic, grid or handfd)");
 }
 

@@ -56,7 +56,7 @@ parseRefine(const std::string& name)
     if (name == "bisect") return Refine::Bisect;
     if (name == "secant") return Refine::Secant;
     if (name == "exact") return Refine::Exact;
-    throw Error("refine", "unknown refinement \"" + name + "\" (expected none, bisect, secant or exact)");
+    throw ParameterError("refine", "unknown refinement \"" + name + "\" (expected none, bisect, secant or exact)");
 }
 
 March
@@ -65,7 +65,7 @@ parseMarch(const std::string& name)
     if (name == "fixed") return March::Fixed;
     if (name == "hdda") return March::Hdda;
     if (name == "hddarange") return March::HddaRange;
-    throw Error("march", "unknown march \"" + name + "\" (expected fixed, hdda or hddarange)");
+    throw ParameterError("march", "unknown march \"" + name + "\" (expected fixed, hdda or hddarange)");
 }
 
 const char*

@@ -33,9 +33,10 @@ LevelSetPath::LevelSetPath(const VolumeScene& scene, float iso)
     , mIso(iso)
 {
     if (!scene.grid().hasUniformVoxels()) {
-        throw Error(scene.grid().getName(),
-                    "the level-set path needs cubic voxels (OpenVDB's LevelSetRayIntersector "
-                    "refuses others); render without --levelset");
+        throw ParameterError("levelSet",
+                             "the level-set path needs cubic voxels (OpenVDB's "
+                             "LevelSetRayIntersector refuses others); trace the density instead",
+                             scene.grid().getName());
     }
     build();
 }

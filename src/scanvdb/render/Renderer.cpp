@@ -59,7 +59,7 @@ Mode parseMode(const std::string& name)
     if (name == "iso") return Mode::Iso;
     if (name == "normals") return Mode::Normals;
     if (name == "phong") return Mode::Phong;
-    throw Error("--mode", "unknown mode '" + name + "' (slice, xray, mip, iso, normals, phong)");
+    throw ParameterError("mode", "unknown mode '" + name + "' (slice, xray, mip, iso, normals, phong)");
 }
 
 const char* modeName(Mode mode)
@@ -111,7 +111,7 @@ PixelContext::PixelContext(const VolumeScene& scene, const Camera& camera,
 {
     if (settings.mode == Mode::Slice) {
         const SliceSettings& ss = settings.slice;
-        if (ss.axis < 0 || ss.axis > 2) throw Error("--axis", "slice axis must be x, y or z");
+        if (ss.axis < 0 || ss.axis > 2) throw ParameterError("axis", "slice axis must be x, y or z");
         if (scene.empty()) throw Error(scene.grid().getName(), "cannot slice an empty grid");
         const auto& xform = scene.grid().transform();
         const openvdb::CoordBBox box = scene.indexBounds();
@@ -123,7 +123,7 @@ PixelContext::PixelContext(const VolumeScene& scene, const Camera& camera,
         if (ss.index) {
             r.slice = *ss.index;
             if (r.slice < lo || r.slice > hi)
-                throw Error("--index", "slice " + std::to_string(r.slice) + " is outside the "
+                throw ParameterError("index", "slice " + std::to_string(r.slice) + " is outside the "
                                            "grid's index range " + std::to_string(lo) + ".." +
                                            std::to_string(hi));
         } else if (ss.at) {
@@ -133,7 +133,7 @@ PixelContext::PixelContext(const VolumeScene& scene, const Camera& camera,
             if (!std::isfinite(idx) || idx < lo - 0.5 || idx > hi + 0.5) {
                 std::ostringstream os;
                 os << "world coordinate " << *ss.at << " is outside the grid along this axis";
-                throw Error("--at", os.str());
+                throw ParameterError("at", os.str());
             }
             r.slice = std::clamp(int(std::floor(idx + 0.5)), lo, hi);
         } else {
@@ -374,9 +374,9 @@ std::vector<Film> renderAnimation(const VolumeScene& scene, const CameraSettings
                                   const RenderSettings& settings, const Sweep& sweep,
                                   RenderStats* stats, const ProgressFn& progress)
 {
-    if (sweep.frames < 1) throw Error("--frames", "an animation needs at least one frame");
+    if (sweep.frames < 1) throw ParameterError("frames", "an animation needs at least one frame");
     if (!std::isfinite(sweep.from) || !std::isfinite(sweep.to))
-        throw Error("--sweep", "sweep bounds must be finite");
+        throw ParameterError("sweep", "sweep bounds must be finite");
     std::vector<Film> frames;
     frames.reserve(std::size_t(sweep.frames));
     for (int f = 0; f < sweep.frames; ++f) {

@@ -35,9 +35,9 @@ openvdb::math::Transform::Ptr makeTransform(const openvdb::Vec3d& spacing,
 {
     for (int a = 0; a < 3; ++a) {
         if (!std::isfinite(spacing[a]) || spacing[a] <= 0.0)
-            throw Error("--spacing", "voxel spacing must be finite and positive, got " +
+            throw ParameterError("spacing", "voxel spacing must be finite and positive, got " +
                                          std::to_string(spacing[a]));
-        if (!std::isfinite(origin[a])) throw Error("--origin", "origin must be finite");
+        if (!std::isfinite(origin[a])) throw ParameterError("origin", "origin must be finite");
     }
     openvdb::math::MapBase::Ptr map;
     if (spacing[0] == spacing[1] && spacing[1] == spacing[2])
@@ -371,9 +371,9 @@ FloatGrid::Ptr buildGrid(io::VolumeSource& source, const BuildOptions& options,
     const io::VolumeInfo& info = source.info();
     if (info.nx <= 0 || info.ny <= 0 || info.nz <= 0)
         throw Error(source.path(), "volume has no voxels");
-    if (options.halo < 0) throw Error("--halo", "halo must not be negative");
+    if (options.halo < 0) throw ParameterError("halo", "halo must not be negative");
     if (!(options.lower <= options.upper))
-        throw Error("--iso-range", "lower bound is above the upper bound");
+        throw ParameterError("isoRange", "lower bound is above the upper bound");
     auto transform = makeTransform(options.spacing, options.origin);
 
     BuildReport local;

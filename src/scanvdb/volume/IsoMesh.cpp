@@ -18,7 +18,7 @@ extractIsoMesh(const openvdb::FloatGrid& density, float iso, double adaptivity)
         throw Error(density.getName(), "cannot mesh a grid with a " +
                                            density.transform().mapType() + " transform");
     if (!(adaptivity >= 0.0 && adaptivity <= 1.0))
-        throw Error("--adaptivity", "must lie in [0, 1]");
+        throw ParameterError("adaptivity", "must lie in [0, 1]");
     IsoMesh mesh;
     try {
         openvdb::tools::volumeToMesh(density, mesh.points, mesh.triangles, mesh.quads, double(iso),

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <string>
 
-namespace scanvdb::io {
+namespace scanvdb::volume {
 
 enum class Compression { Blosc, Zip, None };
 
@@ -34,4 +34,4 @@ openvdb::GridPtrVec readVdb(const std::filesystem::path& path);
 openvdb::FloatGrid::Ptr findFloatGrid(const openvdb::GridPtrVec& grids, const std::string& name,
                                       const std::filesystem::path& path);
 
-} // namespace scanvdb::io
+} // namespace scanvdb::volume

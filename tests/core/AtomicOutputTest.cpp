@@ -1,5 +1,5 @@
 #include <scanvdb/core/Error.h>
-#include <scanvdb/io/AtomicOutput.h>
+#include <scanvdb/core/AtomicOutput.h>
 
 #include "support/TestSupport.h"
 
@@ -7,7 +7,7 @@
 
 #include <fstream>
 
-using scanvdb::io::AtomicOutput;
+using scanvdb::core::AtomicOutput;
 namespace fs = std::filesystem;
 
 TEST(AtomicOutput, CommitMovesTempOntoTarget)

@@ -1,10 +1,10 @@
 /// @file MeshWriter.cpp
 /// @brief OBJ (text) and binary PLY: the two mesh formats every DCC tool imports.
 
-#include <scanvdb/io/MeshWriter.h>
+#include <scanvdb/output/MeshWriter.h>
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/io/AtomicOutput.h>
+#include <scanvdb/core/AtomicOutput.h>
 
 #include <algorithm>
 #include <cctype>
@@ -15,7 +15,7 @@
 #include <memory>
 #include <vector>
 
-namespace scanvdb::io {
+namespace scanvdb::output {
 
 namespace {
 
@@ -94,7 +94,7 @@ void writeMesh(const std::filesystem::path& path, const volume::IsoMesh& mesh,
                const MeshWriteOptions& options)
 {
     const MeshFormat format = meshFormatFromPath(path);
-    AtomicOutput out(path, options.overwrite);
+    core::AtomicOutput out(path, options.overwrite);
     {
         FilePtr f(std::fopen(out.tempPath().c_str(), "wb"));
         if (!f) throw Error(path.string(), std::string("cannot write: ") + std::strerror(errno));
@@ -107,4 +107,4 @@ void writeMesh(const std::filesystem::path& path, const volume::IsoMesh& mesh,
     out.commit();
 }
 
-} // namespace scanvdb::io
+} // namespace scanvdb::output

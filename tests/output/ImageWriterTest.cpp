@@ -3,7 +3,7 @@
 /// the refusals (existing file, unwritable place, unknown format).
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/io/ImageWriter.h>
+#include <scanvdb/output/ImageWriter.h>
 
 #include "support/TestSupport.h"
 
@@ -56,9 +56,9 @@ TEST(ImageWriter, ExrKeepsTheFloatsAndMatrices)
 {
     test::ScratchDir dir("imagewriter");
     const render::Film film = testFilm();
-    io::CameraMatrices m;
+    output::CameraMatrices m;
     for (int i = 0; i < 16; ++i) m.worldToCamera[i] = i * 0.5, m.worldToScreen[i] = -i;
-    io::writeImage(dir / "a.exr", film, false, &m);
+    output::writeImage(dir / "a.exr", film, false, &m);
     OIIO::ImageSpec spec;
     const auto px = readFloats(dir / "a.exr", spec);
     ASSERT_EQ(spec.nchannels, 4);
@@ -72,7 +72,7 @@ TEST(ImageWriter, PngIsSrgbEncodedBytes)
 {
     test::ScratchDir dir("imagewriter");
     const render::Film film = testFilm();
-    io::writeImage(dir / "a.png", film, false);
+    output::writeImage(dir / "a.png", film, false);
     auto in = OIIO::ImageInput::open((dir / "a.png").string());
     ASSERT_TRUE(in);
     const OIIO::ImageSpec spec = in->spec();
@@ -93,9 +93,9 @@ TEST(ImageWriter, AovExrHasTheChannels)
 {
     test::ScratchDir dir("imagewriter");
     const render::Film film = testFilm();
-    io::CameraMatrices m;
+    output::CameraMatrices m;
     m.worldToScreen[0] = 2.0;
-    io::writeAovExr(dir / "aov.exr", film, m, false);
+    output::writeAovExr(dir / "aov.exr", film, m, false);
     OIIO::ImageSpec spec;
     const auto px = readFloats(dir / "aov.exr", spec);
     // EXR stores channels by name (alphabetically); look each one up.
@@ -123,16 +123,16 @@ TEST(ImageWriter, AnimatedGifAndNumberedFrames)
 {
     test::ScratchDir dir("imagewriter");
     std::vector<render::Film> frames{testFilm(), testFilm(), testFilm()};
-    io::writeAnimation((dir / "a.gif").string(), frames, 12, false);
+    output::writeAnimation((dir / "a.gif").string(), frames, 12, false);
     auto in = OIIO::ImageInput::open((dir / "a.gif").string());
     ASSERT_TRUE(in);
     int subimages = 0;
     while (in->seek_subimage(subimages, 0)) ++subimages;
     EXPECT_EQ(subimages, 3);
 
-    EXPECT_EQ(io::frameFileName("f_###.png", 7), "f_007.png");
-    EXPECT_EQ(io::frameFileName("f_#.png", 12), "f_12.png");
-    io::writeAnimation((dir / "f_##.png").string(), frames, 12, false);
+    EXPECT_EQ(output::frameFileName("f_###.png", 7), "f_007.png");
+    EXPECT_EQ(output::frameFileName("f_#.png", 12), "f_12.png");
+    output::writeAnimation((dir / "f_##.png").string(), frames, 12, false);
     for (const char* name : {"f_00.png", "f_01.png", "f_02.png"}) EXPECT_TRUE(fs::exists(dir / name));
     EXPECT_FALSE(fs::exists(dir / "f_03.png"));
 }
@@ -144,21 +144,21 @@ TEST(ImageWriter, RefusalsLeaveFilesAlone)
     {
         std::ofstream(dir / "old.png") << "keep";
     }
-    EXPECT_THROW(io::writeImage(dir / "old.png", film, false), Error);
+    EXPECT_THROW(output::writeImage(dir / "old.png", film, false), Error);
     std::ifstream in(dir / "old.png");
     std::string text;
     in >> text;
     EXPECT_EQ(text, "keep");
-    EXPECT_NO_THROW(io::writeImage(dir / "old.png", film, true));
+    EXPECT_NO_THROW(output::writeImage(dir / "old.png", film, true));
 
-    EXPECT_THROW(io::writeImage(dir / "nodir" / "a.png", film, false), Error);
-    EXPECT_THROW(io::writeImage(dir / "a.xyz", film, false), Error);
+    EXPECT_THROW(output::writeImage(dir / "nodir" / "a.png", film, false), Error);
+    EXPECT_THROW(output::writeImage(dir / "a.xyz", film, false), Error);
     EXPECT_FALSE(fs::exists(dir / "a.xyz"));
-    EXPECT_THROW(io::writeAovExr(dir / "aov.png", film, {}, false), Error);
+    EXPECT_THROW(output::writeAovExr(dir / "aov.png", film, {}, false), Error);
     // A refused frame in a sequence writes none of them.
     std::vector<render::Film> frames{film, film, film};
     { std::ofstream(dir / "s_1.png") << "x"; }
-    EXPECT_THROW(io::writeAnimation((dir / "s_#.png").string(), frames, 10, false), Error);
+    EXPECT_THROW(output::writeAnimation((dir / "s_#.png").string(), frames, 10, false), Error);
     EXPECT_FALSE(fs::exists(dir / "s_0.png"));
     // Only temporary-free directories remain: nothing half-written.
     for (const auto& e : fs::directory_iterator(dir.path()))

@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-namespace scanvdb::io {
+namespace scanvdb::output {
 
 /// A 4x4 matrix in Imath M44f order: row-major, row vectors (p' = p * M), translation in the
 /// last row. OpenVDB's Mat4d has the same layout.
@@ -61,4 +61,4 @@ std::string frameFileName(const std::string& pattern, int frame);
 void writeAnimation(const std::string& path, const std::vector<render::Film>& frames, int fps,
                     bool overwrite);
 
-} // namespace scanvdb::io
+} // namespace scanvdb::output

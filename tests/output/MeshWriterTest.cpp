@@ -3,7 +3,7 @@
 /// keep their 1-based (OBJ) or 0-based (PLY) indices; outputs are atomic.
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/io/MeshWriter.h>
+#include <scanvdb/output/MeshWriter.h>
 
 #include "support/TestSupport.h"
 
@@ -32,9 +32,9 @@ TEST(MeshWriter, ObjIsYUp)
 {
     test::ScratchDir dir("meshwriter");
     const auto mesh = tetraAndQuad();
-    io::MeshWriteOptions o;
+    output::MeshWriteOptions o;
     o.zUpToYUp = true;
-    io::writeMesh(dir / "m.obj", mesh, o);
+    output::writeMesh(dir / "m.obj", mesh, o);
     std::ifstream in(dir / "m.obj");
     std::string line;
     std::vector<openvdb::Vec3d> v;
@@ -68,7 +68,7 @@ TEST(MeshWriter, PlyIsBinaryWorld)
 {
     test::ScratchDir dir("meshwriter");
     const auto mesh = tetraAndQuad();
-    io::writeMesh(dir / "m.PLY", mesh, {});
+    output::writeMesh(dir / "m.PLY", mesh, {});
     std::ifstream in(dir / "m.PLY", std::ios::binary);
     std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const std::size_t end = data.find("end_header\n");
@@ -95,10 +95,10 @@ TEST(MeshWriter, PlyIsBinaryWorld)
 TEST(MeshWriter, RefusesUnknownFormatsAndExistingFiles)
 {
     test::ScratchDir dir("meshwriter");
-    EXPECT_THROW(io::writeMesh(dir / "m.stl", tetraAndQuad(), {}), Error);
-    io::writeMesh(dir / "m.obj", tetraAndQuad(), {});
-    EXPECT_THROW(io::writeMesh(dir / "m.obj", tetraAndQuad(), {}), Error);
-    io::MeshWriteOptions o;
+    EXPECT_THROW(output::writeMesh(dir / "m.stl", tetraAndQuad(), {}), Error);
+    output::writeMesh(dir / "m.obj", tetraAndQuad(), {});
+    EXPECT_THROW(output::writeMesh(dir / "m.obj", tetraAndQuad(), {}), Error);
+    output::MeshWriteOptions o;
     o.overwrite = true;
-    EXPECT_NO_THROW(io::writeMesh(dir / "m.obj", tetraAndQuad(), o));
+    EXPECT_NO_THROW(output::writeMesh(dir / "m.obj", tetraAndQuad(), o));
 }

@@ -1,7 +1,7 @@
-#include <scanvdb/io/ImageWriter.h>
+#include <scanvdb/output/ImageWriter.h>
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/io/AtomicOutput.h>
+#include <scanvdb/core/AtomicOutput.h>
 
 #include <OpenImageIO/imageio.h>
 
@@ -13,7 +13,7 @@
 
 namespace fs = std::filesystem;
 
-namespace scanvdb::io {
+namespace scanvdb::output {
 
 namespace {
 
@@ -126,7 +126,7 @@ void writeImage(const fs::path& path, const render::Film& film, bool overwrite,
                 const CameraMatrices* matrices)
 {
     formatFor(path); // reject unknown extensions before touching the file system
-    AtomicOutput target(path, overwrite);
+    core::AtomicOutput target(path, overwrite);
     writeOne(target.tempPath(), path, film, matrices);
     target.commit();
 }
@@ -137,7 +137,7 @@ void writeAovExr(const fs::path& path, const render::Film& film, const CameraMat
     if (lowerExtension(path) != ".exr")
         throw Error(path.string(), "an AOV file must be an OpenEXR file (.exr)");
     if (film.width() < 1 || film.height() < 1) throw Error(path.string(), "empty image");
-    AtomicOutput target(path, overwrite);
+    core::AtomicOutput target(path, overwrite);
     auto out = createOutput(target.tempPath(), path);
     constexpr int kChannels = 11;
     OIIO::ImageSpec spec(film.width(), film.height(), kChannels, OIIO::TypeDesc::FLOAT);
@@ -190,11 +190,11 @@ void writeAnimation(const std::string& path, const std::vector<render::Film>& fr
     }
     if (isFramePattern(path)) {
         // Claim every target first: a refused overwrite must not leave a partial sequence.
-        std::vector<std::unique_ptr<AtomicOutput>> targets;
+        std::vector<std::unique_ptr<core::AtomicOutput>> targets;
         for (std::size_t i = 0; i < frames.size(); ++i) {
             const fs::path name = frameFileName(path, int(i));
             formatFor(name);
-            targets.push_back(std::make_unique<AtomicOutput>(name, overwrite));
+            targets.push_back(std::make_unique<core::AtomicOutput>(name, overwrite));
         }
         for (std::size_t i = 0; i < frames.size(); ++i)
             writeOne(targets[i]->tempPath(), targets[i]->target(), frames[i], nullptr);
@@ -206,7 +206,7 @@ void writeAnimation(const std::string& path, const std::vector<render::Film>& fr
                           "number (e.g. frame_###.png)");
     if (fps < 1 || fps > 100) throw Error(path, "frames per second must lie in 1..100");
 
-    AtomicOutput target(path, overwrite);
+    core::AtomicOutput target(path, overwrite);
     auto out = createOutput(target.tempPath(), path);
     if (frames.size() > 1 && !out->supports("multiimage"))
         throw Error(path, "this OpenImageIO cannot write animated GIFs");
@@ -230,4 +230,4 @@ void writeAnimation(const std::string& path, const std::vector<render::Film>& fr
     target.commit();
 }
 
-} // namespace scanvdb::io
+} // namespace scanvdb::output

@@ -14,7 +14,7 @@
 #include <filesystem>
 #include <string>
 
-namespace scanvdb::io {
+namespace scanvdb::output {
 
 enum class MeshFormat { Obj, Ply };
 
@@ -37,4 +37,4 @@ openvdb::Vec3s fileCoordinates(const openvdb::Vec3s& world, const MeshWriteOptio
 void writeMesh(const std::filesystem::path& path, const volume::IsoMesh& mesh,
                const MeshWriteOptions& options);
 
-} // namespace scanvdb::io
+} // namespace scanvdb::output

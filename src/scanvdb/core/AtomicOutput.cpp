@@ -1,4 +1,4 @@
-#include <scanvdb/io/AtomicOutput.h>
+#include <scanvdb/core/AtomicOutput.h>
 
 #include <scanvdb/core/Error.h>
 
@@ -10,7 +10,7 @@
 
 namespace fs = std::filesystem;
 
-namespace scanvdb::io {
+namespace scanvdb::core {
 
 AtomicOutput::AtomicOutput(const fs::path& target, bool overwrite) : mTarget(target)
 {
@@ -19,7 +19,7 @@ AtomicOutput::AtomicOutput(const fs::path& target, bool overwrite) : mTarget(tar
     std::error_code ec;
     if (fs::is_directory(target, ec)) throw Error(name, "is a directory, not an output file");
     if (fs::exists(target, ec) && !overwrite)
-        throw Error(name, "already exists (use --force to overwrite)");
+        throw OutputExistsError(name);
     fs::path dir = target.parent_path();
     if (dir.empty()) dir = ".";
     if (!fs::is_directory(dir, ec)) throw Error(name, "output directory does not exist");
@@ -61,4 +61,4 @@ void requireReadable(const fs::path& path, bool allowDirectory)
     if (!probe) throw Error(name, "cannot be opened for reading: " + std::string(std::strerror(errno)));
 }
 
-} // namespace scanvdb::io
+} // namespace scanvdb::core

@@ -1,20 +1,20 @@
 /// @file NanoVdbWriter.cpp
 /// @brief OpenToNanoVDB and NanoVDB's file writer, instantiated for float grids only.
 
-#include <scanvdb/io/NanoVdbWriter.h>
+#include <scanvdb/output/NanoVdbWriter.h>
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/io/AtomicOutput.h>
+#include <scanvdb/core/AtomicOutput.h>
 
 #include <nanovdb/util/IO.h>
 #include <nanovdb/util/OpenToNanoVDB.h>
 
-namespace scanvdb::io {
+namespace scanvdb::output {
 
 void writeNanoVdb(const std::filesystem::path& path,
                   const std::vector<openvdb::FloatGrid::ConstPtr>& grids, bool overwrite)
 {
-    AtomicOutput out(path, overwrite);
+    core::AtomicOutput out(path, overwrite);
     try {
         std::vector<nanovdb::GridHandle<nanovdb::HostBuffer>> handles;
         for (const auto& grid : grids) {
@@ -30,4 +30,4 @@ void writeNanoVdb(const std::filesystem::path& path,
     out.commit();
 }
 
-} // namespace scanvdb::io
+} // namespace scanvdb::output

@@ -1,14 +1,14 @@
-#include <scanvdb/io/VdbFile.h>
+#include <scanvdb/volume/VdbFile.h>
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/io/AtomicOutput.h>
+#include <scanvdb/core/AtomicOutput.h>
 
 #include <openvdb/io/File.h>
 
 #include <cstdint>
 #include <fstream>
 
-namespace scanvdb::io {
+namespace scanvdb::volume {
 
 namespace {
 
@@ -80,14 +80,14 @@ Compression parseCompression(const std::string& name)
     if (name == "blosc") return Compression::Blosc;
     if (name == "zip") return Compression::Zip;
     if (name == "none") return Compression::None;
-    throw Error("--compression", "unknown compression '" + name + "' (blosc, zip or none)");
+    throw ParameterError("compression", "unknown compression '" + name + "' (blosc, zip or none)");
 }
 
 void writeVdb(const std::filesystem::path& path, const openvdb::GridPtrVec& grids,
               const openvdb::MetaMap& fileMeta, const VdbWriteOptions& options)
 {
     openvdb::initialize(); // idempotent; library users need not remember it
-    AtomicOutput out(path, options.overwrite);
+    core::AtomicOutput out(path, options.overwrite);
     try {
         openvdb::io::File file(out.tempPath().string());
         uint32_t codec = openvdb::io::COMPRESS_ACTIVE_MASK;
@@ -105,7 +105,7 @@ void writeVdb(const std::filesystem::path& path, const openvdb::GridPtrVec& grid
 openvdb::GridPtrVec readVdb(const std::filesystem::path& path)
 {
     openvdb::initialize();
-    requireReadable(path);
+    core::requireReadable(path);
     checkVdbStructure(path);
     openvdb::GridPtrVec grids;
     try {
@@ -153,4 +153,4 @@ openvdb::FloatGrid::Ptr findFloatGrid(const openvdb::GridPtrVec& grids, const st
     throw Error(path.string(), "has no float grid (grids: " + held + ")");
 }
 
-} // namespace scanvdb::io
+} // namespace scanvdb::volume

@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <string>
 
-namespace scanvdb::io {
+namespace scanvdb::core {
 
 class AtomicOutput {
 public:
@@ -40,4 +40,4 @@ private:
 /// @a allowDirectory, a directory) that can be opened for reading.
 void requireReadable(const std::filesystem::path& path, bool allowDirectory = false);
 
-} // namespace scanvdb::io
+} // namespace scanvdb::core

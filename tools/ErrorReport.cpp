@@ -1,0 +1,67 @@
+#include "ErrorReport.h"
+
+#include <scanvdb/core/Error.h>
+
+#include <array>
+#include <utility>
+
+namespace scanvdb::cli {
+
+namespace {
+
+/// Library parameter -> flag, for every parameter whose name differs from its flag or that
+/// a flag sets at all. Parameters missing here are printed as they are.
+constexpr std::array<std::pair<const char*, const char*>, 29> kFlags{{
+    {"width", "--size"},
+    {"height", "--size"},
+    {"zoom", "--zoom"},
+    {"fovDeg", "--fov"},
+    {"frame", "--frame"},
+    {"eye", "--eye"},
+    {"elevationDeg", "--elevation"},
+    {"up", "--up"},
+    {"mode", "--mode"},
+    {"axis", "--axis"},
+    {"index", "--index"},
+    {"at", "--at"},
+    {"frames", "--frames"},
+    {"sweep", "--sweep"},
+    {"adaptivity", "--adaptivity"},
+    {"spacing", "--spacing"},
+    {"origin", "--origin"},
+    {"halo", "--halo"},
+    {"isoRange", "--iso-range"},
+    {"channel", "--channel"},
+    {"compression", "--compression"},
+    {"type", "--type"},
+    {"endian", "--endian"},
+    {"filter", "--filter"},
+    {"refine", "--refine"},
+    {"gradient", "--gradient"},
+    {"mosaic", "--tile WxH or --tiles COLSxROWS"},
+    {"raw", "--raw X,Y,Z"},
+    {"levelSet", "--levelset"},
+}};
+
+} // namespace
+
+std::string flagForParameter(const std::string& parameter)
+{
+    for (const auto& [name, flag] : kFlags)
+        if (parameter == name) return flag;
+    return parameter;
+}
+
+std::string describeError(const std::exception& e)
+{
+    if (const auto* p = dynamic_cast<const ParameterError*>(&e)) {
+        const std::string flag = flagForParameter(p->parameter());
+        if (p->subject() == p->parameter()) return flag + ": " + p->problem();
+        return p->subject() + ": " + p->problem() + " (" + flag + ")";
+    }
+    if (const auto* x = dynamic_cast<const OutputExistsError*>(&e))
+        return x->subject() + ": " + x->problem() + " (use --force to overwrite)";
+    return e.what();
+}
+
+} // namespace scanvdb::cli
