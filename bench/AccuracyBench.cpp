@@ -217,13 +217,13 @@ runSetting(const Case& c, const render::IsoSettings& s, int repeats)
 {
     Row row;
     row.scene = c.name;
-    row.march = render::marchName(s.march);
-    row.refine = render::refineName(s.refine);
-    row.filter = render::filterName(s.refineFilter);
+    row.march = render::kMarchNames.name(s.march);
+    row.refine = render::kRefineNames.name(s.refine);
+    row.filter = render::kFilterNames.name(s.refineFilter);
     row.step = s.march == render::March::Fixed ? 0.0 : s.step;
     render::GradientSettings gs; // the renderer's default operator, interpolated as the CLI does
     gs.filter = s.refineFilter;
-    row.gradient = std::string(render::gradientName(gs.kind)) +
+    row.gradient = std::string(render::kGradientNames.name(gs.kind)) +
                    (s.refineFilter == FilterKind::Linear ? "-lin" : "-cr");
     render::IsoIntersector isect(*c.volume, s);
     render::GradientSampler grad(*c.volume, gs);
@@ -573,7 +573,7 @@ runAccuracyBench(const AccuracyBenchOptions& o)
             for (FilterKind f : kFilters) {
                 floors[filterIndex(f)] = analysis::computeFloor(f, *c.analytic, *c.volume, pts);
                 const auto& fr = *floors[filterIndex(f)];
-                floorsMd << "| " << c.name << " | " << render::filterName(f) << " | "
+                floorsMd << "| " << c.name << " | " << render::kFilterNames.name(f) << " | "
                          << fmt(fr.distance.mean()) << " | " << fmt(fr.distance.p95()) << " | "
                          << fmt(fr.distance.max()) << " | " << fmt(fr.normalDegrees.mean()) << " | "
                          << fmt(fr.normalDegrees.p95()) << " | " << fmt(fr.normalDegrees.max())
@@ -581,7 +581,7 @@ runAccuracyBench(const AccuracyBenchOptions& o)
                 Row fl;
                 fl.scene = c.name;
                 fl.kind = "floor";
-                fl.filter = render::filterName(f);
+                fl.filter = render::kFilterNames.name(f);
                 fl.dist = fr.distance;
                 fl.normal = fr.normalDegrees;
                 fl.missed = fr.lost;

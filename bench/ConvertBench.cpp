@@ -71,7 +71,7 @@ WorkResult scanvdbConvert(const io::SourceOptions& so, bool keepAll)
     auto src = io::openSource(so);
     volume::BuildOptions opt;
     opt.mapping = volume::defaultMapping(src->info().type);
-    if (!keepAll) opt.lower = 0.05f; // what `scanvdb convert` picks by default for integers
+    if (!keepAll) opt.lower = volume::automaticLowerBound(src->info().type, true);
     auto grid = volume::buildGrid(*src, opt);
     return {double(grid->activeVoxelCount()), double(grid->memUsage())};
 }

@@ -149,13 +149,13 @@ openvdb::FloatGrid::Ptr loadHead(const RenderBenchOptions& o, fs::path& vdbPath)
         vdbPath = o.vdb;
         return volume::findFloatGrid(volume::readVdb(vdbPath), "", vdbPath);
     }
-    // What `scanvdb convert head.den -o head.vdb` builds: [0,1] values, band from 0.05.
+    // What `scanvdb convert head.den -o head.vdb` builds: [0,1] values, the automatic band.
     io::SourceOptions so;
     so.inputs = {o.head};
     auto source = io::openSource(so);
     volume::BuildOptions build;
     build.mapping = volume::defaultMapping(source->info().type);
-    build.lower = 0.05f;
+    build.lower = volume::automaticLowerBound(source->info().type, true);
     openvdb::FloatGrid::Ptr grid = volume::buildGrid(*source, build);
     vdbPath = fs::path(o.workDir) / "head.vdb";
     volume::VdbWriteOptions wo;

@@ -13,6 +13,7 @@
 #include <scanvdb/io/SourceFactory.h>
 #include <scanvdb/volume/VdbFile.h>
 #include <scanvdb/volume/GridBuilder.h>
+#include <scanvdb/volume/GridMetadata.h>
 #include <scanvdb/volume/IsoMesh.h>
 #include <scanvdb/volume/LevelSetBuilder.h>
 #include <scanvdb/volume/NormalGrid.h>
@@ -34,8 +35,10 @@ struct ConvertOptions {
     std::string output;
     std::string tile, tiles;
     int slices = 0, gutter = 0;
-    std::string channel = "auto";
-    std::string raw, rawType = "u8", endian = "little";
+    io::ChannelChoice channel = io::ChannelChoice::Auto;
+    std::string raw;
+    io::SampleType rawType = io::SampleType::UInt8;
+    io::Endian endian = io::Endian::Little;
     std::size_t headerBytes = 0;
     std::string spacing = "1,1,1", origin = "0,0,0";
     std::string scale, offset;
@@ -44,47 +47,15 @@ struct ConvertOptions {
     std::string isoRange;
     int halo = 2;
     std::string name = "density";
-    std::string compression = "blosc";
+    volume::Compression compression = volume::Compression::Blosc;
     bool half = false;
     bool force = false;
     std::optional<double> levelSetIso, meshIso;
     double adaptivity = 0.0;
     std::string mesh, nanovdb;
     bool normals = false;
-    std::string up = "z";
+    volume::UpAxis up = volume::UpAxis::Z;
 };
-
-/// A CLI11 validator from one of the strict parsers (the message is the parser's).
-const CLI::Validator kFinite(
-    [](std::string& text) -> std::string {
-        try {
-            parseNumber(text, "value");
-        } catch (const Error& e) {
-            return e.what();
-        }
-        return {};
-    },
-    "FINITE");
-
-/// --up y: the world turned so that the scan's z axis (scanvdb's up, Blender's) becomes +Y
-/// (Houdini's up): (x, y, z) -> (x, z, -y), a rotation of -90 degrees about x.
-void makeYUp(openvdb::GridBase& grid)
-{
-    openvdb::math::Transform::Ptr xform = grid.transform().copy();
-    xform->postRotate(-M_PI / 2.0, openvdb::math::X_AXIS);
-    grid.setTransform(xform);
-}
-
-/// The iso-value must lie where the grid keeps exact values, or the surface would follow the
-/// edge of the kept region instead of the data.
-void checkIsoInBand(double iso, const volume::BuildOptions& b, const std::string& option)
-{
-    if (iso < b.lower || iso > b.upper) {
-        throw Error(option, "iso-value " + std::to_string(iso) + " lies outside the kept band [" +
-                                std::to_string(b.lower) + ", " + std::to_string(b.upper) +
-                                "] (widen it with --threshold or --iso-range)");
-    }
-}
 
 std::string mebibytes(std::size_t bytes)
 {
@@ -97,7 +68,7 @@ io::SourceOptions sourceOptions(const ConvertOptions& o)
 {
     io::SourceOptions s;
     s.inputs = o.inputs;
-    s.channel = io::parseChannelChoice(o.channel);
+    s.channel = o.channel;
     if (!o.tile.empty()) std::tie(s.mosaic.tileWidth, s.mosaic.tileHeight) = parseSize(o.tile, "--tile");
     if (!o.tiles.empty()) std::tie(s.mosaic.columns, s.mosaic.rows) = parseSize(o.tiles, "--tiles");
     s.mosaic.slices = o.slices;
@@ -113,8 +84,10 @@ io::SourceOptions sourceOptions(const ConvertOptions& o)
                 throw Error("--raw", "dimensions must be positive integers, got '" + o.raw + "'");
             *d[a] = int(dims[a]);
         }
-        layout.type = io::parseRawType(o.rawType);
-        layout.endian = io::parseEndian(o.endian);
+        if (!io::isRawType(o.rawType))
+            throw Error("--type", "a raw volume holds u8, u16, i16 or f32 samples");
+        layout.type = o.rawType;
+        layout.endian = o.endian;
         layout.headerBytes = o.headerBytes;
         s.raw = layout;
     }
@@ -145,10 +118,7 @@ volume::BuildOptions buildOptions(const ConvertOptions& o, const io::VolumeInfo&
         b.lower = float(r[0]);
         b.upper = float(r[1]);
     } else if (o.threshold == "auto") {
-        // Integer scans mapped to [0,1] (the default) drop values below 5% of full scale: the
-        // MRI sample's air noise (1-5 of 255) stays out. Physical units and float data have no
-        // safe universal cut, so they keep every voxel unless --threshold is given.
-        if (io::isIntegerType(info.type) && !customMapping) b.lower = 0.05f;
+        b.lower = volume::automaticLowerBound(info.type, !customMapping);
     } else if (o.threshold != "none") {
         b.lower = float(parseNumber(o.threshold, "--threshold"));
     }
@@ -156,108 +126,82 @@ volume::BuildOptions buildOptions(const ConvertOptions& o, const io::VolumeInfo&
     return b;
 }
 
-void runConvert(const ConvertOptions& o)
+/// Refuses, before any work, options that conflict and outputs that could not be written.
+void checkPlan(const ConvertOptions& o, const volume::BuildOptions& build)
 {
-    const io::SourceOptions srcOpt = sourceOptions(o);
-    auto source = io::openSource(srcOpt);
-    const io::VolumeInfo& info = source->info();
-    volume::BuildOptions build = buildOptions(o, info);
-    const volume::Compression compression = volume::parseCompression(o.compression);
-
     const std::optional<double> meshIso = o.meshIso ? o.meshIso : o.levelSetIso;
     if (!o.mesh.empty() && !meshIso)
         throw Error("--mesh", "needs an iso-value: give --mesh-iso or --levelset");
     if (o.meshIso && o.mesh.empty()) throw Error("--mesh-iso", "only applies with --mesh");
     if (!o.mesh.empty()) output::meshFormatFromPath(o.mesh);
-    if (o.levelSetIso) checkIsoInBand(*o.levelSetIso, build, "--levelset");
-    if (meshIso && !o.mesh.empty()) checkIsoInBand(*meshIso, build, "--mesh-iso");
-
-    // Fail on the outputs before spending time on the conversion.
+    if (o.levelSetIso) volume::checkIsoInBand(*o.levelSetIso, build, "levelSetIso");
+    if (meshIso && !o.mesh.empty()) volume::checkIsoInBand(*meshIso, build, "meshIso");
     { core::AtomicOutput probe(o.output, o.force); }
     if (!o.mesh.empty()) core::AtomicOutput probe(o.mesh, o.force);
     if (!o.nanovdb.empty()) core::AtomicOutput probe(o.nanovdb, o.force);
+}
 
-    ProgressBar bar("converting");
-    build.progress = [&bar](int done, int total) { bar.update(done, total); };
-    volume::BuildReport report;
-    openvdb::FloatGrid::Ptr grid = volume::buildGrid(*source, build, &report);
-    grid->setSaveFloatAsHalf(o.half);
+/// The level set 'surface' of --levelset, added to @a grids; returns its summary line.
+std::string addLevelSet(const ConvertOptions& o, const openvdb::FloatGrid& density,
+                        openvdb::GridPtrVec& grids, std::vector<openvdb::FloatGrid::ConstPtr>& nano)
+{
+    volume::LevelSetOptions ls;
+    ls.iso = float(*o.levelSetIso);
+    openvdb::FloatGrid::Ptr surface = volume::buildLevelSet(density, ls);
+    surface->setSaveFloatAsHalf(o.half);
+    volume::stampProvenance(*surface, o.up);
+    grids.push_back(surface);
+    nano.push_back(surface);
+    char buf[160];
+    std::snprintf(buf, sizeof(buf),
+                  "grid 'surface': level set of iso %g, %llu active voxels, voxel %g, half width "
+                  "%g voxels\n",
+                  ls.iso, (unsigned long long)surface->activeVoxelCount(),
+                  surface->voxelSize()[0], ls.halfWidth);
+    return buf;
+}
 
-    grid->insertMeta("scanvdb_version", openvdb::StringMetadata(kVersion));
-    grid->insertMeta("source", openvdb::StringMetadata(source->path()));
-    grid->insertMeta("source_format", openvdb::StringMetadata(info.format));
-    grid->insertMeta("source_layout", openvdb::StringMetadata(info.description));
-    grid->insertMeta("source_type", openvdb::StringMetadata(io::sampleTypeName(info.type)));
-    grid->insertMeta("source_dims", openvdb::Vec3IMetadata(openvdb::Vec3i(info.nx, info.ny, info.nz)));
-    grid->insertMeta("spacing", openvdb::Vec3DMetadata(build.spacing));
-    grid->insertMeta("origin", openvdb::Vec3DMetadata(build.origin));
-    grid->insertMeta("value_scale", openvdb::DoubleMetadata(build.mapping.scale));
-    grid->insertMeta("value_offset", openvdb::DoubleMetadata(build.mapping.offset));
-    grid->insertMeta("band_lower", openvdb::FloatMetadata(build.lower));
-    grid->insertMeta("band_upper", openvdb::FloatMetadata(build.upper));
-    grid->insertMeta("halo", openvdb::Int32Metadata(build.halo));
-    grid->insertMeta("up_axis", openvdb::StringMetadata(o.up));
-    if (o.up == "y") makeYUp(*grid);
+/// The Vec3 grid 'normal' of --normals, added to @a grids; returns its summary line.
+std::string addNormals(const ConvertOptions& o, const openvdb::FloatGrid& density,
+                       openvdb::GridPtrVec& grids)
+{
+    openvdb::Vec3SGrid::Ptr normals = volume::buildNormalGrid(density);
+    normals->setSaveFloatAsHalf(o.half);
+    grids.push_back(normals);
+    char buf[120];
+    std::snprintf(buf, sizeof(buf), "grid 'normal': outward unit normals, %llu active voxels\n",
+                  (unsigned long long)normals->activeVoxelCount());
+    return buf;
+}
 
-    openvdb::GridPtrVec grids{grid};
-    std::vector<openvdb::FloatGrid::ConstPtr> nanoGrids{grid};
-    std::string extra;
-    if (o.levelSetIso) {
-        volume::LevelSetOptions ls;
-        ls.iso = float(*o.levelSetIso);
-        openvdb::FloatGrid::Ptr surface = volume::buildLevelSet(*grid, ls);
-        surface->setSaveFloatAsHalf(o.half);
-        surface->insertMeta("scanvdb_version", openvdb::StringMetadata(kVersion));
-        surface->insertMeta("up_axis", openvdb::StringMetadata(o.up));
-        grids.push_back(surface);
-        nanoGrids.push_back(surface);
-        char buf[160];
-        std::snprintf(buf, sizeof(buf), "grid 'surface': level set of iso %g, %llu active voxels, "
-                      "voxel %g, half width %g voxels\n", ls.iso,
-                      (unsigned long long)surface->activeVoxelCount(), surface->voxelSize()[0],
-                      ls.halfWidth);
-        extra += buf;
-    }
-    if (o.normals) {
-        openvdb::Vec3SGrid::Ptr normals = volume::buildNormalGrid(*grid);
-        normals->setSaveFloatAsHalf(o.half);
-        grids.push_back(normals);
-        char buf[120];
-        std::snprintf(buf, sizeof(buf), "grid 'normal': outward unit normals, %llu active voxels\n",
-                      (unsigned long long)normals->activeVoxelCount());
-        extra += buf;
-    }
-    if (!o.mesh.empty()) {
-        const volume::IsoMesh mesh = volume::extractIsoMesh(*grid, float(*meshIso), o.adaptivity);
-        output::MeshWriteOptions mo;
-        // OBJ is Y-up: a Z-up world goes in as (x, z, -y), a Y-up world (--up y) as it is.
-        mo.zUpToYUp = output::meshFormatFromPath(o.mesh) == output::MeshFormat::Obj && o.up == "z";
-        mo.overwrite = o.force;
-        mo.comment = std::string("scanvdb ") + kVersion + " iso " + std::to_string(*meshIso) +
-                     " of " + source->path();
-        output::writeMesh(o.mesh, mesh, mo);
-        char buf[160];
-        std::snprintf(buf, sizeof(buf), "mesh: %zu vertices, %zu faces at iso %g -> %s\n",
-                      mesh.points.size(), mesh.faceCount(), *meshIso, o.mesh.c_str());
-        extra += buf;
-    }
-    if (!o.nanovdb.empty()) {
-        output::writeNanoVdb(o.nanovdb, nanoGrids, o.force);
-        extra += "nanovdb: " + std::to_string(nanoGrids.size()) + " float grid(s) -> " +
-                 o.nanovdb + "\n";
-    }
+/// The mesh of --mesh; returns its summary line.
+std::string writeMeshOutput(const ConvertOptions& o, const openvdb::FloatGrid& density,
+                            const std::string& sourcePath)
+{
+    const double iso = o.meshIso ? *o.meshIso : *o.levelSetIso;
+    const volume::IsoMesh mesh = volume::extractIsoMesh(density, float(iso), o.adaptivity);
+    output::MeshWriteOptions mo;
+    // OBJ is Y-up: a Z-up world goes in as (x, z, -y), a Y-up world (--up y) as it is.
+    mo.zUpToYUp = output::meshFormatFromPath(o.mesh) == output::MeshFormat::Obj &&
+                  o.up == volume::UpAxis::Z;
+    mo.overwrite = o.force;
+    mo.comment = std::string("scanvdb ") + kVersion + " iso " + std::to_string(iso) + " of " +
+                 sourcePath;
+    output::writeMesh(o.mesh, mesh, mo);
+    char buf[160];
+    std::snprintf(buf, sizeof(buf), "mesh: %zu vertices, %zu faces at iso %g -> %s\n",
+                  mesh.points.size(), mesh.faceCount(), iso, o.mesh.c_str());
+    return buf;
+}
 
-    openvdb::MetaMap fileMeta;
-    fileMeta.insertMeta("creator", openvdb::StringMetadata(std::string("scanvdb ") + kVersion));
-    volume::VdbWriteOptions wo;
-    wo.compression = compression;
-    wo.overwrite = o.force;
-    volume::writeVdb(o.output, grids, fileMeta, wo);
-
+void printSummary(const ConvertOptions& o, const io::VolumeSource& source,
+                  const volume::BuildOptions& build, const volume::BuildReport& report)
+{
+    const io::VolumeInfo& info = source.info();
     const double total = double(info.sliceVoxels()) * info.nz;
-    std::printf("%s: %s %dx%dx%d %s (%s) -> %s\n", source->path().c_str(), info.format.c_str(),
-                info.nx, info.ny, info.nz, io::sampleTypeName(info.type), info.description.c_str(),
-                o.output.c_str());
+    std::printf("%s: %s %dx%dx%d %s (%s) -> %s\n", source.path().c_str(), info.format.c_str(),
+                info.nx, info.ny, info.nz, io::kSampleTypeNames.name(info.type),
+                info.description.c_str(), o.output.c_str());
     std::printf("grid '%s': %llu active voxels (%.1f%% of %.0f), %llu leaves, %llu active tiles, "
                 "values [%g, %g], background %g\n",
                 build.gridName.c_str(), (unsigned long long)report.activeVoxels,
@@ -268,6 +212,42 @@ void runConvert(const ConvertOptions& o)
                 mebibytes(report.memoryBytes).c_str(),
                 100.0 * double(report.memoryBytes) / double(report.denseBytes),
                 mebibytes(report.denseBytes).c_str(), report.seconds);
+}
+
+void runConvert(const ConvertOptions& o)
+{
+    auto source = io::openSource(sourceOptions(o));
+    volume::BuildOptions build = buildOptions(o, source->info());
+    checkPlan(o, build);
+
+    ProgressBar bar("converting");
+    build.progress = [&bar](int done, int total) { bar.update(done, total); };
+    volume::BuildReport report;
+    openvdb::FloatGrid::Ptr grid = volume::buildGrid(*source, build, &report);
+    grid->setSaveFloatAsHalf(o.half);
+    volume::stampBuildMetadata(*grid, *source, build, o.up);
+    volume::applyUpAxis(*grid, o.up);
+
+    openvdb::GridPtrVec grids{grid};
+    std::vector<openvdb::FloatGrid::ConstPtr> nanoGrids{grid};
+    std::string extra;
+    if (o.levelSetIso) extra += addLevelSet(o, *grid, grids, nanoGrids);
+    if (o.normals) extra += addNormals(o, *grid, grids);
+    if (!o.mesh.empty()) extra += writeMeshOutput(o, *grid, source->path());
+    if (!o.nanovdb.empty()) {
+        output::writeNanoVdb(o.nanovdb, nanoGrids, o.force);
+        extra += "nanovdb: " + std::to_string(nanoGrids.size()) + " float grid(s) -> " +
+                 o.nanovdb + "\n";
+    }
+
+    openvdb::MetaMap fileMeta;
+    fileMeta.insertMeta("creator", openvdb::StringMetadata(std::string("scanvdb ") + kVersion));
+    volume::VdbWriteOptions wo;
+    wo.compression = o.compression;
+    wo.overwrite = o.force;
+    volume::writeVdb(o.output, grids, fileMeta, wo);
+
+    printSummary(o, *source, build, report);
     std::fputs(extra.c_str(), stdout);
 }
 
@@ -288,14 +268,13 @@ void addConvertCommand(CLI::App& app)
         ->check(CLI::PositiveNumber);
     mosaic->add_option("--gutter", opt->gutter, "Pixels between adjacent tiles")
         ->check(CLI::NonNegativeNumber);
-    cmd->add_option("--channel", opt->channel, "Channel of colour images: r, g, b, a or luma "
-                                               "(default: the gray channel, luma for RGB)")
-        ->check(CLI::IsMember({"auto", "r", "g", "b", "a", "luma"}));
+    addEnumOption(cmd, "--channel", opt->channel, io::kChannelNames,
+                  "Channel of colour images (auto: the gray channel, luma for RGB)");
     auto* raw = cmd->add_option_group("raw", "Raw volume");
     raw->add_option("--raw", opt->raw, "Raw volume dimensions X,Y,Z");
-    raw->add_option("--type", opt->rawType, "Raw sample type")
-        ->check(CLI::IsMember({"u8", "u16", "i16", "f32"}));
-    raw->add_option("--endian", opt->endian, "Raw byte order")->check(CLI::IsMember({"little", "big"}));
+    addEnumOption(raw, "--type", opt->rawType, io::kSampleTypeNames,
+                  "Raw sample type (u8, u16, i16 or f32)");
+    addEnumOption(raw, "--endian", opt->endian, io::kEndianNames, "Raw byte order");
     raw->add_option("--header-bytes", opt->headerBytes, "Bytes to skip before the samples");
     cmd->add_option("--spacing", opt->spacing, "Voxel size SX,SY,SZ in world units (e.g. mm)");
     cmd->add_option("--origin", opt->origin, "World position X,Y,Z of voxel (0,0,0)");
@@ -309,9 +288,8 @@ void addConvertCommand(CLI::App& app)
     cmd->add_option("--halo", opt->halo, "Voxel rings kept around the band (see docs)")
         ->check(CLI::Range(0, 8));
     cmd->add_option("--name", opt->name, "Grid name")->capture_default_str();
-    cmd->add_option("--compression", opt->compression, "blosc, zip or none")
-        ->check(CLI::IsMember({"blosc", "zip", "none"}))
-        ->capture_default_str();
+    addEnumOption(cmd, "--compression", opt->compression, volume::kCompressionNames,
+                  "VDB compression");
     cmd->add_flag("--half", opt->half, "Save values as half float (half the file)");
     cmd->add_flag("-f,--force", opt->force, "Overwrite existing outputs");
     auto* interchange = cmd->add_option_group("interchange", "Grids and files for Blender, Houdini "
@@ -329,10 +307,9 @@ void addConvertCommand(CLI::App& app)
     interchange->add_option("--nanovdb", opt->nanovdb, "Also write the float grids as NanoVDB (.nvdb)");
     interchange->add_flag("--normals", opt->normals,
                           "Add the Vec3 grid 'normal': outward unit normals -grad/|grad| (world)");
-    interchange->add_option("--up", opt->up, "World up axis: z (scanvdb, Blender) or y (Houdini; "
-                                             "turns the world so the scan's z becomes +Y)")
-        ->check(CLI::IsMember({"z", "y"}))
-        ->capture_default_str();
+    addEnumOption(interchange, "--up", opt->up, volume::kUpAxisNames,
+                  "World up axis: z (scanvdb, Blender) or y (Houdini; turns the world so the "
+                  "scan's z becomes +Y)");
     cmd->footer("Examples:\n"
                 "  scanvdb convert skull.png --tile 256x256 --slices 100 -o skull.vdb\n"
                 "  scanvdb convert slices/ --spacing 0.5,0.5,2.5 -o ct.vdb\n"

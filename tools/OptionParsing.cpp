@@ -65,4 +65,32 @@ std::array<double, N> parseNumbers(const std::string& text, const std::string& o
 template std::array<double, 2> parseNumbers<2>(const std::string&, const std::string&);
 template std::array<double, 3> parseNumbers<3>(const std::string&, const std::string&);
 
+namespace {
+
+template <typename Parse>
+CLI::Validator strictValidator(Parse parse, const std::string& description)
+{
+    return CLI::Validator(
+        [parse](std::string& text) -> std::string {
+            try {
+                parse(text);
+            } catch (const Error& e) {
+                return e.what();
+            }
+            return {};
+        },
+        description);
+}
+
+} // namespace
+
+const CLI::Validator kFinite =
+    strictValidator([](const std::string& s) { parseNumber(s, "value"); }, "FINITE");
+const CLI::Validator kVec3 =
+    strictValidator([](const std::string& s) { parseNumbers<3>(s, "value"); }, "X,Y,Z");
+const CLI::Validator kPair =
+    strictValidator([](const std::string& s) { parseNumbers<2>(s, "value"); }, "A,B");
+const CLI::Validator kSize =
+    strictValidator([](const std::string& s) { parseSize(s, "value"); }, "WxH");
+
 } // namespace scanvdb::cli

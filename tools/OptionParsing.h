@@ -1,10 +1,16 @@
 #pragma once
 
 /// @file OptionParsing.h
-/// @brief Strict parsers for the CLI's compound values ("256x256", "1,1,2.5").
+/// @brief Strict parsers for the CLI's compound values ("256x256", "1,1,2.5"), the CLI11
+/// validators built on them, and enum options read through the library's name tables.
 ///
 /// Every number is parsed whole with std::from_chars: trailing garbage, empty fields, NaN and
 /// Inf are errors, never a silent 0 (the atof fault of older tools).
+
+#include <scanvdb/core/Error.h>
+#include <scanvdb/core/NameTable.h>
+
+#include <CLI/CLI.hpp>
 
 #include <array>
 #include <string>
@@ -21,5 +27,26 @@ std::array<double, N> parseNumbers(const std::string& text, const std::string& o
 
 /// One finite number.
 double parseNumber(const std::string& text, const std::string& option);
+
+/// CLI11 validators over the strict parsers (the message is the parser's): one finite number,
+/// X,Y,Z, A,B, and WxH.
+extern const CLI::Validator kFinite;
+extern const CLI::Validator kVec3;
+extern const CLI::Validator kPair;
+extern const CLI::Validator kSize;
+
+/// Adds option @a flag that stores into @a target the value named by @a table; its choices and
+/// its --help text come from the table.
+template <typename Enum, std::size_t N>
+CLI::Option* addEnumOption(CLI::App* app, const std::string& flag, Enum& target,
+                           const core::NameTable<Enum, N>& table, const std::string& help)
+{
+    return app
+        ->add_option_function<std::string>(
+            flag, [&target, &table](const std::string& name) { target = table.parse(name); },
+            help)
+        ->check(CLI::IsMember(table.names()))
+        ->default_str(table.name(target));
+}
 
 } // namespace scanvdb::cli

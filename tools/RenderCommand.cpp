@@ -26,19 +26,22 @@ namespace {
 
 struct RenderOptions {
     std::string input, output, grid, aov;
-    std::string mode = "phong";
+    render::Mode mode = render::Mode::Phong;
     std::optional<double> iso;
     double step = 0.5;
-    std::string refine = "exact", march = "range", filter = "bspline", gradient = "cd2";
+    render::Refine refine = render::Refine::Exact;
+    render::March march = render::March::HddaRange;
+    render::FilterKind filter = render::FilterKind::BSpline;
+    render::GradientKind gradient = render::GradientKind::CD2;
     int fixedSteps = 256;
     bool normals8 = false, levelSet = false;
     std::string diffuse = "0.82,0.64,0.45", specular = "1,1,1", background = "0,0,0";
     double shininess = 40.0, ambient = 0.1;
-    std::string camera = "ortho";
+    render::Projection camera = render::Projection::Orthographic;
     double rotate = 0.0, azimuth = 0.0, elevation = 0.0, zoom = 1.0, fov = 40.0;
     std::optional<double> frame;
     std::string eye, lookAt, up, size;
-    std::string axis = "z";
+    int axis = 2;
     std::optional<int> index;
     std::optional<double> at;
     bool stats = false;
@@ -47,41 +50,6 @@ struct RenderOptions {
     int threads = 0;
     bool force = false;
 };
-
-/// A CLI11 validator from one of the strict parsers (the message is the parser's).
-template <typename Parse>
-CLI::Validator strictValidator(Parse parse, const std::string& description)
-{
-    return CLI::Validator(
-        [parse](std::string& text) -> std::string {
-            try {
-                parse(text);
-            } catch (const Error& e) {
-                return e.what();
-            }
-            return {};
-        },
-        description);
-}
-
-const CLI::Validator kFinite =
-    strictValidator([](const std::string& s) { parseNumber(s, "value"); }, "FINITE");
-const CLI::Validator kVec3 =
-    strictValidator([](const std::string& s) { parseNumbers<3>(s, "value"); }, "X,Y,Z");
-const CLI::Validator kPair =
-    strictValidator([](const std::string& s) { parseNumbers<2>(s, "value"); }, "A,B");
-const CLI::Validator kSize = strictValidator(
-    [](const std::string& s) {
-        const auto [w, h] = parseSize(s, "value");
-        if (w > 32768 || h > 32768) throw Error("value", "image size above 32768 pixels");
-    },
-    "WxH");
-const CLI::Validator kFov = strictValidator(
-    [](const std::string& s) {
-        const double v = parseNumber(s, "value");
-        if (!(v > 0.0 && v < 180.0)) throw Error("value", "must lie strictly between 0 and 180");
-    },
-    "(0,180)");
 
 render::Vec3d vec3(const std::string& text, const std::string& option)
 {
@@ -101,8 +69,7 @@ render::Color3 color(const std::string& text, const std::string& option)
 render::CameraSettings cameraSettings(const RenderOptions& o)
 {
     render::CameraSettings c;
-    c.projection = o.camera == "persp" ? render::Projection::Perspective
-                                       : render::Projection::Orthographic;
+    c.projection = o.camera;
     if (!o.size.empty()) std::tie(c.width, c.height) = parseSize(o.size, "--size");
     c.rotateDeg = o.rotate;
     c.azimuthDeg = o.azimuth;
@@ -119,14 +86,14 @@ render::CameraSettings cameraSettings(const RenderOptions& o)
 render::RenderSettings renderSettings(const RenderOptions& o)
 {
     render::RenderSettings s;
-    s.mode = render::parseMode(o.mode);
+    s.mode = o.mode;
     if (o.iso) s.iso.iso = float(*o.iso);
     s.iso.step = o.step;
-    s.iso.refine = render::parseRefine(o.refine);
-    s.iso.march = render::parseMarch(o.march == "range" ? "hddarange" : o.march);
+    s.iso.refine = o.refine;
+    s.iso.march = o.march;
     s.iso.fixedSteps = o.fixedSteps;
-    s.iso.refineFilter = render::parseFilterKind(o.filter);
-    s.gradient.kind = render::parseGradientKind(o.gradient);
+    s.iso.refineFilter = o.filter;
+    s.gradient.kind = o.gradient;
     s.gradient.filter = s.iso.refineFilter;
     s.gradient.quantize8 = o.normals8;
     s.levelSet = o.levelSet;
@@ -136,7 +103,7 @@ render::RenderSettings renderSettings(const RenderOptions& o)
     s.phong.ambient = float(o.ambient);
     const render::Color3 bg = color(o.background, "--background");
     s.background = {bg.x(), bg.y(), bg.z(), 1.f};
-    s.slice.axis = o.axis == "x" ? 0 : o.axis == "y" ? 1 : 2;
+    s.slice.axis = o.axis;
     s.slice.index = o.index;
     s.slice.at = o.at;
     s.slice.pixelPerVoxel = o.size.empty();
@@ -175,17 +142,12 @@ void run(const RenderOptions& o)
     std::optional<render::Sweep> sweep;
     if (!o.sweep.empty()) {
         render::Sweep s;
-        if (o.sweep[0] == "iso") s.parameter = render::Sweep::Parameter::Iso;
-        else if (o.sweep[0] == "azimuth") s.parameter = render::Sweep::Parameter::Azimuth;
-        else throw Error("--sweep", "expected 'iso A,B' or 'azimuth A,B', got '" + o.sweep[0] + "'");
+        s.parameter = render::kSweepParameterNames.parse(o.sweep[0]);
         const auto ab = parseNumbers<2>(o.sweep[1], "--sweep");
         s.from = ab[0];
         s.to = ab[1];
         s.frames = o.frames;
-        if (s.parameter == render::Sweep::Parameter::Iso && !render::isIsoMode(settings.mode))
-            throw Error("--sweep", "an iso sweep needs an iso mode (iso, normals or phong)");
-        if (settings.mode == render::Mode::Slice)
-            throw Error("--sweep", "slices do not use the camera: nothing to sweep");
+        render::checkSweep(s, settings.mode);
         sweep = s;
     } else if (o.frames > 1) {
         throw Error("--frames", "several frames need --sweep iso A,B or --sweep azimuth A,B");
@@ -207,12 +169,7 @@ void run(const RenderOptions& o)
         throw Error(o.input, e.what());
     }
     const render::VolumeScene& scene = *scenePtr;
-    if (grid->getGridClass() == openvdb::GRID_LEVEL_SET && render::isIsoMode(settings.mode)) {
-        // A level set (convert --levelset's `surface`, Houdini's SDFs) is traced directly with
-        // OpenVDB's LevelSetRayIntersector, at its zero crossing unless --iso says otherwise.
-        settings.levelSet = true;
-        if (!o.iso) settings.iso.iso = 0.f;
-    }
+    render::routeLevelSet(settings, scene, o.iso.has_value());
 
     if (render::isIsoMode(settings.mode)) {
         auto warnRange = [&](double iso) {
@@ -257,9 +214,16 @@ void run(const RenderOptions& o)
         if (!o.aov.empty()) output::writeAovExr(o.aov, film, m, o.force);
     }
     if (o.stats) {
-        nlohmann::json j = nlohmann::json::parse(stats.toJson());
-        j["mode"] = o.mode;
-        j["frames"] = sweep ? sweep->frames : 1;
+        const nlohmann::json j = {{"rays", stats.rays},
+                                  {"hits", stats.hits},
+                                  {"entered_inside", stats.enteredInside},
+                                  {"samples", stats.samples},
+                                  {"zero_gradients", stats.zeroGradients},
+                                  {"trace_s", stats.traceSeconds},
+                                  {"mrays_per_s", stats.mraysPerSecond()},
+                                  {"samples_per_ray", stats.samplesPerRay()},
+                                  {"mode", render::kModeNames.name(o.mode)},
+                                  {"frames", sweep ? sweep->frames : 1}};
         std::cerr << j.dump() << "\n";
     }
 }
@@ -286,30 +250,21 @@ void addRenderCommand(CLI::App& app)
     cmd->add_option("--grid", o.grid, "Float grid to render (default: density, else the first "
                                       "float grid; vector grids are skipped; a level set is "
                                       "traced at its zero crossing)");
-    cmd->add_option("--mode", o.mode, "What to show")
-        ->check(CLI::IsMember({"slice", "xray", "mip", "iso", "normals", "phong"}))
-        ->capture_default_str();
+    addEnumOption(cmd, "--mode", o.mode, render::kModeNames, "What to show");
 
     cmd->add_option("--iso", o.iso, "Iso-value (default 0.5; 0 for a level set)")->check(kFinite);
     cmd->add_option("--step", o.step, "March step in voxels (iso, x-ray and MIP)")
         ->check(kFinite & CLI::Range(0.01, 16.0))
         ->capture_default_str();
-    cmd->add_option("--refine", o.refine, "Crossing refinement")
-        ->check(CLI::IsMember({"none", "bisect", "secant", "exact"}))
-        ->capture_default_str();
-    cmd->add_option("--march", o.march, "Space skipping: fixed steps, HDDA over active nodes, "
-                                        "or HDDA over value ranges")
-        ->check(CLI::IsMember({"fixed", "hdda", "range", "hddarange"}))
-        ->capture_default_str();
+    addEnumOption(cmd, "--refine", o.refine, render::kRefineNames, "Crossing refinement");
+    addEnumOption(cmd, "--march", o.march, render::kMarchNames,
+                  "Space skipping: fixed steps, HDDA over active nodes, or HDDA over value ranges");
     cmd->add_option("--fixed-steps", o.fixedSteps, "Steps across the box for --march fixed")
         ->check(CLI::Range(2, 1 << 20))
         ->capture_default_str();
-    cmd->add_option("--filter", o.filter, "Reconstruction filter of the surface and normals")
-        ->check(CLI::IsMember({"linear", "catmullrom", "bspline"}))
-        ->capture_default_str();
-    cmd->add_option("--gradient", o.gradient, "Normal operator")
-        ->check(CLI::IsMember({"cd2", "cd4", "cd6", "analytic", "grid", "handfd"}))
-        ->capture_default_str();
+    addEnumOption(cmd, "--filter", o.filter, render::kFilterNames,
+                  "Reconstruction filter of the surface and normals");
+    addEnumOption(cmd, "--gradient", o.gradient, render::kGradientNames, "Normal operator");
     cmd->add_flag("--normals8", o.normals8,
                   "With --gradient handfd: store normals in 8 bits like the report");
     cmd->add_flag("--levelset", o.levelSet,
@@ -326,8 +281,7 @@ void addRenderCommand(CLI::App& app)
     cmd->add_option("--background", o.background, "Background colour R,G,B")
         ->check(kVec3)->capture_default_str();
 
-    cmd->add_option("--camera", o.camera, "Projection")
-        ->check(CLI::IsMember({"ortho", "persp"}))->capture_default_str();
+    addEnumOption(cmd, "--camera", o.camera, render::kProjectionNames, "Projection");
     cmd->add_option("--size", o.size, "Image size (default 512x512; slices: one pixel per voxel)")
         ->check(kSize);
     cmd->add_option("--rotate", o.rotate, "Turn the volume about the vertical z axis (degrees)")
@@ -342,14 +296,17 @@ void addRenderCommand(CLI::App& app)
     cmd->add_option("--frame", o.frame, "Orthographic frame width (world units)")
         ->check(kFinite & CLI::PositiveNumber);
     cmd->add_option("--fov", o.fov, "Vertical field of view of --camera persp (degrees)")
-        ->check(kFov)->capture_default_str();
+        ->check(kFinite)->capture_default_str();
     cmd->add_option("--eye", o.eye, "Eye position X,Y,Z (world)")->check(kVec3);
     cmd->add_option("--lookat", o.lookAt, "Point looked at X,Y,Z (default: box centre)")
         ->check(kVec3);
     cmd->add_option("--up", o.up, "Up vector X,Y,Z (default 0,0,1)")->check(kVec3);
 
-    cmd->add_option("--axis", o.axis, "Slice axis")
-        ->check(CLI::IsMember({"x", "y", "z"}))->capture_default_str();
+    cmd->add_option_function<std::string>(
+           "--axis", [&o](const std::string& a) { o.axis = a == "x" ? 0 : a == "y" ? 1 : 2; },
+           "Slice axis")
+        ->check(CLI::IsMember({"x", "y", "z"}))
+        ->default_str("z");
     auto* index = cmd->add_option("--index", o.index, "Slice index (index space)");
     cmd->add_option("--at", o.at, "Slice at this world coordinate")->check(kFinite)->excludes(index);
 

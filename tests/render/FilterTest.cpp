@@ -42,9 +42,9 @@ makeNoise(int n, unsigned seed)
 TEST_F(FilterTest, ParsesNamesAndRefusesUnknown)
 {
     for (auto kind : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline}) {
-        EXPECT_EQ(parseFilterKind(filterName(kind)), kind);
+        EXPECT_EQ(kFilterNames.parse(kFilterNames.name(kind)), kind);
     }
-    EXPECT_THROW(parseFilterKind("cubic"), scanvdb::Error);
+    EXPECT_THROW(kFilterNames.parse("cubic"), scanvdb::Error);
     EXPECT_EQ(filterApron(FilterKind::Linear), 1);
     EXPECT_EQ(filterApron(FilterKind::BSpline), 2);
 }
@@ -111,7 +111,7 @@ TEST_F(FilterTest, AnalyticGradientMatchesFiniteDifferenceOfValue)
             }
         }
         // float values differenced over 2e-3: ~1e-7 / 2e-3 = 5e-5 of noise, O(h^2) bias.
-        EXPECT_LT(worst, 3e-4) << filterName(kind);
+        EXPECT_LT(worst, 3e-4) << kFilterNames.name(kind);
     }
 }
 

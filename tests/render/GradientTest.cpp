@@ -63,10 +63,10 @@ TEST_F(GradientTest, ParsesNames)
 {
     for (auto k : {GradientKind::CD2, GradientKind::CD4, GradientKind::CD6, GradientKind::Analytic,
                    GradientKind::Precomputed, GradientKind::HandFD}) {
-        EXPECT_EQ(parseGradientKind(gradientName(k)), k);
+        EXPECT_EQ(kGradientNames.parse(kGradientNames.name(k)), k);
     }
-    EXPECT_EQ(parseGradientKind("grid"), GradientKind::Precomputed);
-    EXPECT_THROW(parseGradientKind("sobel"), scanvdb::Error);
+    EXPECT_EQ(kGradientNames.parse("grid"), GradientKind::Precomputed);
+    EXPECT_THROW(kGradientNames.parse("sobel"), scanvdb::Error);
 }
 
 TEST_F(GradientTest, HandFDEqualsOpenVDBCentralDifferencesAtGridPoints)
@@ -115,10 +115,10 @@ TEST_F(GradientTest, NormalsAreRadialOnIsotropicVoxels)
         GradientSettings gs{k.kind, k.filter, k.q8};
         int failures = 0;
         const double deg = maxRadialAngle(scene, gs, c, R, &failures);
-        std::printf("%-9s %-10s %s max angle %.3g deg\n", gradientName(k.kind),
-                    filterName(k.filter), k.q8 ? "8-bit" : "     ", deg);
+        std::printf("%-9s %-10s %s max angle %.3g deg\n", kGradientNames.name(k.kind),
+                    kFilterNames.name(k.filter), k.q8 ? "8-bit" : "     ", deg);
         EXPECT_EQ(failures, 0);
-        EXPECT_LT(deg, k.maxDeg) << gradientName(k.kind) << " " << filterName(k.filter);
+        EXPECT_LT(deg, k.maxDeg) << kGradientNames.name(k.kind) << " " << kFilterNames.name(k.filter);
         if (k.kind == GradientKind::CD2 && k.filter == FilterKind::Linear) cd2Linear = deg;
         if (k.kind == GradientKind::Analytic && k.filter == FilterKind::Linear) analyticLinear = deg;
     }
@@ -138,10 +138,10 @@ TEST_F(GradientTest, AnisotropicVoxelsGoThroughTheJacobianExceptHandFD)
     for (auto kind : {GradientKind::CD2, GradientKind::CD4, GradientKind::CD6,
                       GradientKind::Analytic, GradientKind::Precomputed}) {
         const double deg = maxRadialAngle(scene, GradientSettings{kind, FilterKind::CatmullRom, false}, c, R);
-        std::printf("anisotropic %-9s max angle %.3g deg\n", gradientName(kind), deg);
+        std::printf("anisotropic %-9s max angle %.3g deg\n", kGradientNames.name(kind), deg);
         // Measured: cd2 0.45, cd4 0.037, cd6 0.023, analytic 0.51, grid 0.45 degrees.
         EXPECT_LT(deg, kind == GradientKind::CD4 || kind == GradientKind::CD6 ? 0.08 : 1.0)
-            << gradientName(kind);
+            << kGradientNames.name(kind);
     }
     // The report's differences ignore the 2.5x spacing: normals tilt by tens of degrees.
     const double hand = maxRadialAngle(scene, GradientSettings{GradientKind::HandFD, FilterKind::CatmullRom, false}, c, R);
@@ -157,7 +157,7 @@ TEST_F(GradientTest, ZeroOrNonFiniteGradientGivesNoNormal)
     for (auto kind : {GradientKind::CD2, GradientKind::CD6, GradientKind::Analytic,
                       GradientKind::Precomputed, GradientKind::HandFD}) {
         GradientSampler s(scene, GradientSettings{kind, FilterKind::CatmullRom, true});
-        EXPECT_FALSE(s.normal(Vec3d(7.3, 8.1, 6.6))) << gradientName(kind);
+        EXPECT_FALSE(s.normal(Vec3d(7.3, 8.1, 6.6))) << kGradientNames.name(kind);
         EXPECT_FALSE(s.normal(Vec3d(std::numeric_limits<double>::quiet_NaN(), 1, 1)));
     }
     auto bad = openvdb::FloatGrid::create(0.f);

@@ -100,9 +100,9 @@ renderAll(const openvdb::FloatGrid::Ptr& grid, const Camera& camera,
     for (const RenderSettings& s : settings) {
         RenderStats st;
         const Film film = renderImage(scene, camera, s, &st);
-        expectClean(film, std::string(marchName(s.iso.march)) + "/" + refineName(s.iso.refine) +
-                              "/" + filterName(s.iso.refineFilter) + "/" +
-                              gradientName(s.gradient.kind),
+        expectClean(film, std::string(kMarchNames.name(s.iso.march)) + "/" + kRefineNames.name(s.iso.refine) +
+                              "/" + kFilterNames.name(s.iso.refineFilter) + "/" +
+                              kGradientNames.name(s.gradient.kind),
                     s.mode);
         hits.push_back(film.hitCount());
         if (stats) stats->push_back(st);

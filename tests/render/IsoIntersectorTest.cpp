@@ -67,10 +67,10 @@ sphereStats(const VolumeScene& scene, const IsoSettings& s, const Vec3d& centre,
 TEST_F(IsoIntersectorTest, ParsesNames)
 {
     for (auto r : {Refine::None, Refine::Bisect, Refine::Secant, Refine::Exact})
-        EXPECT_EQ(parseRefine(refineName(r)), r);
-    for (auto m : {March::Fixed, March::Hdda, March::HddaRange}) EXPECT_EQ(parseMarch(marchName(m)), m);
-    EXPECT_THROW(parseRefine("newton"), scanvdb::Error);
-    EXPECT_THROW(parseMarch("dda"), scanvdb::Error);
+        EXPECT_EQ(kRefineNames.parse(kRefineNames.name(r)), r);
+    for (auto m : {March::Fixed, March::Hdda, March::HddaRange}) EXPECT_EQ(kMarchNames.parse(kMarchNames.name(m)), m);
+    EXPECT_THROW(kRefineNames.parse("newton"), scanvdb::Error);
+    EXPECT_THROW(kMarchNames.parse("dda"), scanvdb::Error);
 }
 
 TEST_F(IsoIntersectorTest, HitsLieOnTheBlobSphereAtEachFilterFloor)
@@ -127,7 +127,7 @@ TEST_F(IsoIntersectorTest, AnisotropicVoxelsAndFarOriginKeepTheWorldSphere)
         s.refineFilter = refineFilter;
         const SphereStats st = sphereStats(scene, s, c, R, Vec3d(0.1, 0.7, 0.7).unitSafe(),
                                            c + Vec3d(-40, 50, -45));
-        std::printf("anisotropic %-10s max error %.3g world (%d hits)\n", filterName(refineFilter),
+        std::printf("anisotropic %-10s max error %.3g world (%d hits)\n", kFilterNames.name(refineFilter),
                     st.maxErr, st.hits);
         EXPECT_EQ(st.misses, 0);
         // The z spacing is 2.5, so the index-space floors scale by up to 2.5 (and the cubic's

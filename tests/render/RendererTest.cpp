@@ -175,7 +175,7 @@ TEST_F(RendererTest, BlobIsoRenderIsItsSphere)
         const Film film = renderImage(scene, camera, s, &stats);
         const double pixelArea = 0.2 * 0.2;
         const double disc = M_PI * radius * radius / pixelArea;
-        EXPECT_NEAR(double(film.hitCount()), disc, 0.02 * disc) << modeName(mode);
+        EXPECT_NEAR(double(film.hitCount()), disc, 0.02 * disc) << kModeNames.name(mode);
         EXPECT_EQ(stats.hits, film.hitCount());
         EXPECT_EQ(stats.zeroGradients, 0u);
         double maxRadiusErr = 0.0, minNormalDot = 1.0;
@@ -194,9 +194,9 @@ TEST_F(RendererTest, BlobIsoRenderIsItsSphere)
                 }
             }
         }
-        EXPECT_LT(maxRadiusErr, 0.02) << modeName(mode);
+        EXPECT_LT(maxRadiusErr, 0.02) << kModeNames.name(mode);
         if (mode != Mode::Iso) {
-            EXPECT_GT(minNormalDot, 0.99) << modeName(mode);
+            EXPECT_GT(minNormalDot, 0.99) << kModeNames.name(mode);
         }
     }
 }

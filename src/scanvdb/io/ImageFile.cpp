@@ -131,17 +131,6 @@ void convertRows(const unsigned char* raw, std::size_t pixels, int stride, int c
 
 } // namespace
 
-ChannelChoice parseChannelChoice(const std::string& name)
-{
-    if (name == "auto") return ChannelChoice::Auto;
-    if (name == "r") return ChannelChoice::R;
-    if (name == "g") return ChannelChoice::G;
-    if (name == "b") return ChannelChoice::B;
-    if (name == "a") return ChannelChoice::A;
-    if (name == "luma") return ChannelChoice::Luma;
-    throw ParameterError("channel", "unknown channel '" + name + "' (r, g, b, a or luma)");
-}
-
 struct ImageFile::Impl {
     std::unique_ptr<OIIO::ImageInput> input;
     int channel = 0; ///< channel read when not luma

@@ -7,6 +7,7 @@
 /// sample type, and reads a band of rows of one channel (or Rec. 709 luma of RGB) as floats
 /// holding the stored values (255 stays 255; mapping to [0,1] is the converter's job).
 
+#include <scanvdb/core/NameTable.h>
 #include <scanvdb/io/VolumeSource.h>
 
 #include <memory>
@@ -16,8 +17,10 @@ namespace scanvdb::io {
 
 enum class ChannelChoice { Auto, R, G, B, A, Luma };
 
-/// Parses "r", "g", "b", "a", "luma" (and "auto"); throws scanvdb::Error otherwise.
-ChannelChoice parseChannelChoice(const std::string& name);
+inline constexpr core::NameTable<ChannelChoice, 6> kChannelNames{
+    "channel", "channel",
+    {{{ChannelChoice::Auto, "auto"}, {ChannelChoice::R, "r"}, {ChannelChoice::G, "g"},
+      {ChannelChoice::B, "b"}, {ChannelChoice::A, "a"}, {ChannelChoice::Luma, "luma"}}}};
 
 class ImageFile {
 public:

@@ -46,20 +46,10 @@ void convertSamples(const char* bytes, std::size_t n, bool swap, float* out)
 
 } // namespace
 
-SampleType parseRawType(const std::string& name)
+bool isRawType(SampleType type)
 {
-    if (name == "u8") return SampleType::UInt8;
-    if (name == "u16") return SampleType::UInt16;
-    if (name == "i16") return SampleType::Int16;
-    if (name == "f32") return SampleType::Float;
-    throw ParameterError("type", "unknown raw type '" + name + "' (u8, u16, i16 or f32)");
-}
-
-Endian parseEndian(const std::string& name)
-{
-    if (name == "little") return Endian::Little;
-    if (name == "big") return Endian::Big;
-    throw ParameterError("endian", "unknown byte order '" + name + "' (little or big)");
+    return type == SampleType::UInt8 || type == SampleType::UInt16 ||
+           type == SampleType::Int16 || type == SampleType::Float;
 }
 
 RawReader::RawReader(const std::string& path, const RawLayout& layout, std::string format)
@@ -78,7 +68,7 @@ RawReader::RawReader(const std::string& path, const RawLayout& layout, std::stri
     if (actual != expected)
         throw Error(path, "file has " + std::to_string(actual) + " bytes, but " +
                               std::to_string(layout.nx) + "x" + std::to_string(layout.ny) + "x" +
-                              std::to_string(layout.nz) + " " + sampleTypeName(layout.type) +
+                              std::to_string(layout.nz) + " " + kSampleTypeNames.name(layout.type) +
                               " samples after a " + std::to_string(layout.headerBytes) +
                               "-byte header need " + std::to_string(expected));
     mFile.open(path, std::ios::binary);
@@ -89,7 +79,7 @@ RawReader::RawReader(const std::string& path, const RawLayout& layout, std::stri
     mInfo.type = layout.type;
     mInfo.format = std::move(format);
     mInfo.description = std::to_string(layout.nx) + "x" + std::to_string(layout.ny) + "x" +
-                        std::to_string(layout.nz) + " " + sampleTypeName(layout.type) + " " +
+                        std::to_string(layout.nz) + " " + kSampleTypeNames.name(layout.type) + " " +
                         (layout.endian == Endian::Little ? "little" : "big") + "-endian";
 }
 

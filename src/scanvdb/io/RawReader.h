@@ -3,6 +3,7 @@
 /// @file RawReader.h
 /// @brief Raw volumes (headerless or with a fixed header), and VolPack .den files on top.
 
+#include <scanvdb/core/NameTable.h>
 #include <scanvdb/io/VolumeSource.h>
 
 #include <fstream>
@@ -12,6 +13,8 @@
 namespace scanvdb::io {
 
 enum class Endian { Little, Big };
+inline constexpr core::NameTable<Endian, 2> kEndianNames{
+    "endian", "byte order", {{{Endian::Little, "little"}, {Endian::Big, "big"}}}};
 
 struct RawLayout {
     int nx = 0, ny = 0, nz = 0;
@@ -20,9 +23,8 @@ struct RawLayout {
     std::size_t headerBytes = 0;
 };
 
-/// Parses "u8", "u16", "i16", "f32"; throws scanvdb::Error otherwise.
-SampleType parseRawType(const std::string& name);
-Endian parseEndian(const std::string& name);
+/// The sample types a raw volume may hold: u8, u16, i16 and f32.
+bool isRawType(SampleType type);
 
 class RawReader : public VolumeSource {
 public:

@@ -125,8 +125,8 @@ StackReader::StackReader(const std::vector<std::string>& files, ChannelChoice ch
                                        std::to_string(mInfo.ny));
         if (slice.type() != mInfo.type)
             throw Error(mFiles[k], std::string("slice ") + std::to_string(k) + " holds " +
-                                       sampleTypeName(slice.type()) + " samples, but slice 0 holds " +
-                                       sampleTypeName(mInfo.type));
+                                       kSampleTypeNames.name(slice.type()) + " samples, but slice 0 holds " +
+                                       kSampleTypeNames.name(mInfo.type));
     }
 }
 

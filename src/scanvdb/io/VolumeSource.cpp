@@ -2,19 +2,6 @@
 
 namespace scanvdb::io {
 
-const char* sampleTypeName(SampleType type)
-{
-    switch (type) {
-    case SampleType::UInt8: return "u8";
-    case SampleType::UInt16: return "u16";
-    case SampleType::Int16: return "i16";
-    case SampleType::UInt32: return "u32";
-    case SampleType::Half: return "f16";
-    case SampleType::Float: return "f32";
-    }
-    return "?";
-}
-
 bool isIntegerType(SampleType type)
 {
     return type != SampleType::Half && type != SampleType::Float;

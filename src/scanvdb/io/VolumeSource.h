@@ -13,6 +13,7 @@
 /// upright (row 0 of the image is j = ny - 1). Raw and .den volumes have no "top": their
 /// second axis is j as stored.
 
+#include <scanvdb/core/NameTable.h>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -22,7 +23,10 @@ namespace scanvdb::io {
 /// The numeric type a scan's samples are stored in.
 enum class SampleType { UInt8, UInt16, Int16, UInt32, Half, Float };
 
-const char* sampleTypeName(SampleType type);
+inline constexpr core::NameTable<SampleType, 6> kSampleTypeNames{
+    "type", "sample type",
+    {{{SampleType::UInt8, "u8"}, {SampleType::UInt16, "u16"}, {SampleType::Int16, "i16"},
+      {SampleType::UInt32, "u32"}, {SampleType::Half, "f16"}, {SampleType::Float, "f32"}}}};
 /// True for integer types, whose samples map to [0,1] by the type's maximum by default.
 bool isIntegerType(SampleType type);
 /// The type's largest value (255, 65535, 32767, ...); 1 for floating point types.

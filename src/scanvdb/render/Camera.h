@@ -18,6 +18,8 @@
 /// - Zoom F makes the picture F times larger in both projections (ortho: the frame shrinks;
 ///   perspective: the image plane narrows, the eye does not move).
 
+#include <scanvdb/core/NameTable.h>
+
 #include <openvdb/math/BBox.h>
 #include <openvdb/math/Mat4.h>
 #include <openvdb/math/Ray.h>
@@ -28,6 +30,9 @@
 namespace scanvdb::render {
 
 enum class Projection { Orthographic, Perspective };
+inline constexpr core::NameTable<Projection, 2> kProjectionNames{
+    "projection", "projection",
+    {{{Projection::Orthographic, "ortho"}, {Projection::Perspective, "persp"}}}};
 
 using Vec3d = openvdb::math::Vec3<double>;
 using Ray = openvdb::math::Ray<double>;

@@ -35,26 +35,6 @@ double evaluate(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d&
 
 } // namespace
 
-FilterKind
-parseFilterKind(const std::string& name)
-{
-    if (name == "linear") return FilterKind::Linear;
-    if (name == "catmullrom") return FilterKind::CatmullRom;
-    if (name == "bspline") return FilterKind::BSpline;
-    throw ParameterError("filter", "unknown filter \"" + name + "\" (expected linear, catmullrom or bspline)");
-}
-
-const char*
-filterName(FilterKind kind)
-{
-    switch (kind) {
-    case FilterKind::Linear: return "linear";
-    case FilterKind::CatmullRom: return "catmullrom";
-    case FilterKind::BSpline: return "bspline";
-    }
-    return "unknown";
-}
-
 int
 filterApron(FilterKind kind)
 {

@@ -9,6 +9,7 @@
 /// All functions here work in index space and are pure: they read through an accessor the
 /// caller owns (one per thread) and never throw.
 
+#include <scanvdb/core/NameTable.h>
 #include <openvdb/openvdb.h>
 
 #include <string>
@@ -17,9 +18,10 @@ namespace scanvdb::render {
 
 enum class FilterKind { Linear, CatmullRom, BSpline };
 
-/// Parses "linear", "catmullrom", "bspline"; throws scanvdb::Error on anything else.
-FilterKind parseFilterKind(const std::string& name);
-const char* filterName(FilterKind kind);
+inline constexpr core::NameTable<FilterKind, 3> kFilterNames{
+    "filter", "filter",
+    {{{FilterKind::Linear, "linear"}, {FilterKind::CatmullRom, "catmullrom"},
+      {FilterKind::BSpline, "bspline"}}}};
 
 /// Index-space half width of the filter's support, in voxels beyond the cell (1 for Linear,
 /// 2 for the cubics): the apron that min/max acceleration structures must include.

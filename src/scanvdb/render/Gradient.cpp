@@ -30,33 +30,6 @@ openvdb::Vec3d handDifference(const FloatAccessor& acc, const openvdb::Coord& ij
 
 } // namespace
 
-GradientKind
-parseGradientKind(const std::string& name)
-{
-    if (name == "cd2") return GradientKind::CD2;
-    if (name == "cd4") return GradientKind::CD4;
-    if (name == "cd6") return GradientKind::CD6;
-    if (name == "analytic") return GradientKind::Analytic;
-    if (name == "grid") return GradientKind::Precomputed;
-    if (name == "handfd") return GradientKind::HandFD;
-    throw ParameterError("gradient", "unknown gradient \"" + name +
-                                "\" (expected cd2, cd4, cd6, analytic, grid or handfd)");
-}
-
-const char*
-gradientName(GradientKind kind)
-{
-    switch (kind) {
-    case GradientKind::CD2: return "cd2";
-    case GradientKind::CD4: return "cd4";
-    case GradientKind::CD6: return "cd6";
-    case GradientKind::Analytic: return "analytic";
-    case GradientKind::Precomputed: return "grid";
-    case GradientKind::HandFD: return "handfd";
-    }
-    return "unknown";
-}
-
 GradientSampler::GradientSampler(const VolumeScene& scene, const GradientSettings& settings)
     : mScene(&scene)
     , mMap(scene.grid().transform().baseMap())

@@ -6,6 +6,7 @@
 /// hit, a filter's analytic gradient, a precomputed tools::gradient grid, and the report's
 /// hand-written finite differences (section 3.1, Listings 4-6).
 
+#include <scanvdb/core/NameTable.h>
 #include "scanvdb/render/Filter.h"
 #include "scanvdb/render/VolumeScene.h"
 
@@ -19,9 +20,11 @@ namespace scanvdb::render {
 
 enum class GradientKind { CD2, CD4, CD6, Analytic, Precomputed, HandFD };
 
-/// Parses "cd2", "cd4", "cd6", "analytic", "grid", "handfd"; throws scanvdb::Error otherwise.
-GradientKind parseGradientKind(const std::string& name);
-const char* gradientName(GradientKind kind);
+inline constexpr core::NameTable<GradientKind, 6> kGradientNames{
+    "gradient", "gradient",
+    {{{GradientKind::CD2, "cd2"}, {GradientKind::CD4, "cd4"}, {GradientKind::CD6, "cd6"},
+      {GradientKind::Analytic, "analytic"}, {GradientKind::Precomputed, "grid"},
+      {GradientKind::HandFD, "handfd"}}}};
 
 struct GradientSettings {
     GradientKind kind = GradientKind::CD2;

@@ -49,48 +49,6 @@ private:
 
 } // namespace
 
-Refine
-parseRefine(const std::string& name)
-{
-    if (name == "none") return Refine::None;
-    if (name == "bisect") return Refine::Bisect;
-    if (name == "secant") return Refine::Secant;
-    if (name == "exact") return Refine::Exact;
-    throw ParameterError("refine", "unknown refinement \"" + name + "\" (expected none, bisect, secant or exact)");
-}
-
-March
-parseMarch(const std::string& name)
-{
-    if (name == "fixed") return March::Fixed;
-    if (name == "hdda") return March::Hdda;
-    if (name == "hddarange") return March::HddaRange;
-    throw ParameterError("march", "unknown march \"" + name + "\" (expected fixed, hdda or hddarange)");
-}
-
-const char*
-refineName(Refine refine)
-{
-    switch (refine) {
-    case Refine::None: return "none";
-    case Refine::Bisect: return "bisect";
-    case Refine::Secant: return "secant";
-    case Refine::Exact: return "exact";
-    }
-    return "unknown";
-}
-
-const char*
-marchName(March march)
-{
-    switch (march) {
-    case March::Fixed: return "fixed";
-    case March::Hdda: return "hdda";
-    case March::HddaRange: return "hddarange";
-    }
-    return "unknown";
-}
-
 IsoIntersector::IsoIntersector(const VolumeScene& scene, const IsoSettings& settings)
     : mScene(&scene)
     , mMap(scene.grid().transform().baseMap())

@@ -10,6 +10,7 @@
 /// of the candidate leaves and solves the cubic that the trilinear interpolant is along a ray
 /// (Parker et al. 1998, Marmitt et al. 2004), so no crossing is missed however thin.
 
+#include <scanvdb/core/NameTable.h>
 #include "scanvdb/render/Filter.h"
 #include "scanvdb/render/VolumeScene.h"
 
@@ -39,12 +40,12 @@ enum class Refine { None, Bisect, Secant, Exact };
 /// samples at the same positions from the box entry, so skipping changes speed, not hits.
 enum class March { Fixed, Hdda, HddaRange };
 
-/// Parse "none", "bisect", "secant", "exact" / "fixed", "hdda", "hddarange"; throw
-/// scanvdb::Error on anything else.
-Refine parseRefine(const std::string& name);
-March parseMarch(const std::string& name);
-const char* refineName(Refine refine);
-const char* marchName(March march);
+inline constexpr core::NameTable<Refine, 4> kRefineNames{
+    "refine", "refinement",
+    {{{Refine::None, "none"}, {Refine::Bisect, "bisect"}, {Refine::Secant, "secant"},
+      {Refine::Exact, "exact"}}}};
+inline constexpr core::NameTable<March, 3> kMarchNames{
+    "march", "march", {{{March::Fixed, "fixed"}, {March::Hdda, "hdda"}, {March::HddaRange, "range"}}}};
 
 struct IsoSettings {
     float iso = 0.5f;

@@ -51,30 +51,6 @@ bool isoInRange(const VolumeScene& scene, float iso)
 
 } // namespace
 
-Mode parseMode(const std::string& name)
-{
-    if (name == "slice") return Mode::Slice;
-    if (name == "xray") return Mode::XRay;
-    if (name == "mip") return Mode::Mip;
-    if (name == "iso") return Mode::Iso;
-    if (name == "normals") return Mode::Normals;
-    if (name == "phong") return Mode::Phong;
-    throw ParameterError("mode", "unknown mode '" + name + "' (slice, xray, mip, iso, normals, phong)");
-}
-
-const char* modeName(Mode mode)
-{
-    switch (mode) {
-    case Mode::Slice: return "slice";
-    case Mode::XRay: return "xray";
-    case Mode::Mip: return "mip";
-    case Mode::Iso: return "iso";
-    case Mode::Normals: return "normals";
-    case Mode::Phong: return "phong";
-    }
-    return "?";
-}
-
 bool isIsoMode(Mode mode)
 {
     return mode == Mode::Iso || mode == Mode::Normals || mode == Mode::Phong;
@@ -88,20 +64,6 @@ void RenderStats::add(const RenderStats& o)
     samples += o.samples;
     zeroGradients += o.zeroGradients;
     traceSeconds += o.traceSeconds;
-}
-
-std::string RenderStats::toJson() const
-{
-    // Written by hand: this header stays free of the JSON library, and the fields are flat.
-    std::ostringstream os;
-    os.precision(6);
-    const double mrays = traceSeconds > 0.0 ? double(rays) / traceSeconds * 1e-6 : 0.0;
-    const double perRay = rays > 0 ? double(samples) / double(rays) : 0.0;
-    os << "{\"rays\":" << rays << ",\"hits\":" << hits << ",\"entered_inside\":" << enteredInside
-       << ",\"samples\":" << samples << ",\"zero_gradients\":" << zeroGradients
-       << ",\"trace_s\":" << traceSeconds << ",\"mrays_per_s\":" << mrays
-       << ",\"samples_per_ray\":" << perRay << "}";
-    return os.str();
 }
 
 PixelContext::PixelContext(const VolumeScene& scene, const Camera& camera,
@@ -370,13 +332,29 @@ Film renderImage(const VolumeScene& scene, const Camera& camera, const RenderSet
     return film;
 }
 
-std::vector<Film> renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSettings,
-                                  const RenderSettings& settings, const Sweep& sweep,
-                                  RenderStats* stats, const ProgressFn& progress)
+void checkSweep(const Sweep& sweep, Mode mode)
 {
     if (sweep.frames < 1) throw ParameterError("frames", "an animation needs at least one frame");
     if (!std::isfinite(sweep.from) || !std::isfinite(sweep.to))
         throw ParameterError("sweep", "sweep bounds must be finite");
+    if (sweep.parameter == Sweep::Parameter::Iso && !isIsoMode(mode))
+        throw ParameterError("sweep", "an iso sweep needs an iso mode (iso, normals or phong)");
+    if (mode == Mode::Slice)
+        throw ParameterError("sweep", "slices do not use the camera: nothing to sweep");
+}
+
+void routeLevelSet(RenderSettings& settings, const VolumeScene& scene, bool isoGiven)
+{
+    if (scene.grid().getGridClass() != openvdb::GRID_LEVEL_SET || !isIsoMode(settings.mode)) return;
+    settings.levelSet = true;
+    if (!isoGiven) settings.iso.iso = 0.f;
+}
+
+std::vector<Film> renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSettings,
+                                  const RenderSettings& settings, const Sweep& sweep,
+                                  RenderStats* stats, const ProgressFn& progress)
+{
+    checkSweep(sweep, settings.mode);
     std::vector<Film> frames;
     frames.reserve(std::size_t(sweep.frames));
     for (int f = 0; f < sweep.frames; ++f) {

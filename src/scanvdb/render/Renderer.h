@@ -15,6 +15,7 @@
 /// srgbToLinear(grey) with grey the value mapped linearly to [0, 1] (see Film.h), while the
 /// Film's value plane keeps the raw number (voxel value, integral, maximum).
 
+#include <scanvdb/core/NameTable.h>
 #include <scanvdb/render/Camera.h>
 #include <scanvdb/render/Film.h>
 #include <scanvdb/render/Gradient.h>
@@ -34,9 +35,10 @@ namespace scanvdb::render {
 
 enum class Mode { Slice, XRay, Mip, Iso, Normals, Phong };
 
-/// Parses "slice", "xray", "mip", "iso", "normals", "phong"; throws scanvdb::Error otherwise.
-Mode parseMode(const std::string& name);
-const char* modeName(Mode mode);
+inline constexpr core::NameTable<Mode, 6> kModeNames{
+    "mode", "mode",
+    {{{Mode::Slice, "slice"}, {Mode::XRay, "xray"}, {Mode::Mip, "mip"}, {Mode::Iso, "iso"},
+      {Mode::Normals, "normals"}, {Mode::Phong, "phong"}}}};
 /// True for the modes that trace an iso-surface (iso, normals, phong).
 bool isIsoMode(Mode mode);
 
@@ -87,9 +89,9 @@ struct RenderStats {
     double traceSeconds = 0.0;
 
     void add(const RenderStats& other);
-    /// One JSON object: rays, hits, entered_inside, samples, zero_gradients, trace_s,
-    /// mrays_per_s, samples_per_ray.
-    std::string toJson() const;
+    /// Rays per second of the tracing loop, in millions (0 before any ray).
+    double mraysPerSecond() const { return traceSeconds > 0.0 ? double(rays) / traceSeconds * 1e-6 : 0.0; }
+    double samplesPerRay() const { return rays > 0 ? double(samples) / double(rays) : 0.0; }
 };
 
 /// Called with the finished fraction in [0, 1].
@@ -164,6 +166,18 @@ struct Sweep {
     double from = 0.0, to = 360.0;
     int frames = 1;
 };
+inline constexpr core::NameTable<Sweep::Parameter, 2> kSweepParameterNames{
+    "sweep", "sweep parameter",
+    {{{Sweep::Parameter::Iso, "iso"}, {Sweep::Parameter::Azimuth, "azimuth"}}}};
+
+/// Throws ParameterError unless @a sweep can animate @a mode: at least one frame, finite
+/// bounds, an iso sweep only in an iso mode, and no sweep of a slice (it has no camera).
+void checkSweep(const Sweep& sweep, Mode mode);
+
+/// A level-set grid (class GRID_LEVEL_SET: `convert --levelset`'s surface, Houdini's SDFs) is
+/// traced by the level-set path in the iso modes, at its zero crossing unless @a isoGiven.
+/// Other grids leave @a settings as they are.
+void routeLevelSet(RenderSettings& settings, const VolumeScene& scene, bool isoGiven);
 
 /// Renders @a sweep.frames pictures, each with its own camera (built from @a cameraSettings
 /// with the swept azimuth) or iso-value. @a stats sums all frames.

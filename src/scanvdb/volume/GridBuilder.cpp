@@ -30,6 +30,22 @@ ValueMapping defaultMapping(io::SampleType type)
     return m;
 }
 
+float automaticLowerBound(io::SampleType type, bool defaultMapping)
+{
+    return io::isIntegerType(type) && defaultMapping ? kAutomaticThreshold
+                                                      : -std::numeric_limits<float>::infinity();
+}
+
+void checkIsoInBand(double iso, const BuildOptions& build, const std::string& parameter)
+{
+    if (iso >= build.lower && iso <= build.upper) return;
+    throw ParameterError(parameter, "iso-value " + std::to_string(iso) +
+                                        " lies outside the kept band [" +
+                                        std::to_string(build.lower) + ", " +
+                                        std::to_string(build.upper) +
+                                        "] (widen it with the threshold or the iso range)");
+}
+
 openvdb::math::Transform::Ptr makeTransform(const openvdb::Vec3d& spacing,
                                             const openvdb::Vec3d& origin)
 {

@@ -41,6 +41,15 @@ struct ValueMapping {
 /// Integers map to [0,1] by the type's maximum; floats keep their values.
 ValueMapping defaultMapping(io::SampleType type);
 
+/// The automatic lower bound of the kept band, as a fraction of full scale.
+inline constexpr float kAutomaticThreshold = 0.05f;
+
+/// The kept band's lower bound when the caller names none: integer scans under the default
+/// mapping (values in [0, 1]) drop values below kAutomaticThreshold, which keeps scanner air
+/// noise out (a few counts of 255 on MRI); physical units (a custom mapping) and float data
+/// have no safe universal cut, so they keep everything (-inf).
+float automaticLowerBound(io::SampleType type, bool defaultMapping);
+
 struct BuildOptions {
     ValueMapping mapping;
     /// The iso band to keep; the default (-inf, +inf) keeps every voxel active.
@@ -70,6 +79,10 @@ struct BuildReport {
     float background = 0.f;
     double seconds = 0.0;
 };
+
+/// Throws ParameterError(@a parameter) unless @a iso lies in the band @a build keeps: outside
+/// it the surface would follow the edge of the kept region instead of the data.
+void checkIsoInBand(double iso, const BuildOptions& build, const std::string& parameter);
 
 /// The grid's transform: index (i,j,k) -> world origin + (i*sx, j*sy, k*sz). A uniform
 /// spacing gives a uniform-scale map (what level-set tools require).

@@ -75,14 +75,6 @@ void checkVdbStructure(const std::filesystem::path& path)
 
 } // namespace
 
-Compression parseCompression(const std::string& name)
-{
-    if (name == "blosc") return Compression::Blosc;
-    if (name == "zip") return Compression::Zip;
-    if (name == "none") return Compression::None;
-    throw ParameterError("compression", "unknown compression '" + name + "' (blosc, zip or none)");
-}
-
 void writeVdb(const std::filesystem::path& path, const openvdb::GridPtrVec& grids,
               const openvdb::MetaMap& fileMeta, const VdbWriteOptions& options)
 {

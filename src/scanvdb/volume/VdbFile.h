@@ -3,6 +3,7 @@
 /// @file VdbFile.h
 /// @brief Reading and writing .vdb files with clear errors and atomic output.
 
+#include <scanvdb/core/NameTable.h>
 #include <openvdb/openvdb.h>
 
 #include <filesystem>
@@ -12,8 +13,9 @@ namespace scanvdb::volume {
 
 enum class Compression { Blosc, Zip, None };
 
-/// Parses "blosc", "zip", "none"; throws scanvdb::Error otherwise.
-Compression parseCompression(const std::string& name);
+inline constexpr core::NameTable<Compression, 3> kCompressionNames{
+    "compression", "compression",
+    {{{Compression::Blosc, "blosc"}, {Compression::Zip, "zip"}, {Compression::None, "none"}}}};
 
 struct VdbWriteOptions {
     Compression compression = Compression::Blosc;
