@@ -16,7 +16,8 @@ option(SCANVDB_BUILD_BENCH "Build the benchmark program" ON)
 # 2. FindOpenVDB lives in OpenVDB's cmake folder, not on the default module path.
 # 3. OIIO's CMake config names /usr/include/opencv4; its pkg-config file does not.
 find_package(TBB CONFIG REQUIRED)
-list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB /usr/lib/cmake/OpenVDB)
+list(APPEND CMAKE_MODULE_PATH /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB
+     /usr/lib/cmake/OpenVDB)
 find_package(OpenVDB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
@@ -29,28 +30,43 @@ set(SCANVDB_WARNINGS -Wall -Wextra)
 configure_file(src/scanvdb/core/Version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/scanvdb/core/Version.h @ONLY)
 
-file(GLOB_RECURSE SCANVDB_SOURCES CONFIGURE_DEPENDS src/scanvdb/*.cpp)
+# The library: every area of src/scanvdb but analysis/ (docs/BUILDING.md draws the layers).
+# Its headers need OpenVDB and TBB only; OIIO is an implementation detail of io/ and output/.
+set(SCANVDB_AREAS core io volume render store output)
+set(SCANVDB_SOURCES)
+foreach(area ${SCANVDB_AREAS})
+  file(GLOB area_sources CONFIGURE_DEPENDS src/scanvdb/${area}/*.cpp)
+  list(APPEND SCANVDB_SOURCES ${area_sources})
+endforeach()
 add_library(scanvdb_lib STATIC ${SCANVDB_SOURCES})
 target_include_directories(scanvdb_lib PUBLIC src ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(scanvdb_lib PUBLIC OpenVDB::openvdb TBB::tbb PkgConfig::OIIO
-                                         nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(scanvdb_lib PUBLIC OpenVDB::openvdb TBB::tbb Threads::Threads
+                                  PRIVATE PkgConfig::OIIO)
 target_compile_options(scanvdb_lib PRIVATE ${SCANVDB_WARNINGS})
 set_target_properties(scanvdb_lib PROPERTIES OUTPUT_NAME scanvdb)
 
+# The analytic truth of the accuracy study and the tests (scenes, floors, error statistics):
+# linked by the bench and the tests, never shipped in the library.
+file(GLOB SCANVDB_ANALYSIS_SOURCES CONFIGURE_DEPENDS src/scanvdb/analysis/*.cpp)
+add_library(scanvdb_analysis STATIC ${SCANVDB_ANALYSIS_SOURCES})
+target_link_libraries(scanvdb_analysis PUBLIC scanvdb_lib)
+target_compile_options(scanvdb_analysis PRIVATE ${SCANVDB_WARNINGS})
+
 file(GLOB SCANVDB_TOOL_SOURCES CONFIGURE_DEPENDS tools/*.cpp)
 add_executable(scanvdb ${SCANVDB_TOOL_SOURCES})
-target_link_libraries(scanvdb PRIVATE scanvdb_lib CLI11::CLI11)
+target_link_libraries(scanvdb PRIVATE scanvdb_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(scanvdb PRIVATE ${SCANVDB_WARNINGS})
 
 add_executable(make_samples samples/make_samples.cpp)
-target_link_libraries(make_samples PRIVATE scanvdb_lib CLI11::CLI11)
+target_link_libraries(make_samples PRIVATE scanvdb_lib CLI11::CLI11 PkgConfig::OIIO)
 target_compile_options(make_samples PRIVATE ${SCANVDB_WARNINGS})
 
 if(SCANVDB_BUILD_BENCH)
   file(GLOB SCANVDB_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
   if(SCANVDB_BENCH_SOURCES)
     add_executable(scanvdb_bench ${SCANVDB_BENCH_SOURCES})
-    target_link_libraries(scanvdb_bench PRIVATE scanvdb_lib CLI11::CLI11)
+    target_link_libraries(scanvdb_bench PRIVATE scanvdb_analysis CLI11::CLI11 PkgConfig::OIIO
+                                                nlohmann_json::nlohmann_json)
     target_compile_options(scanvdb_bench PRIVATE ${SCANVDB_WARNINGS})
   endif()
 endif()

@@ -14,7 +14,7 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/output/ImageWriter.h>
 #include <scanvdb/io/SourceFactory.h>
-#include <scanvdb/volume/VdbFile.h>
+#include <scanvdb/store/VdbFile.h>
 #include <scanvdb/render/Renderer.h>
 #include <scanvdb/volume/GridBuilder.h>
 
@@ -147,7 +147,7 @@ openvdb::FloatGrid::Ptr loadHead(const RenderBenchOptions& o, fs::path& vdbPath)
 {
     if (!o.vdb.empty()) {
         vdbPath = o.vdb;
-        return volume::findFloatGrid(volume::readVdb(vdbPath), "", vdbPath);
+        return store::findFloatGrid(store::readVdb(vdbPath), "", vdbPath);
     }
     // What `scanvdb convert head.den -o head.vdb` builds: [0,1] values, the automatic band.
     io::SourceOptions so;
@@ -158,9 +158,9 @@ openvdb::FloatGrid::Ptr loadHead(const RenderBenchOptions& o, fs::path& vdbPath)
     build.lower = volume::automaticLowerBound(source->info().type, true);
     openvdb::FloatGrid::Ptr grid = volume::buildGrid(*source, build);
     vdbPath = fs::path(o.workDir) / "head.vdb";
-    volume::VdbWriteOptions wo;
+    store::VdbWriteOptions wo;
     wo.overwrite = true;
-    volume::writeVdb(vdbPath, {grid}, openvdb::MetaMap(), wo);
+    store::writeVdb(vdbPath, {grid}, openvdb::MetaMap(), wo);
     return grid;
 }
 

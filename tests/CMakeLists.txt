@@ -3,17 +3,25 @@ include(GoogleTest)
 
 # One executable per test file: a test file is one concept, and a broken one does not stop
 # the others from building.
+# Helpers every test may use (scratch folders, image fixtures), compiled once.
+add_library(scanvdb_test_support STATIC support/TestSupport.cpp)
+target_include_directories(scanvdb_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(scanvdb_test_support PUBLIC scanvdb_analysis GTest::gtest PkgConfig::OIIO)
+target_compile_options(scanvdb_test_support PRIVATE ${SCANVDB_WARNINGS})
+
 file(GLOB_RECURSE SCANVDB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*Test.cpp)
 foreach(src ${SCANVDB_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src} ${CMAKE_CURRENT_SOURCE_DIR}/support/TestSupport.cpp)
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE scanvdb_lib GTest::gtest GTest::gtest_main)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE scanvdb_test_support GTest::gtest_main)
   target_compile_options(${name} PRIVATE ${SCANVDB_WARNINGS})
   # A per-test TIMEOUT makes a hang (an endless march) fail instead of blocking CI.
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-                       PROPERTIES ENVIRONMENT "SCANVDB_EXE=$<TARGET_FILE:scanvdb>" TIMEOUT 300)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
+
+# The structure stays as docs/BUILDING.md draws it: includes follow the layers, and the
+# tree is formatted as .clang-format says.
+add_test(NAME structure.layers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layers.sh)
 
 # CLI behaviour, end to end through the real executable.
 file(GLOB SCANVDB_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)

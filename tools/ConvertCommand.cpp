@@ -9,9 +9,9 @@
 #include <scanvdb/core/Version.h>
 #include <scanvdb/core/AtomicOutput.h>
 #include <scanvdb/output/MeshWriter.h>
-#include <scanvdb/output/NanoVdbWriter.h>
+#include <scanvdb/store/NanoVdbWriter.h>
 #include <scanvdb/io/SourceFactory.h>
-#include <scanvdb/volume/VdbFile.h>
+#include <scanvdb/store/VdbFile.h>
 #include <scanvdb/volume/GridBuilder.h>
 #include <scanvdb/volume/GridMetadata.h>
 #include <scanvdb/volume/IsoMesh.h>
@@ -47,7 +47,7 @@ struct ConvertOptions {
     std::string isoRange;
     int halo = 2;
     std::string name = "density";
-    volume::Compression compression = volume::Compression::Blosc;
+    store::Compression compression = store::Compression::Blosc;
     bool half = false;
     bool force = false;
     std::optional<double> levelSetIso, meshIso;
@@ -235,17 +235,17 @@ void runConvert(const ConvertOptions& o)
     if (o.normals) extra += addNormals(o, *grid, grids);
     if (!o.mesh.empty()) extra += writeMeshOutput(o, *grid, source->path());
     if (!o.nanovdb.empty()) {
-        output::writeNanoVdb(o.nanovdb, nanoGrids, o.force);
+        store::writeNanoVdb(o.nanovdb, nanoGrids, o.force);
         extra += "nanovdb: " + std::to_string(nanoGrids.size()) + " float grid(s) -> " +
                  o.nanovdb + "\n";
     }
 
     openvdb::MetaMap fileMeta;
     fileMeta.insertMeta("creator", openvdb::StringMetadata(std::string("scanvdb ") + kVersion));
-    volume::VdbWriteOptions wo;
+    store::VdbWriteOptions wo;
     wo.compression = o.compression;
     wo.overwrite = o.force;
-    volume::writeVdb(o.output, grids, fileMeta, wo);
+    store::writeVdb(o.output, grids, fileMeta, wo);
 
     printSummary(o, *source, build, report);
     std::fputs(extra.c_str(), stdout);
@@ -288,7 +288,7 @@ void addConvertCommand(CLI::App& app)
     cmd->add_option("--halo", opt->halo, "Voxel rings kept around the band (see docs)")
         ->check(CLI::Range(0, 8));
     cmd->add_option("--name", opt->name, "Grid name")->capture_default_str();
-    addEnumOption(cmd, "--compression", opt->compression, volume::kCompressionNames,
+    addEnumOption(cmd, "--compression", opt->compression, store::kCompressionNames,
                   "VDB compression");
     cmd->add_flag("--half", opt->half, "Save values as half float (half the file)");
     cmd->add_flag("-f,--force", opt->force, "Overwrite existing outputs");

@@ -3,7 +3,7 @@
 
 #include "Commands.h"
 
-#include <scanvdb/volume/VdbFile.h>
+#include <scanvdb/store/VdbFile.h>
 
 #include <openvdb/tools/Statistics.h>
 
@@ -72,7 +72,7 @@ nlohmann::json describe(const openvdb::GridBase& g)
 
 void runInfo(const InfoOptions& o)
 {
-    const openvdb::GridPtrVec grids = volume::readVdb(o.input);
+    const openvdb::GridPtrVec grids = store::readVdb(o.input);
     nlohmann::json out;
     out["file"] = o.input;
     out["grids"] = nlohmann::json::array();

@@ -8,7 +8,7 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/AtomicOutput.h>
 #include <scanvdb/output/ImageWriter.h>
-#include <scanvdb/volume/VdbFile.h>
+#include <scanvdb/store/VdbFile.h>
 #include <scanvdb/render/Renderer.h>
 
 #include <nlohmann/json.hpp>
@@ -157,8 +157,8 @@ void run(const RenderOptions& o)
         throw Error(o.output, "an animation needs a .gif file or a name with '#' (frame_###.png)");
     checkOutputs(o, sweep ? sweep->frames : 1);
 
-    const openvdb::GridPtrVec grids = volume::readVdb(o.input);
-    openvdb::FloatGrid::Ptr grid = volume::findFloatGrid(grids, o.grid, o.input);
+    const openvdb::GridPtrVec grids = store::readVdb(o.input);
+    openvdb::FloatGrid::Ptr grid = store::findFloatGrid(grids, o.grid, o.input);
     if (grid->empty() || grid->activeVoxelCount() == 0)
         throw Error(o.input, "grid '" + grid->getName() + "' is empty: nothing to render");
     // The scene names the grid in its errors (e.g. a frustum transform); say which file, too.

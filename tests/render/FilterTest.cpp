@@ -5,7 +5,7 @@
 #include "scanvdb/core/Error.h"
 #include "scanvdb/render/Filter.h"
 #include "scanvdb/render/VolumeScene.h"
-#include "support/AnalyticFields.h"
+#include <scanvdb/analysis/AnalyticScene.h>
 
 #include <gtest/gtest.h>
 
@@ -120,7 +120,7 @@ TEST_F(FilterTest, CubicFiltersBeatTrilinearOnSmoothField)
     // Gaussian blob sigma = 6 voxels: compare to the analytic field between grid points.
     const double sigma = 6;
     const Vec3d c(16.3, 15.7, 16.1);
-    auto grid = scanvdb::test::makeGaussianBlob(sigma, c, Coord(33));
+    auto grid = scanvdb::analysis::makeGaussianBlob(sigma, c, Coord(33));
     VolumeScene scene(grid);
     auto acc = grid->getConstAccessor();
     auto coeff = scene.bsplineCoefficients().getConstAccessor();

@@ -5,7 +5,7 @@
 
 #include "scanvdb/core/Error.h"
 #include "scanvdb/render/Gradient.h"
-#include "support/AnalyticFields.h"
+#include <scanvdb/analysis/AnalyticScene.h>
 
 #include <openvdb/math/Operators.h>
 
@@ -71,7 +71,7 @@ TEST_F(GradientTest, ParsesNames)
 
 TEST_F(GradientTest, HandFDEqualsOpenVDBCentralDifferencesAtGridPoints)
 {
-    auto grid = scanvdb::test::makeGaussianBlob(5, Vec3d(10.3, 9.8, 10.1), Coord(21));
+    auto grid = scanvdb::analysis::makeGaussianBlob(5, Vec3d(10.3, 9.8, 10.1), Coord(21));
     VolumeScene scene(grid);
     GradientSettings gs;
     gs.kind = GradientKind::HandFD;
@@ -93,9 +93,9 @@ TEST_F(GradientTest, NormalsAreRadialOnIsotropicVoxels)
 {
     const double sigma = 12;
     const Vec3d c(32.3, 31.7, 32.1);
-    auto grid = scanvdb::test::makeGaussianBlob(sigma, c, Coord(64));
+    auto grid = scanvdb::analysis::makeGaussianBlob(sigma, c, Coord(64));
     VolumeScene scene(grid);
-    const double R = scanvdb::test::gaussianBlobRadius(sigma, 0.5f);
+    const double R = scanvdb::analysis::gaussianBlobRadius(sigma, 0.5f);
     struct Case { GradientKind kind; FilterKind filter; bool q8; double maxDeg; };
     // Bounds: about twice the measured worst angle (printed below).
     const Case cases[] = {
@@ -131,10 +131,10 @@ TEST_F(GradientTest, AnisotropicVoxelsGoThroughTheJacobianExceptHandFD)
     const Vec3d voxel(1, 1, 2.5), origin(-300, 20, 1e5);
     const double sigma = 12;
     const Vec3d ci(32.2, 31.6, 12.9);
-    auto grid = scanvdb::test::makeGaussianBlob(sigma, ci, Coord(64, 64, 26), voxel, origin);
+    auto grid = scanvdb::analysis::makeGaussianBlob(sigma, ci, Coord(64, 64, 26), voxel, origin);
     VolumeScene scene(grid);
-    const Vec3d c = scanvdb::test::gaussianBlobCentre(ci, voxel, origin);
-    const double R = scanvdb::test::gaussianBlobRadius(sigma, 0.5f, voxel);
+    const Vec3d c = scanvdb::analysis::gaussianBlobCentre(ci, voxel, origin);
+    const double R = scanvdb::analysis::gaussianBlobRadius(sigma, 0.5f, voxel);
     for (auto kind : {GradientKind::CD2, GradientKind::CD4, GradientKind::CD6,
                       GradientKind::Analytic, GradientKind::Precomputed}) {
         const double deg = maxRadialAngle(scene, GradientSettings{kind, FilterKind::CatmullRom, false}, c, R);

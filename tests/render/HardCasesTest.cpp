@@ -8,7 +8,7 @@
 
 #include "scanvdb/render/Filter.h"
 #include "scanvdb/render/Renderer.h"
-#include "support/AnalyticFields.h"
+#include <scanvdb/analysis/AnalyticScene.h>
 
 #include <gtest/gtest.h>
 
@@ -166,7 +166,7 @@ TEST_F(HardCasesTest, ZeroGradientsFallBackWithoutNaN)
     renderAll(block, orthoAlongY(Vec3d(3.5), 8, kBox), allSettings(0.5f), &st);
     for (const RenderStats& s : st) EXPECT_EQ(s.enteredInside, s.hits);
     // Eye at the exact centre of a symmetric blob (centre on a grid point): gradient 0 there.
-    auto blob = scanvdb::test::makeGaussianBlob(4, Vec3d(8), Coord(17));
+    auto blob = scanvdb::analysis::makeGaussianBlob(4, Vec3d(8), Coord(17));
     CameraSettings cs;
     cs.projection = Projection::Perspective;
     cs.width = cs.height = 8;
@@ -199,7 +199,7 @@ TEST_F(HardCasesTest, EmptyAndSingleVoxelGridsTerminate)
 
 TEST_F(HardCasesTest, NonFiniteVoxelsNeverReachThePicture)
 {
-    auto bad = scanvdb::test::makeGaussianBlob(3, Vec3d(4), Coord(9));
+    auto bad = scanvdb::analysis::makeGaussianBlob(3, Vec3d(4), Coord(9));
     auto a = bad->getAccessor();
     a.setValueOn(Coord(4, 4, 4), std::numeric_limits<float>::quiet_NaN());
     a.setValueOn(Coord(2, 4, 4), std::numeric_limits<float>::infinity());
@@ -215,7 +215,7 @@ TEST_F(HardCasesTest, GrazingRaysAtTheSilhouetteCoverTheDisc)
     // lies inside the disc, up to the pixels the silhouette crosses (grazing rays).
     const double sigma = 6, R = sigma * std::sqrt(2.0 * std::log(2.0));
     const Vec3d c(16.2, 15.9, 16.1);
-    auto blob = scanvdb::test::makeGaussianBlob(sigma, c, Coord(33));
+    auto blob = scanvdb::analysis::makeGaussianBlob(sigma, c, Coord(33));
     const int n = 48;
     const openvdb::BBoxd box(Vec3d(-0.5), Vec3d(32.5));
     CameraSettings cs;
@@ -250,10 +250,10 @@ TEST_F(HardCasesTest, FarOffsetsAndExtremeVoxelSizesKeepTheSphere)
         for (double off : {0.0, 1e5}) {
             SCOPED_TRACE("voxel " + std::to_string(vs) + " offset " + std::to_string(off));
             const Vec3d origin(off, -off, off);
-            auto blob = scanvdb::test::makeGaussianBlob(6, Vec3d(16.3), Coord(33), Vec3d(vs), origin);
+            auto blob = scanvdb::analysis::makeGaussianBlob(6, Vec3d(16.3), Coord(33), Vec3d(vs), origin);
             const VolumeScene scene(blob);
-            const Vec3d c = scanvdb::test::gaussianBlobCentre(Vec3d(16.3), Vec3d(vs), origin);
-            const double R = scanvdb::test::gaussianBlobRadius(6, 0.5f, Vec3d(vs));
+            const Vec3d c = scanvdb::analysis::gaussianBlobCentre(Vec3d(16.3), Vec3d(vs), origin);
+            const double R = scanvdb::analysis::gaussianBlobRadius(6, 0.5f, Vec3d(vs));
             const Camera cam = orbit(scene.worldBounds(), 24, 35, 25, Projection::Perspective);
             RenderSettings s;
             s.mode = Mode::Normals;
@@ -321,8 +321,8 @@ TEST_F(HardCasesTest, ExactModeDepthIsTheFirstOfSeveralCrossingsInACell)
     // interpolant every 1e-4 voxel along each pixel ray.
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> u(0.f, 1.f);
-    auto grid = scanvdb::test::makeGrid(Coord(6), scanvdb::test::makeScaleTranslate(Vec3d(1)),
-                                        [&](const Vec3d&) { return u(rng); });
+    auto grid = scanvdb::analysis::sampleField([&](const Vec3d&) { return u(rng); }, Coord(6),
+                                               scanvdb::analysis::scaleTranslate(Vec3d(1)));
     const VolumeScene scene(grid);
     const Camera cam = orbit(scene.worldBounds(), 20, 27, 31, Projection::Perspective);
     RenderSettings s;

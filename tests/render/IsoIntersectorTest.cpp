@@ -4,7 +4,7 @@
 
 #include "scanvdb/core/Error.h"
 #include "scanvdb/render/IsoIntersector.h"
-#include "support/AnalyticFields.h"
+#include <scanvdb/analysis/AnalyticScene.h>
 
 #include <gtest/gtest.h>
 
@@ -78,9 +78,9 @@ TEST_F(IsoIntersectorTest, HitsLieOnTheBlobSphereAtEachFilterFloor)
     // sigma 12 voxels, iso 0.5: R = 12 sqrt(2 ln 2) = 14.13 voxels.
     const double sigma = 12;
     const Vec3d c(32.3, 31.7, 32.1);
-    auto grid = scanvdb::test::makeGaussianBlob(sigma, c, Coord(64));
+    auto grid = scanvdb::analysis::makeGaussianBlob(sigma, c, Coord(64));
     VolumeScene scene(grid);
-    const double R = scanvdb::test::gaussianBlobRadius(sigma, 0.5f);
+    const double R = scanvdb::analysis::gaussianBlobRadius(sigma, 0.5f);
     const Vec3d dir = Vec3d(0.2, -0.3, 1).unitSafe(), eye(5, 70, -30);
 
     struct Case { const char* name; Refine refine; FilterKind refineFilter; March march; double lo, hi; };
@@ -117,11 +117,11 @@ TEST_F(IsoIntersectorTest, AnisotropicVoxelsAndFarOriginKeepTheWorldSphere)
     // Voxels (1, 1, 2.5) world units, origin at 1e5: the sphere is round in WORLD space.
     const Vec3d voxel(1, 1, 2.5), origin(1e5, -1e5, 1e5);
     const double sigma = 12;
-    auto grid = scanvdb::test::makeGaussianBlob(sigma, Vec3d(32.2, 31.6, 12.9), Coord(64, 64, 26),
+    auto grid = scanvdb::analysis::makeGaussianBlob(sigma, Vec3d(32.2, 31.6, 12.9), Coord(64, 64, 26),
                                                 voxel, origin);
     VolumeScene scene(grid);
-    const Vec3d c = scanvdb::test::gaussianBlobCentre(Vec3d(32.2, 31.6, 12.9), voxel, origin);
-    const double R = scanvdb::test::gaussianBlobRadius(sigma, 0.5f, voxel);
+    const Vec3d c = scanvdb::analysis::gaussianBlobCentre(Vec3d(32.2, 31.6, 12.9), voxel, origin);
+    const double R = scanvdb::analysis::gaussianBlobRadius(sigma, 0.5f, voxel);
     for (auto refineFilter : {FilterKind::Linear, FilterKind::CatmullRom}) {
         IsoSettings s;
         s.refineFilter = refineFilter;
@@ -223,7 +223,7 @@ TEST_F(IsoIntersectorTest, ExactLinearFindsASheetThinnerThanTheStep)
 TEST_F(IsoIntersectorTest, RangeSkippingSavesSamplesAndAgrees)
 {
     // A small blob in a large active box of low values: HddaRange skips most leaves.
-    auto grid = scanvdb::test::makeGaussianBlob(4, Vec3d(60.2, 60.4, 60.1), Coord(120));
+    auto grid = scanvdb::analysis::makeGaussianBlob(4, Vec3d(60.2, 60.4, 60.1), Coord(120));
     VolumeScene scene(grid);
     IsoSettings range;
     IsoSettings hdda = range;
@@ -250,7 +250,7 @@ TEST_F(IsoIntersectorTest, RangeSkippingSavesSamplesAndAgrees)
 TEST_F(IsoIntersectorTest, OpenSurfaceReachingTheBoundary)
 {
     // Marschner-Lobb at 41^3: iso 0.5 reaches the box; its bottom face is above iso.
-    auto grid = scanvdb::test::makeMarschnerLobb(41);   // voxel 2/40 = 0.05
+    auto grid = scanvdb::analysis::makeMarschnerLobb(41).grid; // voxel 2/40 = 0.05
     VolumeScene scene(grid);
     // Hits lie on the surface of the filter they were refined onto (B-spline values are read
     // from its coefficients).
@@ -358,7 +358,7 @@ TEST_F(IsoIntersectorTest, HardCasesTerminateWithoutNaN)
     check(bad, 0.5f, axisRays);
     // Camera inside the surface: hit at its start, flagged.
     {
-        auto blob = scanvdb::test::makeGaussianBlob(6, Vec3d(16), Coord(33));
+        auto blob = scanvdb::analysis::makeGaussianBlob(6, Vec3d(16), Coord(33));
         VolumeScene scene(blob);
         IsoIntersector isect(scene, IsoSettings{});
         const Ray inside(Vec3d(16.2, 15.9, 16.4), Vec3d(0.6, 0.8, 0));
@@ -370,10 +370,10 @@ TEST_F(IsoIntersectorTest, HardCasesTerminateWithoutNaN)
     // Tiny and huge voxels far from the origin.
     for (double vs : {1e-3, 1e3}) {
         const Vec3d origin(1e5, 1e5, -1e5);
-        auto blob = scanvdb::test::makeGaussianBlob(6, Vec3d(16.3), Coord(33), Vec3d(vs), origin);
+        auto blob = scanvdb::analysis::makeGaussianBlob(6, Vec3d(16.3), Coord(33), Vec3d(vs), origin);
         VolumeScene scene(blob);
-        const Vec3d c = scanvdb::test::gaussianBlobCentre(Vec3d(16.3), Vec3d(vs), origin);
-        const double R = scanvdb::test::gaussianBlobRadius(6, 0.5f, Vec3d(vs));
+        const Vec3d c = scanvdb::analysis::gaussianBlobCentre(Vec3d(16.3), Vec3d(vs), origin);
+        const double R = scanvdb::analysis::gaussianBlobRadius(6, 0.5f, Vec3d(vs));
         IsoIntersector isect(scene, IsoSettings{});
         auto hit = isect.intersect(Ray(c - Vec3d(0, 0, 40 * vs), Vec3d(0, 0, 1)));
         ASSERT_TRUE(hit);
@@ -382,7 +382,7 @@ TEST_F(IsoIntersectorTest, HardCasesTerminateWithoutNaN)
     }
     // Degenerate rays.
     {
-        auto blob = scanvdb::test::makeGaussianBlob(6, Vec3d(16), Coord(33));
+        auto blob = scanvdb::analysis::makeGaussianBlob(6, Vec3d(16), Coord(33));
         VolumeScene scene(blob);
         IsoIntersector isect(scene, IsoSettings{});
         const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -1,10 +1,10 @@
 /// @file LevelSetPathTest.cpp
 /// @brief OpenVDB's level-set route against the blob's known sphere and against the direct
-/// iso-surface intersector; refusal of anisotropic voxels.
+/// iso-surface intersector; anisotropic voxels resampled, level sets on them refused.
 
 #include "scanvdb/core/Error.h"
 #include "scanvdb/render/LevelSetPath.h"
-#include "support/AnalyticFields.h"
+#include <scanvdb/analysis/AnalyticScene.h>
 
 #include <gtest/gtest.h>
 
@@ -27,9 +27,9 @@ TEST_F(LevelSetPathTest, HitsTheSphereWithOutwardNormals)
 {
     const double sigma = 12;
     const Vec3d c(32.3, 31.7, 32.1);
-    auto grid = scanvdb::test::makeGaussianBlob(sigma, c, Coord(64));
+    auto grid = scanvdb::analysis::makeGaussianBlob(sigma, c, Coord(64));
     VolumeScene scene(grid);
-    const double R = scanvdb::test::gaussianBlobRadius(sigma, 0.5f);
+    const double R = scanvdb::analysis::gaussianBlobRadius(sigma, 0.5f);
     LevelSetPath path(scene, 0.5f);
     // Negative inside (density above iso), positive outside.
     auto acc = path.levelSet().getConstAccessor();
@@ -63,7 +63,8 @@ TEST_F(LevelSetPathTest, HitsTheSphereWithOutwardNormals)
     std::printf("level-set path: max | |x-c| - R | = %.3g voxel, normal %.3g deg, vs direct %.3g\n",
                 worst, worstAngle, worstVsDirect);
     EXPECT_GT(hits, 100);
-    // Mesh-then-rebuild loses accuracy (FACTS: ~0.04 voxel for vdb_render): bounds from measurement.
+    // Mesh-then-rebuild loses accuracy (docs/BENCHMARKS.md measures OpenVDB's own pipeline):
+    // bounds from measurement.
     EXPECT_LT(worst, 0.1);
     EXPECT_LT(worstAngle, 6.0);   // measured 4.1: the level set's trilinear gradient
     EXPECT_LT(worstVsDirect, 0.1);
@@ -71,7 +72,7 @@ TEST_F(LevelSetPathTest, HitsTheSphereWithOutwardNormals)
 
 TEST_F(LevelSetPathTest, CachesPerIsoAndMissesOutsideTheData)
 {
-    auto grid = scanvdb::test::makeGaussianBlob(5, Vec3d(16), Coord(33));
+    auto grid = scanvdb::analysis::makeGaussianBlob(5, Vec3d(16), Coord(33));
     VolumeScene scene(grid);
     LevelSetPath path(scene, 0.5f);
     const openvdb::FloatGrid* first = &path.levelSet();
@@ -83,14 +84,44 @@ TEST_F(LevelSetPathTest, CachesPerIsoAndMissesOutsideTheData)
     path.setIso(0.3f);
     auto hit = path.intersect(Ray(Vec3d(16, 16, -10), Vec3d(0, 0, 1)));
     ASSERT_TRUE(hit);
-    EXPECT_NEAR(hit->world.z(), 16 - scanvdb::test::gaussianBlobRadius(5, 0.3f), 0.1);
+    EXPECT_NEAR(hit->world.z(), 16 - scanvdb::analysis::gaussianBlobRadius(5, 0.3f), 0.1);
 }
 
-TEST_F(LevelSetPathTest, RefusesAnisotropicVoxels)
+TEST_F(LevelSetPathTest, AnisotropicVoxelsAreResampledToCubes)
 {
-    auto grid = scanvdb::test::makeGaussianBlob(5, Vec3d(16), Coord(33, 33, 14), Vec3d(1, 1, 2.5));
+    // A density on 1 x 1 x 2.5 voxels: the level set lives on cubic voxels of edge 1 (the
+    // smallest) and lands where the direct trilinear surface of the same samples lies. (Both
+    // sit inside the blob's true sphere: linear interpolation across 2.5-unit slices reads a
+    // Gaussian low, which IsoIntersectorTest measures on its own.)
+    const Vec3d voxel(1, 1, 2.5), centre(16, 16, 6.5);
+    auto grid = scanvdb::analysis::makeGaussianBlob(5, centre, Coord(33, 33, 14), voxel);
     VolumeScene scene(grid);
-    EXPECT_THROW(LevelSetPath(scene, 0.5f), scanvdb::Error);
+    LevelSetPath path(scene, 0.5f);
+    EXPECT_TRUE(path.levelSet().hasUniformVoxels());
+    EXPECT_DOUBLE_EQ(path.levelSet().voxelSize().x(), 1.0);
+    IsoSettings linear;
+    linear.refineFilter = FilterKind::Linear;
+    IsoIntersector direct(scene, linear);
+    const Vec3d c = scanvdb::analysis::gaussianBlobCentre(centre, voxel);
+    const double R = scanvdb::analysis::gaussianBlobRadius(5, 0.5f, voxel);
+    for (const Vec3d dir : {Vec3d(0, 0, 1), Vec3d(1, 0, 0), Vec3d(0, -1, 0),
+                            Vec3d(1, 1, 1).unitSafe()}) {
+        const Ray ray(c - 30.0 * dir, dir);
+        auto hit = path.intersect(ray);
+        auto ref = direct.intersect(ray);
+        ASSERT_TRUE(hit && ref) << dir;
+        EXPECT_NEAR(hit->t, ref->t, 0.25) << dir; // a tenth of the slice spacing: the mesh step
+        EXPECT_NEAR((hit->world - c).length(), R, 0.3) << dir;
+    }
+}
+
+TEST_F(LevelSetPathTest, RefusesALevelSetOnNonCubicVoxels)
+{
+    auto ls = openvdb::createLevelSet<openvdb::FloatGrid>(1.0, 3.0);
+    ls->setTransform(scanvdb::analysis::scaleTranslate(Vec3d(1, 1, 2.5)));
+    ls->tree().setValue(Coord(0), -0.5f);
+    VolumeScene scene(ls);
+    EXPECT_THROW(LevelSetPath(scene, 0.f), scanvdb::ParameterError);
 }
 
 TEST_F(LevelSetPathTest, EmptyGridMisses)

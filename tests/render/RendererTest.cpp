@@ -6,7 +6,7 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/render/Renderer.h>
 
-#include "support/AnalyticFields.h"
+#include <scanvdb/analysis/AnalyticScene.h>
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -30,8 +30,8 @@ openvdb::FloatGrid::Ptr randomGrid(const Coord& dims, const openvdb::Vec3d& voxe
 {
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> u(0.f, 1.f);
-    return scanvdb::test::makeGrid(dims, scanvdb::test::makeScaleTranslate(voxel, {3, -2, 1}),
-                                   [&](const openvdb::Vec3d&) { return u(rng); });
+    return scanvdb::analysis::sampleField([&](const openvdb::Vec3d&) { return u(rng); }, dims,
+                                          scanvdb::analysis::scaleTranslate(voxel, {3, -2, 1}));
 }
 
 } // namespace
@@ -122,7 +122,7 @@ TEST_F(RendererTest, XRayIsTheDirectSumAndMipTheMax)
 
 TEST_F(RendererTest, SamePictureForOneAndTwoThreads)
 {
-    auto grid = scanvdb::test::makeGaussianBlob(5.0, {12, 12, 12}, Coord(25));
+    auto grid = scanvdb::analysis::makeGaussianBlob(5.0, {12, 12, 12}, Coord(25));
     const VolumeScene scene(grid);
     CameraSettings cs;
     cs.width = cs.height = 64;
@@ -156,10 +156,10 @@ TEST_F(RendererTest, BlobIsoRenderIsItsSphere)
     const double sigma = 6.0;
     const float iso = 0.5f;
     const openvdb::Vec3d centreIndex(16, 16, 16);
-    auto grid = scanvdb::test::makeGaussianBlob(sigma, centreIndex, Coord(33));
+    auto grid = scanvdb::analysis::makeGaussianBlob(sigma, centreIndex, Coord(33));
     const VolumeScene scene(grid);
-    const double radius = scanvdb::test::gaussianBlobRadius(sigma, iso);
-    const openvdb::Vec3d centre = scanvdb::test::gaussianBlobCentre(centreIndex);
+    const double radius = scanvdb::analysis::gaussianBlobRadius(sigma, iso);
+    const openvdb::Vec3d centre = scanvdb::analysis::gaussianBlobCentre(centreIndex);
 
     CameraSettings cs;
     cs.width = cs.height = 160;
@@ -203,7 +203,7 @@ TEST_F(RendererTest, BlobIsoRenderIsItsSphere)
 
 TEST_F(RendererTest, PhongFacingHitIsDiffusePlusAmbientPlusSpecular)
 {
-    auto grid = scanvdb::test::makeGaussianBlob(5.0, {12, 12, 12}, Coord(25));
+    auto grid = scanvdb::analysis::makeGaussianBlob(5.0, {12, 12, 12}, Coord(25));
     const VolumeScene scene(grid);
     CameraSettings cs;
     cs.width = cs.height = 33;
@@ -220,7 +220,7 @@ TEST_F(RendererTest, PhongFacingHitIsDiffusePlusAmbientPlusSpecular)
 
 TEST_F(RendererTest, IsoOutsideTheValueRangeRendersEmpty)
 {
-    auto grid = scanvdb::test::makeGaussianBlob(4.0, {8, 8, 8}, Coord(17));
+    auto grid = scanvdb::analysis::makeGaussianBlob(4.0, {8, 8, 8}, Coord(17));
     const VolumeScene scene(grid);
     CameraSettings cs;
     cs.width = cs.height = 16;

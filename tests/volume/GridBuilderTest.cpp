@@ -8,7 +8,7 @@
 #include <scanvdb/io/RawReader.h>
 #include <scanvdb/io/SourceFactory.h>
 #include <scanvdb/io/StackReader.h>
-#include <scanvdb/volume/VdbFile.h>
+#include <scanvdb/store/VdbFile.h>
 #include <scanvdb/volume/GridBuilder.h>
 
 #include "support/ImageFixtures.h"
@@ -119,9 +119,9 @@ TEST(GridBuilder, VdbRoundTripKeepsValuesTransformAndMetadata)
     for (bool half : {false, true}) {
         grid->setSaveFloatAsHalf(half);
         const fs::path vdb = dir / (half ? "h.vdb" : "f.vdb");
-        volume::VdbWriteOptions wo;
-        volume::writeVdb(vdb, {grid}, openvdb::MetaMap(), wo);
-        auto back = volume::findFloatGrid(volume::readVdb(vdb), "", vdb);
+        store::VdbWriteOptions wo;
+        store::writeVdb(vdb, {grid}, openvdb::MetaMap(), wo);
+        auto back = store::findFloatGrid(store::readVdb(vdb), "", vdb);
         ASSERT_TRUE(back);
         EXPECT_EQ(back->metaValue<std::string>("source"), "m.png");
         EXPECT_EQ(back->activeVoxelCount(), grid->activeVoxelCount());

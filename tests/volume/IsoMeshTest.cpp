@@ -5,7 +5,7 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/volume/IsoMesh.h>
 
-#include "support/AnalyticFields.h"
+#include <scanvdb/analysis/AnalyticScene.h>
 
 #include <gtest/gtest.h>
 
@@ -49,11 +49,11 @@ MeshError meshError(const volume::IsoMesh& mesh, const openvdb::Vec3d& c, double
 TEST(IsoMesh, BlobVerticesOnTheSphereFacesOutward)
 {
     const openvdb::Vec3d vs(0.8, 1.0, 1.25), origin(-7, 3, 11), ci(26.2, 21.7, 17.4);
-    auto density = test::makeGaussianBlob(kSigma, ci, openvdb::Coord(52, 44, 36), vs, origin);
+    auto density = analysis::makeGaussianBlob(kSigma, ci, openvdb::Coord(52, 44, 36), vs, origin);
     const volume::IsoMesh mesh = volume::extractIsoMesh(*density, kIso);
     ASSERT_GT(mesh.faceCount(), 1000u);
-    const MeshError e = meshError(mesh, test::gaussianBlobCentre(ci, vs, origin),
-                                  test::gaussianBlobRadius(kSigma, kIso, vs));
+    const MeshError e = meshError(mesh, analysis::gaussianBlobCentre(ci, vs, origin),
+                                  analysis::gaussianBlobRadius(kSigma, kIso, vs));
     std::printf("adaptivity 0: %zu faces, max radial error %.4f (world; coarsest voxel 1.25)\n",
                 mesh.faceCount(), e.maxRadial);
     // Dual vertices sit near the edge crossings inside their voxel: measured 0.051 world.
@@ -64,12 +64,12 @@ TEST(IsoMesh, BlobVerticesOnTheSphereFacesOutward)
 TEST(IsoMesh, AdaptivityMergesFacesAndStaysNearTheSurface)
 {
     const openvdb::Vec3d ci(24.3, 23.7, 24.1);
-    auto density = test::makeGaussianBlob(kSigma, ci, openvdb::Coord(48));
+    auto density = analysis::makeGaussianBlob(kSigma, ci, openvdb::Coord(48));
     const volume::IsoMesh fine = volume::extractIsoMesh(*density, kIso, 0.0);
     const volume::IsoMesh coarse = volume::extractIsoMesh(*density, kIso, 0.5);
     EXPECT_LT(coarse.faceCount(), fine.faceCount());
-    const MeshError e = meshError(coarse, test::gaussianBlobCentre(ci),
-                                  test::gaussianBlobRadius(kSigma, kIso));
+    const MeshError e = meshError(coarse, analysis::gaussianBlobCentre(ci),
+                                  analysis::gaussianBlobRadius(kSigma, kIso));
     std::printf("adaptivity 0.5: %zu of %zu faces, max radial error %.4f voxel\n",
                 coarse.faceCount(), fine.faceCount(), e.maxRadial);
     EXPECT_LT(e.maxRadial, 0.5);
@@ -78,7 +78,7 @@ TEST(IsoMesh, AdaptivityMergesFacesAndStaysNearTheSurface)
 
 TEST(IsoMesh, RefusesBadAdaptivityAndFrustums)
 {
-    auto density = test::makeGaussianBlob(kSigma, openvdb::Vec3d(12), openvdb::Coord(24));
+    auto density = analysis::makeGaussianBlob(kSigma, openvdb::Vec3d(12), openvdb::Coord(24));
     EXPECT_THROW(volume::extractIsoMesh(*density, kIso, 1.5), Error);
     EXPECT_THROW(volume::extractIsoMesh(*density, kIso, -0.1), Error);
     density->setTransform(openvdb::math::Transform::createFrustumTransform(

@@ -6,7 +6,7 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/volume/LevelSetBuilder.h>
 
-#include "support/AnalyticFields.h"
+#include <scanvdb/analysis/AnalyticScene.h>
 
 #include <openvdb/tools/Interpolation.h>
 
@@ -54,7 +54,7 @@ SphereError sphereError(const openvdb::FloatGrid& ls, const openvdb::Vec3d& cent
 TEST(LevelSetBuilder, BlobSphereOnCubicVoxels)
 {
     const openvdb::Vec3d centreIndex(24.3, 23.7, 24.1);
-    auto density = test::makeGaussianBlob(kSigma, centreIndex, openvdb::Coord(48));
+    auto density = analysis::makeGaussianBlob(kSigma, centreIndex, openvdb::Coord(48));
     volume::LevelSetOptions opt;
     opt.iso = kIso;
     auto ls = volume::buildLevelSet(*density, opt);
@@ -62,8 +62,8 @@ TEST(LevelSetBuilder, BlobSphereOnCubicVoxels)
     EXPECT_EQ(ls->getGridClass(), openvdb::GRID_LEVEL_SET);
     EXPECT_TRUE(ls->hasUniformVoxels());
     EXPECT_NEAR(ls->background(), 3.0, 1e-6); // half width 3 voxels of size 1
-    const double radius = test::gaussianBlobRadius(kSigma, kIso);
-    const SphereError e = sphereError(*ls, test::gaussianBlobCentre(centreIndex), radius);
+    const double radius = analysis::gaussianBlobRadius(kSigma, kIso);
+    const SphereError e = sphereError(*ls, analysis::gaussianBlobCentre(centreIndex), radius);
     // The mesher's dual vertices and the trilinear reading of distances put the zero crossing
     // ~0.1 voxel off the sphere at worst (measured 0.115); an axis, sign or unit error is
     // several voxels.
@@ -77,15 +77,15 @@ TEST(LevelSetBuilder, BlobSphereOnCubicVoxels)
 TEST(LevelSetBuilder, NonCubicVoxelsAreResampledToTheSmallestEdge)
 {
     const openvdb::Vec3d vs(0.8, 1.0, 1.5), origin(-10, 5, 2), centreIndex(23.2, 19.6, 14.3);
-    auto density = test::makeGaussianBlob(kSigma, centreIndex, openvdb::Coord(48, 40, 30), vs, origin);
+    auto density = analysis::makeGaussianBlob(kSigma, centreIndex, openvdb::Coord(48, 40, 30), vs, origin);
     ASSERT_FALSE(density->hasUniformVoxels());
     auto ls = volume::buildLevelSet(*density, {kIso, 3.f, "surface"});
     ASSERT_TRUE(ls->hasUniformVoxels());
     EXPECT_NEAR(ls->voxelSize()[0], 0.8, 1e-12);
     // Same world position of index (0,0,0): the density's origin.
     EXPECT_NEAR((ls->indexToWorld(openvdb::Vec3d(0)) - origin).length(), 0.0, 1e-9);
-    const double radius = test::gaussianBlobRadius(kSigma, kIso, vs);
-    const SphereError e = sphereError(*ls, test::gaussianBlobCentre(centreIndex, vs, origin), radius);
+    const double radius = analysis::gaussianBlobRadius(kSigma, kIso, vs);
+    const SphereError e = sphereError(*ls, analysis::gaussianBlobCentre(centreIndex, vs, origin), radius);
     // The coarse z (1.5) sets the meshing error: the cubic bound times the coarse edge.
     EXPECT_LT(e.maxOnSurface, 0.15 * 1.5);
     EXPECT_LT(e.maxDistance, 0.2 * 1.5);
@@ -97,7 +97,7 @@ TEST(LevelSetBuilder, NonCubicVoxelsAreResampledToTheSmallestEdge)
 TEST(LevelSetBuilder, RotatedTransformKeepsTheWorldSphere)
 {
     const openvdb::Vec3d centreIndex(24.3, 23.7, 24.1);
-    auto density = test::makeGaussianBlob(kSigma, centreIndex, openvdb::Coord(48));
+    auto density = analysis::makeGaussianBlob(kSigma, centreIndex, openvdb::Coord(48));
     const openvdb::Vec3d centre = density->indexToWorld(centreIndex);
     openvdb::math::Transform::Ptr xform = density->transform().copy();
     xform->postRotate(-M_PI / 2.0, openvdb::math::X_AXIS); // what convert --up y does
@@ -106,14 +106,14 @@ TEST(LevelSetBuilder, RotatedTransformKeepsTheWorldSphere)
     // (x, y, z) -> (x, z, -y)
     EXPECT_NEAR((rotated - openvdb::Vec3d(centre.x(), centre.z(), -centre.y())).length(), 0.0, 1e-9);
     auto ls = volume::buildLevelSet(*density, {kIso, 3.f, "surface"});
-    const SphereError e = sphereError(*ls, rotated, test::gaussianBlobRadius(kSigma, kIso));
+    const SphereError e = sphereError(*ls, rotated, analysis::gaussianBlobRadius(kSigma, kIso));
     EXPECT_LT(e.maxOnSurface, 0.15);
     EXPECT_TRUE(e.signsRight);
 }
 
 TEST(LevelSetBuilder, IsoOutsideTheDataGivesAnEmptyLevelSet)
 {
-    auto density = test::makeGaussianBlob(kSigma, openvdb::Vec3d(12), openvdb::Coord(24));
+    auto density = analysis::makeGaussianBlob(kSigma, openvdb::Vec3d(12), openvdb::Coord(24));
     auto ls = volume::buildLevelSet(*density, {2.f, 3.f, "surface"});
     EXPECT_EQ(ls->activeVoxelCount(), 0u);
     EXPECT_EQ(ls->getGridClass(), openvdb::GRID_LEVEL_SET);
@@ -134,7 +134,7 @@ TEST(LevelSetBuilder, NegatedCopyFlipsInactiveValuesToo)
 
 TEST(LevelSetBuilder, RefusesAFrustum)
 {
-    auto density = test::makeGaussianBlob(kSigma, openvdb::Vec3d(12), openvdb::Coord(24));
+    auto density = analysis::makeGaussianBlob(kSigma, openvdb::Vec3d(12), openvdb::Coord(24));
     density->setTransform(openvdb::math::Transform::createFrustumTransform(
         openvdb::BBoxd(openvdb::Vec3d(0), openvdb::Vec3d(24)), 0.5, 10.0, 1.0));
     EXPECT_THROW(volume::buildLevelSet(*density, {kIso, 3.f, "surface"}), Error);

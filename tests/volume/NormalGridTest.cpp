@@ -6,7 +6,7 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/volume/NormalGrid.h>
 
-#include "support/AnalyticFields.h"
+#include <scanvdb/analysis/AnalyticScene.h>
 
 #include <gtest/gtest.h>
 
@@ -43,14 +43,14 @@ double maxAngleDeg(const openvdb::Vec3SGrid& normals, const openvdb::Vec3d& cent
 TEST(NormalGrid, BlobOnAnisotropicRotatedVoxels)
 {
     const openvdb::Vec3d vs(0.8, 1.0, 1.25), origin(-7, 3, 11), ci(26.2, 21.7, 17.4);
-    auto density = test::makeGaussianBlob(kSigma, ci, openvdb::Coord(52, 44, 36), vs, origin);
-    const double sigma = test::gaussianBlobSigmaWorld(kSigma, vs);
+    auto density = analysis::makeGaussianBlob(kSigma, ci, openvdb::Coord(52, 44, 36), vs, origin);
+    const double sigma = analysis::gaussianBlobSigmaWorld(kSigma, vs);
     auto normals = volume::buildNormalGrid(*density);
     EXPECT_EQ(normals->getName(), "normal");
     EXPECT_EQ(normals->getVectorType(), openvdb::VEC_COVARIANT_NORMALIZE);
     EXPECT_EQ(normals->activeVoxelCount(), density->activeVoxelCount());
     std::size_t tested = 0;
-    const double angle = maxAngleDeg(*normals, test::gaussianBlobCentre(ci, vs, origin), sigma, &tested);
+    const double angle = maxAngleDeg(*normals, analysis::gaussianBlobCentre(ci, vs, origin), sigma, &tested);
     std::printf("anisotropic: max angle %.4f deg over %zu voxels\n", angle, tested);
     ASSERT_GT(tested, 5000u);
     // CD2 on a sigma-8-voxel Gaussian errs by O((h/sigma)^2) per axis: measured 0.34 deg.
@@ -79,7 +79,7 @@ TEST(NormalGrid, FlatRegionsGiveZeroVectors)
 
 TEST(NormalGrid, RefusesAFrustum)
 {
-    auto density = test::makeGaussianBlob(kSigma, openvdb::Vec3d(12), openvdb::Coord(24));
+    auto density = analysis::makeGaussianBlob(kSigma, openvdb::Vec3d(12), openvdb::Coord(24));
     density->setTransform(openvdb::math::Transform::createFrustumTransform(
         openvdb::BBoxd(openvdb::Vec3d(0), openvdb::Vec3d(24)), 0.5, 10.0, 1.0));
     EXPECT_THROW(volume::buildNormalGrid(*density), Error);

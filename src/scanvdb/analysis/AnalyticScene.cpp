@@ -12,8 +12,6 @@ namespace scanvdb::analysis {
 using openvdb::Coord;
 using openvdb::Vec3d;
 
-namespace {
-
 openvdb::math::Transform::Ptr
 scaleTranslate(const Vec3d& voxel, const Vec3d& origin)
 {
@@ -36,6 +34,31 @@ gaussianBlob(const Vec3d& centre, double sigma, double iso)
     };
     return f;
 }
+
+AnalyticField
+marschnerLobb()
+{
+    constexpr double alpha = 0.25, fM = 6.0, norm = 1.0 / (2.0 * (1.0 + alpha));
+    AnalyticField f;
+    f.iso = 0.5;
+    f.value = [=](const Vec3d& w) {
+        const double r = std::sqrt(w.x() * w.x() + w.y() * w.y());
+        const double rho = std::cos(2.0 * M_PI * fM * std::cos(M_PI * r / 2.0));
+        return (1.0 - std::sin(M_PI * w.z() / 2.0) + alpha * (1.0 + rho)) * norm;
+    };
+    f.gradient = [=](const Vec3d& w) {
+        const double r = std::sqrt(w.x() * w.x() + w.y() * w.y());
+        // d rho / dr divided by r, finite at r = 0 (sin(pi r / 2) / r -> pi / 2).
+        const double sinc = r > 1e-12 ? std::sin(M_PI * r / 2.0) / r : M_PI / 2.0;
+        const double drdr = std::sin(2.0 * M_PI * fM * std::cos(M_PI * r / 2.0)) * 2.0 * M_PI *
+                            fM * (M_PI / 2.0) * sinc;
+        return Vec3d(alpha * drdr * w.x() * norm, alpha * drdr * w.y() * norm,
+                     -(M_PI / 2.0) * std::cos(M_PI * w.z() / 2.0) * norm);
+    };
+    return f;
+}
+
+namespace {
 
 /// Grid cells of [0, dims-1] in world space, shrunk by @a margin voxels of @a voxel.
 openvdb::BBoxd
@@ -64,18 +87,53 @@ finish(std::string name, std::string description, AnalyticField truth, const Coo
 } // namespace
 
 openvdb::FloatGrid::Ptr
-sampleField(const AnalyticField& field, const Coord& dims, openvdb::math::Transform::Ptr xform)
+sampleField(const std::function<double(const Vec3d&)>& value, const Coord& dims,
+            openvdb::math::Transform::Ptr xform, float background)
 {
-    auto grid = openvdb::FloatGrid::create(0.f);
+    auto grid = openvdb::FloatGrid::create(background);
     grid->setTransform(xform);
     auto acc = grid->getAccessor();
     for (int i = 0; i < dims.x(); ++i)
         for (int j = 0; j < dims.y(); ++j)
             for (int k = 0; k < dims.z(); ++k) {
                 const Coord ijk(i, j, k);
-                acc.setValueOn(ijk, float(field.value(xform->indexToWorld(ijk))));
+                acc.setValueOn(ijk, float(value(xform->indexToWorld(ijk))));
             }
     return grid;
+}
+
+openvdb::FloatGrid::Ptr
+sampleField(const AnalyticField& field, const Coord& dims, openvdb::math::Transform::Ptr xform)
+{
+    return sampleField(field.value, dims, std::move(xform));
+}
+
+double
+gaussianBlobSigmaWorld(double sigmaVoxels, const Vec3d& voxelSize)
+{
+    return sigmaVoxels * std::min({voxelSize.x(), voxelSize.y(), voxelSize.z()});
+}
+
+double
+gaussianBlobRadius(double sigmaVoxels, float iso, const Vec3d& voxelSize)
+{
+    return gaussianBlobSigmaWorld(sigmaVoxels, voxelSize) * std::sqrt(-2.0 * std::log(double(iso)));
+}
+
+Vec3d
+gaussianBlobCentre(const Vec3d& centreIndex, const Vec3d& voxelSize, const Vec3d& origin)
+{
+    return scaleTranslate(voxelSize, origin)->indexToWorld(centreIndex);
+}
+
+openvdb::FloatGrid::Ptr
+makeGaussianBlob(double sigmaVoxels, const Vec3d& centreIndex, const Coord& dims,
+                 const Vec3d& voxelSize, const Vec3d& origin)
+{
+    auto xform = scaleTranslate(voxelSize, origin);
+    const AnalyticField blob = gaussianBlob(xform->indexToWorld(centreIndex),
+                                            gaussianBlobSigmaWorld(sigmaVoxels, voxelSize), 0.5);
+    return sampleField(blob, dims, xform);
 }
 
 AnalyticScene
@@ -133,27 +191,10 @@ makeTorus()
 AnalyticScene
 makeMarschnerLobb(int n)
 {
-    constexpr double alpha = 0.25, fM = 6.0, norm = 1.0 / (2.0 * (1.0 + alpha));
-    AnalyticField f;
-    f.iso = 0.5;
-    f.value = [=](const Vec3d& w) {
-        const double r = std::sqrt(w.x() * w.x() + w.y() * w.y());
-        const double rho = std::cos(2.0 * M_PI * fM * std::cos(M_PI * r / 2.0));
-        return (1.0 - std::sin(M_PI * w.z() / 2.0) + alpha * (1.0 + rho)) * norm;
-    };
-    f.gradient = [=](const Vec3d& w) {
-        const double r = std::sqrt(w.x() * w.x() + w.y() * w.y());
-        // d rho / dr divided by r, finite at r = 0 (sin(pi r / 2) / r -> pi / 2).
-        const double sinc = r > 1e-12 ? std::sin(M_PI * r / 2.0) / r : M_PI / 2.0;
-        const double drdr = std::sin(2.0 * M_PI * fM * std::cos(M_PI * r / 2.0)) * 2.0 * M_PI *
-                            fM * (M_PI / 2.0) * sinc;
-        return Vec3d(alpha * drdr * w.x() * norm, alpha * drdr * w.y() * norm,
-                     -(M_PI / 2.0) * std::cos(M_PI * w.z() / 2.0) * norm);
-    };
     const double h = 2.0 / double(n - 1);
     return finish("marschner-lobb",
                   "Marschner-Lobb f_M 6, alpha 0.25, " + std::to_string(n) + "^3, iso 0.5 (open)",
-                  f, Coord(n), scaleTranslate(Vec3d(h), Vec3d(-1)));
+                  marschnerLobb(), Coord(n), scaleTranslate(Vec3d(h), Vec3d(-1)));
 }
 
 AnalyticScene

@@ -62,10 +62,41 @@ AnalyticScene makeThinShell();
 /// All analytic scenes of the study, in table order.
 std::vector<AnalyticScene> standardScenes();
 
-/// Samples @a field at the voxel centres of the index box [0, dims-1] under @a xform (all
-/// active, background 0).
+/// world = origin + index * voxel (component-wise): the transform of every scene grid.
+openvdb::math::Transform::Ptr scaleTranslate(const openvdb::Vec3d& voxel,
+                                             const openvdb::Vec3d& origin = {0, 0, 0});
+
+/// exp(-|w - centre|^2 / 2 sigma^2) of the world point w, with its exact gradient; its
+/// iso-surface of value v is the world sphere of radius sigma * sqrt(-2 ln v).
+AnalyticField gaussianBlob(const openvdb::Vec3d& centre, double sigma, double iso);
+
+/// The Marschner-Lobb signal (f_M = 6, alpha = 0.25) on world [-1,1]^3, values in [0, 1],
+/// with its exact gradient, at iso 0.5.
+AnalyticField marschnerLobb();
+
+/// Samples @a value (a function of the WORLD position) at the voxel centres of the index box
+/// [0, dims-1] under @a xform: all those voxels active, the rest @a background.
+openvdb::FloatGrid::Ptr sampleField(const std::function<double(const openvdb::Vec3d&)>& value,
+                                    const openvdb::Coord& dims,
+                                    openvdb::math::Transform::Ptr xform, float background = 0.f);
+/// The same for an analytic field's value.
 openvdb::FloatGrid::Ptr sampleField(const AnalyticField& field, const openvdb::Coord& dims,
                                     openvdb::math::Transform::Ptr xform);
+
+/// A Gaussian blob on voxels of any shape, the fixture of the render and volume tests: sigma
+/// is @a sigmaVoxels times the smallest voxel edge, so the iso-surface of value v is the
+/// world sphere of radius gaussianBlobRadius() about gaussianBlobCentre(), whatever the voxel
+/// shape. Values lie in (0, 1]; the grid is dense over [0, dims-1], background 0.
+openvdb::FloatGrid::Ptr makeGaussianBlob(double sigmaVoxels, const openvdb::Vec3d& centreIndex,
+                                         const openvdb::Coord& dims,
+                                         const openvdb::Vec3d& voxelSize = {1, 1, 1},
+                                         const openvdb::Vec3d& origin = {0, 0, 0});
+double gaussianBlobSigmaWorld(double sigmaVoxels, const openvdb::Vec3d& voxelSize = {1, 1, 1});
+double gaussianBlobRadius(double sigmaVoxels, float iso,
+                          const openvdb::Vec3d& voxelSize = {1, 1, 1});
+openvdb::Vec3d gaussianBlobCentre(const openvdb::Vec3d& centreIndex,
+                                  const openvdb::Vec3d& voxelSize = {1, 1, 1},
+                                  const openvdb::Vec3d& origin = {0, 0, 0});
 
 /// Points on the true surface: random points of @a box moved onto f = iso by Newton steps
 /// along the gradient; points that do not converge to 1e-10 world units or leave the box are

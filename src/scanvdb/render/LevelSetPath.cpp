@@ -2,25 +2,17 @@
 /// @brief levelSetRebuild and LevelSetRayIntersector, kept in their own file: both are heavy
 /// to instantiate.
 
-#include "scanvdb/render/LevelSetPath.h"
+#include <scanvdb/render/LevelSetPath.h>
 
-#include "scanvdb/core/Error.h"
+#include <scanvdb/core/Error.h>
+#include <scanvdb/volume/LevelSetBuilder.h>
 
-#include <openvdb/tools/LevelSetRebuild.h>
 #include <openvdb/tools/RayIntersector.h>
 
 #include <cmath>
 #include <string>
 
 namespace scanvdb::render {
-
-namespace {
-
-/// A copy of @a grid with every value negated: levelSetRebuild treats values below the
-/// iso-value as inside, while in a density grid the dense side is above it.
-openvdb::FloatGrid::Ptr negated(const openvdb::FloatGrid& grid);
-
-} // namespace
 
 struct LevelSetPath::Impl {
     using Intersector = openvdb::tools::LevelSetRayIntersector<openvdb::FloatGrid>;
@@ -32,11 +24,12 @@ LevelSetPath::LevelSetPath(const VolumeScene& scene, float iso)
     : mScene(&scene)
     , mIso(iso)
 {
-    if (!scene.grid().hasUniformVoxels()) {
+    const openvdb::FloatGrid& grid = scene.grid();
+    if (grid.getGridClass() == openvdb::GRID_LEVEL_SET && !grid.hasUniformVoxels()) {
         throw ParameterError("levelSet",
-                             "the level-set path needs cubic voxels (OpenVDB's "
-                             "LevelSetRayIntersector refuses others); trace the density instead",
-                             scene.grid().getName());
+                             "a level set on non-cubic voxels cannot be traced (OpenVDB's "
+                             "LevelSetRayIntersector refuses them); trace the density instead",
+                             grid.getName());
     }
     build();
 }
@@ -83,17 +76,17 @@ LevelSetPath::build()
         }
         return;
     }
+    // The same level set `convert --levelset` writes (resampled to cubic voxels when the
+    // grid's are not); an iso-value outside the data needs no rebuild to come out empty.
     openvdb::FloatGrid::Ptr ls;
     if (!mScene->empty() && mIso > mScene->minValue() && mIso < mScene->maxValue()) {
-        try {
-            ls = openvdb::tools::levelSetRebuild(*negated(grid), -mIso, 3.f);
-        } catch (const std::exception& e) {
-            throw Error(grid.getName(), std::string("level-set rebuild failed: ") + e.what());
-        }
+        volume::LevelSetOptions options;
+        options.iso = mIso;
+        ls = volume::buildLevelSet(grid, options);
+    } else {
+        ls = openvdb::createLevelSet<openvdb::FloatGrid>(grid.voxelSize().x(), 3.0);
+        ls->setTransform(volume::levelSetTransform(grid.transform()));
     }
-    if (!ls) ls = openvdb::createLevelSet<openvdb::FloatGrid>(grid.voxelSize().x(), 3.0);
-    ls->setTransform(grid.transform().copy());
-    ls->setGridClass(openvdb::GRID_LEVEL_SET);
     mLevelSet = ls;
     if (!ls->empty()) {
         try {
@@ -131,26 +124,5 @@ LevelSetPath::intersect(const Ray& worldRay, openvdb::Vec3d* worldNormal)
     return result;
 }
 
-namespace {
-
-openvdb::FloatGrid::Ptr
-negated(const openvdb::FloatGrid& grid)
-{
-    auto out = openvdb::FloatGrid::create(-grid.background());
-    out->setTransform(grid.transform().copy());
-    auto acc = out->getAccessor();
-    for (auto it = grid.cbeginValueOn(); it; ++it) {
-        if (it.isVoxelValue()) {
-            acc.setValueOn(it.getCoord(), -*it);
-        } else {
-            openvdb::CoordBBox box;
-            it.getBoundingBox(box);
-            out->tree().fill(box, -*it, true);
-        }
-    }
-    return out;
-}
-
-} // namespace
 
 } // namespace scanvdb::render

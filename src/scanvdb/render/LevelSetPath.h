@@ -1,8 +1,8 @@
 #pragma once
 
 /// @file LevelSetPath.h
-/// @brief The --levelset comparison path: OpenVDB's own route to an iso-surface, a narrow-band
-/// level set rebuilt from the density grid (tools::levelSetRebuild) intersected with
+/// @brief The level-set comparison path: OpenVDB's own route to an iso-surface, the narrow-band
+/// level set of volume::buildLevelSet() (the one `convert --levelset` writes) intersected with
 /// tools::LevelSetRayIntersector, to compare against IsoIntersector.
 ///
 /// The level set is the one iso-dependent structure in the renderer: it is built per iso-value
@@ -11,8 +11,8 @@
 /// Threading: build one LevelSetPath, then copy it once per thread. Copies share the level set
 /// (read-only) and each owns its LevelSetRayIntersector (which holds accessors).
 
-#include "scanvdb/render/IsoIntersector.h"
-#include "scanvdb/render/VolumeScene.h"
+#include <scanvdb/render/IsoIntersector.h>
+#include <scanvdb/render/VolumeScene.h>
 
 #include <openvdb/math/Ray.h>
 #include <openvdb/openvdb.h>
@@ -27,10 +27,11 @@ class LevelSetPath {
 public:
     using Ray = openvdb::math::Ray<double>;
 
-    /// Throws scanvdb::Error when the voxels are not uniform (LevelSetRayIntersector refuses
-    /// them) or the rebuild fails. An iso-value outside the data gives an empty level set,
-    /// which every ray misses. A scene whose grid is itself a level set (class level set) is
-    /// traced as it is, at @a iso, which must then lie inside its narrow band (else Error).
+    /// Throws scanvdb::Error when the rebuild fails. An iso-value outside the data gives an
+    /// empty level set, which every ray misses. Non-cubic voxels are resampled to cubic ones
+    /// (see volume::levelSetTransform()). A scene whose grid is itself a level set (class
+    /// level set) is traced as it is, at @a iso, which must then lie inside its narrow band,
+    /// and on cubic voxels (LevelSetRayIntersector refuses others): else Error.
     LevelSetPath(const VolumeScene& scene, float iso);
     LevelSetPath(const LevelSetPath& other);
     LevelSetPath& operator=(const LevelSetPath&) = delete;

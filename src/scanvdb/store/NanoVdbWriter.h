@@ -12,7 +12,7 @@
 #include <filesystem>
 #include <vector>
 
-namespace scanvdb::output {
+namespace scanvdb::store {
 
 /// Writes each of @a grids (names, classes and transforms kept; full statistics and checksums
 /// computed) to @a path, uncompressed, through a temporary file. Throws scanvdb::Error naming
@@ -20,4 +20,4 @@ namespace scanvdb::output {
 void writeNanoVdb(const std::filesystem::path& path,
                   const std::vector<openvdb::FloatGrid::ConstPtr>& grids, bool overwrite);
 
-} // namespace scanvdb::output
+} // namespace scanvdb::store

@@ -1,4 +1,4 @@
-#include <scanvdb/volume/VdbFile.h>
+#include <scanvdb/store/VdbFile.h>
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/AtomicOutput.h>
@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <fstream>
 
-namespace scanvdb::volume {
+namespace scanvdb::store {
 
 namespace {
 
@@ -145,4 +145,4 @@ openvdb::FloatGrid::Ptr findFloatGrid(const openvdb::GridPtrVec& grids, const st
     throw Error(path.string(), "has no float grid (grids: " + held + ")");
 }
 
-} // namespace scanvdb::volume
+} // namespace scanvdb::store

@@ -1,7 +1,7 @@
 /// @file NanoVdbWriter.cpp
 /// @brief OpenToNanoVDB and NanoVDB's file writer, instantiated for float grids only.
 
-#include <scanvdb/output/NanoVdbWriter.h>
+#include <scanvdb/store/NanoVdbWriter.h>
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/AtomicOutput.h>
@@ -9,7 +9,7 @@
 #include <nanovdb/util/IO.h>
 #include <nanovdb/util/OpenToNanoVDB.h>
 
-namespace scanvdb::output {
+namespace scanvdb::store {
 
 void writeNanoVdb(const std::filesystem::path& path,
                   const std::vector<openvdb::FloatGrid::ConstPtr>& grids, bool overwrite)
@@ -30,4 +30,4 @@ void writeNanoVdb(const std::filesystem::path& path,
     out.commit();
 }
 
-} // namespace scanvdb::output
+} // namespace scanvdb::store

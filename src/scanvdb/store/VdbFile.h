@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-namespace scanvdb::volume {
+namespace scanvdb::store {
 
 enum class Compression { Blosc, Zip, None };
 
@@ -36,4 +36,4 @@ openvdb::GridPtrVec readVdb(const std::filesystem::path& path);
 openvdb::FloatGrid::Ptr findFloatGrid(const openvdb::GridPtrVec& grids, const std::string& name,
                                       const std::filesystem::path& path);
 
-} // namespace scanvdb::volume
+} // namespace scanvdb::store
