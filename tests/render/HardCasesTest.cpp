@@ -197,16 +197,36 @@ TEST_F(HardCasesTest, EmptyAndSingleVoxelGridsTerminate)
     for (std::size_t h : renderAll(single, persp, allSettings(2.f))) EXPECT_EQ(h, 0u);
 }
 
-TEST_F(HardCasesTest, NonFiniteVoxelsNeverReachThePicture)
+TEST_F(HardCasesTest, NonFiniteVoxelsAreRefusedNamingTheVoxel)
 {
-    auto bad = scanvdb::analysis::makeGaussianBlob(3, Vec3d(4), Coord(9));
-    auto a = bad->getAccessor();
-    a.setValueOn(Coord(4, 4, 4), std::numeric_limits<float>::quiet_NaN());
-    a.setValueOn(Coord(2, 4, 4), std::numeric_limits<float>::infinity());
-    a.setValueOn(Coord(6, 4, 4), -std::numeric_limits<float>::infinity());
-    a.setValueOn(Coord(4, 2, 5), std::numeric_limits<float>::quiet_NaN());
-    renderAll(bad, orbit(kBox, 16, 20, 15, Projection::Perspective), allSettings(0.5f));
-    renderAll(bad, orthoAlongY(Vec3d(4), 10, kBox), allSettings(0.5f));
+    // The renderer's one NaN policy: no non-finite value reaches a kernel, so the scene
+    // refuses the grid and names the first bad voxel (leaf order) or the background.
+    struct Case {
+        Coord ijk;
+        float value;
+        const char* expect;
+    };
+    for (const Case& c : {Case{Coord(4, 4, 4), std::numeric_limits<float>::quiet_NaN(), "NaN"},
+                          Case{Coord(2, 4, 4), std::numeric_limits<float>::infinity(), "Inf"},
+                          Case{Coord(6, 4, 5), -std::numeric_limits<float>::infinity(), "Inf"}}) {
+        auto bad = scanvdb::analysis::makeGaussianBlob(3, Vec3d(4), Coord(9));
+        bad->getAccessor().setValueOn(c.ijk, c.value);
+        try {
+            VolumeScene scene(bad);
+            ADD_FAILURE() << "accepted a grid holding " << c.expect;
+        } catch (const scanvdb::Error& e) {
+            const std::string what = e.what();
+            EXPECT_NE(what.find(c.expect), std::string::npos) << what;
+            const std::string at = "(" + std::to_string(c.ijk.x()) + ", " +
+                                   std::to_string(c.ijk.y()) + ", " + std::to_string(c.ijk.z()) + ")";
+            EXPECT_NE(what.find(at), std::string::npos) << what;
+        }
+    }
+    auto tile = openvdb::FloatGrid::create(0.f);
+    tile->tree().addTile(1, Coord(0), std::numeric_limits<float>::quiet_NaN(), true);
+    EXPECT_THROW(VolumeScene{tile}, scanvdb::Error);
+    EXPECT_THROW(VolumeScene{openvdb::FloatGrid::create(std::numeric_limits<float>::infinity())},
+                 scanvdb::Error);
 }
 
 TEST_F(HardCasesTest, GrazingRaysAtTheSilhouetteCoverTheDisc)

@@ -350,12 +350,8 @@ TEST_F(IsoIntersectorTest, HardCasesTerminateWithoutNaN)
     toSingle.emplace_back(Vec3d(3, 3, -1e30), Vec3d(0, 0, 1));
     toSingle.emplace_back(Vec3d(3, 3, 3), Vec3d(0, 0, 1));   // starts inside
     EXPECT_GT(check(single, 0.5f, toSingle), 0);
-    // NaN and Inf voxels read as below iso.
-    auto bad = openvdb::FloatGrid::create(0.f);
-    bad->fill(openvdb::CoordBBox(Coord(0), Coord(7)), std::numeric_limits<float>::quiet_NaN(), true);
-    bad->tree().setValueOn(Coord(4, 3, 4), std::numeric_limits<float>::infinity());
-    bad->tree().setValueOn(Coord(3, 3, 4), 1.f);
-    check(bad, 0.5f, axisRays);
+    // NaN and Inf voxels never reach the intersector: the scene refuses them
+    // (HardCasesTest.NonFiniteVoxelsAreRefusedNamingTheVoxel).
     // Camera inside the surface: hit at its start, flagged.
     {
         auto blob = scanvdb::analysis::makeGaussianBlob(6, Vec3d(16), Coord(33));

@@ -2,9 +2,9 @@
 /// @brief Trilinear, Catmull-Rom and cubic B-spline reconstruction, their analytic gradients,
 /// and the B-spline prefilter.
 
-#include "scanvdb/render/Filter.h"
+#include <scanvdb/render/Filter.h>
 
-#include "scanvdb/core/Error.h"
+#include <scanvdb/render/Kernels.h>
 
 #include <algorithm>
 #include <cmath>
@@ -14,16 +14,12 @@ namespace scanvdb::render {
 
 namespace {
 
-/// Cubic weights of the four samples at offsets -1, 0, 1, 2 around fraction @a t, and their
-/// derivatives with respect to t.
-void catmullRomWeights(double t, double w[4], double dw[4]);
-void bsplineWeights(double t, double w[4], double dw[4]);
-
-/// Tensor-product evaluation of an n^3 block (n = 2 or 4) with per-axis weights; returns the
-/// value and, if @a grad is given, the gradient from the derivative weights.
-double tensorProduct(const float* block, int n, const double* wx, const double* wy,
-                     const double* wz, const double* dwx, const double* dwy, const double* dwz,
-                     openvdb::Vec3d* grad);
+using kernels::bsplineWeights;
+using kernels::catmullRomWeights;
+using kernels::kLeafDim;
+using kernels::kStrideX;
+using kernels::kStrideY;
+using kernels::tensorProduct;
 
 /// One axis of Unser's recursive cubic B-spline prefilter over @a count samples spaced by
 /// @a stride, assuming zero beyond both ends (the caller subtracts the background first).
@@ -44,13 +40,14 @@ filterApron(FilterKind kind)
 void
 loadBlock(const FloatAccessor& acc, const openvdb::Coord& base, int n, float* out)
 {
-    const int lx = base.x() & 7, ly = base.y() & 7, lz = base.z() & 7;
-    if (lx + n <= 8 && ly + n <= 8 && lz + n <= 8) {
+    using kernels::inLeaf;
+    if (inLeaf(base.x()) + n <= kLeafDim && inLeaf(base.y()) + n <= kLeafDim &&
+        inLeaf(base.z()) + n <= kLeafDim) {
         if (const auto* leaf = acc.probeConstLeaf(base)) {
-            const float* data = leaf->buffer().data();
+            const float* corner = leaf->buffer().data() + kernels::leafOffset(base);
             for (int i = 0; i < n; ++i) {
                 for (int j = 0; j < n; ++j) {
-                    const float* row = data + ((lx + i) << 6) + ((ly + j) << 3) + lz;
+                    const float* row = corner + i * kStrideX + j * kStrideY;
                     for (int k = 0; k < n; ++k) *out++ = row[k];
                 }
             }
@@ -60,18 +57,17 @@ loadBlock(const FloatAccessor& acc, const openvdb::Coord& base, int n, float* ou
     // Piece by piece, one per 8^3 leaf region the block overlaps: one probe per piece, and a
     // region without a leaf is one tile or background value throughout.
     for (int x0 = 0; x0 < n;) {
-        const int px = base.x() + x0, nx = std::min(n - x0, 8 - (px & 7));
+        const int px = base.x() + x0, nx = std::min(n - x0, kLeafDim - inLeaf(px));
         for (int y0 = 0; y0 < n;) {
-            const int py = base.y() + y0, ny = std::min(n - y0, 8 - (py & 7));
+            const int py = base.y() + y0, ny = std::min(n - y0, kLeafDim - inLeaf(py));
             for (int z0 = 0; z0 < n;) {
-                const int pz = base.z() + z0, nz = std::min(n - z0, 8 - (pz & 7));
+                const int pz = base.z() + z0, nz = std::min(n - z0, kLeafDim - inLeaf(pz));
                 const openvdb::Coord corner(px, py, pz);
                 if (const auto* leaf = acc.probeConstLeaf(corner)) {
-                    const float* data = leaf->buffer().data();
+                    const float* first = leaf->buffer().data() + kernels::leafOffset(corner);
                     for (int i = 0; i < nx; ++i)
                         for (int j = 0; j < ny; ++j) {
-                            const float* row =
-                                data + (((px & 7) + i) << 6) + (((py & 7) + j) << 3) + (pz & 7);
+                            const float* row = first + i * kStrideX + j * kStrideY;
                             float* dst = out + ((x0 + i) * n + y0 + j) * n + z0;
                             for (int k = 0; k < nz; ++k) dst[k] = row[k];
                         }
@@ -100,11 +96,7 @@ sampleValue(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p)
 float
 sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t)
 {
-    if (kind == FilterKind::Linear) {
-        const double wx[2] = {1.0 - t.x(), t.x()}, wy[2] = {1.0 - t.y(), t.y()},
-                     wz[2] = {1.0 - t.z(), t.z()};
-        return float(tensorProduct(block, 2, wx, wy, wz, nullptr, nullptr, nullptr, nullptr));
-    }
+    if (kind == FilterKind::Linear) return float(kernels::trilinear(block, t.x(), t.y(), t.z()));
     double wx[4], wy[4], wz[4], dw[4];
     auto weights = kind == FilterKind::CatmullRom ? catmullRomWeights : bsplineWeights;
     weights(t.x(), wx, dw);
@@ -144,8 +136,7 @@ prefilterBSpline(const openvdb::FloatGrid& grid)
         for (size_t j = 0; j < ny; ++j) {
             for (size_t k = 0; k < nz; ++k) {
                 const openvdb::Coord ijk = box.min() + openvdb::Coord(int(i), int(j), int(k));
-                const float v = acc.getValue(ijk);
-                data[index(i, j, k)] = std::isfinite(v) ? v - background : 0.f;
+                data[index(i, j, k)] = acc.getValue(ijk) - background;
             }
         }
     }
@@ -169,65 +160,6 @@ prefilterBSpline(const openvdb::FloatGrid& grid)
 }
 
 namespace {
-
-void
-catmullRomWeights(double t, double w[4], double dw[4])
-{
-    const double t2 = t * t, t3 = t2 * t;
-    w[0] = 0.5 * (-t3 + 2.0 * t2 - t);
-    w[1] = 0.5 * (3.0 * t3 - 5.0 * t2 + 2.0);
-    w[2] = 0.5 * (-3.0 * t3 + 4.0 * t2 + t);
-    w[3] = 0.5 * (t3 - t2);
-    dw[0] = 0.5 * (-3.0 * t2 + 4.0 * t - 1.0);
-    dw[1] = 0.5 * (9.0 * t2 - 10.0 * t);
-    dw[2] = 0.5 * (-9.0 * t2 + 8.0 * t + 1.0);
-    dw[3] = 0.5 * (3.0 * t2 - 2.0 * t);
-}
-
-void
-bsplineWeights(double t, double w[4], double dw[4])
-{
-    const double s = 1.0 - t, t2 = t * t, t3 = t2 * t;
-    w[0] = s * s * s / 6.0;
-    w[1] = (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0;
-    w[2] = (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0;
-    w[3] = t3 / 6.0;
-    dw[0] = -0.5 * s * s;
-    dw[1] = 1.5 * t2 - 2.0 * t;
-    dw[2] = -1.5 * t2 + t + 0.5;
-    dw[3] = 0.5 * t2;
-}
-
-double
-tensorProduct(const float* block, int n, const double* wx, const double* wy, const double* wz,
-              const double* dwx, const double* dwy, const double* dwz, openvdb::Vec3d* grad)
-{
-    double value = 0.0, gx = 0.0, gy = 0.0, gz = 0.0;
-    for (int i = 0; i < n; ++i) {
-        double sv = 0.0, sdz = 0.0, sdy = 0.0;
-        for (int j = 0; j < n; ++j) {
-            const float* row = block + (i * n + j) * n;
-            double r = 0.0, rd = 0.0;
-            for (int k = 0; k < n; ++k) {
-                r += wz[k] * row[k];
-                if (grad) rd += dwz[k] * row[k];
-            }
-            sv += wy[j] * r;
-            if (grad) {
-                sdy += dwy[j] * r;
-                sdz += wy[j] * rd;
-            }
-        }
-        value += wx[i] * sv;
-        if (grad) {
-            gx += dwx[i] * sv;
-            gy += wx[i] * sdy;
-            gz += wx[i] * sdz;
-        }
-    }
-    if (grad) *grad = openvdb::Vec3d(gx, gy, gz);
-    return value;
-}
 
 void
 prefilterLine(float* data, size_t count, size_t stride)
@@ -257,6 +189,7 @@ evaluate(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p, ope
     if (kind == FilterKind::Linear) {
         float block[8];
         loadBlock(acc, cell, 2, block);
+        if (!grad) return kernels::trilinear(block, t.x(), t.y(), t.z());
         const double wx[2] = {1.0 - t.x(), t.x()}, wy[2] = {1.0 - t.y(), t.y()},
                      wz[2] = {1.0 - t.z(), t.z()}, d[2] = {-1.0, 1.0};
         return tensorProduct(block, 2, wx, wy, wz, d, d, d, grad);

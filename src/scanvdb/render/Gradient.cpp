@@ -2,7 +2,9 @@
 /// @brief Gradient operators for normals: OpenVDB's ISGradient stencils, analytic filter
 /// gradients, a precomputed gradient grid and the report's hand-written differences.
 
-#include "scanvdb/render/Gradient.h"
+#include <scanvdb/render/Gradient.h>
+
+#include <scanvdb/render/Kernels.h>
 
 #include "scanvdb/core/Error.h"
 
@@ -14,9 +16,6 @@
 namespace scanvdb::render {
 
 namespace {
-
-/// Catmull-Rom weights at offsets -1, 0, 1, 2 around fraction @a t.
-void catmullRomWeights(double t, double w[4]);
 
 /// CD2 gradients at the 4^3 grid points around the cell of @a block (the 6^3 voxels from the
 /// cell - (2,2,2)), interpolated with the Catmull-Rom weights @a wx, @a wy, @a wz: the same
@@ -98,16 +97,14 @@ GradientSampler::normal(const openvdb::Vec3d& p)
             }
         } else {
             double wx[4], wy[4], wz[4];
-            catmullRomWeights(t.x(), wx);
-            catmullRomWeights(t.y(), wy);
-            catmullRomWeights(t.z(), wz);
-            bool fast = false;
-            if (mSettings.kind == GradientKind::CD2) {
+            kernels::catmullRomWeights(t.x(), wx);
+            kernels::catmullRomWeights(t.y(), wy);
+            kernels::catmullRomWeights(t.z(), wz);
+            const bool fast = mSettings.kind == GradientKind::CD2;
+            if (fast) {
                 float block[216];
                 loadBlock(mAcc, cell.offsetBy(-2), 6, block);
-                // Non-finite voxels take the per-point path, whose zero weights skip them.
-                fast = std::all_of(block, block + 216, [](float v) { return std::isfinite(v); });
-                if (fast) g = cd2CatmullRom(block, wx, wy, wz);
+                g = cd2CatmullRom(block, wx, wy, wz);
             }
             for (int i = 0; i < 4 && !fast; ++i)
                 for (int j = 0; j < 4; ++j)
@@ -135,16 +132,6 @@ GradientSampler::normal(const openvdb::Vec3d& p)
 }
 
 namespace {
-
-void
-catmullRomWeights(double t, double w[4])
-{
-    const double t2 = t * t, t3 = t2 * t;
-    w[0] = 0.5 * (-t3 + 2.0 * t2 - t);
-    w[1] = 0.5 * (3.0 * t3 - 5.0 * t2 + 2.0);
-    w[2] = 0.5 * (-3.0 * t3 + 4.0 * t2 + t);
-    w[3] = 0.5 * (t3 - t2);
-}
 
 openvdb::Vec3d
 cd2CatmullRom(const float* block, const double wx[4], const double wy[4], const double wz[4])

@@ -1,7 +1,9 @@
 /// @file IsoIntersector.cpp
 /// @brief Space-skipping march, exact trilinear cell walk and bracketed refinement.
 
-#include "scanvdb/render/IsoIntersector.h"
+#include <scanvdb/render/IsoIntersector.h>
+
+#include <scanvdb/render/Kernels.h>
 
 #include "scanvdb/core/Error.h"
 
@@ -15,10 +17,6 @@ namespace scanvdb::render {
 namespace {
 
 constexpr double Inf = std::numeric_limits<double>::infinity();
-
-/// Non-finite values read as far below any iso-value, so they never start a surface and
-/// never turn into NaN in an interpolation.
-inline float finiteOrLow(float v) { return std::isfinite(v) ? v : -FLT_MAX; }
 
 /// First root in [x0, x1] of a function increasing through zero there (g(x0) < 0 <= g(x1)),
 /// by the Illinois variant of regula falsi, to an absolute tolerance @a tol.
@@ -150,9 +148,9 @@ IsoIntersector::sample(FilterKind kind, const openvdb::Vec3d& p)
 {
     ++mCount;
     switch (kind) {
-    case FilterKind::Linear: return finiteOrLow(sampleLinear(p));
-    case FilterKind::CatmullRom: return finiteOrLow(sampleCubic(kind, mAcc, p));
-    case FilterKind::BSpline: return finiteOrLow(sampleCubic(kind, *mCoeffAcc, p));
+    case FilterKind::Linear: return sampleLinear(p);
+    case FilterKind::CatmullRom: return sampleCubic(kind, mAcc, p);
+    case FilterKind::BSpline: return sampleCubic(kind, *mCoeffAcc, p);
     }
     return -FLT_MAX;
 }
@@ -163,33 +161,30 @@ IsoIntersector::sampleLinear(const openvdb::Vec3d& p)
     const double fx = std::floor(p.x()), fy = std::floor(p.y()), fz = std::floor(p.z());
     const openvdb::Coord c{int(fx), int(fy), int(fz)};
     const double u = p.x() - fx, v = p.y() - fy, w = p.z() - fz;
+    using namespace kernels;
     float b[8];
-    const int lx = c.x() & 7, ly = c.y() & 7, lz = c.z() & 7;
-    const openvdb::Coord leafOrigin(c.x() & ~7, c.y() & ~7, c.z() & ~7);
-    if (leafOrigin != mLeafOrigin) {
+    const openvdb::Coord origin = leafOrigin(c);
+    if (origin != mLeafOrigin) {
         const auto* leaf = mAcc.probeConstLeaf(c);
-        mLeafOrigin = leafOrigin;
+        mLeafOrigin = origin;
         mLeafData = leaf ? leaf->buffer().data() : nullptr;
     }
-    if (mLeafData && lx < 7 && ly < 7 && lz < 7) {
+    const int last = kLeafDim - 1;
+    if (mLeafData && inLeaf(c.x()) < last && inLeaf(c.y()) < last && inLeaf(c.z()) < last) {
         // The 2^3 corners lie in the cached leaf: read them straight from its buffer.
-        const float* q = mLeafData + (lx << 6) + (ly << 3) + lz;
+        const float* q = mLeafData + leafOffset(c);
         b[0] = q[0];
         b[1] = q[1];
-        b[2] = q[8];
-        b[3] = q[9];
-        b[4] = q[64];
-        b[5] = q[65];
-        b[6] = q[72];
-        b[7] = q[73];
+        b[2] = q[kStrideY];
+        b[3] = q[kStrideY + 1];
+        b[4] = q[kStrideX];
+        b[5] = q[kStrideX + 1];
+        b[6] = q[kStrideX + kStrideY];
+        b[7] = q[kStrideX + kStrideY + 1];
     } else {
         loadBlock(mAcc, c, 2, b);
     }
-    for (float& x : b) x = finiteOrLow(x);
-    const double x00 = b[0] + (b[4] - b[0]) * u, x01 = b[1] + (b[5] - b[1]) * u;
-    const double x10 = b[2] + (b[6] - b[2]) * u, x11 = b[3] + (b[7] - b[3]) * u;
-    const double y0 = x00 + (x10 - x00) * v, y1 = x01 + (x11 - x01) * v;
-    return float(y0 + (y1 - y0) * w);
+    return float(trilinear(b, u, v, w));
 }
 
 float
@@ -326,7 +321,7 @@ IsoIntersector::cellRoot(const IndexRay& ray, const openvdb::Coord& cell, double
     loadBlock(mAcc, cell, 2, b);
     double c[8], lo = Inf, hi = -Inf;
     for (int i = 0; i < 8; ++i) {
-        c[i] = double(finiteOrLow(b[i])) - iso;
+        c[i] = double(b[i]) - iso;
         lo = std::min(lo, c[i]);
         hi = std::max(hi, c[i]);
     }

@@ -2,7 +2,6 @@
 
 #include <scanvdb/core/Error.h>
 
-#include <openvdb/tools/Interpolation.h>
 
 #include <tbb/blocked_range2d.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -188,7 +187,7 @@ PixelSample shadeMarch(const VolumeScene& scene, const openvdb::FloatGrid::Const
     float maxV = -std::numeric_limits<float>::max();
     for (int k = 0; k < n; ++k) {
         const openvdb::Vec3d p = indexRay(t0 + (k + 0.5) * dt);
-        const float v = openvdb::tools::BoxSampler::sample(acc, p);
+        const float v = sampleValue(FilterKind::Linear, acc, p);
         sum += double(v);
         maxV = std::max(maxV, v);
     }

@@ -1,10 +1,10 @@
 /// @file VolumeScene.cpp
 /// @brief Bounds, value ranges and the lazily built B-spline companion of a VolumeScene.
 
-#include "scanvdb/render/VolumeScene.h"
+#include <scanvdb/render/VolumeScene.h>
 
-#include "scanvdb/core/Error.h"
-#include "scanvdb/render/Filter.h"
+#include <scanvdb/core/Error.h>
+#include <scanvdb/render/Filter.h>
 
 #include <openvdb/tools/Morphology.h>
 
@@ -19,9 +19,12 @@ namespace scanvdb::render {
 
 namespace {
 
-/// Widens @a r by @a v; a non-finite value widens it to -FLT_MAX, since the samplers read
-/// non-finite values as "far below any iso-value".
+/// Widens @a r by @a v.
 void include(VolumeScene::Range& r, float v);
+
+/// Throws scanvdb::Error naming the grid and @a ijk unless @a v is finite: the renderer's one
+/// NaN policy (render/Kernels.h) is that no non-finite value reaches a kernel.
+void requireFinite(const openvdb::FloatGrid& grid, float v, const openvdb::Coord& ijk);
 
 /// Range of one 8^3 block: its leaf's 512 values, or the tile/background value covering it.
 VolumeScene::Range rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc,
@@ -45,19 +48,25 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid)
     }
     const openvdb::FloatTree& tree = mGrid->tree();
     const float background = mGrid->background();
+    if (!std::isfinite(background))
+        throw Error(mGrid->getName(), "the background value is not finite (NaN or Inf)");
     mOutside = Range{background, background};
-    mMin = mMax = std::isfinite(background) ? background : 0.f;
+    mMin = mMax = background;
     {
         Range r{mMin, mMax};
         for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
             const float* data = leaf->buffer().data();
             for (openvdb::Index i = 0; i < openvdb::FloatTree::LeafNodeType::SIZE; ++i) {
+                requireFinite(*mGrid, data[i], leaf->offsetToGlobalCoord(i));
                 include(r, data[i]);
             }
         }
         auto tile = tree.cbeginValueAll();
         tile.setMaxDepth(openvdb::FloatTree::ValueAllCIter::LEAF_DEPTH - 1);
-        for (; tile; ++tile) include(r, *tile);
+        for (; tile; ++tile) {
+            requireFinite(*mGrid, *tile, tile.getCoord());
+            include(r, *tile);
+        }
         mMin = r.min;
         mMax = r.max;
     }
@@ -164,12 +173,19 @@ namespace {
 void
 include(VolumeScene::Range& r, float v)
 {
-    if (!std::isfinite(v)) {
-        r.min = -FLT_MAX;
-        return;
-    }
     r.min = std::min(r.min, v);
     r.max = std::max(r.max, v);
+}
+
+void
+requireFinite(const openvdb::FloatGrid& grid, float v, const openvdb::Coord& ijk)
+{
+    if (std::isfinite(v)) return;
+    throw Error(grid.getName(), std::string("holds a non-finite value (") +
+                                    (std::isnan(v) ? "NaN" : "Inf") + ") at voxel (" +
+                                    std::to_string(ijk.x()) + ", " + std::to_string(ijk.y()) +
+                                    ", " + std::to_string(ijk.z()) +
+                                    "): nothing can be rendered from it");
 }
 
 VolumeScene::Range

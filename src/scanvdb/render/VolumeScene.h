@@ -27,8 +27,10 @@ public:
     struct Range { float min, max; };
 
     /// Builds the bounds, the value range and the block ranges. An empty grid is allowed (it
-    /// renders empty). Throws scanvdb::Error for a non-affine (e.g. frustum) transform: rays
-    /// are mapped to index space as straight lines.
+    /// renders empty). Throws scanvdb::Error for a non-affine (e.g. frustum) transform (rays
+    /// are mapped to index space as straight lines), and for a grid holding a NaN or Inf
+    /// anywhere (voxel, tile or background), naming the first voxel: the renderer's one NaN
+    /// policy is that no non-finite value reaches its kernels (render/Kernels.h).
     explicit VolumeScene(openvdb::FloatGrid::ConstPtr grid);
     ~VolumeScene();
     VolumeScene(const VolumeScene&) = delete;
