@@ -23,6 +23,7 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 set(SCANVDB_WARNINGS -Wall -Wextra)
 
@@ -30,10 +31,22 @@ configure_file(src/scanvdb/core/Version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/scanvdb/core/Version.h @ONLY)
 
 file(GLOB_RECURSE SCANVDB_SOURCES CONFIGURE_DEPENDS src/scanvdb/*.cpp)
-add_library(scanvdb_lib STATIC ${SCANVDB_SOURCES})
+# The viewer's page is compiled in from its files (src/scanvdb/view/page/), rebuilt when one
+# of them changes.
+file(GLOB SCANVDB_PAGE_FILES CONFIGURE_DEPENDS src/scanvdb/view/page/*)
+set(SCANVDB_PAGE_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/generated/scanvdb/view/PageAssets.cpp)
+add_custom_command(
+  OUTPUT ${SCANVDB_PAGE_SOURCE}
+  COMMAND ${CMAKE_COMMAND} -DPAGE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/src/scanvdb/view/page
+          -DOUTPUT=${SCANVDB_PAGE_SOURCE} -P ${CMAKE_CURRENT_SOURCE_DIR}/src/scanvdb/view/EmbedPage.cmake
+  DEPENDS ${SCANVDB_PAGE_FILES} src/scanvdb/view/EmbedPage.cmake
+  COMMENT "Embedding the viewer page"
+  VERBATIM)
+add_library(scanvdb_lib STATIC ${SCANVDB_SOURCES} ${SCANVDB_PAGE_SOURCE})
 target_include_directories(scanvdb_lib PUBLIC src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(scanvdb_lib PUBLIC OpenVDB::openvdb TBB::tbb PkgConfig::OIIO
                                          nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(scanvdb_lib PRIVATE PkgConfig::HTTPLIB)
 target_compile_options(scanvdb_lib PRIVATE ${SCANVDB_WARNINGS})
 set_target_properties(scanvdb_lib PROPERTIES OUTPUT_NAME scanvdb)
 

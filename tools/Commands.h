@@ -13,5 +13,6 @@ namespace scanvdb::cli {
 void addConvertCommand(CLI::App& app);
 void addInfoCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
+void addViewCommand(CLI::App& app);
 
 } // namespace scanvdb::cli

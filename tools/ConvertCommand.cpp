@@ -4,6 +4,7 @@
 #include "Commands.h"
 #include "OptionParsing.h"
 #include "Progress.h"
+#include "ScanInput.h"
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/Version.h>
@@ -29,21 +30,8 @@ namespace scanvdb::cli {
 
 namespace {
 
-struct ConvertOptions {
-    std::vector<std::string> inputs;
+struct ConvertOptions : ScanInputOptions {
     std::string output;
-    std::string tile, tiles;
-    int slices = 0, gutter = 0;
-    std::string channel = "auto";
-    std::string raw, rawType = "u8", endian = "little";
-    std::size_t headerBytes = 0;
-    std::string spacing = "1,1,1", origin = "0,0,0";
-    std::string scale, offset;
-    bool rawValues = false;
-    std::string threshold = "auto";
-    std::string isoRange;
-    int halo = 2;
-    std::string name = "density";
     std::string compression = "blosc";
     bool half = false;
     bool force = false;
@@ -91,69 +79,6 @@ std::string mebibytes(std::size_t bytes)
     char buf[32];
     std::snprintf(buf, sizeof(buf), "%.2f MiB", double(bytes) / (1024.0 * 1024.0));
     return buf;
-}
-
-io::SourceOptions sourceOptions(const ConvertOptions& o)
-{
-    io::SourceOptions s;
-    s.inputs = o.inputs;
-    s.channel = io::parseChannelChoice(o.channel);
-    if (!o.tile.empty()) std::tie(s.mosaic.tileWidth, s.mosaic.tileHeight) = parseSize(o.tile, "--tile");
-    if (!o.tiles.empty()) std::tie(s.mosaic.columns, s.mosaic.rows) = parseSize(o.tiles, "--tiles");
-    s.mosaic.slices = o.slices;
-    s.mosaic.gutter = o.gutter;
-    if ((o.slices > 0 || o.gutter > 0) && !s.isMosaic())
-        throw Error("--slices/--gutter", "only apply to a mosaic (give --tile or --tiles)");
-    if (!o.raw.empty()) {
-        const auto dims = parseNumbers<3>(o.raw, "--raw");
-        io::RawLayout layout;
-        int* d[3] = {&layout.nx, &layout.ny, &layout.nz};
-        for (int a = 0; a < 3; ++a) {
-            if (dims[a] < 1 || dims[a] > 1e6 || dims[a] != std::floor(dims[a]))
-                throw Error("--raw", "dimensions must be positive integers, got '" + o.raw + "'");
-            *d[a] = int(dims[a]);
-        }
-        layout.type = io::parseRawType(o.rawType);
-        layout.endian = io::parseEndian(o.endian);
-        layout.headerBytes = o.headerBytes;
-        s.raw = layout;
-    }
-    return s;
-}
-
-volume::BuildOptions buildOptions(const ConvertOptions& o, const io::VolumeInfo& info)
-{
-    volume::BuildOptions b;
-    b.gridName = o.name;
-    const auto sp = parseNumbers<3>(o.spacing, "--spacing");
-    const auto org = parseNumbers<3>(o.origin, "--origin");
-    b.spacing = openvdb::Vec3d(sp[0], sp[1], sp[2]);
-    b.origin = openvdb::Vec3d(org[0], org[1], org[2]);
-
-    const bool customMapping = o.rawValues || !o.scale.empty() || !o.offset.empty();
-    if (o.rawValues && (!o.scale.empty() || !o.offset.empty()))
-        throw Error("--raw-values", "excludes --scale and --offset");
-    b.mapping = o.rawValues ? volume::ValueMapping{} : volume::defaultMapping(info.type);
-    if (!o.scale.empty()) b.mapping.scale = parseNumber(o.scale, "--scale");
-    if (!o.offset.empty()) b.mapping.offset = parseNumber(o.offset, "--offset");
-    if (b.mapping.scale == 0.0) throw Error("--scale", "must not be zero");
-
-    if (!o.isoRange.empty()) {
-        if (o.threshold != "auto") throw Error("--iso-range", "excludes --threshold");
-        const auto r = parseNumbers<2>(o.isoRange, "--iso-range");
-        if (r[0] > r[1]) throw Error("--iso-range", "needs A <= B, got '" + o.isoRange + "'");
-        b.lower = float(r[0]);
-        b.upper = float(r[1]);
-    } else if (o.threshold == "auto") {
-        // Integer scans mapped to [0,1] (the default) drop values below 5% of full scale: the
-        // MRI sample's air noise (1-5 of 255) stays out. Physical units and float data have no
-        // safe universal cut, so they keep every voxel unless --threshold is given.
-        if (io::isIntegerType(info.type) && !customMapping) b.lower = 0.05f;
-    } else if (o.threshold != "none") {
-        b.lower = float(parseNumber(o.threshold, "--threshold"));
-    }
-    b.halo = o.halo;
-    return b;
 }
 
 void runConvert(const ConvertOptions& o)
@@ -281,34 +206,7 @@ void addConvertCommand(CLI::App& app)
     cmd->add_option("input", opt->inputs, "Mosaic image, slice directory, slice files, raw or .den file")
         ->required();
     cmd->add_option("-o,--output", opt->output, "Output .vdb file")->required();
-    auto* mosaic = cmd->add_option_group("mosaic", "Slice mosaic layout");
-    mosaic->add_option("--tile", opt->tile, "Tile size WxH in pixels");
-    mosaic->add_option("--tiles", opt->tiles, "Tile counts COLSxROWS");
-    mosaic->add_option("--slices", opt->slices, "Number of slices (a last row that is not full)")
-        ->check(CLI::PositiveNumber);
-    mosaic->add_option("--gutter", opt->gutter, "Pixels between adjacent tiles")
-        ->check(CLI::NonNegativeNumber);
-    cmd->add_option("--channel", opt->channel, "Channel of colour images: r, g, b, a or luma "
-                                               "(default: the gray channel, luma for RGB)")
-        ->check(CLI::IsMember({"auto", "r", "g", "b", "a", "luma"}));
-    auto* raw = cmd->add_option_group("raw", "Raw volume");
-    raw->add_option("--raw", opt->raw, "Raw volume dimensions X,Y,Z");
-    raw->add_option("--type", opt->rawType, "Raw sample type")
-        ->check(CLI::IsMember({"u8", "u16", "i16", "f32"}));
-    raw->add_option("--endian", opt->endian, "Raw byte order")->check(CLI::IsMember({"little", "big"}));
-    raw->add_option("--header-bytes", opt->headerBytes, "Bytes to skip before the samples");
-    cmd->add_option("--spacing", opt->spacing, "Voxel size SX,SY,SZ in world units (e.g. mm)");
-    cmd->add_option("--origin", opt->origin, "World position X,Y,Z of voxel (0,0,0)");
-    cmd->add_option("--scale", opt->scale, "value = stored * scale + offset (default: 1/type max for integers)");
-    cmd->add_option("--offset", opt->offset, "value = stored * scale + offset (default 0)");
-    cmd->add_flag("--raw-values", opt->rawValues, "Keep stored values (e.g. Hounsfield units)");
-    cmd->add_option("--threshold", opt->threshold,
-                    "Values below T become inactive (with a halo); 'none' keeps all; default "
-                    "'auto': 0.05 for integer scans mapped to [0,1], none otherwise");
-    cmd->add_option("--iso-range", opt->isoRange, "Keep only what iso-values in [A,B] need: A,B");
-    cmd->add_option("--halo", opt->halo, "Voxel rings kept around the band (see docs)")
-        ->check(CLI::Range(0, 8));
-    cmd->add_option("--name", opt->name, "Grid name")->capture_default_str();
+    addScanInputOptions(*cmd, *opt);
     cmd->add_option("--compression", opt->compression, "blosc, zip or none")
         ->check(CLI::IsMember({"blosc", "zip", "none"}))
         ->capture_default_str();

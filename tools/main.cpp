@@ -22,6 +22,7 @@ int main(int argc, char** argv)
     scanvdb::cli::addConvertCommand(app);
     scanvdb::cli::addInfoCommand(app);
     scanvdb::cli::addRenderCommand(app);
+    scanvdb::cli::addViewCommand(app);
 
     try {
         openvdb::initialize();

@@ -3,6 +3,7 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/AtomicOutput.h>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -228,6 +229,29 @@ void writeAnimation(const std::string& path, const std::vector<render::Film>& fr
     }
     if (!out->close()) fail(path, *out, "cannot finish writing");
     target.commit();
+}
+
+std::vector<unsigned char> encodeImage(const render::Film& film, MemoryFormat format,
+                                       int jpegQuality)
+{
+    const bool png = format == MemoryFormat::Png;
+    const char* name = png ? "frame.png" : "frame.jpg";
+    if (film.width() < 1 || film.height() < 1) throw Error(name, "empty image");
+    auto out = OIIO::ImageOutput::create(name);
+    if (!out) throw Error(name, "cannot create an image writer: " + OIIO::geterror());
+    if (!out->supports("ioproxy")) throw Error(name, "this OpenImageIO cannot encode to memory");
+    const int channels = png ? 4 : 3;
+    OIIO::ImageSpec spec(film.width(), film.height(), channels, OIIO::TypeDesc::UINT8);
+    if (png) spec.alpha_channel = 3;
+    spec.attribute("oiio:ColorSpace", "sRGB");
+    if (!png) spec.attribute("Compression", "jpeg:" + std::to_string(std::clamp(jpegQuality, 1, 100)));
+    std::vector<unsigned char> bytes;
+    OIIO::Filesystem::IOVecOutput proxy(bytes);
+    if (!out->set_ioproxy(&proxy) || !out->open(name, spec)) fail(name, *out, "cannot encode");
+    const std::vector<std::uint8_t> pixels = encodeBytes(film, channels);
+    if (!out->write_image(OIIO::TypeDesc::UINT8, pixels.data())) fail(name, *out, "cannot encode");
+    if (!out->close()) fail(name, *out, "cannot finish encoding");
+    return bytes;
 }
 
 } // namespace scanvdb::output

@@ -1,0 +1,166 @@
+"""`scanvdb view` in a real browser: headless Chromium driven by Selenium opens the page on
+the MRI head, presses u and d, drags, and checks the picture and the status line.
+
+It fails (never skips) when Chromium, its driver or Selenium is missing: scripts/setup.sh
+installs them. Everything runs on 127.0.0.1; every wait is bounded.
+
+Usage: view_browser.py SCANVDB MOSAIC WORKDIR [SCREENSHOT.png]
+"""
+
+import os
+import re
+import shutil
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from viewtest import Viewer, fail  # noqa: E402
+
+exe, mosaic, work = sys.argv[1], sys.argv[2], sys.argv[3]
+screenshot = sys.argv[4] if len(sys.argv) > 4 else None
+
+try:
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+    from selenium.webdriver.common.action_chains import ActionChains
+    from selenium.webdriver.common.by import By
+except ImportError as e:
+    fail("python3-selenium is missing (run scripts/setup.sh): %s" % e)
+for tool in ("/usr/bin/chromium", "/usr/bin/chromedriver"):
+    if not os.access(tool, os.X_OK):
+        fail("%s is missing (run scripts/setup.sh: chromium, chromium-driver)" % tool)
+
+# What the page draws, reduced to numbers in the page itself: the frame's pixel sum and the
+# number of pixels that are not black, from the decoded image.
+DIGEST_JS = """
+const img = document.getElementById('frame');
+const c = document.createElement('canvas');
+c.width = img.naturalWidth; c.height = img.naturalHeight;
+const g = c.getContext('2d');
+g.drawImage(img, 0, 0);
+const d = g.getImageData(0, 0, c.width, c.height).data;
+let sum = 0, lit = 0;
+for (let i = 0; i < d.length; i += 4) {
+  const s = d[i] + d[i + 1] + d[i + 2];
+  sum += s; if (s > 0) lit++;
+}
+return [c.width, c.height, sum, lit];
+"""
+
+
+def wait(driver, cond, what, timeout=60):
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        v = cond()
+        if v:
+            return v
+        time.sleep(0.05)
+    fail("timed out waiting for %s (status: %r)" % (what, status(driver)))
+
+
+def status(driver):
+    return driver.find_element(By.ID, "status").text
+
+
+def last(driver):
+    return driver.execute_script("return window.scanvdbView && window.scanvdbView.last")
+
+
+def settled_after(driver, seq):
+    """Waits for a full-size frame newer than @a seq with nothing pending; returns it."""
+    def ok():
+        l = last(driver)
+        return l if l and l["full"] and l["seq"] > seq else None
+    l = wait(driver, ok, "a full-size frame after seq %d" % seq)
+    time.sleep(0.4)  # a settle frame may still follow
+    return wait(driver, ok, "the settled frame")
+
+
+def field(text, name):
+    m = re.search(r"\b%s (-?[0-9.e+-]+)" % name, text)
+    if not m:
+        fail("no %r in the status line %r" % (name, text))
+    return float(m.group(1))
+
+
+AZ0, EL0, ISO0 = 180, 89, 0.15
+v = Viewer(exe, [mosaic, "--tile", "128x128", "--slices", "84"], cwd=work)
+profile = os.path.join(work, "chromium-profile")
+opts = webdriver.ChromeOptions()
+opts.binary_location = "/usr/bin/chromium"
+for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--user-data-dir=" + profile,
+          "--window-size=1100,760", "--disable-dev-shm-usage", "--no-first-run",
+          "--disable-background-networking", "--disable-extensions"):
+    opts.add_argument(a)
+driver = None
+try:
+    try:
+        driver = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
+    except Exception as e:  # noqa: BLE001
+        fail("cannot start headless Chromium: %s" % str(e).splitlines()[0])
+    driver.set_page_load_timeout(60)
+    driver.set_script_timeout(60)
+    # The head is stored in sagittal slices (world z runs left to right, the top of the head
+    # at -y): looking down z with azimuth 180 shows it in profile, upright.
+    driver.get(v.url + "#az=%g&el=%g&iso=%g" % (AZ0, EL0, ISO0))
+    first = settled_after(driver, 0)
+    s0 = status(driver)
+    d0 = driver.execute_script(DIGEST_JS)
+    if d0[0] != 512 or d0[3] < 0.05 * 512 * 512:
+        fail("the first frame shows too little of the head: %r" % d0)
+    for part in ("iso %g" % ISO0, "mode phong", "frame 512x512", "ms/frame", "Mrays/s"):
+        if part not in s0:
+            fail("status line %r lacks %r" % (s0, part))
+    step = field(s0, "step")
+    print("first frame:", s0)
+    if screenshot:
+        driver.save_screenshot(screenshot)
+        print("screenshot:", screenshot)
+
+    body = driver.find_element(By.TAG_NAME, "body")
+    body.send_keys("u")
+    after_u = settled_after(driver, first["seq"])
+    s1, d1 = status(driver), driver.execute_script(DIGEST_JS)
+    if abs(field(s1, "iso") - (ISO0 + step)) > 1e-6:
+        fail("u: iso %g, expected %g (%r)" % (field(s1, "iso"), ISO0 + step, s1))
+    if d1 == d0:
+        fail("u: the picture did not change")
+    body.send_keys("d")
+    after_d = settled_after(driver, after_u["seq"])
+    s2, d2 = status(driver), driver.execute_script(DIGEST_JS)
+    if abs(field(s2, "iso") - ISO0) > 1e-6:
+        fail("d: iso %g, expected %g" % (field(s2, "iso"), ISO0))
+    if d2 != d0:
+        fail("u then d did not give back the same picture: %r vs %r" % (d2, d0))
+
+    # Drag 100 pixels to the right in small moves: the azimuth falls by 0.4 degrees per pixel.
+    frames_before = driver.execute_script("return window.scanvdbView.frames")
+    t0 = time.time()
+    vp = driver.find_element(By.ID, "viewport")
+    chain = ActionChains(driver, duration=20).move_to_element(vp).click_and_hold()
+    for _ in range(25):
+        chain.move_by_offset(4, 0)
+    chain.release().perform()
+    drag_s = time.time() - t0
+    drag_frames = driver.execute_script("return window.scanvdbView.frames") - frames_before
+    after_drag = settled_after(driver, after_d["seq"])
+    s3, d3 = status(driver), driver.execute_script(DIGEST_JS)
+    if abs(field(s3, "az") - (AZ0 - 40)) > 1e-6:
+        fail("drag: azimuth %g, expected %g (%r)" % (field(s3, "az"), AZ0 - 40, s3))
+    if d3 == d0:
+        fail("drag: the picture did not change")
+    cmd = driver.find_element(By.ID, "command").get_attribute("value")
+    if "--azimuth %g" % (AZ0 - 40) not in cmd or "--iso %g" % ISO0 not in cmd:
+        fail("command box %r does not follow the view" % cmd)
+    print("after the drag:", s3)
+    print("drag: %d frames in %.2f s (%.1f frames/s, as the browser received them)" %
+          (drag_frames, drag_s, drag_frames / max(drag_s, 1e-6)))
+
+finally:
+    if driver:
+        driver.quit()
+    code = v.stop()
+    shutil.rmtree(profile, ignore_errors=True)
+if code != 0:
+    fail("scanvdb view exited %d after SIGTERM" % code)
+print("ok")

@@ -1,0 +1,127 @@
+"""Shared pieces of the `scanvdb view` tests: start and stop the server, fetch over HTTP on
+127.0.0.1, decode PNG frames. Standard library only."""
+
+import http.client
+import os
+import select
+import signal
+import struct
+import subprocess
+import sys
+import time
+import urllib.parse
+import zlib
+
+
+def fail(msg):
+    print("FAIL: " + msg, file=sys.stderr)
+    sys.exit(1)
+
+
+class Viewer:
+    """A running `scanvdb view`; its URL line is read with a bounded wait."""
+
+    def __init__(self, exe, args, cwd=None, timeout=120):
+        self.proc = subprocess.Popen([os.path.abspath(exe), "view"] + args, stdout=subprocess.PIPE,
+                                     stderr=subprocess.PIPE, cwd=cwd)
+        line = b""
+        deadline = time.time() + timeout
+        while not line.endswith(b"\n"):
+            left = deadline - time.time()
+            if left <= 0 or self.proc.poll() is not None:
+                err = self.proc.stderr.read().decode(errors="replace") if self.proc.poll() is not None else ""
+                self.proc.kill()
+                fail("scanvdb view printed no URL line (stderr: %s)" % err.strip())
+            r, _, _ = select.select([self.proc.stdout], [], [], min(left, 1.0))
+            if r:
+                c = os.read(self.proc.stdout.fileno(), 1)
+                if not c:
+                    continue
+                line += c
+        self.line = line.decode().strip()
+        prefix = "scanvdb view: "
+        if not self.line.startswith(prefix):
+            fail("unexpected first line %r" % self.line)
+        self.url = self.line[len(prefix):]
+        u = urllib.parse.urlsplit(self.url)
+        self.host, self.port = u.hostname, u.port
+        self.token = urllib.parse.parse_qs(u.query)["token"][0]
+        if self.host != "127.0.0.1":
+            fail("view listens on %s, not 127.0.0.1" % self.host)
+
+    def get(self, path, params=None, token=True, host=None, timeout=120):
+        """GET path?params; returns (status, headers dict, body bytes)."""
+        q = list(params.items()) if isinstance(params, dict) else list(params or [])
+        if token is True:
+            q.append(("token", self.token))
+        elif token:
+            q.append(("token", token))
+        full = path + ("?" + urllib.parse.urlencode(q) if q else "")
+        conn = http.client.HTTPConnection("127.0.0.1", self.port, timeout=timeout)
+        headers = {"Host": host} if host else {}
+        conn.request("GET", full, headers=headers)
+        res = conn.getresponse()
+        body = res.read()
+        h = {k.lower(): v for k, v in res.getheaders()}
+        conn.close()
+        return res.status, h, body
+
+    def stop(self, timeout=20):
+        """SIGTERM; returns the exit code (fails on a hang)."""
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+        try:
+            return self.proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            fail("scanvdb view did not stop within %d s of SIGTERM" % timeout)
+
+
+def read_png(data):
+    """8-bit non-interlaced PNG bytes -> (width, height, channels, rows of bytearrays)."""
+    if data[:8] != b"\x89PNG\r\n\x1a\n":
+        fail("not a PNG")
+    pos, idat = 8, b""
+    while pos < len(data):
+        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
+        body = data[pos + 8:pos + 8 + n]
+        if kind == b"IHDR":
+            w, h, depth, ctype, _, _, interlace = struct.unpack(">IIBBBBB", body[:13])
+        elif kind == b"IDAT":
+            idat += body
+        pos += 12 + n
+    if depth != 8 or interlace != 0:
+        fail("unsupported PNG (depth %d, interlace %d)" % (depth, interlace))
+    ch = {0: 1, 2: 3, 4: 2, 6: 4}[ctype]
+    raw, stride, rows, prev = zlib.decompress(idat), w * ch, [], bytearray(w * ch)
+    for y in range(h):
+        f = raw[y * (stride + 1)]
+        line = bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
+        for x in range(stride):
+            a = line[x - ch] if x >= ch else 0
+            b, c = prev[x], prev[x - ch] if x >= ch else 0
+            if f == 1:
+                line[x] = (line[x] + a) & 255
+            elif f == 2:
+                line[x] = (line[x] + b) & 255
+            elif f == 3:
+                line[x] = (line[x] + (a + b) // 2) & 255
+            elif f == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                pred = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+                line[x] = (line[x] + pred) & 255
+        rows.append(line)
+        prev = line
+    return w, h, ch, rows
+
+
+def lit_pixels(png):
+    """The (x, y) of pixels whose colour is not black."""
+    w, h, ch, rows = read_png(png)
+    out = []
+    for y, row in enumerate(rows):
+        for x in range(w):
+            if any(row[x * ch + c] for c in range(min(ch, 3))):
+                out.append((x, y))
+    return out

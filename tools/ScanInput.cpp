@@ -1,0 +1,164 @@
+/// @file ScanInput.cpp
+/// @brief The scan options of `convert` and `view`.
+
+#include "ScanInput.h"
+#include "OptionParsing.h"
+
+#include <scanvdb/core/Error.h>
+
+#include <cmath>
+#include <tuple>
+
+namespace scanvdb::cli {
+
+void addScanInputOptions(CLI::App& cmd, ScanInputOptions& o) {
+    CLI::App* c = &cmd;
+    auto* mosaic = c->add_option_group("mosaic", "Slice mosaic layout");
+    mosaic->add_option("--tile", o.tile, "Tile size WxH in pixels");
+    mosaic->add_option("--tiles", o.tiles, "Tile counts COLSxROWS");
+    mosaic->add_option("--slices", o.slices, "Number of slices (a last row that is not full)")
+        ->check(CLI::PositiveNumber);
+    mosaic->add_option("--gutter", o.gutter, "Pixels between adjacent tiles")
+        ->check(CLI::NonNegativeNumber);
+    c->add_option("--channel", o.channel,
+                  "Channel of colour images: r, g, b, a or luma "
+                  "(default: the gray channel, luma for RGB)")
+        ->check(CLI::IsMember({"auto", "r", "g", "b", "a", "luma"}));
+    auto* raw = c->add_option_group("raw", "Raw volume");
+    raw->add_option("--raw", o.raw, "Raw volume dimensions X,Y,Z");
+    raw->add_option("--type", o.rawType, "Raw sample type")
+        ->check(CLI::IsMember({"u8", "u16", "i16", "f32"}));
+    raw->add_option("--endian", o.endian, "Raw byte order")
+        ->check(CLI::IsMember({"little", "big"}));
+    raw->add_option("--header-bytes", o.headerBytes, "Bytes to skip before the samples");
+    c->add_option("--spacing", o.spacing, "Voxel size SX,SY,SZ in world units (e.g. mm)");
+    c->add_option("--origin", o.origin, "World position X,Y,Z of voxel (0,0,0)");
+    c->add_option("--scale", o.scale,
+                  "value = stored * scale + offset (default: 1/type max for integers)");
+    c->add_option("--offset", o.offset, "value = stored * scale + offset (default 0)");
+    c->add_flag("--raw-values", o.rawValues, "Keep stored values (e.g. Hounsfield units)");
+    c->add_option("--threshold", o.threshold,
+                  "Values below T become inactive (with a halo); 'none' keeps all; default "
+                  "'auto': 0.05 for integer scans mapped to [0,1], none otherwise");
+    c->add_option("--iso-range", o.isoRange, "Keep only what iso-values in [A,B] need: A,B");
+    c->add_option("--halo", o.halo, "Voxel rings kept around the band (see docs)")
+        ->check(CLI::Range(0, 8));
+    c->add_option("--name", o.name, "Grid name")->capture_default_str();
+}
+
+io::SourceOptions sourceOptions(const ScanInputOptions& o) {
+    io::SourceOptions s;
+    s.inputs = o.inputs;
+    s.channel = io::parseChannelChoice(o.channel);
+    if (!o.tile.empty())
+        std::tie(s.mosaic.tileWidth, s.mosaic.tileHeight) = parseSize(o.tile, "--tile");
+    if (!o.tiles.empty())
+        std::tie(s.mosaic.columns, s.mosaic.rows) = parseSize(o.tiles, "--tiles");
+    s.mosaic.slices = o.slices;
+    s.mosaic.gutter = o.gutter;
+    if ((o.slices > 0 || o.gutter > 0) && !s.isMosaic())
+        throw Error("--slices/--gutter", "only apply to a mosaic (give --tile or --tiles)");
+    if (!o.raw.empty()) {
+        const auto dims = parseNumbers<3>(o.raw, "--raw");
+        io::RawLayout layout;
+        int* d[3] = {&layout.nx, &layout.ny, &layout.nz};
+        for (int a = 0; a < 3; ++a) {
+            if (dims[a] < 1 || dims[a] > 1e6 || dims[a] != std::floor(dims[a]))
+                throw Error("--raw", "dimensions must be positive integers, got '" + o.raw + "'");
+            *d[a] = int(dims[a]);
+        }
+        layout.type = io::parseRawType(o.rawType);
+        layout.endian = io::parseEndian(o.endian);
+        layout.headerBytes = o.headerBytes;
+        s.raw = layout;
+    }
+    return s;
+}
+
+volume::BuildOptions buildOptions(const ScanInputOptions& o, const io::VolumeInfo& info) {
+    volume::BuildOptions b;
+    b.gridName = o.name;
+    const auto sp = parseNumbers<3>(o.spacing, "--spacing");
+    const auto org = parseNumbers<3>(o.origin, "--origin");
+    b.spacing = openvdb::Vec3d(sp[0], sp[1], sp[2]);
+    b.origin = openvdb::Vec3d(org[0], org[1], org[2]);
+
+    const bool customMapping = o.rawValues || !o.scale.empty() || !o.offset.empty();
+    if (o.rawValues && (!o.scale.empty() || !o.offset.empty()))
+        throw Error("--raw-values", "excludes --scale and --offset");
+    b.mapping = o.rawValues ? volume::ValueMapping{} : volume::defaultMapping(info.type);
+    if (!o.scale.empty())
+        b.mapping.scale = parseNumber(o.scale, "--scale");
+    if (!o.offset.empty())
+        b.mapping.offset = parseNumber(o.offset, "--offset");
+    if (b.mapping.scale == 0.0)
+        throw Error("--scale", "must not be zero");
+
+    if (!o.isoRange.empty()) {
+        if (o.threshold != "auto")
+            throw Error("--iso-range", "excludes --threshold");
+        const auto r = parseNumbers<2>(o.isoRange, "--iso-range");
+        if (r[0] > r[1])
+            throw Error("--iso-range", "needs A <= B, got '" + o.isoRange + "'");
+        b.lower = float(r[0]);
+        b.upper = float(r[1]);
+    } else if (o.threshold == "auto") {
+        // Integer scans mapped to [0,1] (the default) drop values below 5% of full scale: the
+        // MRI sample's air noise (1-5 of 255) stays out. Physical units and float data have no
+        // safe universal cut, so they keep every voxel unless --threshold is given.
+        if (io::isIntegerType(info.type) && !customMapping)
+            b.lower = 0.05f;
+    } else if (o.threshold != "none") {
+        b.lower = float(parseNumber(o.threshold, "--threshold"));
+    }
+    b.halo = o.halo;
+    return b;
+}
+
+std::vector<std::string> scanInputArguments(const ScanInputOptions& o) {
+    const ScanInputOptions d;
+    std::vector<std::string> a;
+    auto add = [&a](const char* flag, const std::string& value) {
+        a.push_back(flag);
+        a.push_back(value);
+    };
+    if (!o.tile.empty())
+        add("--tile", o.tile);
+    if (!o.tiles.empty())
+        add("--tiles", o.tiles);
+    if (o.slices != d.slices)
+        add("--slices", std::to_string(o.slices));
+    if (o.gutter != d.gutter)
+        add("--gutter", std::to_string(o.gutter));
+    if (o.channel != d.channel)
+        add("--channel", o.channel);
+    if (!o.raw.empty())
+        add("--raw", o.raw);
+    if (o.rawType != d.rawType)
+        add("--type", o.rawType);
+    if (o.endian != d.endian)
+        add("--endian", o.endian);
+    if (o.headerBytes != d.headerBytes)
+        add("--header-bytes", std::to_string(o.headerBytes));
+    if (o.spacing != d.spacing)
+        add("--spacing", o.spacing);
+    if (o.origin != d.origin)
+        add("--origin", o.origin);
+    if (!o.scale.empty())
+        add("--scale", o.scale);
+    if (!o.offset.empty())
+        add("--offset", o.offset);
+    if (o.rawValues)
+        a.push_back("--raw-values");
+    if (o.threshold != d.threshold)
+        add("--threshold", o.threshold);
+    if (!o.isoRange.empty())
+        add("--iso-range", o.isoRange);
+    if (o.halo != d.halo)
+        add("--halo", std::to_string(o.halo));
+    if (o.name != d.name)
+        add("--name", o.name);
+    return a;
+}
+
+} // namespace scanvdb::cli
