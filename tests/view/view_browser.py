@@ -84,12 +84,14 @@ def field(text, name):
 
 
 AZ0, EL0, ISO0 = 180, 89, 0.15
-v = Viewer(exe, [mosaic, "--tile", "128x128", "--slices", "84"], cwd=work)
+# Started beside the mosaic, so the command box names it without a folder.
+v = Viewer(exe, [os.path.basename(mosaic), "--tile", "128x128", "--slices", "84"],
+           cwd=os.path.dirname(os.path.abspath(mosaic)))
 profile = os.path.join(work, "chromium-profile")
 opts = webdriver.ChromeOptions()
 opts.binary_location = "/usr/bin/chromium"
 for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--user-data-dir=" + profile,
-          "--window-size=1100,760", "--disable-dev-shm-usage", "--no-first-run",
+          "--window-size=1000,900", "--disable-dev-shm-usage", "--no-first-run",
           "--disable-background-networking", "--disable-extensions"):
     opts.add_argument(a)
 driver = None
@@ -113,6 +115,10 @@ try:
             fail("status line %r lacks %r" % (s0, part))
     step = field(s0, "step")
     print("first frame:", s0)
+    cmd0 = wait(driver, lambda: driver.find_element(By.ID, "command").get_attribute("value"),
+                "the command box")
+    if not cmd0.startswith("scanvdb convert") or "--iso %g" % ISO0 not in cmd0:
+        fail("command box %r" % cmd0)
     if screenshot:
         driver.save_screenshot(screenshot)
         print("screenshot:", screenshot)

@@ -131,14 +131,17 @@ try:
     # Every request needs the token, and a Host this machine's own address would send.
     for token, host, what in ((None, None, "no token"), ("0" * 32, None, "wrong token"),
                               (True, "evil.example:%d" % v.port, "rebinding Host"),
-                              (True, "127.0.0.1:%d" % (v.port + 1), "other port")):
+                              (True, "127.0.0.1.evil.example:%d" % v.port, "rebinding Host"),
+                              (True, "127.0.0.1:80x", "bad port")):
         for path in ("/", "/api/info", "/api/frame", "/view.js"):
             st, h, body = v.get(path, token=token, host=host)
             if st != 403:
                 fail("%s on %s: status %d, expected 403" % (what, path, st))
-    st, h, body = v.get("/api/info", host="localhost:%d" % v.port)
-    if st != 200:
-        fail("Host localhost refused: %d" % st)
+    # An SSH tunnel may forward another local port: the name matters, not the port.
+    for host in ("localhost:%d" % v.port, "127.0.0.1:9999", "[::1]:8080"):
+        st, h, body = v.get("/api/info", host=host)
+        if st != 200:
+            fail("Host %s refused: %d" % (host, st))
 
     # Every field is checked; the answer is one line naming it.
     bad = [({"iso": "nan"}, "iso"), ({"iso": "1e9"}, "iso"), ({"iso": "-0.5"}, "iso"),

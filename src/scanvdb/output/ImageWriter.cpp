@@ -243,6 +243,9 @@ std::vector<unsigned char> encodeImage(const render::Film& film, MemoryFormat fo
     const int channels = png ? 4 : 3;
     OIIO::ImageSpec spec(film.width(), film.height(), channels, OIIO::TypeDesc::UINT8);
     if (png) spec.alpha_channel = 3;
+    // Frames are encoded per request: the fastest zlib level, for a bigger but quicker PNG.
+    if (png) spec.attribute("png:compressionLevel", 1);
+    if (png) spec.attribute("png:filter", 0x08); // PNG_FILTER_NONE: no per-row filter search
     spec.attribute("oiio:ColorSpace", "sRGB");
     if (!png) spec.attribute("Compression", "jpeg:" + std::to_string(std::clamp(jpegQuality, 1, 100)));
     std::vector<unsigned char> bytes;

@@ -64,7 +64,8 @@ void writeAnimation(const std::string& path, const std::vector<render::Film>& fr
 enum class MemoryFormat { Png, Jpeg };
 
 /// The film encoded in memory (through an OIIO I/O proxy, no file), with the same 8-bit
-/// display encoding as writeImage(): PNG as RGBA, JPEG as RGB at @a jpegQuality (1..100).
+/// display encoding as writeImage(): PNG as RGBA (at zlib's fastest level: these are made per
+/// request), JPEG as RGB at @a jpegQuality (1..100).
 /// A PNG holds the same pixels as writeImage()'s .png of the same film.
 std::vector<unsigned char> encodeImage(const render::Film& film, MemoryFormat format,
                                        int jpegQuality = 90);

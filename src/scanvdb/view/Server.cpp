@@ -9,6 +9,7 @@
 #include <arpa/inet.h>
 
 #include <atomic>
+#include <cctype>
 #include <condition_variable>
 #include <cstdio>
 #include <mutex>
@@ -45,26 +46,28 @@ bool isIpLiteral(const std::string& name, int family) {
     return inet_pton(family, name.c_str(), buf) == 1;
 }
 
-/// A Host header a page on this machine's own address sends: an IP literal or localhost,
-/// with our port. A DNS-rebinding page would send its own domain name.
-bool hostAllowed(const std::string& host, int port) {
-    std::string name, rest;
+/// A Host header that names this machine by address: an IP literal or localhost, with any
+/// port (an SSH tunnel may forward another local port). A DNS-rebinding page sends its own
+/// domain name instead.
+bool hostAllowed(const std::string& host) {
+    std::string name, port;
     if (!host.empty() && host[0] == '[') {
         const std::size_t close = host.find(']');
-        if (close == std::string::npos)
-            return false;
+        if (close == std::string::npos) return false;
         name = host.substr(1, close - 1);
-        rest = host.substr(close + 1);
-        if (!isIpLiteral(name, AF_INET6))
-            return false;
+        port = host.substr(close + 1);
+        if (!isIpLiteral(name, AF_INET6)) return false;
     } else {
         const std::size_t colon = host.find(':');
         name = host.substr(0, colon);
-        rest = colon == std::string::npos ? "" : host.substr(colon);
-        if (name != "localhost" && !isIpLiteral(name, AF_INET))
-            return false;
+        port = colon == std::string::npos ? "" : host.substr(colon);
+        if (name != "localhost" && !isIpLiteral(name, AF_INET)) return false;
     }
-    return rest == ":" + std::to_string(port);
+    if (port.empty()) return true;
+    if (port.size() < 2 || port.size() > 6 || port[0] != ':') return false;
+    for (std::size_t i = 1; i < port.size(); ++i)
+        if (!std::isdigit(static_cast<unsigned char>(port[i]))) return false;
+    return true;
 }
 
 void plain(httplib::Response& res, int status, const std::string& line) {
@@ -112,7 +115,7 @@ void Server::Impl::routes() {
     });
 
     http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-        if (!hostAllowed(req.get_header_value("Host"), port)) {
+        if (!hostAllowed(req.get_header_value("Host"))) {
             plain(res, 403, "forbidden: unexpected Host header");
             return httplib::Server::HandlerResponse::Handled;
         }
