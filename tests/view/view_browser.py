@@ -159,6 +159,39 @@ try:
     if "--azimuth %g" % (AZ0 - 40) not in cmd or "--iso %g" % ISO0 not in cmd:
         fail("command box %r does not follow the view" % cmd)
     print("after the drag:", s3)
+
+    # m cycles the modes (phong -> slice), x picks the slice axis and centres the slice, the
+    # arrows and PageUp/PageDown move it, r resets the camera.
+    from selenium.webdriver.common.keys import Keys
+    seq = after_drag["seq"]
+    nx = 128  # the mosaic's slices are 128x128, 84 of them: index x runs 0..127
+
+    def press(key):
+        global seq
+        body.send_keys(key)
+        seq = settled_after(driver, seq)["seq"]
+        return status(driver)
+
+    s = press("m")
+    if "mode slice" not in s:
+        fail("m: %r" % s)
+    dslice = driver.execute_script(DIGEST_JS)
+    s = press("x")
+    if "slice x=%d" % ((nx - 1) // 2) not in s and "slice x=%d" % (nx // 2) not in s:
+        fail("x: %r" % s)
+    centre = int(re.search(r"slice x=(\d+)", s).group(1))
+    if driver.execute_script(DIGEST_JS) == dslice:
+        fail("x: the slice picture did not change")
+    for key, want in ((Keys.ARROW_UP, centre + 1), (Keys.PAGE_DOWN, centre - 9),
+                      (Keys.ARROW_LEFT, centre - 10), (Keys.PAGE_UP, centre)):
+        s = press(key)
+        if "slice x=%d" % want not in s:
+            fail("slice key: %r, expected x=%d" % (s, want))
+    s = press("r")
+    if "az 0 el 0 zoom 1" not in s:
+        fail("r: %r" % s)
+    reduced = driver.execute_script("return window.scanvdbView.reduced")
+    print("keys ok; reduced-size frames received while input was active: %d" % reduced)
     print("drag: %d frames in %.2f s (%.1f frames/s, as the browser received them)" %
           (drag_frames, drag_s, drag_frames / max(drag_s, 1e-6)))
 

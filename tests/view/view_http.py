@@ -197,6 +197,19 @@ try:
     st, h, body = v.get("/api/info")
     if st != 200:
         fail("server unhealthy after the burst")
+
+    # Command-line errors: one stderr line naming the problem, a non-zero exit, no hang.
+    def expect_error(args, needle):
+        r = subprocess.run([exe, "view"] + args, cwd=work, capture_output=True, text=True, timeout=120)
+        lines = r.stderr.strip().splitlines()
+        if r.returncode == 0 or len(lines) != 1 or needle not in lines[0] or r.stdout:
+            fail("view %r: exit %d, stderr %r" % (args, r.returncode, r.stderr))
+    blob = [raw, "--raw", "%d,%d,%d" % (N, N, N), "--type", "f32"]
+    expect_error(blob + ["--port", str(v.port)], "127.0.0.1:%d" % v.port)
+    expect_error([os.path.join(work, "missing.vdb")], "missing.vdb")
+    expect_error(blob + ["--grid", "density"], "--grid")
+    expect_error(blob + ["--port", "70000"], "--port")
+    expect_error(["blob.vdb", "--tile", "8x8"], "--tile")
 finally:
     code = v.stop()
 err = v.proc.stderr.read().decode()
@@ -204,4 +217,12 @@ if code != 0:
     fail("exit code %d after SIGTERM (stderr %r)" % (code, err))
 if "warning" in err:
     fail("unexpected warning: %r" % err)
+
+# Any address but 127.0.0.1 is warned about (localhost: still this machine only).
+w = Viewer(exe, [os.path.join(work, "cmd", "blob.vdb"), "--host", "localhost"], host_ok=("localhost",))
+st, h, body = w.get("/api/info")
+code = w.stop()
+err = w.proc.stderr.read().decode()
+if st != 200 or code != 0 or "warning: listening on localhost" not in err:
+    fail("--host localhost: status %d, exit %d, stderr %r" % (st, code, err))
 print("ok")

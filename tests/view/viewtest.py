@@ -21,7 +21,7 @@ def fail(msg):
 class Viewer:
     """A running `scanvdb view`; its URL line is read with a bounded wait."""
 
-    def __init__(self, exe, args, cwd=None, timeout=120):
+    def __init__(self, exe, args, cwd=None, timeout=120, host_ok=("127.0.0.1",)):
         self.proc = subprocess.Popen([os.path.abspath(exe), "view"] + args, stdout=subprocess.PIPE,
                                      stderr=subprocess.PIPE, cwd=cwd)
         line = b""
@@ -46,8 +46,8 @@ class Viewer:
         u = urllib.parse.urlsplit(self.url)
         self.host, self.port = u.hostname, u.port
         self.token = urllib.parse.parse_qs(u.query)["token"][0]
-        if self.host != "127.0.0.1":
-            fail("view listens on %s, not 127.0.0.1" % self.host)
+        if self.host not in host_ok:
+            fail("view listens on %s, not %s" % (self.host, " or ".join(host_ok)))
 
     def get(self, path, params=None, token=True, host=None, timeout=120):
         """GET path?params; returns (status, headers dict, body bytes)."""

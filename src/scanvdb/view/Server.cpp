@@ -7,6 +7,7 @@
 #include <httplib.h>
 
 #include <arpa/inet.h>
+#include <sys/socket.h>
 
 #include <atomic>
 #include <cctype>
@@ -53,20 +54,26 @@ bool hostAllowed(const std::string& host) {
     std::string name, port;
     if (!host.empty() && host[0] == '[') {
         const std::size_t close = host.find(']');
-        if (close == std::string::npos) return false;
+        if (close == std::string::npos)
+            return false;
         name = host.substr(1, close - 1);
         port = host.substr(close + 1);
-        if (!isIpLiteral(name, AF_INET6)) return false;
+        if (!isIpLiteral(name, AF_INET6))
+            return false;
     } else {
         const std::size_t colon = host.find(':');
         name = host.substr(0, colon);
         port = colon == std::string::npos ? "" : host.substr(colon);
-        if (name != "localhost" && !isIpLiteral(name, AF_INET)) return false;
+        if (name != "localhost" && !isIpLiteral(name, AF_INET))
+            return false;
     }
-    if (port.empty()) return true;
-    if (port.size() < 2 || port.size() > 6 || port[0] != ':') return false;
+    if (port.empty())
+        return true;
+    if (port.size() < 2 || port.size() > 6 || port[0] != ':')
+        return false;
     for (std::size_t i = 1; i < port.size(); ++i)
-        if (!std::isdigit(static_cast<unsigned char>(port[i]))) return false;
+        if (!std::isdigit(static_cast<unsigned char>(port[i])))
+            return false;
     return true;
 }
 
@@ -100,6 +107,12 @@ struct Server::Impl {
 void Server::Impl::routes() {
     const int threads = std::max(1, options.threads);
     http.new_task_queue = [threads] { return new httplib::ThreadPool(std::size_t(threads)); };
+    // httplib's default sets SO_REUSEPORT, which lets a second server share a port in use;
+    // SO_REUSEADDR alone still allows a quick restart on the same port.
+    http.set_socket_options([](socket_t sock) {
+        int yes = 1;
+        setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+    });
     http.set_payload_max_length(4096);
     // Short keep-alive: an idle browser connection must not hold up a shutdown for long.
     http.set_keep_alive_timeout(2);

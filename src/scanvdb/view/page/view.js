@@ -21,7 +21,7 @@
     az: 0, el: 0, zoom: 1, panx: 0, pany: 0, filter: 'bspline', gradient: 'cd2', size: 512,
   };
   // What the tests and the status line read.
-  const view = { state, frames: 0, dropped: 0, errors: 0, last: null, ready: false };
+  const view = { state, frames: 0, reduced: 0, dropped: 0, errors: 0, last: null, ready: false };
   window.scanvdbView = view;
 
   let seq = 0;
@@ -149,6 +149,7 @@
           nsPerPixel = nsPerPixel === null ? ns : 0.5 * nsPerPixel + 0.5 * ns;
         }
         view.frames++;
+        if (!full) view.reduced++;
         view.last = {
           size, full, ms: performance.now() - t0, renderMs, encodeMs,
           mrays: parseFloat(res.headers.get('X-Mrays')) || 0, seq: Number(q.get('seq')),
