@@ -68,3 +68,6 @@ try:
 finally:
     conn.close()
     v.stop()
+print()
+print("load average (1, 5, 15 min) after the run: %s; %d CPUs" % (
+    " ".join(open("/proc/loadavg").read().split()[:3]), os.cpu_count()))
