@@ -6,6 +6,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 namespace scanvdb::view {
@@ -17,6 +18,13 @@ const std::set<std::string> kFields{
     "mode", "iso",  "w",     "h",      "proj",     "az",     "el",     "zoom", "fov",  "panx",
     "pany", "axis", "slice", "filter", "gradient", "format", "client", "seq",  "token"};
 
+/// A bound as a person writes it (0.01, not 0.010000).
+std::string shown(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%g", v);
+    return buf;
+}
+
 double number(const std::string& field, const std::string& text, double lo, double hi) {
     double v = 0.0;
     const char* end = text.data() + text.size();
@@ -26,8 +34,8 @@ double number(const std::string& field, const std::string& text, double lo, doub
     if (!std::isfinite(v))
         throw ParameterError(field, "must be finite, got '" + text + "'");
     if (v < lo || v > hi)
-        throw ParameterError(field, "'" + text + "' is outside [" + std::to_string(lo) + ", " +
-                                        std::to_string(hi) + "]");
+        throw ParameterError(field,
+                             "'" + text + "' is outside [" + shown(lo) + ", " + shown(hi) + "]");
     return v;
 }
 
@@ -70,10 +78,9 @@ FrameRequest parseFrameRequest(const std::multimap<std::string, std::string>& fi
     if (const auto* s = get("iso")) {
         r.iso = number("iso", *s, -HUGE_VAL, HUGE_VAL);
         if (r.iso < scene.minValue() || r.iso > scene.maxValue())
-            throw ParameterError("iso", "iso-value " + *s +
-                                            " is outside the volume's value range [" +
-                                            std::to_string(scene.minValue()) + ", " +
-                                            std::to_string(scene.maxValue()) + "]");
+            throw ParameterError(
+                "iso", "iso-value " + *s + " is outside the volume's value range [" +
+                           shown(scene.minValue()) + ", " + shown(scene.maxValue()) + "]");
     } else {
         r.iso = defaultIso(scene);
     }
