@@ -127,7 +127,12 @@ std::string commandLine(const ViewOptions& o, const std::string& gridName,
     if (isVdb(o)) {
         vdb = o.inputs[0];
     } else {
-        vdb = std::filesystem::path(o.inputs[0]).stem().string() + ".vdb";
+        // Named after the input ("slices/" -> slices.vdb), in the current folder.
+        std::string in = o.inputs[0];
+        while (in.size() > 1 && in.back() == '/')
+            in.pop_back();
+        const std::string stem = std::filesystem::path(in).stem().string();
+        vdb = (stem.empty() || stem == "." || stem == "..") ? "view.vdb" : stem + ".vdb";
         words = {"scanvdb", "convert"};
         words.insert(words.end(), o.inputs.begin(), o.inputs.end());
         for (const std::string& s : scanInputArguments(o))
