@@ -14,7 +14,7 @@ import sys
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from viewtest import Viewer, fail  # noqa: E402
+from viewtest import Viewer, fail, read_png  # noqa: E402
 
 exe, mosaic, work = sys.argv[1], sys.argv[2], sys.argv[3]
 screenshot = sys.argv[4] if len(sys.argv) > 4 else None
@@ -88,12 +88,16 @@ AZ0, EL0, ISO0 = 180, 89, 0.15
 v = Viewer(exe, [os.path.basename(mosaic), "--tile", "128x128", "--slices", "84"],
            cwd=os.path.dirname(os.path.abspath(mosaic)))
 profile = os.path.join(work, "chromium-profile")
+downloads = os.path.join(work, "downloads")
+os.makedirs(downloads, exist_ok=True)
 opts = webdriver.ChromeOptions()
 opts.binary_location = "/usr/bin/chromium"
 for a in ("--headless=new", "--no-sandbox", "--disable-gpu", "--user-data-dir=" + profile,
           "--window-size=1000,900", "--disable-dev-shm-usage", "--no-first-run",
           "--disable-background-networking", "--disable-extensions"):
     opts.add_argument(a)
+opts.add_experimental_option("prefs", {"download.default_directory": downloads,
+                                       "download.prompt_for_download": False})
 driver = None
 try:
     try:
@@ -190,8 +194,26 @@ try:
     s = press("r")
     if "az 0 el 0 zoom 1" not in s:
         fail("r: %r" % s)
+    # Progressive: the first frame while input is active is reduced (the page has no cost
+    # estimate yet), and every wait above ended on a full-size one.
     reduced = driver.execute_script("return window.scanvdbView.reduced")
+    if reduced < 1:
+        fail("no reduced-size frame arrived while input was active")
     print("keys ok; reduced-size frames received while input was active: %d" % reduced)
+
+    # Save full resolution: the downloaded PNG holds the served full-size frame of this view.
+    driver.find_element(By.ID, "save").click()
+    saved = os.path.join(downloads, "scanvdb-view-%s.png" % "slice")
+    wait(driver, lambda: os.path.exists(saved) and os.path.getsize(saved) > 0, "the saved PNG")
+    time.sleep(0.3)
+    state = driver.execute_script("return window.scanvdbView.state")
+    params = {"mode": state["mode"], "iso": state["iso"], "w": state["size"], "h": state["size"],
+              "axis": state["axis"], "slice": state["slice"], "az": state["az"], "el": state["el"],
+              "zoom": state["zoom"], "format": "png"}
+    st, h, served = v.get("/api/frame", params)
+    if st != 200 or read_png(open(saved, "rb").read()) != read_png(served):
+        fail("the saved PNG is not the full-size frame of the view")
+    print("saved", saved)
     print("drag: %d frames in %.2f s (%.1f frames/s, as the browser received them)" %
           (drag_frames, drag_s, drag_frames / max(drag_s, 1e-6)))
 
