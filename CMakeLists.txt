@@ -24,6 +24,7 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 set(SCANVDB_WARNINGS -Wall -Wextra)
 
@@ -31,17 +32,29 @@ configure_file(src/scanvdb/core/Version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/scanvdb/core/Version.h @ONLY)
 
 # The library: every area of src/scanvdb but analysis/ (docs/BUILDING.md draws the layers).
-# Its headers need OpenVDB and TBB only; OIIO is an implementation detail of io/ and output/.
-set(SCANVDB_AREAS core io volume render store output)
+# Its headers need OpenVDB and TBB only; OIIO (io/, output/) and cpp-httplib (view/) are
+# implementation details.
+set(SCANVDB_AREAS core io volume render store output view)
 set(SCANVDB_SOURCES)
 foreach(area ${SCANVDB_AREAS})
   file(GLOB area_sources CONFIGURE_DEPENDS src/scanvdb/${area}/*.cpp)
   list(APPEND SCANVDB_SOURCES ${area_sources})
 endforeach()
-add_library(scanvdb_lib STATIC ${SCANVDB_SOURCES})
+# The viewer's page is compiled in from its files (src/scanvdb/view/page/), rebuilt when one
+# of them changes.
+file(GLOB SCANVDB_PAGE_FILES CONFIGURE_DEPENDS src/scanvdb/view/page/*)
+set(SCANVDB_PAGE_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/generated/scanvdb/view/PageAssets.cpp)
+add_custom_command(
+  OUTPUT ${SCANVDB_PAGE_SOURCE}
+  COMMAND ${CMAKE_COMMAND} -DPAGE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/src/scanvdb/view/page
+          -DOUTPUT=${SCANVDB_PAGE_SOURCE} -P ${CMAKE_CURRENT_SOURCE_DIR}/src/scanvdb/view/EmbedPage.cmake
+  DEPENDS ${SCANVDB_PAGE_FILES} src/scanvdb/view/EmbedPage.cmake
+  COMMENT "Embedding the viewer page"
+  VERBATIM)
+add_library(scanvdb_lib STATIC ${SCANVDB_SOURCES} ${SCANVDB_PAGE_SOURCE})
 target_include_directories(scanvdb_lib PUBLIC src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(scanvdb_lib PUBLIC OpenVDB::openvdb TBB::tbb Threads::Threads
-                                  PRIVATE PkgConfig::OIIO)
+                                  PRIVATE PkgConfig::OIIO PkgConfig::HTTPLIB)
 target_compile_options(scanvdb_lib PRIVATE ${SCANVDB_WARNINGS})
 set_target_properties(scanvdb_lib PROPERTIES OUTPUT_NAME scanvdb)
 

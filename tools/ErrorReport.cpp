@@ -2,7 +2,6 @@
 
 #include <scanvdb/core/Error.h>
 
-#include <array>
 #include <utility>
 
 namespace scanvdb::cli {
@@ -11,7 +10,7 @@ namespace {
 
 /// Library parameter -> flag, for every parameter whose name differs from its flag or that
 /// a flag sets at all. Parameters missing here are printed as they are.
-constexpr std::array<std::pair<const char*, const char*>, 33> kFlags{{
+constexpr std::pair<const char*, const char*> kFlags[] = {
     {"width", "--size"},
     {"height", "--size"},
     {"zoom", "--zoom"},
@@ -45,7 +44,8 @@ constexpr std::array<std::pair<const char*, const char*>, 33> kFlags{{
     {"meshIso", "--mesh-iso"},
     {"upAxis", "--up"},
     {"projection", "--camera"},
-}};
+    {"port", "--port"},
+};
 
 } // namespace
 
