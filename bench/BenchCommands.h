@@ -9,7 +9,7 @@
 namespace scanvdb::bench {
 
 struct ConvertBenchOptions {
-    std::string mosaic;       ///< the report-size phantom mosaic PNG
+    std::string mosaic;       ///< the 256x256x100 phantom mosaic PNG
     std::string workDir;      ///< where generated inputs are cached
     int stackSize = 1024;     ///< edge of the generated stack (0: skip it)
     int repeats = 5;

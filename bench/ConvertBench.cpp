@@ -1,7 +1,7 @@
 /// @file ConvertBench.cpp
 /// @brief `scanvdb_bench convert`: scanvdb's streamed conversion against the dense baseline.
 ///
-/// Inputs: the report-size mosaic (256x256x100, 16-bit phantom, as PNG and as uncompressed
+/// Inputs: the 256x256x100 mosaic (256x256x100, 16-bit phantom, as PNG and as uncompressed
 /// TIFF, to separate decoding from conversion) and a generated 1024^3 8-bit slice stack of
 /// uncompressed TIFFs. Methods, each in its own child process:
 ///  - decode only: every slice read through the same reader (the floor of any converter);

@@ -1,6 +1,6 @@
 /// @file make_samples.cpp
 /// @brief Makes the shipped samples: the MRI head as a report-style mosaic, and a synthetic
-/// CT-like phantom mosaic at the report's size whose geometry is known exactly.
+/// CT-like phantom mosaic of 100 slices of 256x256 (docs/ORIGINS.md) whose geometry is known exactly.
 ///
 ///   make_samples mri-mosaic brainsmall.den OUT.png   (10x9 tiles of 128x128, 84 slices)
 ///   make_samples phantom OUT.png                     (10x10 tiles of 256x256, 16-bit)
@@ -73,7 +73,7 @@ double ellipsoid(double x, double y, double z, double cx, double cy, double cz, 
 
 void phantom(const std::string& out)
 {
-    // A CT-like head at the report's size: skin/soft tissue, a skull shell, brain, two eyes.
+    // A CT-like head of 256x256x100 voxels: skin/soft tissue, a skull shell, brain, two eyes.
     // Values (of full scale): air 0, soft tissue 0.25, bone 0.8, brain 0.35, eyes 0.15.
     const int nx = 256, ny = 256, nz = 100;
     std::vector<uint16_t> volume(std::size_t(nx) * ny * nz);

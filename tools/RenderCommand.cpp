@@ -266,7 +266,7 @@ void addRenderCommand(CLI::App& app)
                   "Reconstruction filter of the surface and normals");
     addEnumOption(cmd, "--gradient", o.gradient, render::kGradientNames, "Normal operator");
     cmd->add_flag("--normals8", o.normals8,
-                  "With --gradient handfd: store normals in 8 bits like the report");
+                  "With --gradient handfd: store normals in 8 bits (docs/ORIGINS.md)");
     cmd->add_flag("--levelset", o.levelSet,
                   "Trace a level set rebuilt from the iso-surface (OpenVDB's intersector)");
 

@@ -48,7 +48,7 @@ TEST(Readers, MosaicLayoutRules)
     l.tileWidth = 256;
     l.tileHeight = 256;
     l.slices = 100;
-    const auto r = io::resolveMosaicLayout(l, 2560, 2560, "m.png"); // the report's texture
+    const auto r = io::resolveMosaicLayout(l, 2560, 2560, "m.png"); // 100 tiles of 256x256
     EXPECT_EQ(r.columns, 10);
     EXPECT_EQ(r.rows, 10);
     EXPECT_EQ(r.slices, 100);

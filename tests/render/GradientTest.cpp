@@ -1,6 +1,6 @@
 /// @file GradientTest.cpp
 /// @brief Normals against the known radial normal of a Gaussian blob's iso-sphere, for every
-/// gradient operator, on isotropic and anisotropic voxels; the report's hand-written differences
+/// gradient operator, on isotropic and anisotropic voxels; the course project's hand-written differences
 /// against OpenVDB's CD_2ND.
 
 #include "scanvdb/core/Error.h"
@@ -122,7 +122,8 @@ TEST_F(GradientTest, NormalsAreRadialOnIsotropicVoxels)
         if (k.kind == GradientKind::CD2 && k.filter == FilterKind::Linear) cd2Linear = deg;
         if (k.kind == GradientKind::Analytic && k.filter == FilterKind::Linear) analyticLinear = deg;
     }
-    // FACTS: the trilinear analytic gradient is far worse than interpolated differences.
+    // The trilinear analytic gradient is far worse than interpolated differences (measured in
+    // docs/BENCHMARKS.md, the normals study).
     EXPECT_GT(analyticLinear, 5 * cd2Linear);
 }
 
@@ -143,7 +144,7 @@ TEST_F(GradientTest, AnisotropicVoxelsGoThroughTheJacobianExceptHandFD)
         EXPECT_LT(deg, kind == GradientKind::CD4 || kind == GradientKind::CD6 ? 0.08 : 1.0)
             << kGradientNames.name(kind);
     }
-    // The report's differences ignore the 2.5x spacing: normals tilt by tens of degrees.
+    // The hand-written differences ignore the 2.5x spacing: normals tilt by tens of degrees.
     const double hand = maxRadialAngle(scene, GradientSettings{GradientKind::HandFD, FilterKind::CatmullRom, false}, c, R);
     std::printf("anisotropic handfd    max angle %.3g deg (spacing ignored by design)\n", hand);
     EXPECT_GT(hand, 20.0);

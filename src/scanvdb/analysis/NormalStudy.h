@@ -25,7 +25,7 @@ struct NormalOperator {
 
 /// The operators of the study: cd2, cd4, cd6 (OpenVDB's ISGradient at grid points, each
 /// interpolated trilinearly ("-lin") and by Catmull-Rom ("-cr")), the analytic gradient of
-/// each filter, the tools::gradient grid, and the report's hand-written differences in
+/// each filter, the tools::gradient grid, and the course project's hand-written differences in
 /// float and 8-bit storage (handfd, handfd8).
 std::vector<NormalOperator> standardNormalOperators();
 

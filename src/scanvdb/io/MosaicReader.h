@@ -2,7 +2,7 @@
 
 /// @file MosaicReader.h
 /// @brief A slice mosaic: N slices tiled as equal tiles in one image, row-major from the
-/// top-left (the report's 256x256x100 texture).
+/// top-left (e.g. 100 slices of 256x256 in one texture, docs/ORIGINS.md).
 
 #include <scanvdb/io/ImageFile.h>
 #include <scanvdb/io/VolumeSource.h>

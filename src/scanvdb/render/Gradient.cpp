@@ -1,6 +1,7 @@
 /// @file Gradient.cpp
 /// @brief Gradient operators for normals: OpenVDB's ISGradient stencils, analytic filter
-/// gradients, a precomputed gradient grid and the report's hand-written differences.
+/// gradients, a precomputed gradient grid and the course project's hand-written differences
+/// (docs/ORIGINS.md).
 
 #include <scanvdb/render/Gradient.h>
 
@@ -24,7 +25,8 @@ namespace {
 openvdb::Vec3d cd2CatmullRom(const float* block, const double wx[4], const double wy[4],
                              const double wz[4]);
 
-/// The report's Listing 5 at @a ijk: (f(x+1) - f(x-1)) / 2 per index axis.
+/// The course project's differences at @a ijk (docs/ORIGINS.md): (f(x+1) - f(x-1)) / 2 per
+/// index axis.
 openvdb::Vec3d handDifference(const FloatAccessor& acc, const openvdb::Coord& ijk);
 
 } // namespace

@@ -31,7 +31,7 @@ namespace scanvdb::render {
 /// filter to ~1e-6 voxel (Illinois), or for Linear the exact cubic root per cell.
 enum class Refine { None, Bisect, Secant, Exact };
 
-/// Fixed: fixedSteps equal steps across the clipped box (the report's method). Hdda:
+/// Fixed: fixedSteps equal steps across the clipped box (the course project's march, docs/ORIGINS.md). Hdda:
 /// OpenVDB's math::VolumeHDDA over the active leaves/tiles dilated by the filter apron (assumes
 /// inactive space reads below iso, true for a background below it). HddaRange: a DDA over 8^3
 /// leaf blocks that skips blocks whose value range, widened by their neighbours, cannot contain

@@ -65,64 +65,84 @@ void RenderStats::add(const RenderStats& o)
     traceSeconds += o.traceSeconds;
 }
 
+namespace {
+
+/// The slice index along @a axis that @a ss names (its index, its world coordinate, or the
+/// middle of the active box). Throws ParameterError outside the grid.
+int sliceIndex(const VolumeScene& scene, const SliceSettings& ss, int axis)
+{
+    const openvdb::CoordBBox box = scene.indexBounds();
+    const int lo = box.min()[axis], hi = box.max()[axis];
+    if (ss.index) {
+        if (*ss.index < lo || *ss.index > hi)
+            throw ParameterError("index", "slice " + std::to_string(*ss.index) +
+                                              " is outside the grid's index range " +
+                                              std::to_string(lo) + ".." + std::to_string(hi));
+        return *ss.index;
+    }
+    if (ss.at) {
+        openvdb::Vec3d p = scene.worldBounds().getCenter();
+        p[axis] = *ss.at;
+        const double idx = scene.grid().transform().worldToIndex(p)[axis];
+        if (!std::isfinite(idx) || idx < lo - 0.5 || idx > hi + 0.5) {
+            std::ostringstream os;
+            os << "world coordinate " << *ss.at << " is outside the grid along this axis";
+            throw ParameterError("at", os.str());
+        }
+        return std::clamp(int(std::floor(idx + 0.5)), lo, hi);
+    }
+    return lo + (hi - lo) / 2;
+}
+
+/// The raster of the slice @a ss through @a scene; sets the image size and pixel aspect: one
+/// pixel per voxel, or the slice fitted into @a width x @a height.
+PixelContext::SliceRaster makeSliceRaster(const VolumeScene& scene, const SliceSettings& ss,
+                                      int& width, int& height, double& pixelAspect)
+{
+    if (ss.axis < 0 || ss.axis > 2) throw ParameterError("axis", "slice axis must be x, y or z");
+    if (scene.empty()) throw Error(scene.grid().getName(), "cannot slice an empty grid");
+    const auto& xform = scene.grid().transform();
+    const openvdb::CoordBBox box = scene.indexBounds();
+    PixelContext::SliceRaster r;
+    r.axisW = ss.axis;
+    r.axisU = ss.axis == 0 ? 1 : 0;
+    r.axisV = ss.axis == 2 ? 1 : 2;
+    r.slice = sliceIndex(scene, ss, r.axisW);
+    r.loU = box.min()[r.axisU];
+    r.loV = box.min()[r.axisV];
+    r.countU = box.max()[r.axisU] - r.loU + 1;
+    r.countV = box.max()[r.axisV] - r.loV + 1;
+    // Flip index axes that run against their world axis, so world up stays up.
+    const openvdb::Vec3d o = xform.indexToWorld(openvdb::Vec3d(0.0));
+    openvdb::Vec3d eu(0.0), ev(0.0);
+    eu[r.axisU] = 1.0;
+    ev[r.axisV] = 1.0;
+    r.flipU = (xform.indexToWorld(eu) - o)[r.axisU] < 0.0;
+    r.flipV = (xform.indexToWorld(ev) - o)[r.axisV] < 0.0;
+    const double du = xform.voxelSize()[r.axisU], dv = xform.voxelSize()[r.axisV];
+    if (ss.pixelPerVoxel) {
+        width = r.countU;
+        height = r.countV;
+        pixelAspect = du / dv;
+    } else {
+        const double s = std::min(width / (r.countU * du), height / (r.countV * dv));
+        r.scaleU = s * du;
+        r.scaleV = s * dv;
+        r.offsetX = 0.5 * (width - r.countU * r.scaleU);
+        r.offsetY = 0.5 * (height - r.countV * r.scaleV);
+    }
+    return r;
+}
+
+} // namespace
+
 PixelContext::PixelContext(const VolumeScene& scene, const Camera& camera,
                            const RenderSettings& settings)
     : mScene(scene), mCamera(camera), mSettings(settings), mWidth(camera.width()),
       mHeight(camera.height()), mAccessor(scene.grid().getConstAccessor())
 {
     if (settings.mode == Mode::Slice) {
-        const SliceSettings& ss = settings.slice;
-        if (ss.axis < 0 || ss.axis > 2) throw ParameterError("axis", "slice axis must be x, y or z");
-        if (scene.empty()) throw Error(scene.grid().getName(), "cannot slice an empty grid");
-        const auto& xform = scene.grid().transform();
-        const openvdb::CoordBBox box = scene.indexBounds();
-        SliceRaster& r = mSlice;
-        r.axisW = ss.axis;
-        r.axisU = ss.axis == 0 ? 1 : 0;
-        r.axisV = ss.axis == 2 ? 1 : 2;
-        const int lo = box.min()[r.axisW], hi = box.max()[r.axisW];
-        if (ss.index) {
-            r.slice = *ss.index;
-            if (r.slice < lo || r.slice > hi)
-                throw ParameterError("index", "slice " + std::to_string(r.slice) + " is outside the "
-                                           "grid's index range " + std::to_string(lo) + ".." +
-                                           std::to_string(hi));
-        } else if (ss.at) {
-            openvdb::Vec3d p = scene.worldBounds().getCenter();
-            p[r.axisW] = *ss.at;
-            const double idx = xform.worldToIndex(p)[r.axisW];
-            if (!std::isfinite(idx) || idx < lo - 0.5 || idx > hi + 0.5) {
-                std::ostringstream os;
-                os << "world coordinate " << *ss.at << " is outside the grid along this axis";
-                throw ParameterError("at", os.str());
-            }
-            r.slice = std::clamp(int(std::floor(idx + 0.5)), lo, hi);
-        } else {
-            r.slice = lo + (hi - lo) / 2;
-        }
-        r.loU = box.min()[r.axisU];
-        r.loV = box.min()[r.axisV];
-        r.countU = box.max()[r.axisU] - r.loU + 1;
-        r.countV = box.max()[r.axisV] - r.loV + 1;
-        // Flip index axes that run against their world axis, so world up stays up.
-        const openvdb::Vec3d o = xform.indexToWorld(openvdb::Vec3d(0.0));
-        openvdb::Vec3d eu(0.0), ev(0.0);
-        eu[r.axisU] = 1.0;
-        ev[r.axisV] = 1.0;
-        r.flipU = (xform.indexToWorld(eu) - o)[r.axisU] < 0.0;
-        r.flipV = (xform.indexToWorld(ev) - o)[r.axisV] < 0.0;
-        const double du = xform.voxelSize()[r.axisU], dv = xform.voxelSize()[r.axisV];
-        if (ss.pixelPerVoxel) {
-            mWidth = r.countU;
-            mHeight = r.countV;
-            mPixelAspect = du / dv;
-        } else {
-            const double s = std::min(mWidth / (r.countU * du), mHeight / (r.countV * dv));
-            r.scaleU = s * du;
-            r.scaleV = s * dv;
-            r.offsetX = 0.5 * (mWidth - r.countU * r.scaleU);
-            r.offsetY = 0.5 * (mHeight - r.countV * r.scaleV);
-        }
+        mSlice = makeSliceRaster(scene, settings.slice, mWidth, mHeight, mPixelAspect);
         return;
     }
     if (!isIsoMode(settings.mode) || !isoInRange(scene, settings.iso.iso)) return;
@@ -210,11 +230,11 @@ PixelSample shadeMarch(const VolumeScene& scene, const openvdb::FloatGrid::Const
 
 } // namespace
 
-PixelSample shadePixel(const PixelContext& ctx, double px, double py, RenderStats* stats)
+PixelSample shadePixel(PixelContext& ctx, double px, double py, RenderStats* stats)
 {
     const RenderSettings& settings = ctx.settings();
     if (settings.mode == Mode::Slice) {
-        PixelSample s = shadeSlice(ctx.scene(), ctx.mAccessor, settings, ctx.mSlice, px, py);
+        PixelSample s = shadeSlice(ctx.scene(), ctx.accessor(), settings, ctx.sliceRaster(), px, py);
         if (stats) {
             ++stats->rays; // one lookup per pixel
             if (s.hit) ++stats->hits;
@@ -224,22 +244,23 @@ PixelSample shadePixel(const PixelContext& ctx, double px, double py, RenderStat
     const Ray ray = ctx.camera().ray(px, py);
     if (stats) ++stats->rays;
     if (settings.mode == Mode::XRay || settings.mode == Mode::Mip) {
-        PixelSample s = shadeMarch(ctx.scene(), ctx.mAccessor, settings, ray, stats);
+        PixelSample s = shadeMarch(ctx.scene(), ctx.accessor(), settings, ray, stats);
         if (stats && s.hit) ++stats->hits; // the ray crossed the box
         return s;
     }
 
     std::optional<IsoHit> hit;
     std::optional<openvdb::Vec3d> normal;
-    if (ctx.mLevelSet) {
+    if (LevelSetPath* levelSet = ctx.levelSetPath()) {
         openvdb::Vec3d n;
-        hit = ctx.mLevelSet->intersect(ray, &n);
+        hit = levelSet->intersect(ray, &n);
         if (hit && n.lengthSqr() > 0.0) normal = n;
-    } else if (ctx.mIso) {
+    } else if (IsoIntersector* iso = ctx.isoIntersector()) {
         int samples = 0;
-        hit = ctx.mIso->intersect(ray, &samples);
+        hit = iso->intersect(ray, &samples);
         if (stats) stats->samples += std::uint64_t(std::max(samples, 0));
-        if (hit && ctx.mGradient) normal = ctx.mGradient->normal(hit->index);
+        if (GradientSampler* gradient = ctx.gradientSampler(); hit && gradient)
+            normal = gradient->normal(hit->index);
     }
     if (!hit) return background(settings);
 
@@ -266,6 +287,22 @@ PixelSample shadePixel(const PixelContext& ctx, double px, double py, RenderStat
     }
     s.rgba = {c.x(), c.y(), c.z(), 1.f};
     return s;
+}
+
+void finishImage(Film& film, Mode mode)
+{
+    if (mode != Mode::XRay) return;
+    float peak = 0.f;
+    for (int y = 0; y < film.height(); ++y)
+        for (int x = 0; x < film.width(); ++x) peak = std::max(peak, film.value(x, y));
+    for (int y = 0; y < film.height(); ++y) {
+        for (int x = 0; x < film.width(); ++x) {
+            if (!film.hit(x, y)) continue;
+            const float g = srgbToLinear(peak > 0.f ? film.value(x, y) / peak : 0.f);
+            float* px = film.rgba(x, y);
+            px[0] = px[1] = px[2] = g;
+        }
+    }
 }
 
 Film renderImage(const VolumeScene& scene, const Camera& camera, const RenderSettings& settings,
@@ -307,20 +344,7 @@ Film renderImage(const VolumeScene& scene, const Camera& camera, const RenderSet
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
-    if (settings.mode == Mode::XRay) {
-        // Normalised after the loop, so the picture does not depend on the tiling.
-        float peak = 0.f;
-        for (int y = 0; y < height; ++y)
-            for (int x = 0; x < width; ++x) peak = std::max(peak, film.value(x, y));
-        for (int y = 0; y < height; ++y) {
-            for (int x = 0; x < width; ++x) {
-                if (!film.hit(x, y)) continue;
-                const float g = srgbToLinear(peak > 0.f ? film.value(x, y) / peak : 0.f);
-                float* px = film.rgba(x, y);
-                px[0] = px[1] = px[2] = g;
-            }
-        }
-    }
+    finishImage(film, settings.mode);
     if (progress) progress(1.0);
     if (stats) {
         RenderStats sum;

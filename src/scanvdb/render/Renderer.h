@@ -2,7 +2,7 @@
 
 /// @file Renderer.h
 /// @brief The pictures of `scanvdb render`: slices, x-ray, MIP, and iso-surfaces shown white,
-/// as normals or Phong shaded (the views of the course report, done on a sparse grid).
+/// as normals or Phong shaded (the views of docs/ORIGINS.md, done on a sparse grid).
 ///
 /// Two layers, so that another back end (NanoVDB on a GPU) can replace either:
 /// - shadePixel(): a pure function of a per-thread PixelContext and a raster position;
@@ -99,7 +99,9 @@ struct RenderStats {
 using ProgressFn = std::function<void(double)>;
 
 /// Per-thread state of shadePixel(): the intersector and gradient sampler (each holds value
-/// accessors, which are caches, not shared state) and the slice raster.
+/// accessors, which are caches, not shared state) and the slice raster. shadePixel() takes it
+/// by non-const reference because tracing fills those caches; the picture depends only on the
+/// scene, the camera and the settings.
 /// Copying is cheap (copies share the scene and the level set, and own fresh caches): build
 /// one, then copy it into each worker thread.
 /// @warning One per thread; reuse it for many pixels.
@@ -130,28 +132,37 @@ public:
     };
     const SliceRaster& sliceRaster() const { return mSlice; }
 
-private:
-    friend PixelSample shadePixel(const PixelContext&, double, double, RenderStats*);
+    /// The tracer the settings call for, or nullptr: the level-set path, or the iso-surface
+    /// intersector with (in the shaded modes) its gradient sampler.
+    LevelSetPath* levelSetPath() { return mLevelSet ? &*mLevelSet : nullptr; }
+    IsoIntersector* isoIntersector() { return mIso ? &*mIso : nullptr; }
+    GradientSampler* gradientSampler() { return mGradient ? &*mGradient : nullptr; }
+    /// Voxel lookups of the slice, x-ray and MIP modes.
+    const openvdb::FloatGrid::ConstAccessor& accessor() const { return mAccessor; }
 
+private:
     const VolumeScene& mScene;
     const Camera& mCamera;
     const RenderSettings& mSettings;
     int mWidth, mHeight;
     double mPixelAspect = 1.0;
     SliceRaster mSlice;
-    /// The tracers hold mutable caches; shadePixel() is logically pure, hence mutable.
-    mutable std::optional<IsoIntersector> mIso;
-    mutable std::optional<GradientSampler> mGradient;
-    mutable std::optional<LevelSetPath> mLevelSet;
-    mutable openvdb::FloatGrid::ConstAccessor mAccessor;
+    std::optional<IsoIntersector> mIso;
+    std::optional<GradientSampler> mGradient;
+    std::optional<LevelSetPath> mLevelSet;
+    openvdb::FloatGrid::ConstAccessor mAccessor;
 };
 
 /// The sample of raster position (@a px, @a py) (pixel centres at +0.5): colour, AOVs and the
 /// raw value. Never throws; a ray that misses returns the background with hit = false. X-ray
-/// pixels come back with their raw integral as grey (renderImage() normalises the image).
+/// pixels come back with their raw integral as grey (finishImage() normalises the image).
 /// @param stats counters to add to (may be null)
-PixelSample shadePixel(const PixelContext& ctx, double px, double py,
-                       RenderStats* stats = nullptr);
+PixelSample shadePixel(PixelContext& ctx, double px, double py, RenderStats* stats = nullptr);
+
+/// What a mode does once every pixel exists: x-ray divides by the brightest pixel's integral
+/// (a whole-image quantity, so the picture does not depend on the tiling); the other modes
+/// are final as shaded.
+void finishImage(Film& film, Mode mode);
 
 /// Renders the whole image over tiles in parallel. Throws scanvdb::Error for impossible
 /// settings (see PixelContext). An iso-value outside the scene's value range renders an

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file Shading.h
-/// @brief Colours of an iso-surface hit: the report's white, normal and Phong pictures.
+/// @brief Colours of an iso-surface hit: white, normal and Phong pictures (docs/ORIGINS.md).
 ///
 /// The light is attached to the camera (report 3.2): the light direction L and the view
 /// direction V are both the unit vector from the hit toward the eye, so the picture stays lit
@@ -14,7 +14,7 @@ namespace scanvdb::render {
 using Color3 = openvdb::math::Vec3<float>;
 
 struct PhongParams {
-    /// A tan brown, as in the report.
+    /// A tan brown, the course project's choice.
     Color3 diffuse{0.82f, 0.64f, 0.45f};
     Color3 specular{1.f, 1.f, 1.f};
     float shininess = 40.f;
@@ -31,10 +31,10 @@ struct PhongParams {
 Color3 shadePhong(const PhongParams& params, const openvdb::math::Vec3<double>& normal,
                   const openvdb::math::Vec3<double>& toEye);
 
-/// The report's normal picture: (n + 1) / 2 per component, n the world outward unit normal.
+/// The normal picture: (n + 1) / 2 per component, n the world outward unit normal.
 Color3 shadeNormal(const openvdb::math::Vec3<double>& normal);
 
-/// The report's iso picture: white wherever the ray hits.
+/// The iso picture: white wherever the ray hits.
 inline Color3 shadeIso() { return Color3(1.f, 1.f, 1.f); }
 
 } // namespace scanvdb::render

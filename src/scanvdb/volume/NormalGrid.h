@@ -2,7 +2,7 @@
 
 /// @file NormalGrid.h
 /// @brief `convert --normals`: the iso-surface normals as a Vec3 grid `normal`, the normals
-/// texture of the report stored where every VDB tool can read it.
+/// texture of the course project (docs/ORIGINS.md) stored where every VDB tool can read it.
 ///
 /// The normal is the outward unit normal of the density's iso-surfaces, -grad/|grad| (the
 /// density grows inward), in WORLD space: tools::gradient applies the grid's transform (the
