@@ -37,7 +37,10 @@ struct ConvertOptions {
     std::string channel = "auto";
     std::string raw, rawType = "u8", endian = "little";
     std::size_t headerBytes = 0;
-    std::string spacing = "1,1,1", origin = "0,0,0";
+    std::string spacing, origin; ///< empty: 1,1,1 and 0,0,0, or the scan's own geometry
+    std::string world = "lps";
+    std::string series;
+    bool allowGaps = false;
     std::string scale, offset;
     bool rawValues = false;
     std::string threshold = "auto";
@@ -100,6 +103,8 @@ io::SourceOptions sourceOptions(const ConvertOptions& o)
     s.channel = io::parseChannelChoice(o.channel);
     if (!o.tile.empty()) std::tie(s.mosaic.tileWidth, s.mosaic.tileHeight) = parseSize(o.tile, "--tile");
     if (!o.tiles.empty()) std::tie(s.mosaic.columns, s.mosaic.rows) = parseSize(o.tiles, "--tiles");
+    s.dicom.series = o.series;
+    s.dicom.allowGaps = o.allowGaps;
     s.mosaic.slices = o.slices;
     s.mosaic.gutter = o.gutter;
     if ((o.slices > 0 || o.gutter > 0) && !s.isMosaic())
@@ -125,15 +130,32 @@ volume::BuildOptions buildOptions(const ConvertOptions& o, const io::VolumeInfo&
 {
     volume::BuildOptions b;
     b.gridName = o.name;
-    const auto sp = parseNumbers<3>(o.spacing, "--spacing");
-    const auto org = parseNumbers<3>(o.origin, "--origin");
-    b.spacing = openvdb::Vec3d(sp[0], sp[1], sp[2]);
-    b.origin = openvdb::Vec3d(org[0], org[1], org[2]);
+    const io::WorldFrame frame = io::parseWorldFrame(o.world);
+    if (info.indexToWorld) {
+        // A scanner's geometry places the scan in the patient; a user's spacing or origin would
+        // silently contradict it, so they are refused rather than mixed in.
+        for (const auto& [flag, text] : {std::pair{"--spacing", &o.spacing}, {"--origin", &o.origin}})
+            if (!text->empty())
+                throw Error(flag, "the " + info.format + " input carries its own geometry (spacing, "
+                                  "origin, orientation); it cannot be overridden");
+        b.indexToWorld = io::convertFrame(*info.indexToWorld, frame);
+        const io::Affine& m = *b.indexToWorld;
+        b.spacing = openvdb::Vec3d(io::axisSpacing(m, 0), io::axisSpacing(m, 1), io::axisSpacing(m, 2));
+        b.origin = openvdb::Vec3d(m[3], m[7], m[11]);
+    } else {
+        if (frame != io::WorldFrame::LPS)
+            throw Error("--world", "only applies to inputs with patient geometry (DICOM, NIfTI)");
+        const auto sp = parseNumbers<3>(o.spacing.empty() ? "1,1,1" : o.spacing, "--spacing");
+        const auto org = parseNumbers<3>(o.origin.empty() ? "0,0,0" : o.origin, "--origin");
+        b.spacing = openvdb::Vec3d(sp[0], sp[1], sp[2]);
+        b.origin = openvdb::Vec3d(org[0], org[1], org[2]);
+    }
 
     const bool customMapping = o.rawValues || !o.scale.empty() || !o.offset.empty();
     if (o.rawValues && (!o.scale.empty() || !o.offset.empty()))
         throw Error("--raw-values", "excludes --scale and --offset");
-    b.mapping = o.rawValues ? volume::ValueMapping{} : volume::defaultMapping(info.type);
+    b.mapping = o.rawValues || info.physicalValues ? volume::ValueMapping{}
+                                                   : volume::defaultMapping(info.type);
     if (!o.scale.empty()) b.mapping.scale = parseNumber(o.scale, "--scale");
     if (!o.offset.empty()) b.mapping.offset = parseNumber(o.offset, "--offset");
     if (b.mapping.scale == 0.0) throw Error("--scale", "must not be zero");
@@ -148,7 +170,7 @@ volume::BuildOptions buildOptions(const ConvertOptions& o, const io::VolumeInfo&
         // Integer scans mapped to [0,1] (the default) drop values below 5% of full scale: the
         // MRI sample's air noise (1-5 of 255) stays out. Physical units and float data have no
         // safe universal cut, so they keep every voxel unless --threshold is given.
-        if (io::isIntegerType(info.type) && !customMapping) b.lower = 0.05f;
+        if (io::isIntegerType(info.type) && !customMapping && !info.physicalValues) b.lower = 0.05f;
     } else if (o.threshold != "none") {
         b.lower = float(parseNumber(o.threshold, "--threshold"));
     }
@@ -161,6 +183,11 @@ void runConvert(const ConvertOptions& o)
     const io::SourceOptions srcOpt = sourceOptions(o);
     auto source = io::openSource(srcOpt);
     const io::VolumeInfo& info = source->info();
+    if (auto* dicom = dynamic_cast<io::DicomReader*>(source.get())) {
+        for (const std::string& note : dicom->notes()) std::printf("%s\n", note.c_str());
+    } else if (!o.series.empty() || o.allowGaps) {
+        throw Error(!o.series.empty() ? "--series" : "--allow-gaps", "only applies to a DICOM series");
+    }
     volume::BuildOptions build = buildOptions(o, info);
     const volume::Compression compression = volume::parseCompression(o.compression);
 
@@ -197,6 +224,19 @@ void runConvert(const ConvertOptions& o)
     grid->insertMeta("band_upper", openvdb::FloatMetadata(build.upper));
     grid->insertMeta("halo", openvdb::Int32Metadata(build.halo));
     grid->insertMeta("up_axis", openvdb::StringMetadata(o.up));
+    if (build.indexToWorld) {
+        const io::Affine& m = *build.indexToWorld;
+        openvdb::Mat4d mat;
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) mat(r, c) = m[std::size_t(r * 4 + c)];
+        grid->insertMeta("world_frame", openvdb::StringMetadata(io::worldFrameName(io::parseWorldFrame(o.world))));
+        grid->insertMeta("index_to_world", openvdb::Mat4DMetadata(mat));
+    }
+    if (info.physicalValues) {
+        grid->insertMeta("value_unit", openvdb::StringMetadata(info.valueUnit));
+        grid->insertMeta("rescale_slope", openvdb::DoubleMetadata(info.rescaleSlope));
+        grid->insertMeta("rescale_intercept", openvdb::DoubleMetadata(info.rescaleIntercept));
+    }
     if (o.up == "y") makeYUp(*grid);
 
     openvdb::GridPtrVec grids{grid};
@@ -297,8 +337,19 @@ void addConvertCommand(CLI::App& app)
         ->check(CLI::IsMember({"u8", "u16", "i16", "f32"}));
     raw->add_option("--endian", opt->endian, "Raw byte order")->check(CLI::IsMember({"little", "big"}));
     raw->add_option("--header-bytes", opt->headerBytes, "Bytes to skip before the samples");
-    cmd->add_option("--spacing", opt->spacing, "Voxel size SX,SY,SZ in world units (e.g. mm)");
-    cmd->add_option("--origin", opt->origin, "World position X,Y,Z of voxel (0,0,0)");
+    cmd->add_option("--spacing", opt->spacing, "Voxel size SX,SY,SZ in world units (e.g. mm; "
+                                               "default 1,1,1; refused for DICOM/NIfTI, which carry their own)");
+    cmd->add_option("--origin", opt->origin, "World position X,Y,Z of voxel (0,0,0) (default 0,0,0; "
+                                             "refused for DICOM/NIfTI)");
+    auto* scanner = cmd->add_option_group("scanner", "DICOM series and NIfTI (docs/CONVERT.md)");
+    scanner->add_option("--series", opt->series, "DICOM series to read: its UID or its number in "
+                                                  "`scanvdb info DIR` (default: the one with most files)");
+    scanner->add_flag("--allow-gaps", opt->allowGaps, "Fill missing DICOM slices with the smallest "
+                                                      "value beside the gap instead of refusing");
+    scanner->add_option("--world", opt->world, "World frame of scanner geometry: lps (DICOM, "
+                                                "default) or ras (NIfTI, Slicer)")
+        ->check(CLI::IsMember({"lps", "ras"}))
+        ->capture_default_str();
     cmd->add_option("--scale", opt->scale, "value = stored * scale + offset (default: 1/type max for integers)");
     cmd->add_option("--offset", opt->offset, "value = stored * scale + offset (default 0)");
     cmd->add_flag("--raw-values", opt->rawValues, "Keep stored values (e.g. Hounsfield units)");

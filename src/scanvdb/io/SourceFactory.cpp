@@ -38,6 +38,10 @@ std::unique_ptr<VolumeSource> openSource(const SourceOptions& options)
     if (single && !directory && hasExtension(inputs[0], ".den")) {
         return std::make_unique<RawReader>(inputs[0], readDenHeader(inputs[0]), "den");
     }
+    if (single && (directory ? holdsDicom(inputs[0]) : isDicomFile(inputs[0]))) {
+        if (options.isMosaic()) throw ParameterError("mosaic", "a DICOM series has no tile layout", inputs[0]);
+        return std::make_unique<DicomReader>(inputs[0], options.dicom);
+    }
     if (options.isMosaic()) {
         if (!single || directory) throw Error(inputs[0], "a mosaic is one image file");
         return std::make_unique<MosaicReader>(inputs[0], options.mosaic, options.channel);

@@ -3,6 +3,7 @@
 /// @file SourceFactory.h
 /// @brief Picks the reader for what the user named: the one place new formats plug in.
 
+#include <scanvdb/io/DicomReader.h>
 #include <scanvdb/io/ImageFile.h>
 #include <scanvdb/io/MosaicReader.h>
 #include <scanvdb/io/RawReader.h>
@@ -20,6 +21,7 @@ struct SourceOptions {
     MosaicLayout mosaic;              ///< used when any tile option is set
     std::optional<RawLayout> raw;     ///< set by --raw X,Y,Z
     ChannelChoice channel = ChannelChoice::Auto;
+    DicomOptions dicom;               ///< series choice and gap policy of a DICOM folder
 
     bool isMosaic() const
     {
@@ -29,7 +31,8 @@ struct SourceOptions {
 };
 
 /// Opens the reader the options describe:
-/// --raw given: a raw volume; one input ending in .den: VolPack; tile options: a mosaic;
+/// --raw given: a raw volume; one input ending in .den: VolPack; one DICOM file, or a
+/// directory holding DICOM files: a DICOM series; tile options: a mosaic;
 /// a directory or several files: a stack. A single image without tile options is refused,
 /// since a silent one-slice volume is rarely what was meant.
 std::unique_ptr<VolumeSource> openSource(const SourceOptions& options);

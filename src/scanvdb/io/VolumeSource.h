@@ -11,10 +11,14 @@
 /// Geometry contract, shared by every reader: index (i, j, k) = (column, row, slice), i varies
 /// fastest in a slab. For images, j counts rows from the bottom, so an upright image stays
 /// upright (row 0 of the image is j = ny - 1). Raw and .den volumes have no "top": their
-/// second axis is j as stored.
+/// second axis is j as stored. Scanner formats (DICOM, NIfTI) store j as the file stores
+/// rows and say where every voxel lies through VolumeInfo::indexToWorld instead.
+
+#include <scanvdb/io/Geometry.h>
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 namespace scanvdb::io {
@@ -31,8 +35,18 @@ double typeMaximum(SampleType type);
 struct VolumeInfo {
     int nx = 0, ny = 0, nz = 0;
     SampleType type = SampleType::UInt8;
-    std::string format;      ///< "mosaic", "stack", "raw", "den"
+    std::string format;      ///< "mosaic", "stack", "raw", "den", "dicom", "nifti"
     std::string description; ///< human-readable layout, e.g. "10x9 tiles of 128x128"
+
+    /// The scan's own index-to-world map in LPS millimetres (Geometry.h); empty for formats
+    /// without patient geometry, whose spacing and origin the caller supplies.
+    std::optional<Affine> indexToWorld;
+    /// True when readSlices() delivers physical values (Hounsfield units, or a rescale the
+    /// file prescribes, already applied): they are kept as they are, not mapped to [0,1].
+    bool physicalValues = false;
+    std::string valueUnit;          ///< e.g. "HU"; empty when the file names no unit
+    double rescaleSlope = 1.0;      ///< physical = stored * slope + intercept (applied)
+    double rescaleIntercept = 0.0;
 
     std::size_t sliceVoxels() const { return std::size_t(nx) * std::size_t(ny); }
 };

@@ -47,6 +47,28 @@ openvdb::math::Transform::Ptr makeTransform(const openvdb::Vec3d& spacing,
     return std::make_shared<openvdb::math::Transform>(map);
 }
 
+openvdb::math::Transform::Ptr makeTransform(const io::Affine& m)
+{
+    for (double v : m)
+        if (!std::isfinite(v)) throw ParameterError("indexToWorld", "index-to-world map is not finite");
+    const double det = io::linearDeterminant(m);
+    double scale = 0.0;
+    for (int c = 0; c < 3; ++c) scale = std::max(scale, io::axisSpacing(m, c));
+    if (!(std::abs(det) > 1e-12 * scale * scale * scale) || m[12] != 0.0 || m[13] != 0.0 ||
+        m[14] != 0.0 || m[15] != 1.0)
+        throw ParameterError("indexToWorld", "index-to-world map is singular or not affine");
+    const bool axisAligned = m[1] == 0.0 && m[2] == 0.0 && m[4] == 0.0 && m[6] == 0.0 &&
+                             m[8] == 0.0 && m[9] == 0.0 && m[0] > 0.0 && m[5] > 0.0 && m[10] > 0.0;
+    if (axisAligned)
+        return makeTransform(openvdb::Vec3d(m[0], m[5], m[10]), openvdb::Vec3d(m[3], m[7], m[11]));
+    // OpenVDB multiplies row vectors (world = index * M): the transpose of io::Affine.
+    openvdb::Mat4d mat;
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c) mat(c, r) = m[std::size_t(r * 4 + c)];
+    return std::make_shared<openvdb::math::Transform>(
+        std::make_shared<openvdb::math::AffineMap>(mat));
+}
+
 namespace {
 
 constexpr int kLeaf = int(LeafT::DIM); // 8
@@ -374,7 +396,8 @@ FloatGrid::Ptr buildGrid(io::VolumeSource& source, const BuildOptions& options,
     if (options.halo < 0) throw ParameterError("halo", "halo must not be negative");
     if (!(options.lower <= options.upper))
         throw ParameterError("isoRange", "lower bound is above the upper bound");
-    auto transform = makeTransform(options.spacing, options.origin);
+    auto transform = options.indexToWorld ? makeTransform(*options.indexToWorld)
+                                          : makeTransform(options.spacing, options.origin);
 
     BuildReport local;
     SlabPipeline pipeline(source, options);

@@ -28,6 +28,7 @@
 
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 
 namespace scanvdb::volume {
@@ -49,6 +50,8 @@ struct BuildOptions {
     int halo = 2;
     openvdb::Vec3d spacing{1.0, 1.0, 1.0}; ///< world size of a voxel along i, j, k
     openvdb::Vec3d origin{0.0, 0.0, 0.0};  ///< world position of voxel (0,0,0)
+    /// When set, the full index-to-world map (a scanner's geometry) replaces spacing and origin.
+    std::optional<io::Affine> indexToWorld;
     std::string gridName = "density";
     /// Called after each slab with (slices done, slices in all); for a progress bar.
     std::function<void(int, int)> progress;
@@ -76,6 +79,12 @@ struct BuildReport {
 /// Throws scanvdb::Error unless every spacing is finite and positive.
 openvdb::math::Transform::Ptr makeTransform(const openvdb::Vec3d& spacing,
                                             const openvdb::Vec3d& origin);
+
+/// The grid's transform from a scanner's index-to-world map. An axis-aligned map with positive
+/// steps gives the same map as makeTransform(); anything else (direction cosines, a mirrored
+/// axis, a gantry tilt's shear) an affine map, so that nothing is resampled.
+/// Throws ParameterError("indexToWorld", ...) for a non-finite or singular map.
+openvdb::math::Transform::Ptr makeTransform(const io::Affine& indexToWorld);
 
 /// Builds the grid (class fog volume, named options.gridName). Throws scanvdb::Error naming
 /// the source and slice on a read failure or a NaN/Inf sample (non-finite samples are

@@ -1,0 +1,184 @@
+#include <scanvdb/io/DicomStructure.h>
+
+#include <scanvdb/core/Error.h>
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+namespace scanvdb::io {
+
+namespace {
+
+constexpr uint32_t kUndefined = 0xffffffffu;
+
+class Walker {
+public:
+    explicit Walker(const std::string& path)
+        : mPath(path), mIn(path, std::ios::binary), mSize(std::filesystem::file_size(path)) {
+        if (!mIn)
+            throw Error(path, "cannot be opened");
+    }
+
+    DicomStructure run() {
+        DicomStructure out;
+        uint64_t pos = 132;
+        // File meta group: always explicit VR little endian.
+        while (pos + 8 <= mSize) {
+            const uint16_t group = u16(pos, false);
+            if (group != 0x0002)
+                break;
+            const uint16_t element = u16(pos + 2, false);
+            uint64_t valuePos = 0;
+            const uint32_t len = header(pos, true, false, valuePos);
+            if (len == kUndefined)
+                fail(pos, "has an undefined length in the file meta group");
+            need(valuePos, len, group, element);
+            if (element == 0x0010)
+                out.transferSyntax = text(valuePos, len);
+            pos = valuePos + len;
+        }
+        const std::string& ts = out.transferSyntax;
+        if (ts == "1.2.840.10008.1.2.1.99")
+            return out; // deflated: GDCM inflates and checks
+        mExplicit = ts != "1.2.840.10008.1.2";
+        mBig = ts == "1.2.840.10008.1.2.2";
+        out.hasPixelData = dataset(pos, mSize, false, 0);
+        return out;
+    }
+
+private:
+    [[noreturn]] void fail(uint64_t pos, const std::string& what) {
+        throw Error(mPath, "damaged or truncated DICOM: the element at byte " +
+                               std::to_string(pos) + " " + what);
+    }
+
+    void read(uint64_t pos, char* buf, std::size_t n) {
+        if (pos + n > mSize)
+            fail(pos, "runs past the end of the file (" + std::to_string(mSize) + " bytes)");
+        mIn.seekg(std::streamoff(pos));
+        mIn.read(buf, std::streamsize(n));
+        if (!mIn)
+            throw Error(mPath, "read error at byte " + std::to_string(pos));
+    }
+    uint16_t u16(uint64_t pos, bool big) {
+        unsigned char b[2];
+        read(pos, reinterpret_cast<char*>(b), 2);
+        return big ? uint16_t(b[0] << 8 | b[1]) : uint16_t(b[1] << 8 | b[0]);
+    }
+    uint32_t u32(uint64_t pos, bool big) {
+        unsigned char b[4];
+        read(pos, reinterpret_cast<char*>(b), 4);
+        return big ? uint32_t(b[0]) << 24 | uint32_t(b[1]) << 16 | uint32_t(b[2]) << 8 | b[3]
+                   : uint32_t(b[3]) << 24 | uint32_t(b[2]) << 16 | uint32_t(b[1]) << 8 | b[0];
+    }
+    std::string text(uint64_t pos, uint32_t len) {
+        if (len > 256)
+            fail(pos, "holds an implausible transfer syntax");
+        std::string s(len, '\0');
+        read(pos, s.data(), len);
+        while (!s.empty() && (s.back() == '\0' || s.back() == ' '))
+            s.pop_back();
+        return s;
+    }
+    void need(uint64_t pos, uint64_t len, uint16_t group, uint16_t element) {
+        if (pos + len > mSize) {
+            char tag[16];
+            std::snprintf(tag, sizeof(tag), "(%04X,%04X)", group, element);
+            fail(pos, std::string(tag) + " needs " + std::to_string(len) +
+                          " bytes, the file ends after " + std::to_string(mSize - pos));
+        }
+    }
+
+    /// Reads the VR and length of the element at @a pos; returns the length, sets valuePos.
+    uint32_t header(uint64_t pos, bool explicitVr, bool big, uint64_t& valuePos) {
+        if (!explicitVr) {
+            valuePos = pos + 8;
+            return u32(pos + 4, big);
+        }
+        char vr[2];
+        read(pos + 4, vr, 2);
+        static const char* kLong[] = {"OB", "OW", "OF", "SQ", "UT", "UN", "OD",
+                                      "OL", "OV", "UC", "UR", "SV", "UV"};
+        for (const char* l : kLong)
+            if (vr[0] == l[0] && vr[1] == l[1]) {
+                valuePos = pos + 12;
+                return u32(pos + 8, big);
+            }
+        if (vr[0] < 'A' || vr[0] > 'Z' || vr[1] < 'A' || vr[1] > 'Z')
+            fail(pos, "has no valid value representation");
+        valuePos = pos + 8;
+        return u16(pos + 6, big);
+    }
+
+    /// Elements from @a pos to @a end (or, inside an undefined-length item, to its delimiter).
+    /// Returns whether a pixel data element was seen (top level only). Sets mPos to the end.
+    bool dataset(uint64_t pos, uint64_t end, bool untilDelimiter, int depth) {
+        if (depth > 32)
+            fail(pos, "nests sequences too deeply");
+        bool pixels = false;
+        while (pos < end) {
+            if (!untilDelimiter && pos + 4 > end)
+                fail(pos, "is cut short");
+            const uint16_t group = u16(pos, mBig), element = u16(pos + 2, mBig);
+            if (group == 0xfffe) {
+                if (element == 0xe00d && untilDelimiter) {
+                    mPos = pos + 8;
+                    return pixels;
+                }
+                fail(pos, "is a misplaced item tag");
+            }
+            uint64_t valuePos = 0;
+            const uint32_t len = header(pos, mExplicit, mBig, valuePos);
+            if (group == 0x7fe0 && element == 0x0010 && depth == 0)
+                pixels = true;
+            if (len == kUndefined) {
+                pos = items(valuePos, depth + 1);
+            } else {
+                need(valuePos, len, group, element);
+                pos = valuePos + len;
+            }
+        }
+        if (untilDelimiter)
+            fail(pos, "ends before its item delimiter");
+        mPos = pos;
+        return pixels;
+    }
+
+    /// The items of an undefined-length sequence or of encapsulated pixel data, up to the
+    /// sequence delimiter; returns the position after it.
+    uint64_t items(uint64_t pos, int depth) {
+        for (;;) {
+            const uint16_t group = u16(pos, mBig), element = u16(pos + 2, mBig);
+            const uint32_t len = u32(pos + 4, mBig);
+            if (group != 0xfffe)
+                fail(pos, "is not an item of its sequence");
+            if (element == 0xe0dd)
+                return pos + 8;
+            if (element != 0xe000)
+                fail(pos, "is not an item of its sequence");
+            if (len == kUndefined) {
+                dataset(pos + 8, mSize, true, depth);
+                pos = mPos;
+            } else {
+                need(pos + 8, len, group, element);
+                pos = pos + 8 + len;
+            }
+        }
+    }
+
+    std::string mPath;
+    std::ifstream mIn;
+    uint64_t mSize;
+    bool mExplicit = true, mBig = false;
+    uint64_t mPos = 0;
+};
+
+} // namespace
+
+DicomStructure checkDicomStructure(const std::string& path) {
+    return Walker(path).run();
+}
+
+} // namespace scanvdb::io

@@ -1,0 +1,66 @@
+#include <scanvdb/io/Geometry.h>
+
+#include <scanvdb/core/Error.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+
+namespace scanvdb::io {
+
+const char* worldFrameName(WorldFrame frame) {
+    return frame == WorldFrame::RAS ? "RAS" : "LPS";
+}
+
+WorldFrame parseWorldFrame(const std::string& text) {
+    std::string t = text;
+    std::transform(t.begin(), t.end(), t.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    if (t == "lps")
+        return WorldFrame::LPS;
+    if (t == "ras")
+        return WorldFrame::RAS;
+    throw ParameterError("worldFrame", "world frame must be lps or ras, got '" + text + "'");
+}
+
+Affine axisAlignedAffine(const std::array<double, 3>& spacing,
+                         const std::array<double, 3>& origin) {
+    Affine m{};
+    for (int a = 0; a < 3; ++a) {
+        m[std::size_t(a * 4 + a)] = spacing[std::size_t(a)];
+        m[std::size_t(a * 4 + 3)] = origin[std::size_t(a)];
+    }
+    m[15] = 1.0;
+    return m;
+}
+
+Affine convertFrame(const Affine& lps, WorldFrame frame) {
+    Affine m = lps;
+    if (frame == WorldFrame::RAS)
+        for (int c = 0; c < 4; ++c) {
+            m[std::size_t(c)] = -m[std::size_t(c)];
+            m[std::size_t(4 + c)] = -m[std::size_t(4 + c)];
+        }
+    return m;
+}
+
+std::array<double, 3> applyAffine(const Affine& m, const std::array<double, 3>& ijk) {
+    std::array<double, 3> w{};
+    for (int r = 0; r < 3; ++r) {
+        const double* row = &m[std::size_t(r * 4)];
+        w[std::size_t(r)] = row[0] * ijk[0] + row[1] * ijk[1] + row[2] * ijk[2] + row[3];
+    }
+    return w;
+}
+
+double axisSpacing(const Affine& m, int c) {
+    const double x = m[std::size_t(c)], y = m[std::size_t(4 + c)], z = m[std::size_t(8 + c)];
+    return std::sqrt(x * x + y * y + z * z);
+}
+
+double linearDeterminant(const Affine& m) {
+    return m[0] * (m[5] * m[10] - m[6] * m[9]) - m[1] * (m[4] * m[10] - m[6] * m[8]) +
+           m[2] * (m[4] * m[9] - m[5] * m[8]);
+}
+
+} // namespace scanvdb::io
