@@ -14,3 +14,6 @@ fi
 cp -f "$den" "$data/brainsmall.den"
 [ -f "$data/mri-mosaic.png" ] || "$build/make_samples" mri-mosaic "$data/brainsmall.den" "$data/mri-mosaic.png"
 [ -f "$data/phantom-mosaic.png" ] || "$build/make_samples" phantom "$data/phantom-mosaic.png"
+# Scanner formats: pydicom's test series and files, and the Cranium CT of invesalius-examples as
+# a DICOM series and NIfTI (samples/make_scan_samples.py).
+[ -d "$data/cranium-dicom" ] || /usr/bin/python3 "$here/make_scan_samples.py" "$data"

@@ -3,12 +3,15 @@
 
 #include "Commands.h"
 
+#include <scanvdb/io/DicomReader.h>
 #include <scanvdb/volume/VdbFile.h>
 
 #include <openvdb/tools/Statistics.h>
 
 #include <nlohmann/json.hpp>
 
+#include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
@@ -70,8 +73,41 @@ nlohmann::json describe(const openvdb::GridBase& g)
     return j;
 }
 
+/// A DICOM folder or file: its series, numbered as `convert --series N` counts them.
+void describeDicom(const InfoOptions& o)
+{
+    const io::DicomSeriesList list = io::listDicomSeries(o.input);
+    nlohmann::json out;
+    out["path"] = o.input;
+    out["ignored_files"] = list.ignoredFiles;
+    out["series"] = nlohmann::json::array();
+    for (const auto& s : list.series)
+        out["series"].push_back({{"uid", s.uid},
+                                 {"modality", s.modality},
+                                 {"description", s.description},
+                                 {"dims", {s.columns, s.rows, s.slices}},
+                                 {"spacing", {s.spacing[0], s.spacing[1], s.spacing[2]}},
+                                 {"slices", s.slices},
+                                 {"first_file", s.firstFile}});
+    if (o.json) {
+        std::cout << out.dump(2) << "\n";
+        return;
+    }
+    std::printf("%s: %zu DICOM series", o.input.c_str(), list.series.size());
+    if (list.ignoredFiles) std::printf(" (%d other file(s) ignored)", list.ignoredFiles);
+    std::printf("\n");
+    for (std::size_t n = 0; n < list.series.size(); ++n) {
+        const auto& s = list.series[n];
+        std::printf("  %zu: %s %s '%s' %dx%d, %d slices, spacing %g x %g x %g mm%s\n", n + 1,
+                    s.uid.c_str(), s.modality.c_str(), s.description.c_str(), s.columns, s.rows,
+                    s.slices, s.spacing[0], s.spacing[1], s.spacing[2],
+                    n == 0 ? " (read by default)" : "");
+    }
+}
+
 void runInfo(const InfoOptions& o)
 {
+    if (std::filesystem::is_directory(o.input) || io::isDicomFile(o.input)) return describeDicom(o);
     const openvdb::GridPtrVec grids = volume::readVdb(o.input);
     nlohmann::json out;
     out["file"] = o.input;
@@ -99,10 +135,11 @@ void runInfo(const InfoOptions& o)
 void addInfoCommand(CLI::App& app)
 {
     auto opt = std::make_shared<InfoOptions>();
-    CLI::App* cmd = app.add_subcommand("info", "Describe the grids of a .vdb file");
-    cmd->add_option("input", opt->input, "The .vdb file")->required();
+    CLI::App* cmd = app.add_subcommand("info", "Describe the grids of a .vdb file, or the series "
+                                               "of a DICOM folder");
+    cmd->add_option("input", opt->input, "The .vdb file, or a DICOM folder or file")->required();
     cmd->add_flag("--json", opt->json, "Print JSON instead of text");
-    cmd->footer("Example:\n  scanvdb info head.vdb --json");
+    cmd->footer("Examples:\n  scanvdb info head.vdb --json\n  scanvdb info dicom_folder/");
     cmd->callback([opt] { runInfo(*opt); });
 }
 
