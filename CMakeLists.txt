@@ -24,6 +24,11 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 find_package(GDCM CONFIG REQUIRED) # un-namespaced targets (gdcmMSFF)
+# niftilib's NIFTIConfig.cmake names a library path Debian does not ship: find the parts.
+find_path(NIFTI_INCLUDE_DIR nifti2_io.h PATH_SUFFIXES nifti REQUIRED)
+find_library(NIFTI2_LIBRARY nifti2 REQUIRED)
+find_library(ZNZ_LIBRARY znz REQUIRED)
+find_package(ZLIB REQUIRED)
 
 set(SCANVDB_WARNINGS -Wall -Wextra)
 
@@ -35,7 +40,8 @@ add_library(scanvdb_lib STATIC ${SCANVDB_SOURCES})
 target_include_directories(scanvdb_lib PUBLIC src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(scanvdb_lib PUBLIC OpenVDB::openvdb TBB::tbb PkgConfig::OIIO
                                          nlohmann_json::nlohmann_json Threads::Threads
-                                  PRIVATE gdcmMSFF)
+                                  PRIVATE gdcmMSFF ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} ZLIB::ZLIB)
+target_include_directories(scanvdb_lib PRIVATE ${NIFTI_INCLUDE_DIR})
 target_compile_options(scanvdb_lib PRIVATE ${SCANVDB_WARNINGS})
 set_target_properties(scanvdb_lib PROPERTIES OUTPUT_NAME scanvdb)
 

@@ -9,6 +9,8 @@ Usage: make_scan_samples.py OUTDIR
   intercept of -1024 (so that reading it must apply the rescale to get Hounsfield units), plus
   one file that is not DICOM.
 - OUTDIR/cranium.nii.gz: the same volume as NIfTI-1 (RAS affine, sform and qform set).
+- OUTDIR/cranium-mirrored.nii.gz: the same anatomy stored with i reversed (a negative
+  determinant, "radiological" storage): every voxel lands at the same world point.
 - OUTDIR/dicom/: copies of pydicom's test series and single files.
 """
 import datetime
@@ -99,11 +101,17 @@ def write_dicom_series(vol, outdir):
         f.write("A head CT from invesalius-examples (Cranium.inv3), one DICOM file per slice.\n")
 
 
-def write_nifti(vol, path):
+def write_nifti(vol, path, mirrored=False):
     import nibabel as nib
 
     ras = np.diag([-1.0, -1.0, 1.0, 1.0]) @ lps_affine(vol.shape[0])
-    img = nib.Nifti1Image(np.ascontiguousarray(vol.transpose(2, 1, 0)), ras)
+    data = vol.transpose(2, 1, 0)
+    if mirrored:
+        flip = np.eye(4)
+        flip[0, 0], flip[0, 3] = -1.0, data.shape[0] - 1
+        ras = ras @ flip
+        data = data[::-1]
+    img = nib.Nifti1Image(np.ascontiguousarray(data), ras)
     img.set_sform(ras, code=1)
     img.set_qform(ras, code=1)
     nib.save(img, path)
@@ -127,6 +135,7 @@ def main():
     shutil.rmtree(os.path.join(out, "cranium-dicom"), ignore_errors=True)
     os.rename(tmp, os.path.join(out, "cranium-dicom"))
     write_nifti(vol, os.path.join(out, "cranium.nii.gz"))
+    write_nifti(vol, os.path.join(out, "cranium-mirrored.nii.gz"), mirrored=True)
 
 
 if __name__ == "__main__":

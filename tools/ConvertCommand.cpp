@@ -41,6 +41,7 @@ struct ConvertOptions {
     std::string world = "lps";
     std::string series;
     bool allowGaps = false;
+    int volume = -1;
     std::string scale, offset;
     bool rawValues = false;
     std::string threshold = "auto";
@@ -105,6 +106,7 @@ io::SourceOptions sourceOptions(const ConvertOptions& o)
     if (!o.tiles.empty()) std::tie(s.mosaic.columns, s.mosaic.rows) = parseSize(o.tiles, "--tiles");
     s.dicom.series = o.series;
     s.dicom.allowGaps = o.allowGaps;
+    s.volume = o.volume;
     s.mosaic.slices = o.slices;
     s.mosaic.gutter = o.gutter;
     if ((o.slices > 0 || o.gutter > 0) && !s.isMosaic())
@@ -346,6 +348,8 @@ void addConvertCommand(CLI::App& app)
                                                   "`scanvdb info DIR` (default: the one with most files)");
     scanner->add_flag("--allow-gaps", opt->allowGaps, "Fill missing DICOM slices with the smallest "
                                                       "value beside the gap instead of refusing");
+    scanner->add_option("--volume", opt->volume, "Time point T of a 4D NIfTI (from 0)")
+        ->check(CLI::NonNegativeNumber);
     scanner->add_option("--world", opt->world, "World frame of scanner geometry: lps (DICOM, "
                                                 "default) or ras (NIfTI, Slicer)")
         ->check(CLI::IsMember({"lps", "ras"}))

@@ -1,10 +1,14 @@
 #!/usr/bin/python3
-"""Independent check of a converted DICOM series: pydicom computes where each voxel lies in the
+"""Independent check of a converted DICOM series or NIfTI file: pydicom (or nibabel) computes where each voxel lies in the
 patient (ImagePositionPatient + ImageOrientationPatient * PixelSpacing) and its value
 (the stored sample through the rescale), pyopenvdb reads the .vdb scanvdb wrote; at each
 checked world point the grid must hold that value, on an exact voxel centre.
 
-Usage: check_scan_vdb.py VDB DICOM_PATH [--truth DICOM_FILE] [--world lps|ras] [--points N]
+NIfTI: nibabel's affine (sform, else qform) and scaled data; NIfTI's RAS is LPS with x and y
+negated.
+
+Usage: check_scan_vdb.py VDB PATH [--truth DICOM_FILE] [--world lps|ras] [--points N] [--volume T]
+  PATH: a DICOM folder or file, or a .nii/.nii.gz file.
   --truth: take the values from this (uncompressed) file instead, for transfer-syntax checks.
 Prints one line per failure and exits non-zero on any.
 """
@@ -32,6 +36,36 @@ def dicom_files(path):
     return out
 
 
+def check_nifti(a, acc, xf, flip):
+    import nibabel as nib
+
+    img = nib.load(a.dicom)
+    data = img.get_fdata(dtype=np.float64)
+    if data.ndim == 4:
+        data = data[..., a.volume]
+    ras = img.affine
+    to_lps = np.diag([-1.0, -1.0, 1.0, 1.0])
+    rng = random.Random(7)
+    n = data.shape
+    picks = [(0, 0, 0), (n[0] - 1, n[1] - 1, n[2] - 1), (n[0] - 1, 0, 0), (0, n[1] - 1, 0), (0, 0, n[2] - 1),
+             (n[0] // 2, n[1] // 2, n[2] // 2)]
+    picks += [tuple(rng.randrange(d) for d in n) for _ in range(a.points * 20)]
+    failures = 0
+    for ijk in picks:
+        world = (to_lps @ ras @ np.array([*ijk, 1.0]))[:3] * flip
+        idx = np.array(xf.worldToIndex(tuple(world)))
+        near = np.round(idx)
+        got = acc.getValue(tuple(int(v) for v in near))
+        want = data[ijk]
+        if np.abs(idx - near).max() > 1e-3 or abs(got - want) > 1e-3 * max(1.0, abs(want)):
+            failures += 1
+            if failures <= 5:
+                print("FAIL %s voxel %s: world %s -> index %s holds %g, nibabel %g"
+                      % (a.dicom, ijk, np.round(world, 4), np.round(idx, 4), got, want))
+    print("%s: %d world points, %d failures" % (a.vdb, len(picks), failures))
+    sys.exit(1 if failures else 0)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("vdb")
@@ -39,11 +73,15 @@ def main():
     ap.add_argument("--truth")
     ap.add_argument("--world", default="lps")
     ap.add_argument("--points", type=int, default=40)
+    ap.add_argument("--volume", type=int, default=0)
     a = ap.parse_args()
 
     grid = vdb.read(a.vdb, "density")
     acc = grid.getConstAccessor()
     xf = grid.transform
+    flip = np.array([-1.0, -1.0, 1.0]) if a.world == "ras" else np.ones(3)
+    if a.dicom.endswith(".nii") or a.dicom.endswith(".nii.gz"):
+        return check_nifti(a, acc, xf, flip)
     series = {}
     for f in dicom_files(a.dicom):
         ds = pydicom.dcmread(f)
@@ -53,7 +91,6 @@ def main():
     truth = pydicom.dcmread(a.truth) if a.truth else None
     rng = random.Random(7)
     failures = points = 0
-    flip = np.array([-1.0, -1.0, 1.0]) if a.world == "ras" else np.ones(3)
     for f, ds in files:
         src = truth if truth is not None else ds
         hu = pydicom.pixel_data_handlers.util.apply_modality_lut(src.pixel_array, src).astype(np.float64)

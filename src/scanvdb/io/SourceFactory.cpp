@@ -2,6 +2,7 @@
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/AtomicOutput.h>
+#include <scanvdb/io/NiftiReader.h>
 #include <scanvdb/io/StackReader.h>
 
 #include <algorithm>
@@ -37,6 +38,12 @@ std::unique_ptr<VolumeSource> openSource(const SourceOptions& options)
     }
     if (single && !directory && hasExtension(inputs[0], ".den")) {
         return std::make_unique<RawReader>(inputs[0], readDenHeader(inputs[0]), "den");
+    }
+    if (options.volume >= 0 && !(single && !directory && isNiftiName(inputs[0])))
+        throw ParameterError("volume", "only applies to a 4D NIfTI file", inputs[0]);
+    if (single && !directory && isNiftiName(inputs[0])) {
+        if (options.isMosaic()) throw ParameterError("mosaic", "a NIfTI volume has no tile layout", inputs[0]);
+        return std::make_unique<NiftiReader>(inputs[0], options.volume);
     }
     if (single && (directory ? holdsDicom(inputs[0]) : isDicomFile(inputs[0]))) {
         if (options.isMosaic()) throw ParameterError("mosaic", "a DICOM series has no tile layout", inputs[0]);

@@ -22,6 +22,7 @@ struct SourceOptions {
     std::optional<RawLayout> raw;     ///< set by --raw X,Y,Z
     ChannelChoice channel = ChannelChoice::Auto;
     DicomOptions dicom;               ///< series choice and gap policy of a DICOM folder
+    int volume = -1;                  ///< the time point of a 4D NIfTI; -1: the file must be 3D
 
     bool isMosaic() const
     {
@@ -31,7 +32,7 @@ struct SourceOptions {
 };
 
 /// Opens the reader the options describe:
-/// --raw given: a raw volume; one input ending in .den: VolPack; one DICOM file, or a
+/// --raw given: a raw volume; one input ending in .den: VolPack; .nii(.gz)/.hdr: NIfTI; one DICOM file, or a
 /// directory holding DICOM files: a DICOM series; tile options: a mosaic;
 /// a directory or several files: a stack. A single image without tile options is refused,
 /// since a silent one-slice volume is rarely what was meant.

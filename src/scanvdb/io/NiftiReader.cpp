@@ -1,0 +1,243 @@
+#include <scanvdb/io/NiftiReader.h>
+
+#include <scanvdb/core/Error.h>
+
+#include <nifti2_io.h>
+
+#include <algorithm>
+#include <cctype>
+#include <climits>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+namespace scanvdb::io {
+
+namespace {
+
+bool endsWith(std::string s, const std::string& tail) {
+    std::transform(s.begin(), s.end(), s.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+/// The uncompressed size a gzip file's trailer records (modulo 2^32), or -1.
+int64_t gzipSize(const std::string& path) {
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    if (!in || in.tellg() < 18)
+        return -1;
+    in.seekg(-4, std::ios::end);
+    unsigned char b[4];
+    in.read(reinterpret_cast<char*>(b), 4);
+    if (!in)
+        return -1;
+    return int64_t(b[0]) | int64_t(b[1]) << 8 | int64_t(b[2]) << 16 | int64_t(b[3]) << 24;
+}
+
+} // namespace
+
+bool isNiftiName(const std::string& path) {
+    return endsWith(path, ".nii") || endsWith(path, ".nii.gz") || endsWith(path, ".hdr") ||
+           endsWith(path, ".hdr.gz");
+}
+
+struct NiftiReader::Impl {
+    nifti_image* header = nullptr;
+    znzFile file = nullptr;
+    int64_t dataStart = 0; ///< byte of the chosen volume's first sample in the image file
+    int64_t next = 0;      ///< next slice the stream is at
+    std::vector<char> buffer;
+
+    ~Impl() {
+        if (file)
+            znzclose(file);
+        if (header)
+            nifti_image_free(header);
+    }
+};
+
+NiftiReader::NiftiReader(const std::string& path, int volume)
+    : mPath(path), mImpl(std::make_unique<Impl>()) {
+    nifti_set_debug_level(0); // niftilib prints its own errors otherwise; ours name the file
+    nifti_image* h = nifti_image_read(path.c_str(), 0);
+    if (!h)
+        throw Error(path, "is not a readable NIfTI file (bad or truncated header)");
+    mImpl->header = h;
+
+    for (int d = 1; d <= 7; ++d)
+        if (h->dim[d] < 1 && d <= h->dim[0])
+            throw Error(path, "has a dimension below 1");
+    for (int d = 5; d <= std::min<int64_t>(7, h->dim[0]); ++d)
+        if (h->dim[d] > 1)
+            throw Error(path, "has more than 4 dimensions");
+    if (h->nx > INT_MAX / 2 || h->ny > INT_MAX / 2 || h->nz > INT_MAX / 2 || h->nx < 1 ||
+        h->ny < 1 || h->nz < 1)
+        throw Error(path, "has absurd dimensions " + std::to_string(h->nx) + "x" +
+                              std::to_string(h->ny) + "x" + std::to_string(h->nz));
+    const int64_t nt = h->dim[0] >= 4 ? std::max<int64_t>(1, h->nt) : 1;
+    if (nt > 1 && volume < 0)
+        throw ParameterError("volume",
+                             "is 4D with " + std::to_string(nt) + " volumes: choose one (0 to " +
+                                 std::to_string(nt - 1) + ")",
+                             path);
+    if (volume >= nt)
+        throw ParameterError("volume",
+                             "volume " + std::to_string(volume) + " does not exist (" +
+                                 std::to_string(nt) + " volume(s))",
+                             path);
+    const int t = std::max(0, volume);
+
+    SampleType type = SampleType::Float;
+    switch (h->datatype) {
+    case DT_UINT8:
+        type = SampleType::UInt8;
+        break;
+    case DT_INT8:
+    case DT_INT16:
+        type = SampleType::Int16;
+        break;
+    case DT_UINT16:
+        type = SampleType::UInt16;
+        break;
+    case DT_INT32:
+    case DT_UINT32:
+        type = SampleType::UInt32;
+        break;
+    case DT_FLOAT32:
+    case DT_FLOAT64:
+        type = SampleType::Float;
+        break;
+    default:
+        throw Error(path, std::string("holds ") + nifti_datatype_string(h->datatype) +
+                              " samples; only scalar volumes are read");
+    }
+
+    // The data the header claims must be in the file before anything is allocated.
+    const int64_t volBytes = h->nx * h->ny * h->nz * int64_t(h->nbyper);
+    const int64_t need = h->iname_offset + (t + 1) * volBytes;
+    std::error_code ec;
+    const int64_t onDisk = int64_t(std::filesystem::file_size(h->iname, ec));
+    if (ec)
+        throw Error(h->iname, "cannot be read: " + ec.message());
+    int64_t available = onDisk;
+    if (endsWith(h->iname, ".gz")) {
+        // The trailer holds the size modulo 2^32: exact below 4 GiB. Above, deflate's best
+        // ratio (about 1032:1) bounds what the file can hold.
+        const int64_t trailer = gzipSize(h->iname);
+        available = need < (int64_t(1) << 32) ? trailer : std::min(need, onDisk * 1032);
+    }
+    if (available < need)
+        throw Error(h->iname, "header claims " + std::to_string(need) + " bytes (" +
+                                  std::to_string(h->nx) + "x" + std::to_string(h->ny) + "x" +
+                                  std::to_string(h->nz) + " " + nifti_datatype_string(h->datatype) +
+                                  "), the file holds " + std::to_string(available));
+
+    mImpl->file = nifti_image_open(path.c_str(), const_cast<char*>("rb"), &h);
+    if (!mImpl->file)
+        throw Error(path, "image data cannot be opened");
+    if (h != mImpl->header) { // nifti_image_open read the header again
+        nifti_image_free(mImpl->header);
+        mImpl->header = h;
+    }
+    mImpl->dataStart = h->iname_offset + t * volBytes;
+    if (znzseek(mImpl->file, long(mImpl->dataStart), SEEK_SET) < 0)
+        throw Error(h->iname, "cannot seek to volume " + std::to_string(t));
+
+    nifti_dmat44 m;
+    std::string source;
+    if (h->sform_code > 0) {
+        m = h->sto_xyz;
+        source = "sform";
+    } else if (h->qform_code > 0) {
+        m = h->qto_xyz;
+        source = "qform";
+    } else {
+        std::memset(&m, 0, sizeof(m));
+        m.m[0][0] = h->dx > 0 ? h->dx : 1.0;
+        m.m[1][1] = h->dy > 0 ? h->dy : 1.0;
+        m.m[2][2] = h->dz > 0 ? h->dz : 1.0;
+        m.m[3][3] = 1.0;
+        source = "voxel sizes only (no sform or qform)";
+    }
+    Affine ras{};
+    for (int r = 0; r < 4; ++r)
+        for (int c = 0; c < 4; ++c)
+            ras[std::size_t(r * 4 + c)] = m.m[r][c];
+    ras[12] = ras[13] = ras[14] = 0.0;
+    ras[15] = 1.0;
+    mInfo.indexToWorld = convertFrame(ras, WorldFrame::RAS); // negating x, y is its own inverse
+
+    mInfo.nx = int(h->nx);
+    mInfo.ny = int(h->ny);
+    mInfo.nz = int(h->nz);
+    mInfo.type = type;
+    mInfo.format = "nifti";
+    mInfo.physicalValues = true;
+    if (h->scl_slope != 0.0 && std::isfinite(h->scl_slope) && std::isfinite(h->scl_inter)) {
+        mInfo.rescaleSlope = h->scl_slope;
+        mInfo.rescaleIntercept = h->scl_inter;
+    }
+    mInfo.description =
+        std::string(h->nifti_type == NIFTI_FTYPE_ANALYZE ? "Analyze " : "NIfTI ") +
+        nifti_datatype_string(h->datatype) + ", geometry from the " + source +
+        (linearDeterminant(ras) < 0 ? " (mirrored storage)" : "") +
+        (nt > 1 ? ", volume " + std::to_string(t) + " of " + std::to_string(nt) : "");
+}
+
+NiftiReader::~NiftiReader() = default;
+
+void NiftiReader::readSlices(int k0, int count, float* out) {
+    nifti_image* h = mImpl->header;
+    const std::size_t n = mInfo.sliceVoxels();
+    const int64_t sliceBytes = int64_t(n) * h->nbyper;
+    if (k0 != mImpl->next) {
+        if (znzseek(mImpl->file, long(mImpl->dataStart + k0 * sliceBytes), SEEK_SET) < 0)
+            throw Error(mPath, "cannot seek to slice " + std::to_string(k0));
+    }
+    mImpl->buffer.resize(std::size_t(sliceBytes));
+    const double slope = mInfo.rescaleSlope, inter = mInfo.rescaleIntercept;
+    for (int k = k0; k < k0 + count; ++k) {
+        if (nifti_read_buffer(mImpl->file, mImpl->buffer.data(), sliceBytes, h) != sliceBytes)
+            throw Error(mPath, "truncated: slice " + std::to_string(k) + " cannot be read");
+        float* o = out + std::size_t(k - k0) * n;
+        auto convert = [&](auto tag) {
+            using T = decltype(tag);
+            const T* p = reinterpret_cast<const T*>(mImpl->buffer.data());
+            for (std::size_t q = 0; q < n; ++q)
+                o[q] = float(double(p[q]) * slope + inter);
+        };
+        switch (h->datatype) {
+        case DT_UINT8:
+            convert(uint8_t{});
+            break;
+        case DT_INT8:
+            convert(int8_t{});
+            break;
+        case DT_INT16:
+            convert(int16_t{});
+            break;
+        case DT_UINT16:
+            convert(uint16_t{});
+            break;
+        case DT_INT32:
+            convert(int32_t{});
+            break;
+        case DT_UINT32:
+            convert(uint32_t{});
+            break;
+        case DT_FLOAT32:
+            convert(float{});
+            break;
+        case DT_FLOAT64:
+            convert(double{});
+            break;
+        default:
+            throw Error(mPath, "unsupported sample type");
+        }
+    }
+    mImpl->next = k0 + count;
+}
+
+} // namespace scanvdb::io
