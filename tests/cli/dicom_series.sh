@@ -57,6 +57,35 @@ check "metadata: frame, unit, rescale" bash -c "'$exe' info '$tmp/ct.vdb' | grep
   '$exe' info '$tmp/ct.vdb' | grep -q 'meta value_unit: HU' && '$exe' info '$tmp/ct.vdb' | grep -q 'meta rescale_intercept: -1024'"
 check "bone renders" "$exe" render "$tmp/ct.vdb" --iso 300 --size 64x64 -o "$tmp/bone.png"
 
+# Oblique and tilted series: CT5N turned 30 degrees about the patient's z and x, and CT5N
+# with each slice shifted along y (a gantry tilt: a sheared stack), written by pydicom.
+$py - "$d/CT5N" "$tmp/oblique" "$tmp/tilted" <<'PY'
+import math, os, sys, numpy as np, pydicom
+src, oblique, tilted = sys.argv[1:4]
+a, b = math.radians(30), math.radians(30)
+rz = np.array([[math.cos(a), -math.sin(a), 0], [math.sin(a), math.cos(a), 0], [0, 0, 1]])
+rx = np.array([[1, 0, 0], [0, math.cos(b), -math.sin(b)], [0, math.sin(b), math.cos(b)]])
+r = rx @ rz
+for out in (oblique, tilted):
+    os.makedirs(out)
+for name in os.listdir(src):
+    ds = pydicom.dcmread(os.path.join(src, name))
+    iop = np.array([float(v) for v in ds.ImageOrientationPatient])
+    ipp = np.array([float(v) for v in ds.ImagePositionPatient])
+    ds.ImageOrientationPatient = ["%.9f" % v for v in np.concatenate([r @ iop[:3], r @ iop[3:]])]
+    ds.ImagePositionPatient = ["%.6f" % v for v in r @ ipp]
+    ds.save_as(os.path.join(oblique, name))
+    ds = pydicom.dcmread(os.path.join(src, name))
+    ds.ImagePositionPatient = ["%.6f" % v for v in ipp + np.array([0, 0.4 * ipp[2], 0])]
+    ds.save_as(os.path.join(tilted, name))
+PY
+check "oblique series converts to an affine map" bash -c "'$exe' convert '$tmp/oblique' -o '$tmp/oblique.vdb' &&
+  '$exe' info '$tmp/oblique.vdb' | grep -q 'transform: \"AffineMap\"'"
+check "oblique world points match pydicom" $check_vdb "$tmp/oblique.vdb" "$tmp/oblique"
+check "tilted series converts, tilt said" bash -c "'$exe' convert '$tmp/tilted' -o '$tmp/tilted.vdb' | grep -q 'gantry tilt of 21.8'"
+check "tilted world points match pydicom" $check_vdb "$tmp/tilted.vdb" "$tmp/tilted"
+check "oblique grid renders" "$exe" render "$tmp/oblique.vdb" --iso 0 --size 32x32 -o "$tmp/oblique.png"
+
 # Series listing and choice.
 mkdir -p "$tmp/two"
 cp -r "$d/CT5N" "$d/CT2" "$tmp/two/"
