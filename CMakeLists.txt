@@ -29,6 +29,10 @@ find_path(NIFTI_INCLUDE_DIR nifti2_io.h PATH_SUFFIXES nifti REQUIRED)
 find_library(NIFTI2_LIBRARY nifti2 REQUIRED)
 find_library(ZNZ_LIBRARY znz REQUIRED)
 find_package(ZLIB REQUIRED)
+# Teem's TeemConfig.cmake gives its target 'teem' the Debian build tree's library path: find the
+# library itself (/usr/lib/libteem.so).
+find_path(TEEM_INCLUDE_DIR teem/nrrd.h REQUIRED)
+find_library(TEEM_LIBRARY teem REQUIRED)
 
 set(SCANVDB_WARNINGS -Wall -Wextra)
 
@@ -40,8 +44,8 @@ add_library(scanvdb_lib STATIC ${SCANVDB_SOURCES})
 target_include_directories(scanvdb_lib PUBLIC src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(scanvdb_lib PUBLIC OpenVDB::openvdb TBB::tbb PkgConfig::OIIO
                                          nlohmann_json::nlohmann_json Threads::Threads
-                                  PRIVATE gdcmMSFF ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} ZLIB::ZLIB)
-target_include_directories(scanvdb_lib PRIVATE ${NIFTI_INCLUDE_DIR})
+                                  PRIVATE gdcmMSFF ${NIFTI2_LIBRARY} ${ZNZ_LIBRARY} ${TEEM_LIBRARY} ZLIB::ZLIB)
+target_include_directories(scanvdb_lib PRIVATE ${NIFTI_INCLUDE_DIR} ${TEEM_INCLUDE_DIR})
 target_compile_options(scanvdb_lib PRIVATE ${SCANVDB_WARNINGS})
 set_target_properties(scanvdb_lib PROPERTIES OUTPUT_NAME scanvdb)
 

@@ -11,6 +11,8 @@ Usage: make_scan_samples.py OUTDIR
 - OUTDIR/cranium.nii.gz: the same volume as NIfTI-1 (RAS affine, sform and qform set).
 - OUTDIR/cranium-mirrored.nii.gz: the same anatomy stored with i reversed (a negative
   determinant, "radiological" storage): every voxel lands at the same world point.
+- OUTDIR/cranium.nrrd: the same volume as NRRD (gzip, attached header, RAS space) and
+  OUTDIR/cranium-be.nhdr + cranium-be.raw (detached header, raw big-endian, LPS space).
 - OUTDIR/dicom/: copies of pydicom's test series and single files.
 """
 import datetime
@@ -117,6 +119,34 @@ def write_nifti(vol, path, mirrored=False):
     nib.save(img, path)
 
 
+def write_nrrd(vol, path, space, big_endian=False, detached=False):
+    """NRRD header text written here, samples as numpy stores them: an implementation
+    independent of the reader under test (Teem)."""
+    import gzip
+
+    lps = lps_affine(vol.shape[0])
+    m = np.diag([-1.0, -1.0, 1.0, 1.0]) @ lps if space == "right-anterior-superior" else lps
+    dirs = " ".join("(%s)" % ",".join("%.10g" % v for v in m[:3, c]) for c in range(3))
+    origin = "(%s)" % ",".join("%.10g" % v for v in m[:3, 3])
+    nk, nj, ni = vol.shape
+    data = vol.astype(">i2" if big_endian else "<i2").tobytes()
+    head = ["NRRD0004", "type: short", "dimension: 3", "space: " + space,
+            "sizes: %d %d %d" % (ni, nj, nk), "space directions: " + dirs,
+            "kinds: domain domain domain", "endian: " + ("big" if big_endian else "little"),
+            "encoding: " + ("raw" if detached else "gzip"), "space origin: " + origin]
+    if detached:
+        raw = os.path.splitext(path)[0] + ".raw"
+        head.append("data file: " + os.path.basename(raw))
+        with open(raw, "wb") as f:
+            f.write(data)
+        with open(path, "w") as f:
+            f.write("\n".join(head) + "\n")
+    else:
+        with open(path, "wb") as f:
+            f.write(("\n".join(head) + "\n\n").encode())
+            f.write(gzip.compress(data))
+
+
 def main():
     if len(sys.argv) != 2:
         sys.exit("usage: make_scan_samples.py OUTDIR")
@@ -136,6 +166,8 @@ def main():
     os.rename(tmp, os.path.join(out, "cranium-dicom"))
     write_nifti(vol, os.path.join(out, "cranium.nii.gz"))
     write_nifti(vol, os.path.join(out, "cranium-mirrored.nii.gz"), mirrored=True)
+    write_nrrd(vol, os.path.join(out, "cranium.nrrd"), "right-anterior-superior")
+    write_nrrd(vol, os.path.join(out, "cranium-be.nhdr"), "left-posterior-superior", big_endian=True, detached=True)
 
 
 if __name__ == "__main__":

@@ -146,7 +146,7 @@ volume::BuildOptions buildOptions(const ConvertOptions& o, const io::VolumeInfo&
         b.origin = openvdb::Vec3d(m[3], m[7], m[11]);
     } else {
         if (frame != io::WorldFrame::LPS)
-            throw Error("--world", "only applies to inputs with patient geometry (DICOM, NIfTI)");
+            throw Error("--world", "only applies to inputs with patient geometry (DICOM, NIfTI, NRRD)");
         const auto sp = parseNumbers<3>(o.spacing.empty() ? "1,1,1" : o.spacing, "--spacing");
         const auto org = parseNumbers<3>(o.origin.empty() ? "0,0,0" : o.origin, "--origin");
         b.spacing = openvdb::Vec3d(sp[0], sp[1], sp[2]);
@@ -340,10 +340,10 @@ void addConvertCommand(CLI::App& app)
     raw->add_option("--endian", opt->endian, "Raw byte order")->check(CLI::IsMember({"little", "big"}));
     raw->add_option("--header-bytes", opt->headerBytes, "Bytes to skip before the samples");
     cmd->add_option("--spacing", opt->spacing, "Voxel size SX,SY,SZ in world units (e.g. mm; "
-                                               "default 1,1,1; refused for DICOM/NIfTI, which carry their own)");
+                                               "default 1,1,1; refused for DICOM/NIfTI/NRRD, which carry their own)");
     cmd->add_option("--origin", opt->origin, "World position X,Y,Z of voxel (0,0,0) (default 0,0,0; "
-                                             "refused for DICOM/NIfTI)");
-    auto* scanner = cmd->add_option_group("scanner", "DICOM series and NIfTI (docs/CONVERT.md)");
+                                             "refused for DICOM/NIfTI/NRRD)");
+    auto* scanner = cmd->add_option_group("scanner", "DICOM series, NIfTI and NRRD (docs/CONVERT.md)");
     scanner->add_option("--series", opt->series, "DICOM series to read: its UID or its number in "
                                                   "`scanvdb info DIR` (default: the one with most files)");
     scanner->add_flag("--allow-gaps", opt->allowGaps, "Fill missing DICOM slices with the smallest "

@@ -3,6 +3,7 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/AtomicOutput.h>
 #include <scanvdb/io/NiftiReader.h>
+#include <scanvdb/io/NrrdReader.h>
 #include <scanvdb/io/StackReader.h>
 
 #include <algorithm>
@@ -44,6 +45,10 @@ std::unique_ptr<VolumeSource> openSource(const SourceOptions& options)
     if (single && !directory && isNiftiName(inputs[0])) {
         if (options.isMosaic()) throw ParameterError("mosaic", "a NIfTI volume has no tile layout", inputs[0]);
         return std::make_unique<NiftiReader>(inputs[0], options.volume);
+    }
+    if (single && !directory && isNrrdName(inputs[0])) {
+        if (options.isMosaic()) throw ParameterError("mosaic", "a NRRD volume has no tile layout", inputs[0]);
+        return std::make_unique<NrrdReader>(inputs[0]);
     }
     if (single && (directory ? holdsDicom(inputs[0]) : isDicomFile(inputs[0]))) {
         if (options.isMosaic()) throw ParameterError("mosaic", "a DICOM series has no tile layout", inputs[0]);

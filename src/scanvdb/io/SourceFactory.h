@@ -32,7 +32,7 @@ struct SourceOptions {
 };
 
 /// Opens the reader the options describe:
-/// --raw given: a raw volume; one input ending in .den: VolPack; .nii(.gz)/.hdr: NIfTI; one DICOM file, or a
+/// --raw given: a raw volume; one input ending in .den: VolPack; .nii(.gz)/.hdr: NIfTI; .nrrd/.nhdr: NRRD; one DICOM file, or a
 /// directory holding DICOM files: a DICOM series; tile options: a mosaic;
 /// a directory or several files: a stack. A single image without tile options is refused,
 /// since a silent one-slice volume is rarely what was meant.

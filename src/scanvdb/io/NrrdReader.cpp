@@ -1,0 +1,235 @@
+#include <scanvdb/io/NrrdReader.h>
+
+#include <scanvdb/core/Error.h>
+
+#include <teem/nrrd.h>
+#include <zlib.h>
+
+#include <algorithm>
+#include <cctype>
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <unistd.h>
+#include <vector>
+
+namespace scanvdb::io {
+
+namespace {
+
+bool endsWith(std::string s, const std::string& tail) {
+    std::transform(s.begin(), s.end(), s.begin(),
+                   [](unsigned char c) { return char(std::tolower(c)); });
+    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+/// The innermost of Teem's chained messages ("[nrrd] function: problem"), without the
+/// function name: one line that says what is wrong.
+std::string teemError()
+{
+    char* err = biffGetDone(NRRD);
+    std::string s = err ? err : "unknown error";
+    std::free(err);
+    std::replace(s.begin(), s.end(), '\n', ' ');
+    while (!s.empty() && s.back() == ' ') s.pop_back();
+    const std::size_t last = s.rfind("] ");
+    if (last != std::string::npos) s = s.substr(last + 2);
+    const std::size_t colon = s.find(": ");
+    if (colon != std::string::npos && s.find(' ') > colon) s = s.substr(colon + 2);
+    return s;
+}
+
+} // namespace
+
+bool isNrrdName(const std::string& path) {
+    return endsWith(path, ".nrrd") || endsWith(path, ".nhdr");
+}
+
+struct NrrdReader::Impl {
+    Nrrd* nrrd = nullptr;
+    NrrdIoState* nio = nullptr;
+    gzFile gz = nullptr;
+    std::FILE* raw = nullptr; ///< Teem's data file (closed by nrrdIoStateNix)
+    bool swap = false;
+    int type = 0;
+    std::size_t bytes = 0; ///< per sample
+    std::vector<unsigned char> buffer;
+
+    ~Impl() {
+        if (gz)
+            gzclose(gz);
+        if (nio)
+            nrrdIoStateNix(nio);
+        if (nrrd)
+            nrrdNuke(nrrd);
+    }
+};
+
+NrrdReader::NrrdReader(const std::string& path) : mPath(path), mImpl(std::make_unique<Impl>()) {
+    Impl& im = *mImpl;
+    im.nrrd = nrrdNew();
+    im.nio = nrrdIoStateNew();
+    im.nio->skipData = 1;             // the header only: slices are streamed below
+    im.nio->keepNrrdDataFileOpen = 1; // at the first sample
+    if (nrrdLoad(im.nrrd, path.c_str(), im.nio))
+        throw Error(path, "is not a readable NRRD: " + teemError());
+    const Nrrd* n = im.nrrd;
+    if (n->dim != 3)
+        throw Error(path,
+                    "has " + std::to_string(n->dim) + " axes; only 3D scalar volumes are read");
+    for (int a = 0; a < 3; ++a)
+        if (n->axis[a].size < 1 || n->axis[a].size > std::size_t(INT_MAX / 2))
+            throw Error(path, "has absurd dimensions");
+    switch (n->type) {
+    case nrrdTypeUChar:
+        mInfo.type = SampleType::UInt8;
+        break;
+    case nrrdTypeChar:
+    case nrrdTypeShort:
+        mInfo.type = SampleType::Int16;
+        break;
+    case nrrdTypeUShort:
+        mInfo.type = SampleType::UInt16;
+        break;
+    case nrrdTypeInt:
+    case nrrdTypeUInt:
+        mInfo.type = SampleType::UInt32;
+        break;
+    case nrrdTypeFloat:
+    case nrrdTypeDouble:
+        mInfo.type = SampleType::Float;
+        break;
+    default:
+        throw Error(path, "holds 64-bit integer or block samples; not read");
+    }
+    im.type = n->type;
+    im.bytes = nrrdTypeSize[n->type];
+    const bool gzip = im.nio->encoding == nrrdEncodingGzip;
+    if (!gzip && im.nio->encoding != nrrdEncodingRaw)
+        throw Error(path, std::string("uses the ") + im.nio->encoding->name +
+                              " encoding; raw and gzip are read");
+    if (im.nio->dataFNArr->len > 1)
+        throw Error(path, "spreads its data over several files; not read");
+    im.raw = im.nio->dataFile;
+    if (!im.raw)
+        throw Error(path, "data file cannot be opened");
+    im.swap = im.bytes > 1 && im.nio->endian != airMyEndian();
+
+    mInfo.nx = int(n->axis[0].size);
+    mInfo.ny = int(n->axis[1].size);
+    mInfo.nz = int(n->axis[2].size);
+    const long start = std::ftell(im.raw);
+    const std::size_t need = mInfo.sliceVoxels() * std::size_t(mInfo.nz) * im.bytes;
+    if (!gzip) {
+        std::fseek(im.raw, 0, SEEK_END);
+        const long end = std::ftell(im.raw);
+        if (start < 0 || end < start || std::size_t(end - start) < need)
+            throw Error(path, "header claims " + std::to_string(need) +
+                                  " bytes of samples, the data file holds " +
+                                  std::to_string(end - std::max(0L, start)));
+        std::fseek(im.raw, start, SEEK_SET);
+    } else {
+        const int fd = dup(fileno(im.raw));
+        if (fd < 0 || lseek(fd, start, SEEK_SET) < 0)
+            throw Error(path, "data file cannot be read");
+        im.gz = gzdopen(fd, "rb");
+        if (!im.gz)
+            throw Error(path, "gzip data cannot be opened");
+    }
+
+    // Geometry.
+    Affine m{};
+    m[15] = 1.0;
+    const int space = n->space;
+    if (n->spaceDim == 3) {
+        double sign[3] = {1, 1, 1};
+        if (space == nrrdSpaceRightAnteriorSuperior)
+            sign[0] = sign[1] = -1;
+        else if (space == nrrdSpaceLeftAnteriorSuperior)
+            sign[1] = -1;
+        else if (space != nrrdSpaceLeftPosteriorSuperior && space != nrrdSpaceScannerXYZ)
+            throw Error(path, "space is not LPS, RAS or LAS; its world frame is unknown");
+        for (int c = 0; c < 3; ++c)
+            for (int r = 0; r < 3; ++r)
+                m[std::size_t(r * 4 + c)] = sign[r] * n->axis[c].spaceDirection[r];
+        for (int r = 0; r < 3; ++r)
+            m[std::size_t(r * 4 + 3)] =
+                std::isfinite(n->spaceOrigin[r]) ? sign[r] * n->spaceOrigin[r] : 0.0;
+    } else {
+        for (int a = 0; a < 3; ++a) {
+            const double s = n->axis[a].spacing;
+            m[std::size_t(a * 5)] = std::isfinite(s) && s > 0 ? s : 1.0;
+        }
+    }
+    for (double v : m)
+        if (!std::isfinite(v))
+            throw Error(path, "has incomplete space directions");
+    mInfo.indexToWorld = m;
+    mInfo.format = "nrrd";
+    mInfo.physicalValues = true;
+    mInfo.description =
+        std::string("NRRD ") + airEnumStr(nrrdType, n->type) + ", " + im.nio->encoding->name +
+        (n->spaceDim == 3 ? std::string(", space ") + airEnumStr(nrrdSpace, space) : ", no space");
+}
+
+NrrdReader::~NrrdReader() = default;
+
+void NrrdReader::readSlices(int k0, int count, float* out) {
+    Impl& im = *mImpl;
+    const std::size_t n = mInfo.sliceVoxels();
+    const std::size_t sliceBytes = n * im.bytes;
+    im.buffer.resize(sliceBytes);
+    (void)k0; // slices come in increasing order, each once: the stream is always at k0
+    for (int k = 0; k < count; ++k) {
+        const bool ok =
+            im.gz ? gzread(im.gz, im.buffer.data(), unsigned(sliceBytes)) == int(sliceBytes)
+                  : std::fread(im.buffer.data(), 1, sliceBytes, im.raw) == sliceBytes;
+        if (!ok)
+            throw Error(mPath, "truncated or damaged: slice " + std::to_string(k0 + k) +
+                                   " cannot be read");
+        if (im.swap)
+            for (std::size_t p = 0; p < sliceBytes; p += im.bytes)
+                std::reverse(&im.buffer[p], &im.buffer[p + im.bytes]);
+        float* o = out + std::size_t(k) * n;
+        auto convert = [&](auto tag) {
+            using T = decltype(tag);
+            for (std::size_t q = 0; q < n; ++q) {
+                T v;
+                std::memcpy(&v, &im.buffer[q * sizeof(T)], sizeof(T));
+                o[q] = float(v);
+            }
+        };
+        switch (im.type) {
+        case nrrdTypeUChar:
+            convert(uint8_t{});
+            break;
+        case nrrdTypeChar:
+            convert(int8_t{});
+            break;
+        case nrrdTypeShort:
+            convert(int16_t{});
+            break;
+        case nrrdTypeUShort:
+            convert(uint16_t{});
+            break;
+        case nrrdTypeInt:
+            convert(int32_t{});
+            break;
+        case nrrdTypeUInt:
+            convert(uint32_t{});
+            break;
+        case nrrdTypeFloat:
+            convert(float{});
+            break;
+        case nrrdTypeDouble:
+            convert(double{});
+            break;
+        default:
+            throw Error(mPath, "unsupported sample type");
+        }
+    }
+}
+
+} // namespace scanvdb::io
