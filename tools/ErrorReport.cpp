@@ -11,7 +11,7 @@ namespace {
 
 /// Library parameter -> flag, for every parameter whose name differs from its flag or that
 /// a flag sets at all. Parameters missing here are printed as they are.
-constexpr std::array<std::pair<const char*, const char*>, 33> kFlags{{
+constexpr std::array<std::pair<const char*, const char*>, 34> kFlags{{
     {"width", "--size"},
     {"height", "--size"},
     {"zoom", "--zoom"},
@@ -42,6 +42,7 @@ constexpr std::array<std::pair<const char*, const char*>, 33> kFlags{{
     {"raw", "--raw X,Y,Z"},
     {"levelSet", "--levelset"},
     {"series", "--series"},
+    {"window", "--window"},
     {"volume", "--volume T"},
     {"worldFrame", "--world"},
     {"indexToWorld", "the input's geometry"},

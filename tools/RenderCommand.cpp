@@ -10,6 +10,7 @@
 #include <scanvdb/output/ImageWriter.h>
 #include <scanvdb/volume/VdbFile.h>
 #include <scanvdb/render/Renderer.h>
+#include <scanvdb/render/Window.h>
 
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
@@ -39,6 +40,7 @@ struct RenderOptions {
     std::optional<double> frame;
     std::string eye, lookAt, up, size;
     std::string axis = "z";
+    std::string window;
     std::optional<int> index;
     std::optional<double> at;
     bool stats = false;
@@ -137,6 +139,16 @@ render::RenderSettings renderSettings(const RenderOptions& o)
     const render::Color3 bg = color(o.background, "--background");
     s.background = {bg.x(), bg.y(), bg.z(), 1.f};
     s.slice.axis = o.axis == "x" ? 0 : o.axis == "y" ? 1 : 2;
+    if (!o.window.empty()) {
+        if (s.mode != render::Mode::Slice && s.mode != render::Mode::XRay && s.mode != render::Mode::Mip)
+            throw Error("--window", "only applies to --mode slice, xray or mip");
+        if (o.window.find(',') == std::string::npos) {
+            s.window = render::windowPreset(o.window);
+        } else {
+            const auto lw = parseNumbers<2>(o.window, "--window");
+            s.window = render::windowFromLevelWidth(lw[0], lw[1]);
+        }
+    }
     s.slice.index = o.index;
     s.slice.at = o.at;
     s.slice.pixelPerVoxel = o.size.empty();
@@ -354,6 +366,8 @@ void addRenderCommand(CLI::App& app)
     cmd->add_option("--at", o.at, "Slice at this world coordinate")->check(kFinite)->excludes(index);
 
     cmd->add_option("--aov", o.aov, "Also write R,G,B,A,Z,P,N and the camera matrices to this .exr");
+    cmd->add_option("--window", o.window, "Slice, x-ray and MIP grey: LEVEL,WIDTH in the data's units "
+                                          "(HU for CT) or a preset: bone, soft, lung, brain");
     cmd->add_flag("--stats", o.stats, "Print one JSON line of render statistics on stderr");
     cmd->add_option("--frames", o.frames, "Frames of an animation")
         ->check(CLI::Range(1, 10000))->capture_default_str();

@@ -1,4 +1,5 @@
 #include <scanvdb/render/Renderer.h>
+#include <scanvdb/render/Window.h>
 
 #include <scanvdb/core/Error.h>
 
@@ -22,9 +23,11 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-/// Grey in [0, 1] for @a v over the scene's value range (0 for a constant grid).
-float greyOf(const VolumeScene& scene, float v)
+/// Grey in [0, 1] for @a v in the window, else over the scene's value range (0 for a constant
+/// grid).
+float greyOf(const VolumeScene& scene, const RenderSettings& settings, float v)
 {
+    if (settings.window) return windowGrey(*settings.window, v);
     const float lo = scene.minValue(), hi = scene.maxValue();
     if (!(hi > lo)) return 0.f;
     return std::clamp((v - lo) / (hi - lo), 0.f, 1.f);
@@ -193,7 +196,7 @@ PixelSample shadeSlice(const VolumeScene& scene, const openvdb::FloatGrid::Const
     PixelSample s;
     s.hit = true;
     s.value = v;
-    setGrey(s, greyOf(scene, v));
+    setGrey(s, greyOf(scene, settings, v));
     const openvdb::Vec3d w = scene.grid().transform().indexToWorld(ijk);
     s.p = {float(w.x()), float(w.y()), float(w.z())};
     s.z = 0.f;
@@ -227,7 +230,7 @@ PixelSample shadeMarch(const VolumeScene& scene, const openvdb::FloatGrid::Const
     for (int k = 0; k < n; ++k) {
         const openvdb::Vec3d p = indexRay(t0 + (k + 0.5) * dt);
         const float v = openvdb::tools::BoxSampler::sample(acc, p);
-        sum += double(v);
+        sum += settings.window ? double(windowGrey(*settings.window, v)) : double(v);
         maxV = std::max(maxV, v);
     }
     if (stats) stats->samples += std::uint64_t(n);
@@ -242,7 +245,7 @@ PixelSample shadeMarch(const VolumeScene& scene, const openvdb::FloatGrid::Const
         s.rgba = {s.value, s.value, s.value, 1.f};
     } else {
         s.value = maxV;
-        setGrey(s, greyOf(scene, maxV));
+        setGrey(s, greyOf(scene, settings, maxV));
     }
     return s;
 }

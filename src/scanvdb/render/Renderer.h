@@ -67,6 +67,9 @@ struct RenderSettings {
     SliceSettings slice;
     /// Trace with the level-set comparison path (LevelSetPath) instead of IsoIntersector.
     bool levelSet = false;
+    /// Values shown black to white by slice, X-ray and MIP ([lower, upper], Window.h); unset:
+    /// the grid's value range. X-ray integrates the windowed grey instead of the raw value.
+    std::optional<std::array<float, 2>> window;
     /// Colour and alpha of pixels whose ray misses.
     std::array<float, 4> background{0.f, 0.f, 0.f, 1.f};
     /// Edge of the square image tiles given to one task.
