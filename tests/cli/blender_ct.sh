@@ -2,8 +2,7 @@
 # The Cranium CT, converted from its DICOM series (samples/make_scan_samples.py), in headless
 # Blender: the volume box has the scan's size in millimetres where the grid's world box is, and
 # Blender's own Volume to Mesh at the bone iso-value (300 HU) lands within a voxel of the grid's
-# iso-surface
-# sampled with python3-openvdb (tests/blender/check_scan_import.py). Blender and
+# iso-surface sampled with python3-openvdb (tests/blender/check_scan_import.py). Blender and
 # python3-openvdb are installed by scripts/setup.sh; without them this test fails.
 set -uo pipefail
 exe=$1
