@@ -112,6 +112,20 @@ mkdir -p "$tmp/dup"; cp "$d/CT5N/"* "$tmp/dup/"; cp "$d/CT5N/2392" "$tmp/dup/cop
 expect_error "duplicate position" "repeats the slice position" -- convert "$tmp/dup" -o "$o"
 mkdir -p "$tmp/mixed"; cp "$d/CT5N/"* "$tmp/mixed/"; cp "$tmp/mixed.dcm" "$tmp/mixed/"
 expect_error "mixed slice size" "$tmp/mixed/mixed.dcm: is 128x128, other slices of the series are 16x16" -- convert "$tmp/mixed" -o "$o"
+$py - "$d/CT5N" "$tmp/uneven" "$tmp/turned" <<'PY'
+import os, shutil, sys, pydicom
+src, uneven, turned = sys.argv[1:4]
+for out in (uneven, turned):
+    shutil.copytree(src, out)
+ds = pydicom.dcmread(os.path.join(uneven, "2693"))  # the middle slice, 0.5 mm off its place
+ds.ImagePositionPatient = [ds.ImagePositionPatient[0], ds.ImagePositionPatient[1], float(ds.ImagePositionPatient[2]) + 0.5]
+ds.save_as(os.path.join(uneven, "2693"))
+ds = pydicom.dcmread(os.path.join(turned, "3023"))  # one slice turned by 90 degrees
+ds.ImageOrientationPatient = [0, 1, 0, -1, 0, 0]
+ds.save_as(os.path.join(turned, "3023"))
+PY
+expect_error "uneven spacing" "uneven slice spacing" -- convert "$tmp/uneven" -o "$o"
+expect_error "mixed orientation" "$tmp/turned/3023: has another orientation" -- convert "$tmp/turned" -o "$o"
 expect_error "--spacing refused" "--spacing: the dicom input carries its own geometry" -- convert "$d/CT5N" --spacing 1,1,1 -o "$o"
 expect_error "--origin refused" "--origin: the dicom input carries its own geometry" -- convert "$d/CT5N" --origin 1,1,1 -o "$o"
 expect_error "no such series" "no series '7'" -- convert "$tmp/two" --series 7 -o "$o"
