@@ -13,13 +13,16 @@
 #include <scanvdb/io/SourceFactory.h>
 #include <scanvdb/volume/VdbFile.h>
 #include <scanvdb/volume/GridBuilder.h>
+#include <scanvdb/io/LabelTable.h>
 #include <scanvdb/volume/IsoMesh.h>
+#include <scanvdb/volume/LabelGrids.h>
 #include <scanvdb/volume/LevelSetBuilder.h>
 #include <scanvdb/volume/NormalGrid.h>
 
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -42,6 +45,8 @@ struct ConvertOptions {
     std::string series;
     bool allowGaps = false;
     int volume = -1;
+    bool labelsGiven = false;
+    std::string labels; ///< lookup table of label names; empty: label_N
     std::string scale, offset;
     bool rawValues = false;
     std::string threshold = "auto";
@@ -180,6 +185,43 @@ volume::BuildOptions buildOptions(const ConvertOptions& o, const io::VolumeInfo&
     return b;
 }
 
+/// --labels: one fog grid per label of a segmentation instead of one density grid.
+void runLabels(const ConvertOptions& o, const io::SourceOptions& srcOpt, io::VolumeSource& source,
+               const volume::BuildOptions& build, volume::Compression compression)
+{
+    if (o.levelSetIso || !o.mesh.empty() || o.normals || !o.nanovdb.empty() || o.up != "z")
+        throw Error("--labels", "makes one grid per label; it excludes --levelset, --mesh, --normals, "
+                                "--nanovdb and --up");
+    const std::map<int, std::string> names = o.labels.empty() ? std::map<int, std::string>{}
+                                                              : io::readLabelTable(o.labels);
+    { core::AtomicOutput probe(o.output, o.force); }
+    const std::vector<int> labels = volume::findLabels(source);
+    if (labels.empty()) throw Error(source.path(), "holds no label other than 0");
+    const auto grids = volume::buildLabelGrids([&srcOpt] { return io::openSource(srcOpt); }, labels,
+                                               names, build);
+    openvdb::GridPtrVec out;
+    for (const auto& g : grids) {
+        g.grid->setSaveFloatAsHalf(o.half);
+        g.grid->insertMeta("scanvdb_version", openvdb::StringMetadata(kVersion));
+        g.grid->insertMeta("source", openvdb::StringMetadata(source.path()));
+        g.grid->insertMeta("label_voxels", openvdb::Int64Metadata(openvdb::Int64(g.labelVoxels)));
+        if (build.indexToWorld)
+            g.grid->insertMeta("world_frame",
+                               openvdb::StringMetadata(io::worldFrameName(io::parseWorldFrame(o.world))));
+        out.push_back(g.grid);
+    }
+    openvdb::MetaMap fileMeta;
+    fileMeta.insertMeta("creator", openvdb::StringMetadata(std::string("scanvdb ") + kVersion));
+    volume::VdbWriteOptions wo;
+    wo.compression = compression;
+    wo.overwrite = o.force;
+    volume::writeVdb(o.output, out, fileMeta, wo);
+    std::printf("%s: %zu label(s) -> %s\n", source.path().c_str(), grids.size(), o.output.c_str());
+    for (const auto& g : grids)
+        std::printf("grid '%s': label %d, %llu voxels, %llu active\n", g.grid->getName().c_str(), g.label,
+                    (unsigned long long)g.labelVoxels, (unsigned long long)g.grid->activeVoxelCount());
+}
+
 void runConvert(const ConvertOptions& o)
 {
     const io::SourceOptions srcOpt = sourceOptions(o);
@@ -192,6 +234,7 @@ void runConvert(const ConvertOptions& o)
     }
     volume::BuildOptions build = buildOptions(o, info);
     const volume::Compression compression = volume::parseCompression(o.compression);
+    if (o.labelsGiven) return runLabels(o, srcOpt, *source, build, compression);
 
     const std::optional<double> meshIso = o.meshIso ? o.meshIso : o.levelSetIso;
     if (!o.mesh.empty() && !meshIso)
@@ -350,6 +393,11 @@ void addConvertCommand(CLI::App& app)
                                                       "value beside the gap instead of refusing");
     scanner->add_option("--volume", opt->volume, "Time point T of a 4D NIfTI (from 0)")
         ->check(CLI::NonNegativeNumber);
+    auto* labelsOpt =
+        scanner->add_option("--labels", opt->labels, "Segmentation: one fog grid (1 inside) per non-zero "
+                                                     "label, named from a lookup table (ITK-SNAP, "
+                                                     "FreeSurfer or CSV value,name) when given")
+            ->expected(0, 1);
     scanner->add_option("--world", opt->world, "World frame of scanner geometry: lps (DICOM, "
                                                 "default) or ras (NIfTI, Slicer)")
         ->check(CLI::IsMember({"lps", "ras"}))
@@ -396,7 +444,10 @@ void addConvertCommand(CLI::App& app)
                 "  scanvdb convert brainsmall.den -o head.vdb\n"
                 "  scanvdb convert brainsmall.den --levelset 0.3 --mesh head.obj --nanovdb "
                 "head.nvdb --normals -o head.vdb");
-    cmd->callback([opt] { runConvert(*opt); });
+    cmd->callback([opt, labelsOpt] {
+        opt->labelsGiven = labelsOpt->count() > 0;
+        runConvert(*opt);
+    });
 }
 
 } // namespace scanvdb::cli
