@@ -21,6 +21,7 @@ packages=(
   libgdcm-dev           # DICOM series (decoding, sorting, geometry)
   libnifti2-dev         # NIfTI-1/2
   libteem-dev teem-apps # NRRD (and unu, which makes the NRRD sample)
+  zlib1g-dev            # gzip NRRD/NIfTI data, streamed slice by slice
   python3-pydicom python3-nibabel python3-numpy  # independent geometry checks; DICOM samples
   invesalius-examples   # a real head CT (Cranium.inv3), made into DICOM/NIfTI/NRRD samples
   insighttoolkit5-examples  # NIfTI volumes with a label file
