@@ -25,6 +25,16 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(GDCM CONFIG REQUIRED) # un-namespaced targets (gdcmMSFF)
+# niftilib's NIFTIConfig.cmake names a library path Debian does not ship: find the parts.
+find_path(NIFTI_INCLUDE_DIR nifti2_io.h PATH_SUFFIXES nifti REQUIRED)
+find_library(NIFTI2_LIBRARY nifti2 REQUIRED)
+find_library(ZNZ_LIBRARY znz REQUIRED)
+find_package(ZLIB REQUIRED)
+# Teem's TeemConfig.cmake gives its target 'teem' the Debian build tree's library path: find the
+# library itself (/usr/lib/libteem.so).
+find_path(TEEM_INCLUDE_DIR teem/nrrd.h REQUIRED)
+find_library(TEEM_LIBRARY teem REQUIRED)
 
 set(SCANVDB_WARNINGS -Wall -Wextra)
 
@@ -54,7 +64,10 @@ add_custom_command(
 add_library(scanvdb_lib STATIC ${SCANVDB_SOURCES} ${SCANVDB_PAGE_SOURCE})
 target_include_directories(scanvdb_lib PUBLIC src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(scanvdb_lib PUBLIC OpenVDB::openvdb TBB::tbb Threads::Threads
-                                  PRIVATE PkgConfig::OIIO PkgConfig::HTTPLIB)
+                                  PRIVATE PkgConfig::OIIO PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+                                          gdcmMSFF ${NIFTI2_LIBRARY}
+                                          ${ZNZ_LIBRARY} ${TEEM_LIBRARY} ZLIB::ZLIB)
+target_include_directories(scanvdb_lib PRIVATE ${NIFTI_INCLUDE_DIR} ${TEEM_INCLUDE_DIR})
 target_compile_options(scanvdb_lib PRIVATE ${SCANVDB_WARNINGS})
 set_target_properties(scanvdb_lib PROPERTIES OUTPUT_NAME scanvdb)
 

@@ -13,7 +13,10 @@
 #include <scanvdb/store/NanoVdbWriter.h>
 #include <scanvdb/io/SourceFactory.h>
 #include <scanvdb/store/VdbFile.h>
+#include <scanvdb/io/DicomReader.h>
+#include <scanvdb/io/LabelTable.h>
 #include <scanvdb/volume/GridBuilder.h>
+#include <scanvdb/volume/LabelGrids.h>
 #include <scanvdb/volume/GridMetadata.h>
 #include <scanvdb/volume/IsoMesh.h>
 #include <scanvdb/volume/LevelSetBuilder.h>
@@ -22,6 +25,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -41,6 +45,8 @@ struct ConvertOptions : ScanInputOptions {
     std::string mesh, nanovdb;
     bool normals = false;
     volume::UpAxis up = volume::UpAxis::Z;
+    bool labelsGiven = false;
+    std::string labels; ///< lookup table of label names; empty: label_N
 };
 
 std::string mebibytes(std::size_t bytes)
@@ -138,10 +144,57 @@ void printSummary(const ConvertOptions& o, const io::VolumeSource& source,
                 mebibytes(report.denseBytes).c_str(), report.seconds);
 }
 
+/// --labels: one fog grid per label of a segmentation instead of one density grid.
+void runLabels(const ConvertOptions& o, const io::SourceOptions& srcOpt, io::VolumeSource& source,
+               const volume::BuildOptions& build)
+{
+    if (o.levelSetIso || !o.mesh.empty() || o.normals || !o.nanovdb.empty() ||
+        o.up != volume::UpAxis::Z)
+        throw Error("--labels", "makes one grid per label; it excludes --levelset, --mesh, "
+                                "--normals, --nanovdb and --up");
+    const std::map<int, std::string> names =
+        o.labels.empty() ? std::map<int, std::string>{} : io::readLabelTable(o.labels);
+    { core::AtomicOutput probe(o.output, o.force); }
+    const std::vector<int> labels = volume::findLabels(source);
+    if (labels.empty()) throw Error(source.path(), "holds no label other than 0");
+    const auto grids = volume::buildLabelGrids([&srcOpt] { return io::openSource(srcOpt); },
+                                               labels, names, build);
+    openvdb::GridPtrVec out;
+    for (const auto& g : grids) {
+        g.grid->setSaveFloatAsHalf(o.half);
+        volume::stampProvenance(*g.grid, o.up);
+        g.grid->insertMeta("source", openvdb::StringMetadata(source.path()));
+        g.grid->insertMeta("label_voxels", openvdb::Int64Metadata(openvdb::Int64(g.labelVoxels)));
+        if (build.indexToWorld)
+            g.grid->insertMeta("world_frame", openvdb::StringMetadata(
+                                                  io::kWorldFrameNames.name(build.worldFrame)));
+        out.push_back(g.grid);
+    }
+    openvdb::MetaMap fileMeta;
+    fileMeta.insertMeta("creator", openvdb::StringMetadata(std::string("scanvdb ") + kVersion));
+    store::VdbWriteOptions wo;
+    wo.compression = o.compression;
+    wo.overwrite = o.force;
+    store::writeVdb(o.output, out, fileMeta, wo);
+    std::printf("%s: %zu label(s) -> %s\n", source.path().c_str(), grids.size(), o.output.c_str());
+    for (const auto& g : grids)
+        std::printf("grid '%s': label %d, %llu voxels, %llu active\n", g.grid->getName().c_str(),
+                    g.label, (unsigned long long)g.labelVoxels,
+                    (unsigned long long)g.grid->activeVoxelCount());
+}
+
 void runConvert(const ConvertOptions& o)
 {
-    auto source = io::openSource(sourceOptions(o));
+    const io::SourceOptions srcOpt = sourceOptions(o);
+    auto source = io::openSource(srcOpt);
+    if (auto* dicom = dynamic_cast<io::DicomReader*>(source.get())) {
+        for (const std::string& note : dicom->notes()) std::printf("%s\n", note.c_str());
+    } else if (!o.series.empty() || o.allowGaps) {
+        throw Error(!o.series.empty() ? "--series" : "--allow-gaps",
+                    "only applies to a DICOM series");
+    }
     volume::BuildOptions build = buildOptions(o, source->info());
+    if (o.labelsGiven) return runLabels(o, srcOpt, *source, build);
     checkPlan(o, build);
 
     ProgressBar bar("converting");
@@ -186,6 +239,11 @@ void addConvertCommand(CLI::App& app)
         ->required();
     cmd->add_option("-o,--output", opt->output, "Output .vdb file")->required();
     addScanInputOptions(*cmd, *opt);
+    auto* labelsOpt =
+        cmd->add_option("--labels", opt->labels,
+                        "Segmentation: one fog grid (1 inside) per non-zero label, named from a "
+                        "lookup table (ITK-SNAP, FreeSurfer or CSV value,name) when given")
+            ->expected(0, 1);
     addEnumOption(cmd, "--compression", opt->compression, store::kCompressionNames,
                   "VDB compression");
     cmd->add_flag("--half", opt->half, "Save values as half float (half the file)");
@@ -216,7 +274,10 @@ void addConvertCommand(CLI::App& app)
                 "  scanvdb convert brainsmall.den -o head.vdb\n"
                 "  scanvdb convert brainsmall.den --levelset 0.3 --mesh head.obj --nanovdb "
                 "head.nvdb --normals -o head.vdb");
-    cmd->callback([opt] { runConvert(*opt); });
+    cmd->callback([opt, labelsOpt] {
+        opt->labelsGiven = labelsOpt->count() > 0;
+        runConvert(*opt);
+    });
 }
 
 } // namespace scanvdb::cli

@@ -45,6 +45,11 @@ constexpr std::pair<const char*, const char*> kFlags[] = {
     {"upAxis", "--up"},
     {"projection", "--camera"},
     {"port", "--port"},
+    {"series", "--series"},
+    {"window", "--window"},
+    {"volume", "--volume T"},
+    {"worldFrame", "--world"},
+    {"indexToWorld", "the input's geometry"},
 };
 
 } // namespace

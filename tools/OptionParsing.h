@@ -35,17 +35,25 @@ extern const CLI::Validator kVec3;
 extern const CLI::Validator kPair;
 extern const CLI::Validator kSize;
 
-/// Adds option @a flag that stores into @a target the value named by @a table; its choices and
-/// its --help text come from the table.
+/// Adds option @a flag that stores into @a target the value named by @a table (in any case:
+/// `--world lps` is LPS); its choices and its --help text come from the table.
 template <typename Enum, std::size_t N>
 CLI::Option* addEnumOption(CLI::App* app, const std::string& flag, Enum& target,
                            const core::NameTable<Enum, N>& table, const std::string& help)
 {
     return app
         ->add_option_function<std::string>(
-            flag, [&target, &table](const std::string& name) { target = table.parse(name); },
+            flag,
+            [&target, &table](const std::string& name) {
+                for (const auto& [value, spelled] : table.entries())
+                    if (CLI::detail::to_lower(name) == CLI::detail::to_lower(spelled)) {
+                        target = value;
+                        return;
+                    }
+                target = table.parse(name); // throws, listing the names
+            },
             help)
-        ->check(CLI::IsMember(table.names()))
+        ->check(CLI::IsMember(table.names(), CLI::ignore_case))
         ->default_str(table.name(target));
 }
 

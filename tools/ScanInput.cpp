@@ -28,8 +28,23 @@ void addScanInputOptions(CLI::App& cmd, ScanInputOptions& o) {
                   "Raw sample type (u8, u16, i16 or f32)");
     addEnumOption(raw, "--endian", o.endian, io::kEndianNames, "Raw byte order");
     raw->add_option("--header-bytes", o.headerBytes, "Bytes to skip before the samples");
-    c->add_option("--spacing", o.spacing, "Voxel size SX,SY,SZ in world units (e.g. mm)");
-    c->add_option("--origin", o.origin, "World position X,Y,Z of voxel (0,0,0)");
+    c->add_option("--spacing", o.spacing,
+                  "Voxel size SX,SY,SZ in world units (e.g. mm; default 1,1,1; refused for "
+                  "DICOM/NIfTI/NRRD, which carry their own)");
+    c->add_option("--origin", o.origin,
+                  "World position X,Y,Z of voxel (0,0,0) (default 0,0,0; refused for "
+                  "DICOM/NIfTI/NRRD)");
+    auto* scanner = c->add_option_group("scanner", "DICOM series, NIfTI and NRRD (docs/CONVERT.md)");
+    scanner->add_option("--series", o.series,
+                        "DICOM series to read: its UID or its number in `scanvdb info DIR` "
+                        "(default: the one with most files)");
+    scanner->add_flag("--allow-gaps", o.allowGaps,
+                      "Fill missing DICOM slices with the smallest value beside the gap instead "
+                      "of refusing");
+    scanner->add_option("--volume", o.volume, "Time point T of a 4D NIfTI (from 0)")
+        ->check(CLI::NonNegativeNumber);
+    addEnumOption(scanner, "--world", o.world, io::kWorldFrameNames,
+                  "World frame of scanner geometry: LPS (DICOM) or RAS (NIfTI, Slicer)");
     c->add_option("--scale", o.scale,
                   "value = stored * scale + offset (default: 1/type max for integers)");
     c->add_option("--offset", o.offset, "value = stored * scale + offset (default 0)");
@@ -51,6 +66,9 @@ io::SourceOptions sourceOptions(const ScanInputOptions& o) {
         std::tie(s.mosaic.tileWidth, s.mosaic.tileHeight) = parseSize(o.tile, "--tile");
     if (!o.tiles.empty())
         std::tie(s.mosaic.columns, s.mosaic.rows) = parseSize(o.tiles, "--tiles");
+    s.dicom.series = o.series;
+    s.dicom.allowGaps = o.allowGaps;
+    s.volume = o.volume;
     s.mosaic.slices = o.slices;
     s.mosaic.gutter = o.gutter;
     if ((o.slices > 0 || o.gutter > 0) && !s.isMosaic())
@@ -77,15 +95,33 @@ io::SourceOptions sourceOptions(const ScanInputOptions& o) {
 volume::BuildOptions buildOptions(const ScanInputOptions& o, const io::VolumeInfo& info) {
     volume::BuildOptions b;
     b.gridName = o.name;
-    const auto sp = parseNumbers<3>(o.spacing, "--spacing");
-    const auto org = parseNumbers<3>(o.origin, "--origin");
-    b.spacing = openvdb::Vec3d(sp[0], sp[1], sp[2]);
-    b.origin = openvdb::Vec3d(org[0], org[1], org[2]);
+    if (info.indexToWorld) {
+        // A scanner's geometry places the scan in the patient; a user's spacing or origin would
+        // silently contradict it, so they are refused rather than mixed in.
+        for (const auto& [flag, text] : {std::pair{"--spacing", &o.spacing}, {"--origin", &o.origin}})
+            if (!text->empty())
+                throw Error(flag, "the " + info.format +
+                                      " input carries its own geometry (spacing, origin, "
+                                      "orientation); it cannot be overridden");
+        b.indexToWorld = io::convertFrame(*info.indexToWorld, o.world);
+        b.worldFrame = o.world;
+        const io::Affine& m = *b.indexToWorld;
+        b.spacing = openvdb::Vec3d(io::axisSpacing(m, 0), io::axisSpacing(m, 1), io::axisSpacing(m, 2));
+        b.origin = openvdb::Vec3d(m[3], m[7], m[11]);
+    } else {
+        if (o.world != io::WorldFrame::LPS)
+            throw Error("--world", "only applies to inputs with patient geometry (DICOM, NIfTI, NRRD)");
+        const auto sp = parseNumbers<3>(o.spacing.empty() ? "1,1,1" : o.spacing, "--spacing");
+        const auto org = parseNumbers<3>(o.origin.empty() ? "0,0,0" : o.origin, "--origin");
+        b.spacing = openvdb::Vec3d(sp[0], sp[1], sp[2]);
+        b.origin = openvdb::Vec3d(org[0], org[1], org[2]);
+    }
 
     const bool customMapping = o.rawValues || !o.scale.empty() || !o.offset.empty();
     if (o.rawValues && (!o.scale.empty() || !o.offset.empty()))
         throw Error("--raw-values", "excludes --scale and --offset");
-    b.mapping = o.rawValues ? volume::ValueMapping{} : volume::defaultMapping(info.type);
+    b.mapping = o.rawValues || info.physicalValues ? volume::ValueMapping{}
+                                                   : volume::defaultMapping(info.type);
     if (!o.scale.empty())
         b.mapping.scale = parseNumber(o.scale, "--scale");
     if (!o.offset.empty())
@@ -102,7 +138,7 @@ volume::BuildOptions buildOptions(const ScanInputOptions& o, const io::VolumeInf
         b.lower = float(r[0]);
         b.upper = float(r[1]);
     } else if (o.threshold == "auto") {
-        b.lower = volume::automaticLowerBound(info.type, !customMapping);
+        b.lower = volume::automaticLowerBound(info.type, !customMapping && !info.physicalValues);
     } else if (o.threshold != "none") {
         b.lower = float(parseNumber(o.threshold, "--threshold"));
     }
@@ -135,6 +171,14 @@ std::vector<std::string> scanInputArguments(const ScanInputOptions& o) {
         add("--endian", io::kEndianNames.name(o.endian));
     if (o.headerBytes != d.headerBytes)
         add("--header-bytes", std::to_string(o.headerBytes));
+    if (!o.series.empty())
+        add("--series", o.series);
+    if (o.allowGaps)
+        a.push_back("--allow-gaps");
+    if (o.volume != d.volume)
+        add("--volume", std::to_string(o.volume));
+    if (o.world != d.world)
+        add("--world", io::kWorldFrameNames.name(o.world));
     if (o.spacing != d.spacing)
         add("--spacing", o.spacing);
     if (o.origin != d.origin)

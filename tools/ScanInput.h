@@ -24,7 +24,11 @@ struct ScanInputOptions {
     io::SampleType rawType = io::SampleType::UInt8;
     io::Endian endian = io::Endian::Little;
     std::size_t headerBytes = 0;
-    std::string spacing = "1,1,1", origin = "0,0,0";
+    std::string spacing, origin; ///< empty: 1,1,1 and 0,0,0, or the scan's own geometry
+    io::WorldFrame world = io::WorldFrame::LPS;
+    std::string series;
+    bool allowGaps = false;
+    int volume = -1;
     std::string scale, offset;
     bool rawValues = false;
     std::string threshold = "auto";

@@ -31,6 +31,20 @@ void stampBuildMetadata(openvdb::GridBase& grid, const io::VolumeSource& source,
     grid.insertMeta("band_upper", openvdb::FloatMetadata(build.upper));
     grid.insertMeta("halo", openvdb::Int32Metadata(build.halo));
     grid.insertMeta("up_axis", openvdb::StringMetadata(kUpAxisNames.name(up)));
+    if (build.indexToWorld) {
+        const io::Affine& m = *build.indexToWorld;
+        openvdb::Mat4d mat;
+        for (int r = 0; r < 4; ++r)
+            for (int c = 0; c < 4; ++c) mat(r, c) = m[std::size_t(r * 4 + c)];
+        grid.insertMeta("world_frame",
+                        openvdb::StringMetadata(io::kWorldFrameNames.name(build.worldFrame)));
+        grid.insertMeta("index_to_world", openvdb::Mat4DMetadata(mat));
+    }
+    if (info.physicalValues) {
+        grid.insertMeta("value_unit", openvdb::StringMetadata(info.valueUnit));
+        grid.insertMeta("rescale_slope", openvdb::DoubleMetadata(info.rescaleSlope));
+        grid.insertMeta("rescale_intercept", openvdb::DoubleMetadata(info.rescaleIntercept));
+    }
 }
 
 void applyUpAxis(openvdb::GridBase& grid, UpAxis up)

@@ -25,7 +25,9 @@ void stampProvenance(openvdb::GridBase& grid, UpAxis up);
 
 /// stampProvenance() plus the source (`source`, `source_format`, `source_layout`,
 /// `source_type`, `source_dims`) and the build (`spacing`, `origin`, `value_scale`,
-/// `value_offset`, `band_lower`, `band_upper`, `halo`).
+/// `value_offset`, `band_lower`, `band_upper`, `halo`), and for scanner input its geometry
+/// (`world_frame`, the row-major 4x4 `index_to_world`) and units (`value_unit`,
+/// `rescale_slope`, `rescale_intercept`).
 void stampBuildMetadata(openvdb::GridBase& grid, const io::VolumeSource& source,
                         const BuildOptions& build, UpAxis up);
 
