@@ -9,7 +9,8 @@
 /// k / cols) from the top-left, image row 0 = the slice's top (largest j).
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/core/AtomicOutput.h>
+#include <scanvdb/core/OutputSet.h>
+#include <scanvdb/output/ImageProxy.h>
 #include <scanvdb/io/RawReader.h>
 
 #include <CLI/CLI.hpp>
@@ -36,14 +37,18 @@ void writeMosaic(const std::string& path, const std::vector<T>& volume, int nx, 
                 image[std::size_t(ty + ny - 1 - j) * w + tx + i] =
                     volume[(std::size_t(k) * ny + j) * nx + i];
     }
-    scanvdb::core::AtomicOutput out(path, true);
-    auto img = OIIO::ImageOutput::create(out.tempPath().string());
-    if (!img) throw scanvdb::Error(path, "cannot create image: " + OIIO::geterror());
+    scanvdb::core::OutputSet outputs(/*overwrite=*/true);
+    scanvdb::core::PendingOutput& out = outputs.add(path);
+    scanvdb::output::CheckedProxy proxy(out.open(), path);
+    auto img = OIIO::ImageOutput::create(path);
+    if (!img || !img->set_ioproxy(&proxy))
+        throw scanvdb::Error(path, "cannot create image: " + OIIO::geterror());
     OIIO::ImageSpec spec(w, h, 1, type);
-    if (!img->open(out.tempPath().string(), spec) || !img->write_image(type, image.data()) ||
-        !img->close())
+    if (!img->open(path, spec) || !img->write_image(type, image.data()) || !img->close())
         throw scanvdb::Error(path, "cannot write image: " + img->geterror());
-    out.commit();
+    img.reset();
+    out.finish();
+    outputs.commit();
     std::cout << path << ": " << cols << "x" << rows << " tiles of " << nx << "x" << ny << ", "
               << nz << " slices\n";
 }

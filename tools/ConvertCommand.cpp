@@ -3,14 +3,16 @@
 
 #include "Commands.h"
 #include "OptionParsing.h"
+#include "Validators.h"
 #include "Progress.h"
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/Version.h>
-#include <scanvdb/core/AtomicOutput.h>
+#include <scanvdb/core/OutputSet.h>
 #include <scanvdb/output/MeshWriter.h>
 #include <scanvdb/output/NanoVdbWriter.h>
 #include <scanvdb/io/SourceFactory.h>
+#include <scanvdb/io/StackReader.h>
 #include <scanvdb/volume/VdbFile.h>
 #include <scanvdb/volume/GridBuilder.h>
 #include <scanvdb/volume/IsoMesh.h>
@@ -18,6 +20,7 @@
 #include <scanvdb/volume/NormalGrid.h>
 
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -35,8 +38,8 @@ struct ConvertOptions {
     std::string tile, tiles;
     int slices = 0, gutter = 0;
     std::string channel = "auto";
-    std::string raw, rawType = "u8", endian = "little";
-    std::size_t headerBytes = 0;
+    std::string raw, rawType, endian; ///< empty: not given (u8, little)
+    std::optional<std::size_t> headerBytes;
     std::string spacing = "1,1,1", origin = "0,0,0";
     std::string scale, offset;
     bool rawValues = false;
@@ -93,6 +96,9 @@ std::string mebibytes(std::size_t bytes)
     return buf;
 }
 
+/// The largest raw dimension accepted (a sanity bound: no scanner makes more).
+constexpr int kMaxRawDim = 1000000;
+
 io::SourceOptions sourceOptions(const ConvertOptions& o)
 {
     io::SourceOptions s;
@@ -104,18 +110,33 @@ io::SourceOptions sourceOptions(const ConvertOptions& o)
     s.mosaic.gutter = o.gutter;
     if ((o.slices > 0 || o.gutter > 0) && !s.isMosaic())
         throw Error("--slices/--gutter", "only apply to a mosaic (give --tile or --tiles)");
+    // Options that would be ignored are refused: the user meant something by them.
+    const bool den = o.raw.empty() && o.inputs.size() == 1 &&
+                     std::filesystem::path(o.inputs[0]).extension() == ".den";
+    if (o.raw.empty()) {
+        if (!o.rawType.empty()) throw Error("--type", "only applies with --raw X,Y,Z");
+        if (!o.endian.empty()) throw Error("--endian", "only applies with --raw X,Y,Z");
+        if (o.headerBytes) throw Error("--header-bytes", "only applies with --raw X,Y,Z");
+    }
+    if ((den || !o.raw.empty()) && o.channel != "auto")
+        throw Error("--channel", std::string("only applies to colour images; ") +
+                                     (den ? "a .den file" : "a raw volume") +
+                                     " has one value per voxel");
+    if (den && s.isMosaic())
+        throw Error("--tile/--tiles", "only apply to a mosaic image; a .den file is a volume");
     if (!o.raw.empty()) {
         const auto dims = parseNumbers<3>(o.raw, "--raw");
         io::RawLayout layout;
         int* d[3] = {&layout.nx, &layout.ny, &layout.nz};
         for (int a = 0; a < 3; ++a) {
-            if (dims[a] < 1 || dims[a] > 1e6 || dims[a] != std::floor(dims[a]))
-                throw Error("--raw", "dimensions must be positive integers, got '" + o.raw + "'");
+            if (dims[a] < 1 || dims[a] > kMaxRawDim || dims[a] != std::floor(dims[a]))
+                throw Error("--raw", "each dimension must be a whole number from 1 to " +
+                                         std::to_string(kMaxRawDim) + ", got '" + o.raw + "'");
             *d[a] = int(dims[a]);
         }
-        layout.type = io::parseRawType(o.rawType);
-        layout.endian = io::parseEndian(o.endian);
-        layout.headerBytes = o.headerBytes;
+        layout.type = io::parseRawType(o.rawType.empty() ? "u8" : o.rawType);
+        layout.endian = io::parseEndian(o.endian.empty() ? "little" : o.endian);
+        layout.headerBytes = o.headerBytes.value_or(0);
         s.raw = layout;
     }
     return s;
@@ -160,9 +181,14 @@ void runConvert(const ConvertOptions& o)
 {
     const io::SourceOptions srcOpt = sourceOptions(o);
     auto source = io::openSource(srcOpt);
+    if (o.inputs.size() > 1 && !srcOpt.raw && !srcOpt.isMosaic() &&
+        io::listStackFiles(o.inputs) != o.inputs)
+        std::cerr << "scanvdb: note: slice files are read in name order (natural: s2 before "
+                     "s10), not in the order given\n";
     const io::VolumeInfo& info = source->info();
     volume::BuildOptions build = buildOptions(o, info);
     const volume::Compression compression = volume::parseCompression(o.compression);
+    volume::requireCompression(compression);
 
     const std::optional<double> meshIso = o.meshIso ? o.meshIso : o.levelSetIso;
     if (!o.mesh.empty() && !meshIso)
@@ -172,10 +198,16 @@ void runConvert(const ConvertOptions& o)
     if (o.levelSetIso) checkIsoInBand(*o.levelSetIso, build, "--levelset");
     if (meshIso && !o.mesh.empty()) checkIsoInBand(*meshIso, build, "--mesh-iso");
 
-    // Fail on the outputs before spending time on the conversion.
-    { core::AtomicOutput probe(o.output, o.force); }
-    if (!o.mesh.empty()) core::AtomicOutput probe(o.mesh, o.force);
-    if (!o.nanovdb.empty()) core::AtomicOutput probe(o.nanovdb, o.force);
+    // Claim every output before spending time on the conversion; they appear together at
+    // the end, or not at all.
+    if (std::filesystem::path(o.output).extension() != ".vdb")
+        throw Error(o.output, "the output must be a .vdb file");
+    if (!o.nanovdb.empty() && std::filesystem::path(o.nanovdb).extension() != ".nvdb")
+        throw Error(o.nanovdb, "a NanoVDB output must be a .nvdb file (--nanovdb)");
+    core::OutputSet outputs(o.force);
+    core::PendingOutput& vdbOut = outputs.add(o.output);
+    core::PendingOutput* meshOut = o.mesh.empty() ? nullptr : &outputs.add(o.mesh);
+    core::PendingOutput* nanoOut = o.nanovdb.empty() ? nullptr : &outputs.add(o.nanovdb);
 
     ProgressBar bar("converting");
     build.progress = [&bar](int done, int total) { bar.update(done, total); };
@@ -232,27 +264,24 @@ void runConvert(const ConvertOptions& o)
         output::MeshWriteOptions mo;
         // OBJ is Y-up: a Z-up world goes in as (x, z, -y), a Y-up world (--up y) as it is.
         mo.zUpToYUp = output::meshFormatFromPath(o.mesh) == output::MeshFormat::Obj && o.up == "z";
-        mo.overwrite = o.force;
         mo.comment = std::string("scanvdb ") + kVersion + " iso " + std::to_string(*meshIso) +
                      " of " + source->path();
-        output::writeMesh(o.mesh, mesh, mo);
+        output::writeMesh(*meshOut, mesh, mo);
         char buf[160];
         std::snprintf(buf, sizeof(buf), "mesh: %zu vertices, %zu faces at iso %g -> %s\n",
                       mesh.points.size(), mesh.faceCount(), *meshIso, o.mesh.c_str());
         extra += buf;
     }
     if (!o.nanovdb.empty()) {
-        output::writeNanoVdb(o.nanovdb, nanoGrids, o.force);
+        output::writeNanoVdb(*nanoOut, nanoGrids);
         extra += "nanovdb: " + std::to_string(nanoGrids.size()) + " float grid(s) -> " +
                  o.nanovdb + "\n";
     }
 
     openvdb::MetaMap fileMeta;
     fileMeta.insertMeta("creator", openvdb::StringMetadata(std::string("scanvdb ") + kVersion));
-    volume::VdbWriteOptions wo;
-    wo.compression = compression;
-    wo.overwrite = o.force;
-    volume::writeVdb(o.output, grids, fileMeta, wo);
+    volume::writeVdb(vdbOut, grids, fileMeta, compression);
+    outputs.commit();
 
     const double total = double(info.sliceVoxels()) * info.nz;
     std::printf("%s: %s %dx%dx%d %s (%s) -> %s\n", source->path().c_str(), info.format.c_str(),
@@ -278,24 +307,26 @@ void addConvertCommand(CLI::App& app)
     auto opt = std::make_shared<ConvertOptions>();
     CLI::App* cmd = app.add_subcommand("convert", "Convert a scan (mosaic, slice stack, raw, .den) "
                                                   "to a sparse OpenVDB float grid");
-    cmd->add_option("input", opt->inputs, "Mosaic image, slice directory, slice files, raw or .den file")
+    cmd->add_option("input", opt->inputs, "Mosaic image, slice directory, slice files (sorted "
+                                          "by name, numbers by value, like a directory), raw "
+                                          "or .den file")
         ->required();
     cmd->add_option("-o,--output", opt->output, "Output .vdb file")->required();
     auto* mosaic = cmd->add_option_group("mosaic", "Slice mosaic layout");
     mosaic->add_option("--tile", opt->tile, "Tile size WxH in pixels");
     mosaic->add_option("--tiles", opt->tiles, "Tile counts COLSxROWS");
     mosaic->add_option("--slices", opt->slices, "Number of slices (a last row that is not full)")
-        ->check(CLI::PositiveNumber);
+        ->check(wholeNumberIn(1, 1000000));
     mosaic->add_option("--gutter", opt->gutter, "Pixels between adjacent tiles")
-        ->check(CLI::NonNegativeNumber);
+        ->check(wholeNumberIn(0, 1000000));
     cmd->add_option("--channel", opt->channel, "Channel of colour images: r, g, b, a or luma "
                                                "(default: the gray channel, luma for RGB)")
         ->check(CLI::IsMember({"auto", "r", "g", "b", "a", "luma"}));
     auto* raw = cmd->add_option_group("raw", "Raw volume");
     raw->add_option("--raw", opt->raw, "Raw volume dimensions X,Y,Z");
-    raw->add_option("--type", opt->rawType, "Raw sample type")
+    raw->add_option("--type", opt->rawType, "Raw sample type (default u8)")
         ->check(CLI::IsMember({"u8", "u16", "i16", "f32"}));
-    raw->add_option("--endian", opt->endian, "Raw byte order")->check(CLI::IsMember({"little", "big"}));
+    raw->add_option("--endian", opt->endian, "Raw byte order (default little)")->check(CLI::IsMember({"little", "big"}));
     raw->add_option("--header-bytes", opt->headerBytes, "Bytes to skip before the samples");
     cmd->add_option("--spacing", opt->spacing, "Voxel size SX,SY,SZ in world units (e.g. mm)");
     cmd->add_option("--origin", opt->origin, "World position X,Y,Z of voxel (0,0,0)");
@@ -309,7 +340,8 @@ void addConvertCommand(CLI::App& app)
     cmd->add_option("--halo", opt->halo, "Voxel rings kept around the band (see docs)")
         ->check(CLI::Range(0, 8));
     cmd->add_option("--name", opt->name, "Grid name")->capture_default_str();
-    cmd->add_option("--compression", opt->compression, "blosc, zip or none")
+    cmd->add_option("--compression", opt->compression,
+                    "blosc or none (zip: refused, OpenVDB drops it for fog volumes and level sets)")
         ->check(CLI::IsMember({"blosc", "zip", "none"}))
         ->capture_default_str();
     cmd->add_flag("--half", opt->half, "Save values as half float (half the file)");

@@ -3,6 +3,8 @@
 #include <scanvdb/core/Error.h>
 
 #include <array>
+#include <new>
+#include <stdexcept>
 #include <utility>
 
 namespace scanvdb::cli {
@@ -11,7 +13,7 @@ namespace {
 
 /// Library parameter -> flag, for every parameter whose name differs from its flag or that
 /// a flag sets at all. Parameters missing here are printed as they are.
-constexpr std::array<std::pair<const char*, const char*>, 29> kFlags{{
+constexpr std::array<std::pair<const char*, const char*>, 30> kFlags{{
     {"width", "--size"},
     {"height", "--size"},
     {"zoom", "--zoom"},
@@ -35,6 +37,7 @@ constexpr std::array<std::pair<const char*, const char*>, 29> kFlags{{
     {"compression", "--compression"},
     {"type", "--type"},
     {"endian", "--endian"},
+    {"headerBytes", "--header-bytes"},
     {"filter", "--filter"},
     {"refine", "--refine"},
     {"gradient", "--gradient"},
@@ -61,7 +64,16 @@ std::string describeError(const std::exception& e)
     }
     if (const auto* x = dynamic_cast<const OutputExistsError*>(&e))
         return x->subject() + ": " + x->problem() + " (use --force to overwrite)";
-    return e.what();
+    if (dynamic_cast<const Error*>(&e)) return e.what();
+    // Library and standard exceptions name no file and no option: say what happened in words
+    // (a bare "std::bad_alloc" tells a user nothing).
+    if (dynamic_cast<const std::bad_alloc*>(&e))
+        return "out of memory: the run needed more memory than this machine (or its limits) "
+               "allows; try a smaller --size, fewer voxels (--threshold, --iso-range) or a "
+               "smaller region";
+    if (dynamic_cast<const std::length_error*>(&e) || dynamic_cast<const std::out_of_range*>(&e))
+        return std::string("internal error: a size or index out of range (") + e.what() + ")";
+    return std::string("internal error: ") + e.what();
 }
 
 } // namespace scanvdb::cli

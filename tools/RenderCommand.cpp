@@ -6,7 +6,7 @@
 #include "Progress.h"
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/core/AtomicOutput.h>
+#include <scanvdb/core/OutputSet.h>
 #include <scanvdb/output/ImageWriter.h>
 #include <scanvdb/volume/VdbFile.h>
 #include <scanvdb/render/Renderer.h>
@@ -157,23 +157,15 @@ output::CameraMatrices matrices(const render::Camera& camera)
             toArray(camera.worldToNDC())};
 }
 
-/// Refuses, before any work, outputs that could not be written.
-void checkOutputs(const RenderOptions& o, int frames)
-{
-    if (frames > 1 && output::isFramePattern(o.output)) {
-        for (int f = 0; f < frames; ++f) core::AtomicOutput(output::frameFileName(o.output, f), o.force);
-    } else {
-        core::AtomicOutput(o.output, o.force);
-    }
-    if (!o.aov.empty()) core::AtomicOutput(o.aov, o.force);
-}
-
 void run(const RenderOptions& o)
 {
     const render::CameraSettings cam = cameraSettings(o);
     render::RenderSettings settings = renderSettings(o);
     std::optional<render::Sweep> sweep;
     if (!o.sweep.empty()) {
+        if (o.frames < 2)
+            throw Error("--sweep", "needs --frames N with N >= 2 (a sweep of one frame is a "
+                                   "single picture)");
         render::Sweep s;
         if (o.sweep[0] == "iso") s.parameter = render::Sweep::Parameter::Iso;
         else if (o.sweep[0] == "azimuth") s.parameter = render::Sweep::Parameter::Azimuth;
@@ -193,7 +185,19 @@ void run(const RenderOptions& o)
     if (sweep && !o.aov.empty()) throw Error("--aov", "AOVs are written for single pictures only");
     if (sweep && !output::isFramePattern(o.output) && std::filesystem::path(o.output).extension() != ".gif")
         throw Error(o.output, "an animation needs a .gif file or a name with '#' (frame_###.png)");
-    checkOutputs(o, sweep ? sweep->frames : 1);
+    // Claim every output before any work; they appear together at the end, or not at all.
+    core::OutputSet outputs(o.force);
+    std::unique_ptr<output::AnimationWriter> animation;
+    core::PendingOutput* imageOut = nullptr;
+    core::PendingOutput* aovOut = nullptr;
+    if (sweep) {
+        animation = std::make_unique<output::AnimationWriter>(outputs, o.output, sweep->frames, o.fps);
+    } else {
+        output::requireImageFormat(o.output);
+        if (!o.aov.empty()) output::requireAovFormat(o.aov);
+        imageOut = &outputs.add(o.output);
+        if (!o.aov.empty()) aovOut = &outputs.add(o.aov);
+    }
 
     const openvdb::GridPtrVec grids = volume::readVdb(o.input);
     openvdb::FloatGrid::Ptr grid = volume::findFloatGrid(grids, o.grid, o.input);
@@ -245,17 +249,20 @@ void run(const RenderOptions& o)
 
     render::RenderStats stats;
     if (sweep) {
-        const std::vector<render::Film> frames =
-            render::renderAnimation(scene, cam, settings, *sweep, &stats, progress);
-        output::writeAnimation(o.output, frames, o.fps, o.force);
+        render::renderAnimation(
+            scene, cam, settings, *sweep,
+            [&animation](int, const render::Film& film) { animation->add(film); }, &stats,
+            progress);
+        animation->finish();
     } else {
         const render::Camera camera(cam, scene.worldBounds());
         const render::Film film = render::renderImage(scene, camera, settings, &stats, progress);
         const output::CameraMatrices m = matrices(camera);
         const bool slice = settings.mode == render::Mode::Slice;
-        output::writeImage(o.output, film, o.force, slice ? nullptr : &m);
-        if (!o.aov.empty()) output::writeAovExr(o.aov, film, m, o.force);
+        output::writeImage(*imageOut, film, slice ? nullptr : &m);
+        if (aovOut) output::writeAovExr(*aovOut, film, m);
     }
+    outputs.commit();
     if (o.stats) {
         nlohmann::json j = nlohmann::json::parse(stats.toJson());
         j["mode"] = o.mode;

@@ -5,6 +5,7 @@
 #include "ErrorReport.h"
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/core/OutputSet.h>
 #include <scanvdb/core/Version.h>
 
 #include <openvdb/openvdb.h>
@@ -12,6 +13,7 @@
 #include <cstdlib>
 #include <exception>
 #include <iostream>
+#include <new>
 
 int main(int argc, char** argv)
 {
@@ -23,6 +25,9 @@ int main(int argc, char** argv)
     scanvdb::cli::addInfoCommand(app);
     scanvdb::cli::addRenderCommand(app);
 
+    // Temporaries go when the run is interrupted; a file-size limit fails a write instead of
+    // killing the process.
+    scanvdb::core::installSignalCleanup();
     try {
         openvdb::initialize();
         app.parse(argc, argv);
@@ -34,6 +39,9 @@ int main(int argc, char** argv)
         return e.get_exit_code();
     } catch (const std::exception& e) {
         std::cerr << "scanvdb: " << scanvdb::cli::describeError(e) << "\n";
+        return EXIT_FAILURE;
+    } catch (...) {
+        std::cerr << "scanvdb: internal error: an unknown exception ended the run\n";
         return EXIT_FAILURE;
     }
     return EXIT_SUCCESS;

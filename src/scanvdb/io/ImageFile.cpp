@@ -1,7 +1,7 @@
 #include <scanvdb/io/ImageFile.h>
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/core/AtomicOutput.h>
+#include <scanvdb/core/OutputSet.h>
 
 #include <OpenImageIO/imageio.h>
 

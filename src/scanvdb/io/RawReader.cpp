@@ -1,7 +1,7 @@
 #include <scanvdb/io/RawReader.h>
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/core/AtomicOutput.h>
+#include <scanvdb/core/OutputSet.h>
 
 #include <cstdint>
 #include <cstring>
@@ -70,11 +70,25 @@ RawReader::RawReader(const std::string& path, const RawLayout& layout, std::stri
         throw Error(path, "raw dimensions must be positive");
     const std::size_t bps = bytesPerSample(layout.type);
     if (bps == 0) throw Error(path, "unsupported raw sample type");
-    const std::uintmax_t expected =
-        layout.headerBytes + std::uintmax_t(layout.nx) * layout.ny * layout.nz * bps;
     std::error_code ec;
     const std::uintmax_t actual = std::filesystem::file_size(path, ec);
     if (ec) throw Error(path, "cannot read file size: " + ec.message());
+    if (layout.headerBytes >= actual)
+        throw ParameterError("headerBytes", "a header of " + std::to_string(layout.headerBytes) +
+                                                " bytes leaves no samples in a file of " +
+                                                std::to_string(actual) + " bytes",
+                             path);
+    // Dimensions are at most 1e6 each (the CLI's bound), so the product fits in 64 bits only
+    // when checked: compare in long double first.
+    const long double samples = (long double)layout.nx * layout.ny * layout.nz * bps;
+    if (samples > (long double)(actual - layout.headerBytes))
+        throw Error(path, "file has " + std::to_string(actual) + " bytes, but " +
+                              std::to_string(layout.nx) + "x" + std::to_string(layout.ny) + "x" +
+                              std::to_string(layout.nz) + " " + sampleTypeName(layout.type) +
+                              " samples after a " + std::to_string(layout.headerBytes) +
+                              "-byte header need more");
+    const std::uintmax_t expected =
+        layout.headerBytes + std::uintmax_t(layout.nx) * layout.ny * layout.nz * bps;
     if (actual != expected)
         throw Error(path, "file has " + std::to_string(actual) + " bytes, but " +
                               std::to_string(layout.nx) + "x" + std::to_string(layout.ny) + "x" +

@@ -1,7 +1,7 @@
 #include <scanvdb/io/SourceFactory.h>
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/core/AtomicOutput.h>
+#include <scanvdb/core/OutputSet.h>
 #include <scanvdb/io/StackReader.h>
 
 #include <algorithm>

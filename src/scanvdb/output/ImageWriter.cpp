@@ -1,7 +1,8 @@
 #include <scanvdb/output/ImageWriter.h>
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/core/AtomicOutput.h>
+#include <scanvdb/core/OutputSet.h>
+#include <scanvdb/output/ImageProxy.h>
 
 #include <OpenImageIO/imageio.h>
 
@@ -78,28 +79,37 @@ void setMatrices(OIIO::ImageSpec& spec, const CameraMatrices& m)
     setMatrix(spec, "worldtoNDC", m.worldToNDC);
 }
 
-std::unique_ptr<OIIO::ImageOutput> createOutput(const fs::path& temp, const fs::path& target)
+/// An OIIO writer for @a target's format that writes through @a proxy.
+std::unique_ptr<OIIO::ImageOutput> createOutput(const fs::path& target, CheckedProxy& proxy)
 {
-    auto out = OIIO::ImageOutput::create(temp.string());
+    auto out = OIIO::ImageOutput::create(target.string());
     if (!out)
         throw Error(target.string(), "cannot create an image writer: " + OIIO::geterror());
+    if (!out->set_ioproxy(&proxy))
+        throw Error(target.string(), "this image format cannot be written safely here");
     return out;
 }
 
-[[noreturn]] void fail(const fs::path& target, OIIO::ImageOutput& out, const std::string& what)
+/// Throws the failure of the write that made @a out fail: the checked file's own error (the
+/// system's words: "File too large") when there is one, else OIIO's message.
+[[noreturn]] void fail(const fs::path& target, OIIO::ImageOutput& out, const std::string& what,
+                       core::CheckedFile* file = nullptr)
 {
+    if (file && file->failed()) throw Error(target.string(), file->error());
     std::string msg = out.geterror();
     if (msg.empty()) msg = OIIO::geterror();
     throw Error(target.string(), what + (msg.empty() ? "" : ": " + msg));
 }
 
-/// One picture to @a temp, named @a target in errors.
-void writeOne(const fs::path& temp, const fs::path& target, const render::Film& film,
-              const CameraMatrices* matrices)
+/// One picture to @a out.
+void writeOne(core::PendingOutput& pending, const render::Film& film, const CameraMatrices* matrices)
 {
+    const fs::path& target = pending.target();
     if (film.width() < 1 || film.height() < 1) throw Error(target.string(), "empty image");
     const FormatInfo fmt = formatFor(target);
-    auto out = createOutput(temp, target);
+    core::CheckedFile& file = pending.open();
+    CheckedProxy proxy(file, target.string());
+    auto out = createOutput(target, proxy);
     const OIIO::TypeDesc type =
         fmt.encoding == Encoding::Float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8;
     OIIO::ImageSpec spec(film.width(), film.height(), fmt.channels, type);
@@ -108,7 +118,7 @@ void writeOne(const fs::path& temp, const fs::path& target, const render::Film& 
     if (fmt.encoding == Encoding::Byte) spec.attribute("oiio:ColorSpace", "sRGB");
     if (matrices && fmt.matrices) setMatrices(spec, *matrices);
     if (lowerExtension(target) == ".exr") spec.attribute("compression", "zip");
-    if (!out->open(temp.string(), spec)) fail(target, *out, "cannot open for writing");
+    if (!out->open(target.string(), spec)) fail(target, *out, "cannot open for writing", &file);
     bool ok;
     if (fmt.encoding == Encoding::Float) {
         ok = out->write_image(OIIO::TypeDesc::FLOAT, film.rgba());
@@ -116,29 +126,49 @@ void writeOne(const fs::path& temp, const fs::path& target, const render::Film& 
         const std::vector<std::uint8_t> bytes = encodeBytes(film, fmt.channels);
         ok = out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
     }
-    if (!ok) fail(target, *out, "cannot write image");
-    if (!out->close()) fail(target, *out, "cannot finish writing");
+    if (!ok) fail(target, *out, "cannot write image", &file);
+    if (!out->close()) fail(target, *out, "cannot finish writing", &file);
+    out.reset();
+    pending.finish(); // throws the first failed write, which some image libraries ignore
 }
 
 } // namespace
+
+void requireImageFormat(const fs::path& path)
+{
+    formatFor(path);
+}
+
+void requireAovFormat(const fs::path& path)
+{
+    if (lowerExtension(path) != ".exr")
+        throw Error(path.string(), "an AOV file must be an OpenEXR file (.exr)");
+}
+
+void writeImage(core::PendingOutput& out, const render::Film& film,
+                const CameraMatrices* matrices)
+{
+    writeOne(out, film, matrices);
+}
 
 void writeImage(const fs::path& path, const render::Film& film, bool overwrite,
                 const CameraMatrices* matrices)
 {
     formatFor(path); // reject unknown extensions before touching the file system
-    core::AtomicOutput target(path, overwrite);
-    writeOne(target.tempPath(), path, film, matrices);
-    target.commit();
+    core::OutputSet outputs(overwrite);
+    writeOne(outputs.add(path), film, matrices);
+    outputs.commit();
 }
 
-void writeAovExr(const fs::path& path, const render::Film& film, const CameraMatrices& matrices,
-                 bool overwrite)
+void writeAovExr(core::PendingOutput& pending, const render::Film& film,
+                 const CameraMatrices& matrices)
 {
-    if (lowerExtension(path) != ".exr")
-        throw Error(path.string(), "an AOV file must be an OpenEXR file (.exr)");
+    const fs::path& path = pending.target();
+    requireAovFormat(path);
     if (film.width() < 1 || film.height() < 1) throw Error(path.string(), "empty image");
-    core::AtomicOutput target(path, overwrite);
-    auto out = createOutput(target.tempPath(), path);
+    core::CheckedFile& file = pending.open();
+    CheckedProxy proxy(file, path.string());
+    auto out = createOutput(path, proxy);
     constexpr int kChannels = 11;
     OIIO::ImageSpec spec(film.width(), film.height(), kChannels, OIIO::TypeDesc::FLOAT);
     spec.channelnames = {"R", "G", "B", "A", "Z", "P.X", "P.Y", "P.Z", "N.X", "N.Y", "N.Z"};
@@ -157,11 +187,21 @@ void writeAovExr(const fs::path& path, const render::Film& film, const CameraMat
         std::copy_n(film.p() + 3 * i, 3, d + 5);
         std::copy_n(film.n() + 3 * i, 3, d + 8);
     }
-    if (!out->open(target.tempPath().string(), spec)) fail(path, *out, "cannot open for writing");
+    if (!out->open(path.string(), spec)) fail(path, *out, "cannot open for writing", &file);
     if (!out->write_image(OIIO::TypeDesc::FLOAT, data.data()))
-        fail(path, *out, "cannot write image");
-    if (!out->close()) fail(path, *out, "cannot finish writing");
-    target.commit();
+        fail(path, *out, "cannot write image", &file);
+    if (!out->close()) fail(path, *out, "cannot finish writing", &file);
+    out.reset();
+    pending.finish();
+}
+
+void writeAovExr(const fs::path& path, const render::Film& film, const CameraMatrices& matrices,
+                 bool overwrite)
+{
+    requireAovFormat(path);
+    core::OutputSet outputs(overwrite);
+    writeAovExr(outputs.add(path), film, matrices);
+    outputs.commit();
 }
 
 bool isFramePattern(const std::string& pattern)
@@ -180,54 +220,95 @@ std::string frameFileName(const std::string& pattern, int frame)
     return pattern.substr(0, begin) + number + pattern.substr(end);
 }
 
-void writeAnimation(const std::string& path, const std::vector<render::Film>& frames, int fps,
-                    bool overwrite)
+/// The open GIF of an AnimationWriter: OIIO's writer and the proxy it writes through.
+struct AnimationWriter::Gif {
+    core::PendingOutput* pending = nullptr;
+    core::CheckedFile* file = nullptr;
+    std::unique_ptr<CheckedProxy> proxy;
+    std::unique_ptr<OIIO::ImageOutput> out;
+};
+
+AnimationWriter::AnimationWriter(core::OutputSet& outputs, const std::string& path, int frames,
+                                 int fps)
+    : mPath(path), mFrames(frames), mFps(fps)
 {
-    if (frames.empty()) throw Error(path, "no frames to write");
-    for (const auto& f : frames) {
-        if (f.width() != frames[0].width() || f.height() != frames[0].height())
-            throw Error(path, "animation frames differ in size");
-    }
+    if (frames < 1) throw Error(path, "no frames to write");
     if (isFramePattern(path)) {
-        // Claim every target first: a refused overwrite must not leave a partial sequence.
-        std::vector<std::unique_ptr<core::AtomicOutput>> targets;
-        for (std::size_t i = 0; i < frames.size(); ++i) {
-            const fs::path name = frameFileName(path, int(i));
+        // Claim every target first: a refused name must not leave a partial sequence.
+        for (int i = 0; i < frames; ++i) {
+            const fs::path name = frameFileName(path, i);
             formatFor(name);
-            targets.push_back(std::make_unique<core::AtomicOutput>(name, overwrite));
+            mSequence.push_back(&outputs.add(name));
         }
-        for (std::size_t i = 0; i < frames.size(); ++i)
-            writeOne(targets[i]->tempPath(), targets[i]->target(), frames[i], nullptr);
-        for (auto& t : targets) t->commit();
         return;
     }
     if (lowerExtension(path) != ".gif")
         throw Error(path, "an animation needs a .gif file or a name with '#' for the frame "
                           "number (e.g. frame_###.png)");
     if (fps < 1 || fps > 100) throw Error(path, "frames per second must lie in 1..100");
+    mGif = std::make_unique<Gif>();
+    mGif->pending = &outputs.add(path);
+}
 
-    core::AtomicOutput target(path, overwrite);
-    auto out = createOutput(target.tempPath(), path);
-    if (frames.size() > 1 && !out->supports("multiimage"))
-        throw Error(path, "this OpenImageIO cannot write animated GIFs");
-    OIIO::ImageSpec spec(frames[0].width(), frames[0].height(), 3, OIIO::TypeDesc::UINT8);
-    const int rate[2] = {fps, 1};
+AnimationWriter::~AnimationWriter() = default;
+
+void AnimationWriter::add(const render::Film& film)
+{
+    if (mWritten >= mFrames) throw Error(mPath, "more frames than announced");
+    if (mWritten > 0 && (film.width() != mWidth || film.height() != mHeight))
+        throw Error(mPath, "animation frames differ in size");
+    mWidth = film.width();
+    mHeight = film.height();
+    const int i = mWritten++;
+    if (!mGif) {
+        writeOne(*mSequence[std::size_t(i)], film, nullptr);
+        return;
+    }
+    const fs::path& target = mGif->pending->target();
+    OIIO::ImageSpec spec(film.width(), film.height(), 3, OIIO::TypeDesc::UINT8);
+    const int rate[2] = {mFps, 1};
     spec.attribute("FramesPerSecond", OIIO::TypeRational, rate);
     spec.attribute("oiio:Movie", 1);
     spec.attribute("oiio:LoopCount", 0);
-    const std::vector<OIIO::ImageSpec> specs(frames.size(), spec);
-    const std::string temp = target.tempPath().string();
-    if (!out->open(temp, int(specs.size()), specs.data()))
-        fail(path, *out, "cannot open for writing");
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-        if (i > 0 && !out->open(temp, specs[i], OIIO::ImageOutput::AppendSubimage))
-            fail(path, *out, "cannot append frame " + std::to_string(i));
-        const std::vector<std::uint8_t> bytes = encodeBytes(frames[i], 3);
-        if (!out->write_image(OIIO::TypeDesc::UINT8, bytes.data()))
-            fail(path, *out, "cannot write frame " + std::to_string(i));
+    if (i == 0) {
+        mGif->file = &mGif->pending->open();
+        mGif->proxy = std::make_unique<CheckedProxy>(*mGif->file, target.string());
+        mGif->out = createOutput(target, *mGif->proxy);
+        if (mFrames > 1 && !mGif->out->supports("multiimage"))
+            throw Error(mPath, "this OpenImageIO cannot write animated GIFs");
+        // GIF frames are all the same size: announce them all, then append one at a time.
+        const std::vector<OIIO::ImageSpec> specs(std::size_t(mFrames), spec);
+        if (!mGif->out->open(target.string(), mFrames, specs.data()))
+            fail(target, *mGif->out, "cannot open for writing", mGif->file);
+    } else if (!mGif->out->open(target.string(), spec, OIIO::ImageOutput::AppendSubimage)) {
+        fail(target, *mGif->out, "cannot append frame " + std::to_string(i), mGif->file);
     }
-    if (!out->close()) fail(path, *out, "cannot finish writing");
-    target.commit();
+    const std::vector<std::uint8_t> bytes = encodeBytes(film, 3);
+    if (!mGif->out->write_image(OIIO::TypeDesc::UINT8, bytes.data()))
+        fail(target, *mGif->out, "cannot write frame " + std::to_string(i), mGif->file);
+}
+
+void AnimationWriter::finish()
+{
+    if (mWritten != mFrames)
+        throw Error(mPath, std::to_string(mWritten) + " of " + std::to_string(mFrames) +
+                               " frames were written");
+    if (!mGif) return;
+    if (!mGif->out->close())
+        fail(mGif->pending->target(), *mGif->out, "cannot finish writing", mGif->file);
+    mGif->out.reset();
+    mGif->pending->finish();
+}
+
+void writeAnimation(const std::string& path, const std::vector<render::Film>& frames, int fps,
+                    bool overwrite)
+{
+    if (frames.empty()) throw Error(path, "no frames to write");
+    core::OutputSet outputs(overwrite);
+    AnimationWriter writer(outputs, path, int(frames.size()), fps);
+    for (const auto& f : frames) writer.add(f);
+    writer.finish();
+    outputs.commit();
 }
 
 } // namespace scanvdb::output

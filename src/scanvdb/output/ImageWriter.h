@@ -12,15 +12,23 @@
 ///   and rounded to the nearest of 256 levels (alpha is only clamped and rounded). Formats
 ///   without alpha get the colour as rendered (the renderer already filled misses with the
 ///   background colour).
-/// Every file is written to a temporary file beside the target and renamed into place; an
-/// existing target is kept unless @a overwrite. Errors throw scanvdb::Error naming the file.
+/// Every file is written through a core::PendingOutput (a checked temporary beside the target,
+/// moved into place when its core::OutputSet commits): callers with several outputs claim them
+/// all in one set before any work; the path overloads are that with a set of one. Errors throw
+/// scanvdb::Error naming the file.
 
 #include <scanvdb/render/Film.h>
 
 #include <array>
+#include <memory>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+namespace scanvdb::core {
+class OutputSet;
+class PendingOutput;
+} // namespace scanvdb::core
 
 namespace scanvdb::output {
 
@@ -36,14 +44,23 @@ struct CameraMatrices {
     Matrix44 worldToNDC{};
 };
 
+/// Throws scanvdb::Error naming @a path unless its extension is a picture format written here.
+void requireImageFormat(const std::filesystem::path& path);
+/// Throws scanvdb::Error naming @a path unless it names an OpenEXR file.
+void requireAovFormat(const std::filesystem::path& path);
+
 /// Writes the film's RGBA in the format of @a path's extension. @a matrices, when given, are
 /// stored as metadata where the format can hold them (EXR, TIFF).
+void writeImage(core::PendingOutput& out, const render::Film& film,
+                const CameraMatrices* matrices = nullptr);
 void writeImage(const std::filesystem::path& path, const render::Film& film, bool overwrite,
                 const CameraMatrices* matrices = nullptr);
 
 /// Writes an EXR with float channels R,G,B,A,Z,P.X,P.Y,P.Z,N.X,N.Y,N.Z: Z is the ray depth
 /// of the hit in world units (+inf where nothing was hit), P the world hit point, N the world
 /// outward unit normal (0 where nothing was hit), plus the camera matrices.
+void writeAovExr(core::PendingOutput& out, const render::Film& film,
+                 const CameraMatrices& matrices);
 void writeAovExr(const std::filesystem::path& path, const render::Film& film,
                  const CameraMatrices& matrices, bool overwrite);
 
@@ -54,10 +71,33 @@ bool isFramePattern(const std::string& pattern);
 /// (frame_###.png, 7 -> frame_007.png). Throws scanvdb::Error when there is no '#'.
 std::string frameFileName(const std::string& pattern, int frame);
 
-/// Writes several films as one animation: a .gif path gets one animated GIF (subimages at
-/// @a fps frames per second, looping forever); a path with '#' gets one file per film,
-/// numbered from 0. Every target is checked before anything is written, so a refused
-/// overwrite leaves all files as they were. All films must have the same size.
+/// An animation written frame by frame as it is rendered, so that memory holds one frame: a
+/// .gif path gets one animated GIF (OIIO subimages appended one at a time, @a fps frames per
+/// second, looping forever); a path with '#' gets one file per frame, numbered from 0. The
+/// constructor claims every target in @a outputs (so a refused name stops the run before any
+/// rendering); the files appear when @a outputs commits. All frames must have the same size.
+class AnimationWriter {
+public:
+    AnimationWriter(core::OutputSet& outputs, const std::string& path, int frames, int fps);
+    ~AnimationWriter();
+    AnimationWriter(const AnimationWriter&) = delete;
+    AnimationWriter& operator=(const AnimationWriter&) = delete;
+
+    /// Writes the next frame.
+    void add(const render::Film& film);
+    /// Completes the files; throws unless every announced frame was added.
+    void finish();
+
+private:
+    struct Gif;
+    std::string mPath;
+    int mFrames, mFps;
+    int mWritten = 0, mWidth = 0, mHeight = 0;
+    std::vector<core::PendingOutput*> mSequence;
+    std::unique_ptr<Gif> mGif;
+};
+
+/// Writes several films as one animation (AnimationWriter with a set of its own).
 void writeAnimation(const std::string& path, const std::vector<render::Film>& frames, int fps,
                     bool overwrite);
 

@@ -4,7 +4,7 @@
 #include <scanvdb/output/MeshWriter.h>
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/core/AtomicOutput.h>
+#include <scanvdb/core/OutputSet.h>
 
 #include <algorithm>
 #include <cctype>
@@ -19,27 +19,27 @@ namespace scanvdb::output {
 
 namespace {
 
-struct FileCloser {
-    void operator()(std::FILE* f) const
-    {
-        if (f) std::fclose(f);
-    }
-};
-using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
-
-void writeObj(std::FILE* f, const volume::IsoMesh& mesh, const MeshWriteOptions& o)
+/// printf into the stream (whose failed writes throw).
+template <typename... Args>
+void print(std::ostream& os, const char* format, Args... args)
 {
-    if (!o.comment.empty()) std::fprintf(f, "# %s\n", o.comment.c_str());
-    std::fprintf(f, "# %zu vertices, %zu faces; axes: %s\n", mesh.points.size(), mesh.faceCount(),
-                 o.zUpToYUp ? "Y-up (x, z, -y of the Z-up world)" : "world (x, y, z)");
+    char line[256];
+    const int n = std::snprintf(line, sizeof(line), format, args...);
+    os.write(line, std::min<std::streamsize>(n, sizeof(line) - 1));
+}
+
+void writeObj(std::ostream& f, const volume::IsoMesh& mesh, const MeshWriteOptions& o)
+{
+    if (!o.comment.empty()) f << "# " << o.comment << "\n";
+    print(f, "# %zu vertices, %zu faces; axes: %s\n", mesh.points.size(), mesh.faceCount(),
+          o.zUpToYUp ? "Y-up (x, z, -y of the Z-up world)" : "world (x, y, z)");
     for (const auto& p : mesh.points) {
         const openvdb::Vec3s v = fileCoordinates(p, o);
-        std::fprintf(f, "v %.9g %.9g %.9g\n", v[0], v[1], v[2]);
+        print(f, "v %.9g %.9g %.9g\n", double(v[0]), double(v[1]), double(v[2]));
     }
     for (const auto& q : mesh.quads)
-        std::fprintf(f, "f %u %u %u %u\n", q[0] + 1, q[1] + 1, q[2] + 1, q[3] + 1);
-    for (const auto& t : mesh.triangles)
-        std::fprintf(f, "f %u %u %u\n", t[0] + 1, t[1] + 1, t[2] + 1);
+        print(f, "f %u %u %u %u\n", q[0] + 1, q[1] + 1, q[2] + 1, q[3] + 1);
+    for (const auto& t : mesh.triangles) print(f, "f %u %u %u\n", t[0] + 1, t[1] + 1, t[2] + 1);
 }
 
 template <typename T>
@@ -50,13 +50,13 @@ void put(std::vector<char>& buf, T value)
     buf.insert(buf.end(), bytes, bytes + sizeof(T));
 }
 
-void writePly(std::FILE* f, const volume::IsoMesh& mesh, const MeshWriteOptions& o)
+void writePly(std::ostream& f, const volume::IsoMesh& mesh, const MeshWriteOptions& o)
 {
-    std::fprintf(f, "ply\nformat binary_little_endian 1.0\n");
-    if (!o.comment.empty()) std::fprintf(f, "comment %s\n", o.comment.c_str());
-    std::fprintf(f, "element vertex %zu\nproperty float x\nproperty float y\nproperty float z\n"
-                    "element face %zu\nproperty list uchar int vertex_indices\nend_header\n",
-                 mesh.points.size(), mesh.faceCount());
+    f << "ply\nformat binary_little_endian 1.0\n";
+    if (!o.comment.empty()) f << "comment " << o.comment << "\n";
+    print(f, "element vertex %zu\nproperty float x\nproperty float y\nproperty float z\n"
+             "element face %zu\nproperty list uchar int vertex_indices\nend_header\n",
+          mesh.points.size(), mesh.faceCount());
     std::vector<char> buf;
     buf.reserve(mesh.points.size() * 12 + mesh.quads.size() * 17 + mesh.triangles.size() * 13);
     for (const auto& p : mesh.points) {
@@ -71,7 +71,7 @@ void writePly(std::FILE* f, const volume::IsoMesh& mesh, const MeshWriteOptions&
         put(buf, uint8_t(3));
         for (int a = 0; a < 3; ++a) put(buf, int32_t(t[a]));
     }
-    std::fwrite(buf.data(), 1, buf.size(), f);
+    f.write(buf.data(), std::streamsize(buf.size()));
 }
 
 } // namespace
@@ -90,21 +90,23 @@ openvdb::Vec3s fileCoordinates(const openvdb::Vec3s& world, const MeshWriteOptio
     return options.zUpToYUp ? openvdb::Vec3s(world[0], world[2], -world[1]) : world;
 }
 
+void writeMesh(core::PendingOutput& out, const volume::IsoMesh& mesh,
+               const MeshWriteOptions& options)
+{
+    const MeshFormat format = meshFormatFromPath(out.target());
+    std::ostream& f = out.open().stream();
+    if (format == MeshFormat::Obj) writeObj(f, mesh, options);
+    else writePly(f, mesh, options);
+    out.finish();
+}
+
 void writeMesh(const std::filesystem::path& path, const volume::IsoMesh& mesh,
                const MeshWriteOptions& options)
 {
-    const MeshFormat format = meshFormatFromPath(path);
-    core::AtomicOutput out(path, options.overwrite);
-    {
-        FilePtr f(std::fopen(out.tempPath().c_str(), "wb"));
-        if (!f) throw Error(path.string(), std::string("cannot write: ") + std::strerror(errno));
-        if (format == MeshFormat::Obj) writeObj(f.get(), mesh, options);
-        else writePly(f.get(), mesh, options);
-        const bool failed = std::ferror(f.get()) != 0;
-        if (std::fclose(f.release()) != 0 || failed)
-            throw Error(path.string(), "write failed (disk full?)");
-    }
-    out.commit();
+    meshFormatFromPath(path);
+    core::OutputSet outputs(options.overwrite);
+    writeMesh(outputs.add(path), mesh, options);
+    outputs.commit();
 }
 
 } // namespace scanvdb::output

@@ -1,7 +1,7 @@
 #pragma once
 
 /// @file MeshWriter.h
-/// @brief Writes an iso-surface mesh as Wavefront OBJ or binary PLY, through AtomicOutput.
+/// @brief Writes an iso-surface mesh as Wavefront OBJ or binary PLY, through core::OutputSet.
 ///
 /// Axes: OBJ is a Y-up format by convention, and importers act on it (Blender's default OBJ
 /// import turns file +Y into its +Z and file -Z into its +Y). So a mesh whose world is Z-up
@@ -13,6 +13,10 @@
 
 #include <filesystem>
 #include <string>
+
+namespace scanvdb::core {
+class PendingOutput;
+}
 
 namespace scanvdb::output {
 
@@ -32,6 +36,11 @@ struct MeshWriteOptions {
 
 /// The point as written to the file under @a options.
 openvdb::Vec3s fileCoordinates(const openvdb::Vec3s& world, const MeshWriteOptions& options);
+
+/// Writes @a mesh into @a out in the format of its target's extension (options.overwrite is
+/// the set's business). Throws scanvdb::Error naming the file.
+void writeMesh(core::PendingOutput& out, const volume::IsoMesh& mesh,
+               const MeshWriteOptions& options);
 
 /// Writes @a mesh in the format of @a path's extension. Throws scanvdb::Error naming the file.
 void writeMesh(const std::filesystem::path& path, const volume::IsoMesh& mesh,

@@ -370,15 +370,13 @@ Film renderImage(const VolumeScene& scene, const Camera& camera, const RenderSet
     return film;
 }
 
-std::vector<Film> renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSettings,
-                                  const RenderSettings& settings, const Sweep& sweep,
-                                  RenderStats* stats, const ProgressFn& progress)
+void renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSettings,
+                     const RenderSettings& settings, const Sweep& sweep, const FrameSink& sink,
+                     RenderStats* stats, const ProgressFn& progress)
 {
     if (sweep.frames < 1) throw ParameterError("frames", "an animation needs at least one frame");
     if (!std::isfinite(sweep.from) || !std::isfinite(sweep.to))
         throw ParameterError("sweep", "sweep bounds must be finite");
-    std::vector<Film> frames;
-    frames.reserve(std::size_t(sweep.frames));
     for (int f = 0; f < sweep.frames; ++f) {
         const double a = sweep.frames > 1 ? double(f) / double(sweep.frames - 1) : 0.0;
         const double value = sweep.from + a * (sweep.to - sweep.from);
@@ -393,8 +391,18 @@ std::vector<Film> renderAnimation(const VolumeScene& scene, const CameraSettings
                 progress((f + x) / n);
             };
         }
-        frames.push_back(renderImage(scene, camera, rs, stats, frameProgress));
+        sink(f, renderImage(scene, camera, rs, stats, frameProgress));
     }
+}
+
+std::vector<Film> renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSettings,
+                                  const RenderSettings& settings, const Sweep& sweep,
+                                  RenderStats* stats, const ProgressFn& progress)
+{
+    std::vector<Film> frames;
+    renderAnimation(
+        scene, cameraSettings, settings, sweep,
+        [&frames](int, const Film& film) { frames.push_back(film); }, stats, progress);
     return frames;
 }
 

@@ -165,8 +165,17 @@ struct Sweep {
     int frames = 1;
 };
 
+/// Receives each frame of an animation as soon as it is rendered (frame number from 0).
+using FrameSink = std::function<void(int frame, const Film& film)>;
+
 /// Renders @a sweep.frames pictures, each with its own camera (built from @a cameraSettings
-/// with the swept azimuth) or iso-value. @a stats sums all frames.
+/// with the swept azimuth) or iso-value, handing each to @a sink before the next is made: the
+/// memory of an animation is one frame. @a stats sums all frames.
+void renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSettings,
+                     const RenderSettings& settings, const Sweep& sweep, const FrameSink& sink,
+                     RenderStats* stats = nullptr, const ProgressFn& progress = {});
+
+/// The same, every frame kept (for small animations and tests).
 std::vector<Film> renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSettings,
                                   const RenderSettings& settings, const Sweep& sweep,
                                   RenderStats* stats = nullptr, const ProgressFn& progress = {});

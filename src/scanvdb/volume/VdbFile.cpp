@@ -1,9 +1,13 @@
 #include <scanvdb/volume/VdbFile.h>
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/core/AtomicOutput.h>
+#include <scanvdb/core/OutputSet.h>
 
 #include <openvdb/io/File.h>
+#include <openvdb/io/Stream.h>
+
+#include <mutex>
+#include <sstream>
 
 #include <cstdint>
 #include <fstream>
@@ -83,23 +87,94 @@ Compression parseCompression(const std::string& name)
     throw ParameterError("compression", "unknown compression '" + name + "' (blosc, zip or none)");
 }
 
+namespace {
+
+/// OpenVDB's file writer streams into a std::ofstream whose failures it never checks (a full
+/// disk gave a short file and no error). Archive's seekable stream writer is the same code
+/// (grid offsets included, as io::File writes them) and takes any std::ostream: it gets the
+/// checked stream of a core::CheckedFile.
+class StreamArchive : public openvdb::io::Archive {
+public:
+    void writeTo(std::ostream& os, const openvdb::GridPtrVec& grids,
+                 const openvdb::MetaMap& meta) const
+    {
+        openvdb::io::Archive::write(os, grids, /*seekable=*/true, meta);
+    }
+};
+
+std::size_t writtenSize(const openvdb::GridPtrVec& grids, uint32_t codec)
+{
+    std::ostringstream os(std::ios::binary);
+    StreamArchive archive;
+    archive.setCompression(codec);
+    archive.writeTo(os, grids, openvdb::MetaMap());
+    return os.str().size();
+}
+
+/// Whether OpenVDB zips the grids scanvdb writes. It does not: its archive writer drops the
+/// zip codec for fog volumes and level sets (a two-level test volume: 185 KB with zip or
+/// without as a fog volume, 27 KB with zip as an unclassed grid), and every grid scanvdb
+/// writes beside the normals is one of those. Measured once, on a fog volume of two values,
+/// so that an OpenVDB that zips them is used as such.
+bool zipCompresses()
+{
+    static std::once_flag once;
+    static bool works = false;
+    std::call_once(once, [] {
+        openvdb::FloatGrid::Ptr grid = openvdb::FloatGrid::create(0.f);
+        auto acc = grid->getAccessor();
+        for (int i = 0; i < 32; ++i)
+            for (int j = 0; j < 32; ++j)
+                for (int k = 0; k < 32; ++k) acc.setValue(openvdb::Coord(i, j, k), float((i + j + k) % 2));
+        grid->setGridClass(openvdb::GRID_FOG_VOLUME);
+        const openvdb::GridPtrVec grids{grid};
+        const uint32_t plain = openvdb::io::COMPRESS_ACTIVE_MASK;
+        works = writtenSize(grids, plain | openvdb::io::COMPRESS_ZIP) <
+                writtenSize(grids, plain) / 2;
+    });
+    return works;
+}
+
+} // namespace
+
+void requireCompression(Compression compression)
+{
+    if (compression == Compression::Zip && !zipCompresses())
+        throw ParameterError("compression", "zip is not available: OpenVDB writes fog volumes and "
+                                            "level sets without it (it drops the codec for those "
+                                            "grid classes); use blosc or none");
+}
+
+void writeVdb(core::PendingOutput& out, const openvdb::GridPtrVec& grids,
+              const openvdb::MetaMap& fileMeta, Compression compression)
+{
+    openvdb::initialize(); // idempotent; library users need not remember it
+    requireCompression(compression);
+    const std::string name = out.target().string();
+    core::CheckedFile& file = out.open();
+    try {
+        StreamArchive archive;
+        uint32_t codec = openvdb::io::COMPRESS_ACTIVE_MASK;
+        if (compression == Compression::Blosc) codec |= openvdb::io::COMPRESS_BLOSC;
+        if (compression == Compression::Zip) codec |= openvdb::io::COMPRESS_ZIP;
+        archive.setCompression(codec);
+        archive.writeTo(file.stream(), grids, fileMeta);
+    } catch (const Error&) {
+        throw; // the checked file's own message: the failed write
+    } catch (const std::exception& e) {
+        if (file.failed()) out.finish(); // throws the underlying write error
+        throw Error(name, std::string("cannot write VDB: ") + e.what());
+    }
+    out.finish();
+}
+
 void writeVdb(const std::filesystem::path& path, const openvdb::GridPtrVec& grids,
               const openvdb::MetaMap& fileMeta, const VdbWriteOptions& options)
 {
-    openvdb::initialize(); // idempotent; library users need not remember it
-    core::AtomicOutput out(path, options.overwrite);
-    try {
-        openvdb::io::File file(out.tempPath().string());
-        uint32_t codec = openvdb::io::COMPRESS_ACTIVE_MASK;
-        if (options.compression == Compression::Blosc) codec |= openvdb::io::COMPRESS_BLOSC;
-        if (options.compression == Compression::Zip) codec |= openvdb::io::COMPRESS_ZIP;
-        file.setCompression(codec);
-        file.write(grids, fileMeta);
-        file.close();
-    } catch (const openvdb::Exception& e) {
-        throw Error(path.string(), std::string("cannot write VDB: ") + e.what());
-    }
-    out.commit();
+    requireCompression(options.compression);
+    core::OutputSet outputs(options.overwrite);
+    writeVdb(outputs.add(path), grids, fileMeta, options.compression);
+    outputs.commit();
 }
 
 openvdb::GridPtrVec readVdb(const std::filesystem::path& path)

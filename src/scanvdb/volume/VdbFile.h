@@ -8,6 +8,10 @@
 #include <filesystem>
 #include <string>
 
+namespace scanvdb::core {
+class PendingOutput;
+}
+
 namespace scanvdb::volume {
 
 enum class Compression { Blosc, Zip, None };
@@ -19,6 +23,15 @@ struct VdbWriteOptions {
     Compression compression = Compression::Blosc;
     bool overwrite = false;
 };
+
+/// Throws scanvdb::ParameterError("compression") when OpenVDB would not honour @a compression:
+/// zip, which its writer drops for fog volumes and level sets (the file would be raw).
+void requireCompression(Compression compression);
+
+/// Writes @a grids into @a out (every write checked; see core::OutputSet). Grids keep their
+/// own metadata (and their save-as-half flag); file-level metadata is @a fileMeta.
+void writeVdb(core::PendingOutput& out, const openvdb::GridPtrVec& grids,
+              const openvdb::MetaMap& fileMeta, Compression compression);
 
 /// Writes @a grids to @a path through a temporary file. Grids keep their own metadata (and
 /// their save-as-half flag); file-level metadata is @a fileMeta.
