@@ -1,6 +1,7 @@
 #include <scanvdb/io/MosaicReader.h>
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/core/Memory.h>
 
 #include <algorithm>
 #include <cstring>
@@ -76,6 +77,11 @@ MosaicReader::MosaicReader(const std::string& path, const MosaicLayout& layout,
     : mImage(path, channel)
 {
     mLayout = resolveMosaicLayout(layout, mImage.width(), mImage.height(), path);
+    // One row of tiles is held at a time, as floats plus the decoder's scratch copy.
+    core::requireMemory(double(mLayout.tileHeight) * double(mImage.width()) * 16.0,
+                        "a row of " + std::to_string(mImage.width()) + "x" +
+                            std::to_string(mLayout.tileHeight) + " pixels of tiles",
+                        path, "mosaic");
     mInfo.nx = mLayout.tileWidth;
     mInfo.ny = mLayout.tileHeight;
     mInfo.nz = mLayout.slices;

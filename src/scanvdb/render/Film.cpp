@@ -1,5 +1,7 @@
 #include <scanvdb/render/Film.h>
 
+#include <scanvdb/core/Memory.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -24,6 +26,10 @@ Film::Film(int width, int height)
     : mWidth(std::max(width, 0)), mHeight(std::max(height, 0))
 {
     const std::size_t n = pixelCount();
+    // Colour, depth, point, normal and value floats plus the hit flag, per pixel.
+    core::requireMemory(double(n) * (12 * sizeof(float) + 1),
+                        "an image of " + std::to_string(mWidth) + "x" + std::to_string(mHeight),
+                        "", "width");
     mRgba.assign(4 * n, 0.f);
     mZ.assign(n, std::numeric_limits<float>::infinity());
     mP.assign(3 * n, 0.f);

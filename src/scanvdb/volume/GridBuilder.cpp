@@ -1,6 +1,7 @@
 #include <scanvdb/volume/GridBuilder.h>
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/core/Memory.h>
 
 #include <openvdb/tools/ChangeBackground.h>
 #include <openvdb/tools/Prune.h>
@@ -10,6 +11,7 @@
 #include <tbb/task_group.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -30,14 +32,42 @@ ValueMapping defaultMapping(io::SampleType type)
     return m;
 }
 
+/// OpenVDB's scale maps require |det| >= 3 * Tolerance<double> (3e-15).
+constexpr double kMinVoxelVolume = 3e-15;
+/// The farthest origin, in voxel sizes, that OpenVDB's transform keeps exact enough.
+constexpr double kMaxOriginVoxels = 1e15;
+
 openvdb::math::Transform::Ptr makeTransform(const openvdb::Vec3d& spacing,
                                             const openvdb::Vec3d& origin)
 {
+    auto text = [](double v) {
+        char buf[32];
+        std::snprintf(buf, sizeof(buf), "%g", v);
+        return std::string(buf);
+    };
     for (int a = 0; a < 3; ++a) {
         if (!std::isfinite(spacing[a]) || spacing[a] <= 0.0)
             throw ParameterError("spacing", "voxel spacing must be finite and positive, got " +
-                                         std::to_string(spacing[a]));
+                                                text(spacing[a]));
         if (!std::isfinite(origin[a])) throw ParameterError("origin", "origin must be finite");
+    }
+    // OpenVDB refuses a scale whose determinant is below 3e-15 as singular.
+    const double volume = spacing[0] * spacing[1] * spacing[2];
+    if (volume < kMinVoxelVolume)
+        throw ParameterError("spacing", "the voxel volume SX*SY*SZ is " + text(volume) +
+                                            ", below OpenVDB's smallest, " +
+                                            text(kMinVoxelVolume) +
+                                            " (give the spacing in larger units, e.g. mm)");
+    // Beyond about 2^53 voxel sizes from index 0, OpenVDB's transform (a double 4x4 matrix)
+    // loses the voxel size and refuses the map; 1e15 keeps well inside.
+    const double smallest = std::min({spacing[0], spacing[1], spacing[2]});
+    for (int a = 0; a < 3; ++a) {
+        if (std::abs(origin[a]) > kMaxOriginVoxels * smallest)
+            throw ParameterError("origin", "|" + text(origin[a]) + "| is too far from 0: the "
+                                               "origin must lie within " +
+                                               text(kMaxOriginVoxels) +
+                                               " voxel sizes (here " +
+                                               text(kMaxOriginVoxels * smallest) + ")");
     }
     openvdb::math::MapBase::Ptr map;
     if (spacing[0] == spacing[1] && spacing[1] == spacing[2])
@@ -375,6 +405,11 @@ FloatGrid::Ptr buildGrid(io::VolumeSource& source, const BuildOptions& options,
     if (!(options.lower <= options.upper))
         throw ParameterError("isoRange", "lower bound is above the upper bound");
     auto transform = makeTransform(options.spacing, options.origin);
+    // The pipeline holds a few slices and per-thread scratch slices at once: at least eight.
+    core::requireMemory(double(info.sliceVoxels()) * sizeof(float) * 8.0,
+                        "slices of " + std::to_string(info.nx) + "x" + std::to_string(info.ny) +
+                            " voxels",
+                        source.path());
 
     BuildReport local;
     SlabPipeline pipeline(source, options);
