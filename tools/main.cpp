@@ -10,6 +10,7 @@
 
 #include <openvdb/openvdb.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <iostream>
@@ -28,6 +29,22 @@ int main(int argc, char** argv)
     // Temporaries go when the run is interrupted; a file-size limit fails a write instead of
     // killing the process.
     scanvdb::core::installSignalCleanup();
+    // An exception that escapes where it cannot be caught (a worker thread, a destructor) still
+    // ends in one line, no temporaries and exit 1, not in "terminate called...".
+    std::set_terminate([] {
+        scanvdb::core::removeAllTemporaries();
+        std::string what = "an unexpected error ended the run";
+        if (std::exception_ptr e = std::current_exception()) {
+            try {
+                std::rethrow_exception(e);
+            } catch (const std::exception& x) {
+                what = scanvdb::cli::describeError(x);
+            } catch (...) {
+            }
+        }
+        std::fprintf(stderr, "scanvdb: %s\n", what.c_str());
+        std::_Exit(EXIT_FAILURE);
+    });
     try {
         openvdb::initialize();
         app.parse(argc, argv);

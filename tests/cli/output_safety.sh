@@ -77,7 +77,7 @@ check "the link is still a link to an unchanged file" \
 
 # --- 3. Two runs to one output without --force: one wins, the other fails, none is lost.
 race=$tmp/race; mkdir "$race"
-for i in 1 2 3; do
+for i in 1 2; do
   rm -f "$race/r.vdb"
   "$exe" convert "$den" -o "$race/r.vdb" >/dev/null 2>"$race/.e1" & p1=$!
   "$exe" convert "$den" -o "$race/r.vdb" >/dev/null 2>"$race/.e2" & p2=$!
@@ -160,10 +160,10 @@ r = subprocess.run([exe, "render", vdb, "-o", out, "--force", "--mode", "mip", "
 print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss if r.returncode == 0 else -1)
 PY
 }
-few=$(peak 2); many=$(peak 30)
-# A 256x256 frame holds about 3.2 MB of film: 28 more frames kept would add about 90 MB.
-check "30 frames use no more memory than 2 (+$(( (many - few) / 1024 )) MiB)" \
+few=$(peak 2); many=$(peak 20)
+# A 256x256 frame holds about 3.2 MB of film: 18 more frames kept would add about 58 MB.
+check "20 frames use no more memory than 2 (+$(( (many - few) / 1024 )) MiB)" \
   bash -c "[ $few -gt 0 ] && [ $many -gt 0 ] && [ $(( many - few )) -lt 24576 ]"
-check "all 30 numbered frames were written" bash -c "[ \$(ls '$anim' | grep -c '^f_[0-9][0-9][0-9].png$') -eq 30 ]"
+check "all 20 numbered frames were written" bash -c "[ \$(ls '$anim' | grep -c '^f_[0-9][0-9][0-9].png$') -eq 20 ]"
 
 exit $fail

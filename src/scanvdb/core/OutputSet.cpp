@@ -93,22 +93,25 @@ bool isAlive(long pid) {
     return ::kill(pid_t(pid), 0) == 0 || errno == EPERM;
 }
 
-/// "PID.N" between the temporary's prefix and suffix, or -1.
-long temporaryPid(const std::string& name, const std::string& prefix) {
+/// The target file name and PID of a temporary named ".NAME.PID.N.scanvdb-tmp"; PID -1 when
+/// @a name is no such temporary.
+std::pair<std::string, long> temporaryOwner(const std::string& name) {
     const std::size_t suffix = std::strlen(kSuffix);
-    if (name.size() <= prefix.size() + suffix || name.compare(0, prefix.size(), prefix) != 0 ||
+    if (name.size() <= suffix + 1 || name[0] != '.' ||
         name.compare(name.size() - suffix, suffix, kSuffix) != 0)
-        return -1;
-    const std::string mid = name.substr(prefix.size(), name.size() - prefix.size() - suffix);
-    const std::size_t dot = mid.find('.');
-    if (dot == 0 || dot == std::string::npos || dot + 1 == mid.size())
-        return -1;
-    for (std::size_t i = 0; i < mid.size(); ++i)
-        if (i != dot && (mid[i] < '0' || mid[i] > '9'))
-            return -1;
-    if (dot > 9)
-        return -1;
-    return std::stol(mid.substr(0, dot));
+        return {{}, -1};
+    const std::string stem = name.substr(1, name.size() - 1 - suffix); // NAME.PID.N
+    auto digits = [](const std::string& t) {
+        return !t.empty() && t.size() <= 9 &&
+               t.find_first_not_of("0123456789") == std::string::npos;
+    };
+    const std::size_t d2 = stem.rfind('.');
+    if (d2 == std::string::npos || d2 == 0 || !digits(stem.substr(d2 + 1)))
+        return {{}, -1};
+    const std::size_t d1 = stem.rfind('.', d2 - 1);
+    if (d1 == std::string::npos || d1 == 0 || !digits(stem.substr(d1 + 1, d2 - d1 - 1)))
+        return {{}, -1};
+    return {stem.substr(0, d1), std::stol(stem.substr(d1 + 1, d2 - d1 - 1))};
 }
 
 std::string normalised(const fs::path& target) {
@@ -146,27 +149,36 @@ fs::path directoryOf(const fs::path& target) {
 
 } // namespace
 
+void removeAllTemporaries() {
+    removeLiveTemps();
+}
+
 fs::path temporaryName(const fs::path& target, long pid, unsigned n) {
     return directoryOf(target) / ("." + target.filename().string() + "." + std::to_string(pid) +
                                   "." + std::to_string(n) + kSuffix);
 }
 
-int removeStaleTemporaries(const fs::path& target) {
-    const std::string prefix = "." + target.filename().string() + ".";
-    std::error_code ec;
-    int removed = 0;
-    for (fs::directory_iterator it(directoryOf(target), ec), end; !ec && it != end;
-         it.increment(ec)) {
-        const long pid = temporaryPid(it->path().filename().string(), prefix);
-        if (pid <= 0 || pid == long(::getpid()) || isAlive(pid))
-            continue;
-        struct stat st;
-        if (::lstat(it->path().c_str(), &st) != 0 || !S_ISREG(st.st_mode))
-            continue;
-        if (::unlink(it->path().c_str()) == 0)
-            ++removed;
+void OutputSet::removeStaleTemporaries(const fs::path& target) {
+    // Each directory is listed once per set: a sequence of many frames adds many targets.
+    const std::string dir = normalised(directoryOf(target));
+    if (mScannedDirs.insert(dir).second) {
+        std::error_code ec;
+        for (fs::directory_iterator it(directoryOf(target), ec), end; !ec && it != end;
+             it.increment(ec)) {
+            const auto [name, pid] = temporaryOwner(it->path().filename().string());
+            if (pid <= 0 || pid == long(::getpid()) || isAlive(pid))
+                continue;
+            struct stat st;
+            if (::lstat(it->path().c_str(), &st) == 0 && S_ISREG(st.st_mode))
+                mStale[dir + "/" + name].push_back(it->path());
+        }
     }
-    return removed;
+    auto it = mStale.find(dir + "/" + target.filename().string());
+    if (it == mStale.end())
+        return;
+    for (const auto& path : it->second)
+        ::unlink(path.c_str());
+    mStale.erase(it);
 }
 
 CheckedFile& PendingOutput::open() {

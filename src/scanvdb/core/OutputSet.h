@@ -26,7 +26,9 @@
 #include <scanvdb/core/CheckedFile.h>
 
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -75,9 +77,13 @@ public:
 
 private:
     void rollback(std::size_t placed);
+    /// Removes temporaries of @a target whose PID names no running process.
+    void removeStaleTemporaries(const std::filesystem::path& target);
     bool mOverwrite;
     bool mCommitted = false;
     std::vector<std::unique_ptr<PendingOutput>> mOutputs;
+    std::set<std::string> mScannedDirs;                               ///< directories listed
+    std::map<std::string, std::vector<std::filesystem::path>> mStale; ///< by "dir/target name"
 };
 
 /// Removes the temporaries of every live OutputSet on SIGINT, SIGTERM and SIGHUP, then ends
@@ -85,9 +91,9 @@ private:
 /// (RLIMIT_FSIZE) fails a write with EFBIG instead of killing the process. Idempotent.
 void installSignalCleanup();
 
-/// Removes stale temporaries of @a target left by processes that no longer run; returns
-/// how many it removed.
-int removeStaleTemporaries(const std::filesystem::path& target);
+/// Removes the temporaries of every live OutputSet now (for a process about to end abnormally,
+/// e.g. from std::terminate). Async-signal-safe.
+void removeAllTemporaries();
 
 /// The temporary name that process @a pid uses for the @a n-th output to @a target.
 std::filesystem::path temporaryName(const std::filesystem::path& target, long pid, unsigned n);
