@@ -356,7 +356,7 @@ void addConvertCommand(CLI::App& app)
         ->check(kFinite);
     interchange->add_option("--adaptivity", opt->adaptivity,
                             "Mesh simplification: 0 keeps every voxel's quad, 1 merges most")
-        ->check(kFinite & CLI::Range(0.0, 1.0))
+        ->check(numberIn(0.0, 1.0))
         ->capture_default_str();
     interchange->add_option("--nanovdb", opt->nanovdb, "Also write the float grids as NanoVDB (.nvdb)");
     interchange->add_flag("--normals", opt->normals,

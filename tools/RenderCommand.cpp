@@ -3,6 +3,7 @@
 
 #include "Commands.h"
 #include "OptionParsing.h"
+#include "Validators.h"
 #include "Progress.h"
 
 #include <scanvdb/core/Error.h>
@@ -299,7 +300,7 @@ void addRenderCommand(CLI::App& app)
 
     cmd->add_option("--iso", o.iso, "Iso-value (default 0.5; 0 for a level set)")->check(kFinite);
     cmd->add_option("--step", o.step, "March step in voxels (iso, x-ray and MIP)")
-        ->check(kFinite & CLI::Range(0.01, 16.0))
+        ->check(numberIn(0.01, 16.0))
         ->capture_default_str();
     cmd->add_option("--refine", o.refine, "Crossing refinement")
         ->check(CLI::IsMember({"none", "bisect", "secant", "exact"}))
@@ -327,9 +328,9 @@ void addRenderCommand(CLI::App& app)
     cmd->add_option("--specular", o.specular, "Phong specular colour R,G,B")
         ->check(kVec3)->capture_default_str();
     cmd->add_option("--shininess", o.shininess, "Phong exponent")
-        ->check(kFinite & CLI::Range(0.0, 10000.0))->capture_default_str();
+        ->check(numberIn(0.0, 10000.0))->capture_default_str();
     cmd->add_option("--ambient", o.ambient, "Ambient fraction of the diffuse colour")
-        ->check(kFinite & CLI::Range(0.0, 1.0))->capture_default_str();
+        ->check(numberIn(0.0, 1.0))->capture_default_str();
     cmd->add_option("--background", o.background, "Background colour R,G,B")
         ->check(kVec3)->capture_default_str();
 
@@ -343,9 +344,9 @@ void addRenderCommand(CLI::App& app)
                     "Orbit about z; 0 looks along +y, 90 along -x (degrees)")
         ->check(kFinite);
     cmd->add_option("--elevation", o.elevation, "Orbit up (degrees, |e| < 90)")
-        ->check(kFinite & CLI::Range(-89.99, 89.99));
+        ->check(numberIn(-89.99, 89.99));
     cmd->add_option("--zoom", o.zoom, "Magnification")
-        ->check(kFinite & CLI::Range(1e-3, 1e3))->capture_default_str();
+        ->check(numberIn(1e-3, 1e3))->capture_default_str();
     cmd->add_option("--frame", o.frame, "Orthographic frame width (world units)")
         ->check(kFinite & CLI::PositiveNumber);
     cmd->add_option("--fov", o.fov, "Vertical field of view of --camera persp (degrees)")

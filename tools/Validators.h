@@ -9,6 +9,8 @@
 #include <CLI/CLI.hpp>
 
 #include <charconv>
+#include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace scanvdb::cli {
@@ -25,6 +27,27 @@ inline CLI::Validator wholeNumberIn(long lo, long hi) {
                    std::to_string(hi) + ", got '" + text + "'";
         },
         std::to_string(lo) + ".." + std::to_string(hi));
+}
+
+/// Accepts finite numbers in [lo, hi]: "must be a number from LO to HI, got 'X'" (%g bounds).
+inline CLI::Validator numberIn(double lo, double hi) {
+    auto text = [](double v) {
+        char buf[32];
+        std::snprintf(buf, sizeof(buf), "%g", v);
+        return std::string(buf);
+    };
+    const std::string rule = "must be a number from " + text(lo) + " to " + text(hi);
+    return CLI::Validator(
+        [lo, hi, rule](std::string& input) -> std::string {
+            double v = 0;
+            const char* first = input.data() + (!input.empty() && input[0] == '+');
+            const auto [ptr, ec] = std::from_chars(first, input.data() + input.size(), v);
+            if (ec == std::errc() && ptr == input.data() + input.size() && std::isfinite(v) &&
+                v >= lo && v <= hi)
+                return {};
+            return rule + ", got '" + input + "'";
+        },
+        text(lo) + ".." + text(hi));
 }
 
 } // namespace scanvdb::cli

@@ -47,6 +47,8 @@ refuse "--gutter -1 states the range" "--gutter" -- \
   "$exe" convert "$tmp/mosaic/huge.png" --tile 100x100 --gutter -1 -o "$out"
 refuse "--slices 0 states the range" "must be a whole number from 1" -- \
   "$exe" convert "$tmp/mosaic/huge.png" --tile 100x100 --slices 0 -o "$out"
+refuse "--step 20 states the range in plain numbers" "--step: must be a number from 0.01 to 16, got '20'" -- \
+  "$exe" render "$tmp/head.vdb" --step 20 -o "$tmp/out/s.png"
 refuse "--spacing 1e-30 states OpenVDB's smallest voxel" "--spacing: the voxel volume" -- \
   "$exe" convert "$den" --spacing 1e-30,1e-30,1e-30 -o "$out"
 refuse "--spacing 1e-5 (a uniform micro-scale in metres) is refused with the rule" "below OpenVDB's smallest, 3e-15" -- \
