@@ -94,7 +94,7 @@ done
 # --- 4. Interrupted runs remove their temporaries; killed runs' are removed by the next run.
 # Python starts the run, so that SIGINT is not ignored as it is for bash's background jobs.
 sig=$tmp/sig; mkdir "$sig"
-interrupt() { # interrupt SIGNAL KILL_AFTER_FIRST_BYTES: prints the run's exit code
+interrupt() { # interrupt SIGNAL: signals a run once its first frame is on disk; prints its exit code
   "$py" - "$exe" "$vdb" "$sig/a.gif" "$1" <<'PY'
 import glob, os, signal, subprocess, sys, time
 exe, vdb, out, name = sys.argv[1:5]
@@ -102,12 +102,14 @@ p = subprocess.Popen([exe, "render", vdb, "-o", out, "--mode", "mip", "--size", 
                       "--frames", "400", "--sweep", "azimuth", "0,359"],
                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 pattern = os.path.join(os.path.dirname(out), ".*")  # any hidden temporary, however named
-deadline = time.time() + 120
-while time.time() < deadline and p.poll() is None:
+deadline = time.time() + 60
+seen = False
+while time.time() < deadline and p.poll() is None and not seen:
     temps = glob.glob(pattern)
-    if temps and os.path.getsize(temps[0]) > 0:   # a frame is on disk
-        break
+    seen = bool(temps) and os.path.getsize(temps[0]) > 0   # a frame is on disk
     time.sleep(0.05)
+if not seen:   # frames that do not stream, or a run that ended: nothing was tested
+    p.kill(); p.wait(); print("no-frame-on-disk"); sys.exit()
 p.send_signal(getattr(signal, name))
 try:
     print(p.wait(timeout=60))
@@ -117,7 +119,7 @@ PY
 }
 for s in SIGINT SIGTERM SIGHUP SIGKILL; do
   rc=$(interrupt $s)
-  check "$s ends the run by the signal (exit $rc)" [ "$rc" -lt 0 ]
+  check "$s ends the run by the signal (exit $rc)" bash -c "[[ '$rc' =~ ^-[0-9]+$ ]]"
   if [ $s = SIGKILL ]; then
     check "kill -9 leaves its temporary behind (nothing can run)" \
       bash -c "ls -A '$sig' | grep -q '^\.a\.gif\.[0-9]*\.[0-9]*\.scanvdb-tmp$'"
