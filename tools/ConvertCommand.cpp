@@ -8,12 +8,13 @@
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/Version.h>
-#include <scanvdb/core/AtomicOutput.h>
+#include <scanvdb/core/OutputSet.h>
 #include <scanvdb/output/MeshWriter.h>
 #include <scanvdb/store/NanoVdbWriter.h>
 #include <scanvdb/io/SourceFactory.h>
 #include <scanvdb/store/VdbFile.h>
 #include <scanvdb/io/DicomReader.h>
+#include <scanvdb/io/StackReader.h>
 #include <scanvdb/io/LabelTable.h>
 #include <scanvdb/volume/GridBuilder.h>
 #include <scanvdb/volume/LabelGrids.h>
@@ -23,6 +24,7 @@
 #include <scanvdb/volume/NormalGrid.h>
 
 #include <cmath>
+#include <filesystem>
 #include <cstdio>
 #include <iostream>
 #include <map>
@@ -56,9 +58,20 @@ std::string mebibytes(std::size_t bytes)
     return buf;
 }
 
-/// Refuses, before any work, options that conflict and outputs that could not be written.
-void checkPlan(const ConvertOptions& o, const volume::BuildOptions& build)
+/// The outputs of one conversion, claimed before any work (core::OutputSet): they appear
+/// together at the end, or not at all.
+struct ConvertOutputs {
+    core::PendingOutput* vdb = nullptr;
+    core::PendingOutput* mesh = nullptr;
+    core::PendingOutput* nanovdb = nullptr;
+};
+
+/// Refuses, before any work, options that conflict and outputs that could not be written, and
+/// claims the outputs in @a set.
+ConvertOutputs checkPlan(const ConvertOptions& o, const volume::BuildOptions& build,
+                         core::OutputSet& set)
 {
+    store::requireCompression(o.compression);
     const std::optional<double> meshIso = o.meshIso ? o.meshIso : o.levelSetIso;
     if (!o.mesh.empty() && !meshIso)
         throw Error("--mesh", "needs an iso-value: give --mesh-iso or --levelset");
@@ -66,9 +79,15 @@ void checkPlan(const ConvertOptions& o, const volume::BuildOptions& build)
     if (!o.mesh.empty()) output::meshFormatFromPath(o.mesh);
     if (o.levelSetIso) volume::checkIsoInBand(*o.levelSetIso, build, "levelSetIso");
     if (meshIso && !o.mesh.empty()) volume::checkIsoInBand(*meshIso, build, "meshIso");
-    { core::AtomicOutput probe(o.output, o.force); }
-    if (!o.mesh.empty()) core::AtomicOutput probe(o.mesh, o.force);
-    if (!o.nanovdb.empty()) core::AtomicOutput probe(o.nanovdb, o.force);
+    if (std::filesystem::path(o.output).extension() != ".vdb")
+        throw Error(o.output, "the output must be a .vdb file");
+    if (!o.nanovdb.empty() && std::filesystem::path(o.nanovdb).extension() != ".nvdb")
+        throw Error(o.nanovdb, "a NanoVDB output must be a .nvdb file (--nanovdb)");
+    ConvertOutputs out;
+    out.vdb = &set.add(o.output);
+    if (!o.mesh.empty()) out.mesh = &set.add(o.mesh);
+    if (!o.nanovdb.empty()) out.nanovdb = &set.add(o.nanovdb);
+    return out;
 }
 
 /// The level set 'surface' of --levelset, added to @a grids; returns its summary line.
@@ -106,7 +125,7 @@ std::string addNormals(const ConvertOptions& o, const openvdb::FloatGrid& densit
 
 /// The mesh of --mesh; returns its summary line.
 std::string writeMeshOutput(const ConvertOptions& o, const openvdb::FloatGrid& density,
-                            const std::string& sourcePath)
+                            const std::string& sourcePath, core::PendingOutput& target)
 {
     const double iso = o.meshIso ? *o.meshIso : *o.levelSetIso;
     const volume::IsoMesh mesh = volume::extractIsoMesh(density, float(iso), o.adaptivity);
@@ -114,10 +133,9 @@ std::string writeMeshOutput(const ConvertOptions& o, const openvdb::FloatGrid& d
     // OBJ is Y-up: a Z-up world goes in as (x, z, -y), a Y-up world (--up y) as it is.
     mo.zUpToYUp = output::meshFormatFromPath(o.mesh) == output::MeshFormat::Obj &&
                   o.up == volume::UpAxis::Z;
-    mo.overwrite = o.force;
     mo.comment = std::string("scanvdb ") + kVersion + " iso " + std::to_string(iso) + " of " +
                  sourcePath;
-    output::writeMesh(o.mesh, mesh, mo);
+    output::writeMesh(target, mesh, mo);
     char buf[160];
     std::snprintf(buf, sizeof(buf), "mesh: %zu vertices, %zu faces at iso %g -> %s\n",
                   mesh.points.size(), mesh.faceCount(), iso, o.mesh.c_str());
@@ -154,7 +172,11 @@ void runLabels(const ConvertOptions& o, const io::SourceOptions& srcOpt, io::Vol
                                 "--normals, --nanovdb and --up");
     const std::map<int, std::string> names =
         o.labels.empty() ? std::map<int, std::string>{} : io::readLabelTable(o.labels);
-    { core::AtomicOutput probe(o.output, o.force); }
+    if (std::filesystem::path(o.output).extension() != ".vdb")
+        throw Error(o.output, "the output must be a .vdb file");
+    store::requireCompression(o.compression);
+    core::OutputSet outputs(o.force);
+    core::PendingOutput& vdbOut = outputs.add(o.output);
     const std::vector<int> labels = volume::findLabels(source);
     if (labels.empty()) throw Error(source.path(), "holds no label other than 0");
     const auto grids = volume::buildLabelGrids([&srcOpt] { return io::openSource(srcOpt); },
@@ -172,10 +194,8 @@ void runLabels(const ConvertOptions& o, const io::SourceOptions& srcOpt, io::Vol
     }
     openvdb::MetaMap fileMeta;
     fileMeta.insertMeta("creator", openvdb::StringMetadata(std::string("scanvdb ") + kVersion));
-    store::VdbWriteOptions wo;
-    wo.compression = o.compression;
-    wo.overwrite = o.force;
-    store::writeVdb(o.output, out, fileMeta, wo);
+    store::writeVdb(vdbOut, out, fileMeta, o.compression);
+    outputs.commit();
     std::printf("%s: %zu label(s) -> %s\n", source.path().c_str(), grids.size(), o.output.c_str());
     for (const auto& g : grids)
         std::printf("grid '%s': label %d, %llu voxels, %llu active\n", g.grid->getName().c_str(),
@@ -187,6 +207,10 @@ void runConvert(const ConvertOptions& o)
 {
     const io::SourceOptions srcOpt = sourceOptions(o);
     auto source = io::openSource(srcOpt);
+    if (o.inputs.size() > 1 && !srcOpt.raw && !srcOpt.isMosaic() &&
+        io::listStackFiles(o.inputs) != o.inputs)
+        std::cerr << "scanvdb: note: slice files are read in name order (natural: s2 before "
+                     "s10), not in the order given\n";
     if (auto* dicom = dynamic_cast<io::DicomReader*>(source.get())) {
         for (const std::string& note : dicom->notes()) std::printf("%s\n", note.c_str());
     } else if (!o.series.empty() || o.allowGaps) {
@@ -195,7 +219,8 @@ void runConvert(const ConvertOptions& o)
     }
     volume::BuildOptions build = buildOptions(o, source->info());
     if (o.labelsGiven) return runLabels(o, srcOpt, *source, build);
-    checkPlan(o, build);
+    core::OutputSet outputs(o.force);
+    const ConvertOutputs out = checkPlan(o, build, outputs);
 
     ProgressBar bar("converting");
     build.progress = [&bar](int done, int total) { bar.update(done, total); };
@@ -210,19 +235,17 @@ void runConvert(const ConvertOptions& o)
     std::string extra;
     if (o.levelSetIso) extra += addLevelSet(o, *grid, grids, nanoGrids);
     if (o.normals) extra += addNormals(o, *grid, grids);
-    if (!o.mesh.empty()) extra += writeMeshOutput(o, *grid, source->path());
-    if (!o.nanovdb.empty()) {
-        store::writeNanoVdb(o.nanovdb, nanoGrids, o.force);
+    if (out.mesh) extra += writeMeshOutput(o, *grid, source->path(), *out.mesh);
+    if (out.nanovdb) {
+        store::writeNanoVdb(*out.nanovdb, nanoGrids);
         extra += "nanovdb: " + std::to_string(nanoGrids.size()) + " float grid(s) -> " +
                  o.nanovdb + "\n";
     }
 
     openvdb::MetaMap fileMeta;
     fileMeta.insertMeta("creator", openvdb::StringMetadata(std::string("scanvdb ") + kVersion));
-    store::VdbWriteOptions wo;
-    wo.compression = o.compression;
-    wo.overwrite = o.force;
-    store::writeVdb(o.output, grids, fileMeta, wo);
+    store::writeVdb(*out.vdb, grids, fileMeta, o.compression);
+    outputs.commit();
 
     printSummary(o, *source, build, report);
     std::fputs(extra.c_str(), stdout);
@@ -235,7 +258,9 @@ void addConvertCommand(CLI::App& app)
     auto opt = std::make_shared<ConvertOptions>();
     CLI::App* cmd = app.add_subcommand("convert", "Convert a scan (mosaic, slice stack, raw, .den) "
                                                   "to a sparse OpenVDB float grid");
-    cmd->add_option("input", opt->inputs, "Mosaic image, slice directory, slice files, raw or .den file")
+    cmd->add_option("input", opt->inputs,
+                    "Mosaic image, slice directory, slice files (sorted by name, numbers by value, "
+                    "like a directory), raw, .den, DICOM, NIfTI or NRRD")
         ->required();
     cmd->add_option("-o,--output", opt->output, "Output .vdb file")->required();
     addScanInputOptions(*cmd, *opt);
@@ -245,7 +270,7 @@ void addConvertCommand(CLI::App& app)
                         "lookup table (ITK-SNAP, FreeSurfer or CSV value,name) when given")
             ->expected(0, 1);
     addEnumOption(cmd, "--compression", opt->compression, store::kCompressionNames,
-                  "VDB compression");
+                  "VDB compression (zip: refused, OpenVDB drops it for fog volumes and level sets)");
     cmd->add_flag("--half", opt->half, "Save values as half float (half the file)");
     cmd->add_flag("-f,--force", opt->force, "Overwrite existing outputs");
     auto* interchange = cmd->add_option_group("interchange", "Grids and files for Blender, Houdini "

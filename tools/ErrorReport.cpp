@@ -2,6 +2,8 @@
 
 #include <scanvdb/core/Error.h>
 
+#include <new>
+#include <stdexcept>
 #include <utility>
 
 namespace scanvdb::cli {
@@ -34,6 +36,7 @@ constexpr std::pair<const char*, const char*> kFlags[] = {
     {"compression", "--compression"},
     {"type", "--type"},
     {"endian", "--endian"},
+    {"headerBytes", "--header-bytes"},
     {"filter", "--filter"},
     {"refine", "--refine"},
     {"gradient", "--gradient"},
@@ -70,7 +73,16 @@ std::string describeError(const std::exception& e)
     }
     if (const auto* x = dynamic_cast<const OutputExistsError*>(&e))
         return x->subject() + ": " + x->problem() + " (use --force to overwrite)";
-    return e.what();
+    if (dynamic_cast<const Error*>(&e)) return e.what();
+    // Library and standard exceptions name no file and no option: say what happened in words
+    // (a bare "std::bad_alloc" tells a user nothing).
+    if (dynamic_cast<const std::bad_alloc*>(&e))
+        return "out of memory: the run needed more memory than this machine (or its limits) "
+               "allows; try a smaller --size, fewer voxels (--threshold, --iso-range) or a "
+               "smaller region";
+    if (dynamic_cast<const std::length_error*>(&e) || dynamic_cast<const std::out_of_range*>(&e))
+        return std::string("internal error: a size or index out of range (") + e.what() + ")";
+    return std::string("internal error: ") + e.what();
 }
 
 } // namespace scanvdb::cli

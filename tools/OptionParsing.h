@@ -13,6 +13,7 @@
 #include <CLI/CLI.hpp>
 
 #include <array>
+#include <type_traits>
 #include <string>
 #include <utility>
 
@@ -35,26 +36,31 @@ extern const CLI::Validator kVec3;
 extern const CLI::Validator kPair;
 extern const CLI::Validator kSize;
 
-/// Adds option @a flag that stores into @a target the value named by @a table (in any case:
-/// `--world lps` is LPS); its choices and its --help text come from the table.
+/// The value of @a table named @a name in any case (`--world lps` is LPS); throws the table's
+/// ParameterError, listing the names, for anything else.
 template <typename Enum, std::size_t N>
-CLI::Option* addEnumOption(CLI::App* app, const std::string& flag, Enum& target,
+Enum parseAnyCase(const core::NameTable<Enum, N>& table, const std::string& name)
+{
+    for (const auto& [value, spelled] : table.entries())
+        if (CLI::detail::to_lower(name) == CLI::detail::to_lower(spelled)) return value;
+    return table.parse(name);
+}
+
+/// Adds option @a flag that stores into @a target the value named by @a table; its choices and
+/// its --help text come from the table. @a target may be a std::optional<Enum>, which then
+/// tells whether the option was given.
+template <typename Target, typename Enum, std::size_t N>
+CLI::Option* addEnumOption(CLI::App* app, const std::string& flag, Target& target,
                            const core::NameTable<Enum, N>& table, const std::string& help)
 {
-    return app
-        ->add_option_function<std::string>(
-            flag,
-            [&target, &table](const std::string& name) {
-                for (const auto& [value, spelled] : table.entries())
-                    if (CLI::detail::to_lower(name) == CLI::detail::to_lower(spelled)) {
-                        target = value;
-                        return;
-                    }
-                target = table.parse(name); // throws, listing the names
-            },
-            help)
-        ->check(CLI::IsMember(table.names(), CLI::ignore_case))
-        ->default_str(table.name(target));
+    CLI::Option* option =
+        app->add_option_function<std::string>(
+               flag,
+               [&target, &table](const std::string& name) { target = parseAnyCase(table, name); },
+               help)
+            ->check(CLI::IsMember(table.names(), CLI::ignore_case));
+    if constexpr (std::is_same_v<Target, Enum>) option->default_str(table.name(target));
+    return option;
 }
 
 } // namespace scanvdb::cli

@@ -3,10 +3,11 @@
 
 #include "Commands.h"
 #include "OptionParsing.h"
+#include "Validators.h"
 #include "Progress.h"
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/core/AtomicOutput.h>
+#include <scanvdb/core/OutputSet.h>
 #include <scanvdb/output/ImageWriter.h>
 #include <scanvdb/store/VdbFile.h>
 #include <scanvdb/render/Renderer.h>
@@ -136,23 +137,15 @@ output::CameraMatrices matrices(const render::Camera& camera)
             toArray(camera.worldToNDC())};
 }
 
-/// Refuses, before any work, outputs that could not be written.
-void checkOutputs(const RenderOptions& o, int frames)
-{
-    if (frames > 1 && output::isFramePattern(o.output)) {
-        for (int f = 0; f < frames; ++f) core::AtomicOutput(output::frameFileName(o.output, f), o.force);
-    } else {
-        core::AtomicOutput(o.output, o.force);
-    }
-    if (!o.aov.empty()) core::AtomicOutput(o.aov, o.force);
-}
-
 void run(const RenderOptions& o)
 {
     const render::CameraSettings cam = cameraSettings(o);
     render::RenderSettings settings = renderSettings(o);
     std::optional<render::Sweep> sweep;
     if (!o.sweep.empty()) {
+        if (o.frames < 2)
+            throw Error("--sweep", "needs --frames N with N >= 2 (a sweep of one frame is a "
+                                   "single picture)");
         render::Sweep s;
         s.parameter = render::kSweepParameterNames.parse(o.sweep[0]);
         const auto ab = parseNumbers<2>(o.sweep[1], "--sweep");
@@ -167,7 +160,19 @@ void run(const RenderOptions& o)
     if (sweep && !o.aov.empty()) throw Error("--aov", "AOVs are written for single pictures only");
     if (sweep && !output::isFramePattern(o.output) && std::filesystem::path(o.output).extension() != ".gif")
         throw Error(o.output, "an animation needs a .gif file or a name with '#' (frame_###.png)");
-    checkOutputs(o, sweep ? sweep->frames : 1);
+    // Claim every output before any work; they appear together at the end, or not at all.
+    core::OutputSet outputs(o.force);
+    std::unique_ptr<output::AnimationWriter> animation;
+    core::PendingOutput* imageOut = nullptr;
+    core::PendingOutput* aovOut = nullptr;
+    if (sweep) {
+        animation = std::make_unique<output::AnimationWriter>(outputs, o.output, sweep->frames, o.fps);
+    } else {
+        output::requireImageFormat(o.output);
+        if (!o.aov.empty()) output::requireAovFormat(o.aov);
+        imageOut = &outputs.add(o.output);
+        if (!o.aov.empty()) aovOut = &outputs.add(o.aov);
+    }
 
     const openvdb::GridPtrVec grids = store::readVdb(o.input);
     openvdb::FloatGrid::Ptr grid = store::findFloatGrid(grids, o.grid, o.input);
@@ -214,17 +219,20 @@ void run(const RenderOptions& o)
 
     render::RenderStats stats;
     if (sweep) {
-        const std::vector<render::Film> frames =
-            render::renderAnimation(scene, cam, settings, *sweep, &stats, progress);
-        output::writeAnimation(o.output, frames, o.fps, o.force);
+        render::renderAnimation(
+            scene, cam, settings, *sweep,
+            [&animation](int, const render::Film& film) { animation->add(film); }, &stats,
+            progress);
+        animation->finish();
     } else {
         const render::Camera camera(cam, scene.worldBounds());
         const render::Film film = render::renderImage(scene, camera, settings, &stats, progress);
         const output::CameraMatrices m = matrices(camera);
         const bool slice = settings.mode == render::Mode::Slice;
-        output::writeImage(o.output, film, o.force, slice ? nullptr : &m);
-        if (!o.aov.empty()) output::writeAovExr(o.aov, film, m, o.force);
+        output::writeImage(*imageOut, film, slice ? nullptr : &m);
+        if (aovOut) output::writeAovExr(*aovOut, film, m);
     }
+    outputs.commit();
     if (o.stats) {
         const nlohmann::json j = {{"rays", stats.rays},
                                   {"hits", stats.hits},
@@ -266,7 +274,7 @@ void addRenderCommand(CLI::App& app)
 
     cmd->add_option("--iso", o.iso, "Iso-value (default 0.5; 0 for a level set)")->check(kFinite);
     cmd->add_option("--step", o.step, "March step in voxels (iso, x-ray and MIP)")
-        ->check(kFinite & CLI::Range(0.01, 16.0))
+        ->check(numberIn(0.01, 16.0))
         ->capture_default_str();
     addEnumOption(cmd, "--refine", o.refine, render::kRefineNames, "Crossing refinement");
     addEnumOption(cmd, "--march", o.march, render::kMarchNames,
@@ -287,9 +295,9 @@ void addRenderCommand(CLI::App& app)
     cmd->add_option("--specular", o.specular, "Phong specular colour R,G,B")
         ->check(kVec3)->capture_default_str();
     cmd->add_option("--shininess", o.shininess, "Phong exponent")
-        ->check(kFinite & CLI::Range(0.0, 10000.0))->capture_default_str();
+        ->check(numberIn(0.0, 10000.0))->capture_default_str();
     cmd->add_option("--ambient", o.ambient, "Ambient fraction of the diffuse colour")
-        ->check(kFinite & CLI::Range(0.0, 1.0))->capture_default_str();
+        ->check(numberIn(0.0, 1.0))->capture_default_str();
     cmd->add_option("--background", o.background, "Background colour R,G,B")
         ->check(kVec3)->capture_default_str();
 
@@ -302,9 +310,9 @@ void addRenderCommand(CLI::App& app)
                     "Orbit about z; 0 looks along +y, 90 along -x (degrees)")
         ->check(kFinite);
     cmd->add_option("--elevation", o.elevation, "Orbit up (degrees, |e| < 90)")
-        ->check(kFinite & CLI::Range(-89.99, 89.99));
+        ->check(numberIn(-89.99, 89.99));
     cmd->add_option("--zoom", o.zoom, "Magnification")
-        ->check(kFinite & CLI::Range(1e-3, 1e3))->capture_default_str();
+        ->check(numberIn(1e-3, 1e3))->capture_default_str();
     cmd->add_option("--frame", o.frame, "Orthographic frame width (world units)")
         ->check(kFinite & CLI::PositiveNumber);
     cmd->add_option("--fov", o.fov, "Vertical field of view of --camera persp (degrees)")

@@ -3,10 +3,12 @@
 
 #include "ScanInput.h"
 #include "OptionParsing.h"
+#include "Validators.h"
 
 #include <scanvdb/core/Error.h>
 
 #include <cmath>
+#include <filesystem>
 #include <tuple>
 
 namespace scanvdb::cli {
@@ -17,9 +19,9 @@ void addScanInputOptions(CLI::App& cmd, ScanInputOptions& o) {
     mosaic->add_option("--tile", o.tile, "Tile size WxH in pixels");
     mosaic->add_option("--tiles", o.tiles, "Tile counts COLSxROWS");
     mosaic->add_option("--slices", o.slices, "Number of slices (a last row that is not full)")
-        ->check(CLI::PositiveNumber);
+        ->check(wholeNumberIn(1, 1000000));
     mosaic->add_option("--gutter", o.gutter, "Pixels between adjacent tiles")
-        ->check(CLI::NonNegativeNumber);
+        ->check(wholeNumberIn(0, 1000000));
     addEnumOption(c, "--channel", o.channel, io::kChannelNames,
                   "Channel of colour images (auto: the gray channel, luma for RGB)");
     auto* raw = c->add_option_group("raw", "Raw volume");
@@ -58,6 +60,13 @@ void addScanInputOptions(CLI::App& cmd, ScanInputOptions& o) {
     c->add_option("--name", o.name, "Grid name")->capture_default_str();
 }
 
+namespace {
+
+/// The largest raw dimension accepted (a sanity bound: no scanner makes more).
+constexpr int kMaxRawDim = 1000000;
+
+} // namespace
+
 io::SourceOptions sourceOptions(const ScanInputOptions& o) {
     io::SourceOptions s;
     s.inputs = o.inputs;
@@ -73,20 +82,35 @@ io::SourceOptions sourceOptions(const ScanInputOptions& o) {
     s.mosaic.gutter = o.gutter;
     if ((o.slices > 0 || o.gutter > 0) && !s.isMosaic())
         throw Error("--slices/--gutter", "only apply to a mosaic (give --tile or --tiles)");
+    // Options that would be ignored are refused: the user meant something by them.
+    const bool den = o.raw.empty() && o.inputs.size() == 1 &&
+                     std::filesystem::path(o.inputs[0]).extension() == ".den";
+    if (o.raw.empty()) {
+        if (o.rawType) throw Error("--type", "only applies with --raw X,Y,Z");
+        if (o.endian) throw Error("--endian", "only applies with --raw X,Y,Z");
+        if (o.headerBytes) throw Error("--header-bytes", "only applies with --raw X,Y,Z");
+    }
+    if ((den || !o.raw.empty()) && o.channel != io::ChannelChoice::Auto)
+        throw Error("--channel", std::string("only applies to colour images; ") +
+                                     (den ? "a .den file" : "a raw volume") +
+                                     " has one value per voxel");
+    if (den && s.isMosaic())
+        throw Error("--tile/--tiles", "only apply to a mosaic image; a .den file is a volume");
     if (!o.raw.empty()) {
         const auto dims = parseNumbers<3>(o.raw, "--raw");
         io::RawLayout layout;
         int* d[3] = {&layout.nx, &layout.ny, &layout.nz};
         for (int a = 0; a < 3; ++a) {
-            if (dims[a] < 1 || dims[a] > 1e6 || dims[a] != std::floor(dims[a]))
-                throw Error("--raw", "dimensions must be positive integers, got '" + o.raw + "'");
+            if (dims[a] < 1 || dims[a] > kMaxRawDim || dims[a] != std::floor(dims[a]))
+                throw Error("--raw", "each dimension must be a whole number from 1 to " +
+                                         std::to_string(kMaxRawDim) + ", got '" + o.raw + "'");
             *d[a] = int(dims[a]);
         }
-        if (!io::isRawType(o.rawType))
+        layout.type = o.rawType.value_or(io::SampleType::UInt8);
+        if (!io::isRawType(layout.type))
             throw Error("--type", "a raw volume holds u8, u16, i16 or f32 samples");
-        layout.type = o.rawType;
-        layout.endian = o.endian;
-        layout.headerBytes = o.headerBytes;
+        layout.endian = o.endian.value_or(io::Endian::Little);
+        layout.headerBytes = o.headerBytes.value_or(0);
         s.raw = layout;
     }
     return s;
@@ -165,12 +189,12 @@ std::vector<std::string> scanInputArguments(const ScanInputOptions& o) {
         add("--channel", io::kChannelNames.name(o.channel));
     if (!o.raw.empty())
         add("--raw", o.raw);
-    if (o.rawType != d.rawType)
-        add("--type", io::kSampleTypeNames.name(o.rawType));
-    if (o.endian != d.endian)
-        add("--endian", io::kEndianNames.name(o.endian));
-    if (o.headerBytes != d.headerBytes)
-        add("--header-bytes", std::to_string(o.headerBytes));
+    if (o.rawType)
+        add("--type", io::kSampleTypeNames.name(*o.rawType));
+    if (o.endian)
+        add("--endian", io::kEndianNames.name(*o.endian));
+    if (o.headerBytes)
+        add("--header-bytes", std::to_string(*o.headerBytes));
     if (!o.series.empty())
         add("--series", o.series);
     if (o.allowGaps)

@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,9 +22,10 @@ struct ScanInputOptions {
     int slices = 0, gutter = 0;
     io::ChannelChoice channel = io::ChannelChoice::Auto;
     std::string raw;
-    io::SampleType rawType = io::SampleType::UInt8;
-    io::Endian endian = io::Endian::Little;
-    std::size_t headerBytes = 0;
+    /// Raw layout details; unset: not given (u8, little endian, no header).
+    std::optional<io::SampleType> rawType;
+    std::optional<io::Endian> endian;
+    std::optional<std::size_t> headerBytes;
     std::string spacing, origin; ///< empty: 1,1,1 and 0,0,0, or the scan's own geometry
     io::WorldFrame world = io::WorldFrame::LPS;
     std::string series;

@@ -5,13 +5,16 @@
 #include "ErrorReport.h"
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/core/OutputSet.h>
 #include <scanvdb/core/Version.h>
 
 #include <openvdb/openvdb.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <exception>
 #include <iostream>
+#include <new>
 
 int main(int argc, char** argv)
 {
@@ -24,6 +27,25 @@ int main(int argc, char** argv)
     scanvdb::cli::addRenderCommand(app);
     scanvdb::cli::addViewCommand(app);
 
+    // Temporaries go when the run is interrupted; a file-size limit fails a write instead of
+    // killing the process.
+    scanvdb::core::installSignalCleanup();
+    // An exception that escapes where it cannot be caught (a worker thread, a destructor) still
+    // ends in one line, no temporaries and exit 1, not in "terminate called...".
+    std::set_terminate([] {
+        scanvdb::core::removeAllTemporaries();
+        std::string what = "an unexpected error ended the run";
+        if (std::exception_ptr e = std::current_exception()) {
+            try {
+                std::rethrow_exception(e);
+            } catch (const std::exception& x) {
+                what = scanvdb::cli::describeError(x);
+            } catch (...) {
+            }
+        }
+        std::fprintf(stderr, "scanvdb: %s\n", what.c_str());
+        std::_Exit(EXIT_FAILURE);
+    });
     try {
         openvdb::initialize();
         app.parse(argc, argv);
@@ -35,6 +57,9 @@ int main(int argc, char** argv)
         return e.get_exit_code();
     } catch (const std::exception& e) {
         std::cerr << "scanvdb: " << scanvdb::cli::describeError(e) << "\n";
+        return EXIT_FAILURE;
+    } catch (...) {
+        std::cerr << "scanvdb: internal error: an unknown exception ended the run\n";
         return EXIT_FAILURE;
     }
     return EXIT_SUCCESS;
