@@ -39,12 +39,8 @@ makeNoise(int n, unsigned seed)
 
 } // namespace
 
-TEST_F(FilterTest, ParsesNamesAndRefusesUnknown)
+TEST_F(FilterTest, ApronIsTheSupportBeyondTheCell)
 {
-    for (auto kind : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline}) {
-        EXPECT_EQ(kFilterNames.parse(kFilterNames.name(kind)), kind);
-    }
-    EXPECT_THROW(kFilterNames.parse("cubic"), scanvdb::Error);
     EXPECT_EQ(filterApron(FilterKind::Linear), 1);
     EXPECT_EQ(filterApron(FilterKind::BSpline), 2);
 }

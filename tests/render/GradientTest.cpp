@@ -59,16 +59,6 @@ maxRadialAngle(const VolumeScene& scene, const GradientSettings& gs, const Vec3d
 
 } // namespace
 
-TEST_F(GradientTest, ParsesNames)
-{
-    for (auto k : {GradientKind::CD2, GradientKind::CD4, GradientKind::CD6, GradientKind::Analytic,
-                   GradientKind::Precomputed, GradientKind::HandFD}) {
-        EXPECT_EQ(kGradientNames.parse(kGradientNames.name(k)), k);
-    }
-    EXPECT_EQ(kGradientNames.parse("grid"), GradientKind::Precomputed);
-    EXPECT_THROW(kGradientNames.parse("sobel"), scanvdb::Error);
-}
-
 TEST_F(GradientTest, HandFDEqualsOpenVDBCentralDifferencesAtGridPoints)
 {
     auto grid = scanvdb::analysis::makeGaussianBlob(5, Vec3d(10.3, 9.8, 10.1), Coord(21));

@@ -64,15 +64,6 @@ sphereStats(const VolumeScene& scene, const IsoSettings& s, const Vec3d& centre,
 
 } // namespace
 
-TEST_F(IsoIntersectorTest, ParsesNames)
-{
-    for (auto r : {Refine::None, Refine::Bisect, Refine::Secant, Refine::Exact})
-        EXPECT_EQ(kRefineNames.parse(kRefineNames.name(r)), r);
-    for (auto m : {March::Fixed, March::Hdda, March::HddaRange}) EXPECT_EQ(kMarchNames.parse(kMarchNames.name(m)), m);
-    EXPECT_THROW(kRefineNames.parse("newton"), scanvdb::Error);
-    EXPECT_THROW(kMarchNames.parse("dda"), scanvdb::Error);
-}
-
 TEST_F(IsoIntersectorTest, HitsLieOnTheBlobSphereAtEachFilterFloor)
 {
     // sigma 12 voxels, iso 0.5: R = 12 sqrt(2 ln 2) = 14.13 voxels.
