@@ -1,3 +1,4 @@
+#include <scanvdb/core/FileName.h>
 #include <scanvdb/io/NiftiReader.h>
 
 #include <scanvdb/core/Error.h>
@@ -17,12 +18,6 @@ namespace scanvdb::io {
 
 namespace {
 
-bool endsWith(std::string s, const std::string& tail) {
-    std::transform(s.begin(), s.end(), s.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
-    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
 /// The uncompressed size a gzip file's trailer records (modulo 2^32), or -1.
 int64_t gzipSize(const std::string& path) {
     std::ifstream in(path, std::ios::binary | std::ios::ate);
@@ -39,8 +34,8 @@ int64_t gzipSize(const std::string& path) {
 } // namespace
 
 bool isNiftiName(const std::string& path) {
-    return endsWith(path, ".nii") || endsWith(path, ".nii.gz") || endsWith(path, ".hdr") ||
-           endsWith(path, ".hdr.gz");
+    return core::hasSuffix(path, ".nii") || core::hasSuffix(path, ".nii.gz") || core::hasSuffix(path, ".hdr") ||
+           core::hasSuffix(path, ".hdr.gz");
 }
 
 struct NiftiReader::Impl {
@@ -122,7 +117,7 @@ NiftiReader::NiftiReader(const std::string& path, int volume)
     if (ec)
         throw Error(h->iname, "cannot be read: " + ec.message());
     int64_t available = onDisk;
-    if (endsWith(h->iname, ".gz")) {
+    if (core::hasSuffix(h->iname, ".gz")) {
         // The trailer holds the size modulo 2^32: exact below 4 GiB. Above, deflate's best
         // ratio (about 1032:1) bounds what the file can hold.
         const int64_t trailer = gzipSize(h->iname);

@@ -1,3 +1,4 @@
+#include <scanvdb/core/FileName.h>
 #include <scanvdb/io/NrrdReader.h>
 
 #include <scanvdb/core/Error.h>
@@ -19,12 +20,6 @@ namespace scanvdb::io {
 
 namespace {
 
-bool endsWith(std::string s, const std::string& tail) {
-    std::transform(s.begin(), s.end(), s.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
-    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
-}
-
 /// The innermost of Teem's chained messages ("[nrrd] function: problem"), without the
 /// function name: one line that says what is wrong.
 std::string teemError()
@@ -44,7 +39,7 @@ std::string teemError()
 } // namespace
 
 bool isNrrdName(const std::string& path) {
-    return endsWith(path, ".nrrd") || endsWith(path, ".nhdr");
+    return core::hasSuffix(path, ".nrrd") || core::hasSuffix(path, ".nhdr");
 }
 
 struct NrrdReader::Impl {

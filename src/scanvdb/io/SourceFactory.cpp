@@ -1,3 +1,4 @@
+#include <scanvdb/core/FileName.h>
 #include <scanvdb/io/SourceFactory.h>
 
 #include <scanvdb/core/Error.h>
@@ -13,17 +14,6 @@ namespace fs = std::filesystem;
 
 namespace scanvdb::io {
 
-namespace {
-
-bool hasExtension(const std::string& path, const std::string& ext)
-{
-    std::string e = fs::path(path).extension().string();
-    std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-    return e == ext;
-}
-
-} // namespace
-
 std::unique_ptr<VolumeSource> openSource(const SourceOptions& options)
 {
     const auto& inputs = options.inputs;
@@ -37,7 +27,7 @@ std::unique_ptr<VolumeSource> openSource(const SourceOptions& options)
         if (options.isMosaic()) throw ParameterError("raw", "a raw layout and a mosaic layout exclude each other", inputs[0]);
         return std::make_unique<RawReader>(inputs[0], *options.raw);
     }
-    if (single && !directory && hasExtension(inputs[0], ".den")) {
+    if (single && !directory && core::lowerExtension(inputs[0]) == ".den") {
         return std::make_unique<RawReader>(inputs[0], readDenHeader(inputs[0]), "den");
     }
     if (options.volume >= 0 && !(single && !directory && isNiftiName(inputs[0])))

@@ -1,3 +1,4 @@
+#include <scanvdb/core/FileName.h>
 #include <scanvdb/io/StackReader.h>
 
 #include <scanvdb/core/Error.h>
@@ -69,13 +70,6 @@ std::set<std::string> imageExtensions()
     return exts;
 }
 
-std::string lower(std::string s)
-{
-    std::transform(s.begin(), s.end(), s.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
-    return s;
-}
-
 } // namespace
 
 std::vector<std::string> listStackFiles(const std::vector<std::string>& inputs)
@@ -87,7 +81,7 @@ std::vector<std::string> listStackFiles(const std::vector<std::string>& inputs)
         for (const auto& entry : fs::directory_iterator(inputs[0], ec)) {
             const std::string name = entry.path().filename().string();
             if (name.empty() || name[0] == '.' || !entry.is_regular_file()) continue;
-            if (exts.count(lower(entry.path().extension().string())))
+            if (exts.count(core::lowercase(entry.path().extension().string())))
                 files.push_back(entry.path().string());
         }
         if (ec) throw Error(inputs[0], "cannot list directory: " + ec.message());

@@ -1,3 +1,4 @@
+#include <scanvdb/core/FileName.h>
 #include <scanvdb/output/ImageWriter.h>
 
 #include <scanvdb/core/Error.h>
@@ -21,14 +22,6 @@ namespace {
 
 enum class Encoding { Float, Byte };
 
-std::string lowerExtension(const fs::path& path)
-{
-    std::string ext = path.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return char(std::tolower(c)); });
-    return ext;
-}
-
 struct FormatInfo {
     Encoding encoding;
     int channels; ///< 4 (RGBA) or 3 (RGB, alpha dropped)
@@ -37,7 +30,7 @@ struct FormatInfo {
 
 FormatInfo formatFor(const fs::path& path)
 {
-    const std::string ext = lowerExtension(path);
+    const std::string ext = core::lowerExtension(path);
     if (ext == ".exr") return {Encoding::Float, 4, true};
     if (ext == ".tif" || ext == ".tiff") return {Encoding::Float, 4, true};
     if (ext == ".png") return {Encoding::Byte, 4, false};
@@ -118,7 +111,7 @@ void writeOne(core::PendingOutput& pending, const render::Film& film, const Came
     if (film.pixelAspect() != 1.0) spec.attribute("PixelAspectRatio", float(film.pixelAspect()));
     if (fmt.encoding == Encoding::Byte) spec.attribute("oiio:ColorSpace", "sRGB");
     if (matrices && fmt.matrices) setMatrices(spec, *matrices);
-    if (lowerExtension(target) == ".exr") spec.attribute("compression", "zip");
+    if (core::lowerExtension(target) == ".exr") spec.attribute("compression", "zip");
     if (!out->open(target.string(), spec)) fail(target, *out, "cannot open for writing", &file);
     bool ok;
     if (fmt.encoding == Encoding::Float) {
@@ -142,7 +135,7 @@ void requireImageFormat(const fs::path& path)
 
 void requireAovFormat(const fs::path& path)
 {
-    if (lowerExtension(path) != ".exr")
+    if (core::lowerExtension(path) != ".exr")
         throw Error(path.string(), "an AOV file must be an OpenEXR file (.exr)");
 }
 
@@ -243,7 +236,7 @@ AnimationWriter::AnimationWriter(core::OutputSet& outputs, const std::string& pa
         }
         return;
     }
-    if (lowerExtension(path) != ".gif")
+    if (core::lowerExtension(path) != ".gif")
         throw Error(path, "an animation needs a .gif file or a name with '#' for the frame "
                           "number (e.g. frame_###.png)");
     if (fps < 1 || fps > 100) throw Error(path, "frames per second must lie in 1..100");

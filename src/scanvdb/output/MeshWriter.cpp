@@ -1,6 +1,7 @@
 /// @file MeshWriter.cpp
 /// @brief OBJ (text) and binary PLY: the two mesh formats every DCC tool imports.
 
+#include <scanvdb/core/FileName.h>
 #include <scanvdb/output/MeshWriter.h>
 
 #include <scanvdb/core/Error.h>
@@ -78,8 +79,7 @@ void writePly(std::ostream& f, const volume::IsoMesh& mesh, const MeshWriteOptio
 
 MeshFormat meshFormatFromPath(const std::filesystem::path& path)
 {
-    std::string ext = path.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    const std::string ext = core::lowerExtension(path);
     if (ext == ".obj") return MeshFormat::Obj;
     if (ext == ".ply") return MeshFormat::Ply;
     throw Error(path.string(), "unknown mesh format (use .obj or .ply)");
