@@ -158,6 +158,11 @@ ImageFile::ImageFile(const std::string& path, ChannelChoice channel)
         capture.failed();
         throw Error(path, "cannot read as an image: " + firstLine(OIIO::geterror()));
     }
+    if (mImpl->input->has_error()) {
+        capture.failed();
+        const std::string why = firstLine(mImpl->input->geterror());
+        throw Error(path, "cannot read as an image: " + why);
+    }
     const OIIO::ImageSpec& spec = mImpl->input->spec();
     mWidth = spec.width;
     mHeight = spec.height;
@@ -211,7 +216,9 @@ void ImageFile::readRows(int y0, int rows, float* out)
     const bool ok = mImpl->input->read_scanlines(0, 0, spec.y + y0, spec.y + y0 + rows, 0,
                                                  chBegin, chBegin + chCount, format,
                                                  scratch.data());
-    if (!ok) {
+    // A truncated TIFF or JPEG decodes "successfully" with the missing rows zero: OIIO says
+    // so only through its error state, so a read that left an error pending failed too.
+    if (!ok || mImpl->input->has_error()) {
         capture.failed();
         const std::string why = firstLine(mImpl->input->geterror());
         // Close now and drop what closing a broken file reports: an ImageInput destroyed
