@@ -3,6 +3,7 @@
 
 #include "Commands.h"
 
+#include <scanvdb/volume/NonFinite.h>
 #include <scanvdb/volume/VdbFile.h>
 
 #include <openvdb/tools/Statistics.h>
@@ -61,6 +62,12 @@ nlohmann::json describe(const openvdb::GridBase& g)
     if (scalarRange<openvdb::FloatGrid>(g, lo, hi) || scalarRange<openvdb::DoubleGrid>(g, lo, hi) ||
         scalarRange<openvdb::Int32Grid>(g, lo, hi))
         j["value_range"] = {lo, hi};
+    // The range skips NaN: say how many values are not finite, and where the first lies.
+    const volume::NonFiniteReport bad = volume::findNonFinite(g);
+    if (bad.count() > 0 || bad.background) {
+        j["non_finite_values"] = bad.count();
+        j["non_finite"] = volume::describeNonFinite(bad, g.getName());
+    }
     nlohmann::json meta = nlohmann::json::object();
     for (auto it = g.beginMeta(); it != g.endMeta(); ++it) {
         if (!it->second) continue;

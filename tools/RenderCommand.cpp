@@ -8,6 +8,7 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/AtomicOutput.h>
 #include <scanvdb/output/ImageWriter.h>
+#include <scanvdb/volume/NonFinite.h>
 #include <scanvdb/volume/VdbFile.h>
 #include <scanvdb/render/Renderer.h>
 
@@ -197,6 +198,7 @@ void run(const RenderOptions& o)
 
     const openvdb::GridPtrVec grids = volume::readVdb(o.input);
     openvdb::FloatGrid::Ptr grid = volume::findFloatGrid(grids, o.grid, o.input);
+    volume::requireFinite(*grid, o.input);
     if (grid->empty() || grid->activeVoxelCount() == 0)
         throw Error(o.input, "grid '" + grid->getName() + "' is empty: nothing to render");
     // The scene names the grid in its errors (e.g. a frustum transform); say which file, too.
