@@ -23,6 +23,7 @@ pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
 
 set(SCANVDB_WARNINGS -Wall -Wextra)
 
@@ -33,7 +34,8 @@ file(GLOB_RECURSE SCANVDB_SOURCES CONFIGURE_DEPENDS src/scanvdb/*.cpp)
 add_library(scanvdb_lib STATIC ${SCANVDB_SOURCES})
 target_include_directories(scanvdb_lib PUBLIC src ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(scanvdb_lib PUBLIC OpenVDB::openvdb TBB::tbb PkgConfig::OIIO
-                                         nlohmann_json::nlohmann_json Threads::Threads)
+                                         nlohmann_json::nlohmann_json Threads::Threads
+                                         Blosc::blosc ZLIB::ZLIB)
 target_compile_options(scanvdb_lib PRIVATE ${SCANVDB_WARNINGS})
 set_target_properties(scanvdb_lib PROPERTIES OUTPUT_NAME scanvdb)
 

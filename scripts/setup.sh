@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config git
   libopenvdb-dev libboost-iostreams-dev libtbb-dev
+  libblosc-dev zlib1g-dev # the .vdb checks read Blosc headers and compute CRC-32
   libopenimageio-dev
   libcli11-dev nlohmann-json3-dev libgtest-dev
   libvolpack1-dev       # the real MRI head sample (brainsmall.den)

@@ -1,0 +1,59 @@
+#pragma once
+
+/// @file VdbCheck.h
+/// @brief Checks the bytes of a .vdb file before OpenVDB reads them, and the checksum that
+/// scanvdb writes into its own files.
+///
+/// OpenVDB's reader trusts every count, size and offset in a file: a flipped bit makes it
+/// allocate gigabytes, loop, or write past a buffer (a Blosc block's declared size is used
+/// before it is compared with the buffer). checkVdbBytes() walks the whole file as OpenVDB will
+/// read it (header, file metadata, grid table, each grid's metadata, transform, node topology
+/// and every compressed block) and throws on the first thing OpenVDB would misread, so that
+/// OpenVDB only ever sees a file whose structure is consistent and whose memory use is bounded
+/// by the file's size. Voxel values themselves cannot be checked this way; files scanvdb writes
+/// carry a CRC-32 of their bytes for that (see docs/FILE_CHECKS.md).
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace scanvdb::volume {
+
+/// What the walk learnt about a file it accepted.
+struct VdbCheckSummary {
+    std::size_t grids = 0;
+    std::uint64_t leaves = 0;
+    /// Bytes of tree nodes OpenVDB will allocate to read every grid (an upper estimate).
+    std::uint64_t treeBytes = 0;
+    /// The file carries scanvdb's checksum for this very file (its UUID matches).
+    bool checksummed = false;
+    /// The file's UUID, and the byte offset and length of the value of its checksum metadata
+    /// (0 when it has none).
+    std::string uuid;
+    std::size_t checksumOffset = 0, checksumLength = 0;
+};
+
+/// Checks a whole .vdb file held in memory. Throws scanvdb::Error(@a name, ...) on a file
+/// OpenVDB would misread: not a VDB file, a format this check does not know, a truncated or
+/// corrupt structure, a checksum that does not match, or a tree that would take more memory
+/// than the file's size can justify.
+/// @warning Reentrant: holds no state between calls.
+VdbCheckSummary checkVdbBytes(const unsigned char* data, std::size_t size, const std::string& name);
+
+/// Maps @a path read-only and runs checkVdbBytes() on it.
+VdbCheckSummary checkVdbFile(const std::filesystem::path& path);
+
+/// Name of the file-level metadata holding scanvdb's checksum.
+extern const char* const kChecksumMetaName;
+
+/// The placeholder value writeVdb() stores under kChecksumMetaName; stampVdbChecksum()
+/// overwrites it in place, once the file is complete, with "UUID:CRC" of the file's bytes.
+std::string checksumPlaceholder();
+
+/// Replaces the checksum placeholder of the complete file at @a path (a temporary output) by
+/// the file's checksum. Throws scanvdb::Error(@a reportName, ...) when the file does not pass
+/// checkVdbFile() or has no placeholder.
+void stampVdbChecksum(const std::filesystem::path& path, const std::string& reportName);
+
+} // namespace scanvdb::volume
