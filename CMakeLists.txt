@@ -10,6 +10,7 @@ endif()
 
 option(SCANVDB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SCANVDB_BUILD_BENCH "Build the benchmark program" ON)
+option(SCANVDB_BUILD_FUZZERS "Build only the libFuzzer targets (clang; docs/FUZZING.md)" OFF)
 
 # Debian bookworm landmines (see docs/BUILDING.md):
 # 1. TBB's config must be found before FindOpenVDB defines its own TBB::tbb.
@@ -29,6 +30,11 @@ set(SCANVDB_WARNINGS -Wall -Wextra)
 
 configure_file(src/scanvdb/core/Version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/scanvdb/core/Version.h @ONLY)
+
+if(SCANVDB_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+  return()
+endif()
 
 file(GLOB_RECURSE SCANVDB_SOURCES CONFIGURE_DEPENDS src/scanvdb/*.cpp)
 add_library(scanvdb_lib STATIC ${SCANVDB_SOURCES})

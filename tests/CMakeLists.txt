@@ -23,3 +23,17 @@ foreach(script ${SCANVDB_CLI_TESTS})
            COMMAND bash ${script} $<TARGET_FILE:scanvdb> $<TARGET_FILE:make_samples>)
   set_tests_properties(cli.${name} PROPERTIES TIMEOUT 900)
 endforeach()
+
+# Fuzz inputs under fuzz/ (seeds, and every input that once crashed a reader) replayed through
+# the fuzz targets' code without libFuzzer, so that this build and the sanitizer build check
+# them on every run (scripts/fuzz.sh fuzzes; docs/FUZZING.md).
+file(GLOB SCANVDB_FUZZ_TARGETS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/fuzz/Fuzz*.cpp)
+foreach(src ${SCANVDB_FUZZ_TARGETS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(replay_${name} ${src} ${PROJECT_SOURCE_DIR}/fuzz/ReplayMain.cpp)
+  target_link_libraries(replay_${name} PRIVATE scanvdb_lib)
+  target_compile_options(replay_${name} PRIVATE ${SCANVDB_WARNINGS})
+  add_test(NAME fuzz_replay.${name}
+           COMMAND replay_${name} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/${name})
+  set_tests_properties(fuzz_replay.${name} PROPERTIES TIMEOUT 300)
+endforeach()

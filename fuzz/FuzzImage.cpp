@@ -1,0 +1,35 @@
+/// One image through OIIO as ImageFile reads mosaic and stack slices: the first byte picks the
+/// file name's extension (OIIO chooses its reader by it first), the rest is the file.
+
+#include "FuzzSupport.h"
+
+#include <scanvdb/core/Error.h>
+#include <scanvdb/io/ImageFile.h>
+
+#include <OpenImageIO/imageio.h>
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+    OIIO::attribute("threads", 1);
+    return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    using namespace scanvdb;
+    if (size < 1)
+        return 0;
+    static const char* const kExtensions[] = {".png", ".tif", ".jpg", ".bmp", ".gif", ".exr"};
+    const char* ext = kExtensions[data[0] % (sizeof(kExtensions) / sizeof(*kExtensions))];
+    const std::string path = fuzz::writeScratch(std::string("slice") + ext, data + 1, size - 1);
+    try {
+        io::ImageFile image(path, io::ChannelChoice::Auto);
+        if (std::size_t(image.width()) * std::size_t(image.height()) > fuzz::kMaxSamples)
+            return 0;
+        std::vector<float> rows(std::size_t(image.width()) * 16);
+        for (int y = 0; y < image.height(); y += 16) {
+            const int n = std::min(16, image.height() - y);
+            image.readRows(y, n, rows.data());
+        }
+    } catch (const Error&) {
+    }
+    return 0;
+}

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer targets (fuzz/, clang, AddressSanitizer + UndefinedBehaviorSanitizer)
+# in build-fuzz/ and runs each one for SECONDS (default 20: the CI run). Seeds: the committed
+# inputs under tests/fuzz/TARGET/ and the corpus fuzz_make_seeds writes from the samples; what
+# a run learns stays in build-fuzz/corpus/TARGET/ for the next run. A crash, timeout, leak or
+# out-of-memory leaves its input in build-fuzz/artifacts/TARGET/ and fails the script: once it
+# is fixed, copy the input to tests/fuzz/TARGET/ so that the normal suite replays it.
+# Usage: scripts/fuzz.sh [SECONDS] [TARGET...]   (longer runs: docs/FUZZING.md)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+secs=${1:-${FUZZ_SECONDS:-20}}
+shift || true
+cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Debug -DSCANVDB_BUILD_FUZZERS=ON \
+  -DCMAKE_CXX_COMPILER=clang++ >/dev/null
+cmake --build build-fuzz -j"${JOBS:-2}"
+export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$PWD/scripts/sanitizers/ubsan.supp"
+export LSAN_OPTIONS="suppressions=$PWD/scripts/sanitizers/lsan.supp"
+export ASAN_OPTIONS="detect_leaks=1"
+[ -f samples/data/brainsmall.den ] || bash samples/make_samples.sh build
+rm -rf build-fuzz/seeds
+build-fuzz/fuzz/fuzz_make_seeds samples/data build-fuzz/seeds
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(FuzzDen FuzzImage FuzzMosaic FuzzRaw FuzzStack FuzzVdb)
+failed=()
+for t in "${targets[@]}"; do
+  mkdir -p "build-fuzz/corpus/$t" "build-fuzz/artifacts/$t" "tests/fuzz/$t"
+  start=$SECONDS
+  if "build-fuzz/fuzz/$t" "build-fuzz/corpus/$t" "build-fuzz/seeds/$t" "tests/fuzz/$t" \
+    -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    -artifact_prefix="build-fuzz/artifacts/$t/" >"build-fuzz/$t.log" 2>&1; then
+    status=ok
+  else
+    status=FAILED
+    failed+=("$t")
+  fi
+  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "build-fuzz/$t.log" | grep -o '[0-9]*$' || echo 0)
+  echo "fuzz: $t: $status, ${runs:-0} runs in $((SECONDS - start)) s," \
+    "$(ls "build-fuzz/artifacts/$t" | wc -l) artifact(s)"
+done
+if [ ${#failed[@]} -gt 0 ]; then
+  echo "fuzz: FAILED: ${failed[*]} (logs build-fuzz/TARGET.log, inputs build-fuzz/artifacts/TARGET/)" >&2
+  exit 1
+fi
