@@ -14,7 +14,7 @@ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=Debug -DSCANVDB_BUILD_FUZZERS=ON \
   -DCMAKE_CXX_COMPILER=clang++ >/dev/null
 cmake --build build-fuzz -j"${JOBS:-2}"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:suppressions=$PWD/scripts/sanitizers/ubsan.supp"
-export LSAN_OPTIONS="suppressions=$PWD/scripts/sanitizers/lsan.supp"
+export LSAN_OPTIONS="suppressions=$PWD/scripts/sanitizers/lsan.supp:print_suppressions=0"
 export ASAN_OPTIONS="detect_leaks=1"
 [ -f samples/data/brainsmall.den ] || bash samples/make_samples.sh build
 rm -rf build-fuzz/seeds

@@ -1,8 +1,16 @@
 #!/usr/bin/env bash
-# The README's second command: set up, build and run every test.
+# The README's second command: set up, build and run every test, then fuzz every reader for a
+# short fixed time (docs/FUZZING.md). Each step prints its time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/setup.sh
-bash scripts/build.sh
-bash samples/make_samples.sh build
-ctest --test-dir build --output-on-failure -j"${JOBS:-2}"
+step() { # step NAME COMMAND...: runs COMMAND, then prints how long it took
+  local name=$1 start=$SECONDS
+  shift
+  "$@"
+  echo "test.sh: $name took $((SECONDS - start)) s"
+}
+step setup bash scripts/setup.sh
+step build bash scripts/build.sh
+step samples bash samples/make_samples.sh build
+step ctest ctest --test-dir build --output-on-failure -j"${JOBS:-2}"
+step fuzzing bash scripts/fuzz.sh "${FUZZ_SECONDS:-20}"
