@@ -99,9 +99,10 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid)
     for (int i = 0; i < nx; ++i) {
         for (int j = 0; j < ny; ++j) {
             for (int k = 0; k < nz; ++k) {
-                const openvdb::Coord origin((bmin.x() + i) << BlockLog2,
-                                            (bmin.y() + j) << BlockLog2,
-                                            (bmin.z() + k) << BlockLog2);
+                // Multiplied, not shifted: block coordinates may be negative.
+                const openvdb::Coord origin((bmin.x() + i) * (1 << BlockLog2),
+                                            (bmin.y() + j) * (1 << BlockLog2),
+                                            (bmin.z() + k) * (1 << BlockLog2));
                 raw[at(i, j, k)] = rawBlockRange(acc, origin);
             }
         }
@@ -142,9 +143,9 @@ VolumeScene::buildSubRanges()
         for (size_t b = r.begin(); b != r.end(); ++b) {
             if (mSubSlot[b] < 0) continue;
             const openvdb::Coord origin(
-                (mBlockMin.x() + int(b / (size_t(ny) * nz))) << BlockLog2,
-                (mBlockMin.y() + int((b / nz) % ny)) << BlockLog2,
-                (mBlockMin.z() + int(b % nz)) << BlockLog2);
+                (mBlockMin.x() + int(b / (size_t(ny) * nz))) * (1 << BlockLog2),
+                (mBlockMin.y() + int((b / nz) % ny)) * (1 << BlockLog2),
+                (mBlockMin.z() + int(b % nz)) * (1 << BlockLog2));
             subBlockRanges(acc, origin, &mSubRanges[size_t(mSubSlot[b]) * SubCount]);
         }
     });
