@@ -14,6 +14,12 @@ namespace scanvdb::render {
 
 namespace {
 
+/// @a c times 2^@a log2: a left shift of a negative coordinate is undefined behaviour.
+inline openvdb::Coord scaled(const openvdb::Coord& c, int log2)
+{
+    return openvdb::Coord(c.x() * (1 << log2), c.y() * (1 << log2), c.z() * (1 << log2));
+}
+
 constexpr double Inf = std::numeric_limits<double>::infinity();
 
 /// Non-finite values read as far below any iso-value, so they never start a surface and
@@ -282,7 +288,7 @@ IsoIntersector::collectSpans(const IndexRay& ray, double t0, double t1)
     }
     const float iso = mSettings.iso;
     for (CellWalk<VolumeScene::BlockLog2> walk(ray.origin, ray.dir, t0, t1); walk.valid(); walk.step()) {
-        const VolumeScene::Range r = mScene->blockRange(walk.cell() << VolumeScene::BlockLog2);
+        const VolumeScene::Range r = mScene->blockRange(scaled(walk.cell(), VolumeScene::BlockLog2));
         if (!(r.min < iso && r.max >= iso)) continue;
         const double a = walk.tEnter(), b = walk.tExit();
         if (!mSpans.empty() && mSpans.back().t1 >= a) {
@@ -304,7 +310,7 @@ IsoIntersector::marchRanges(const IndexRay& ray, double tEnd, double dt)
     const bool fine = mSettings.marchFilter == FilterKind::Linear;
     for (CellWalk<BlockLog2> blocks(ray.origin, ray.dir, 0.0, tEnd); blocks.valid();
          blocks.step()) {
-        const openvdb::Coord origin = blocks.cell() << BlockLog2;
+        const openvdb::Coord origin = scaled(blocks.cell(), BlockLog2);
         const VolumeScene::Range r = mScene->blockRange(origin);
         if (!(r.min < iso && r.max >= iso)) continue;
         const double a = blocks.tEnter(), b = blocks.tExit();
@@ -313,7 +319,7 @@ IsoIntersector::marchRanges(const IndexRay& ray, double tEnd, double dt)
             if (auto t = marchSpan(ray, a, b, tEnd, dt)) return t;
             continue;
         }
-        const openvdb::Coord first = blocks.cell() << (BlockLog2 - SubLog2);
+        const openvdb::Coord first = scaled(blocks.cell(), BlockLog2 - SubLog2);
         for (CellWalk<SubLog2> cells(ray.origin, ray.dir, a, b); cells.valid(); cells.step()) {
             // Rounding may put the walk's cell just outside the block: clamp (the ranges'
             // one-voxel slack covers such samples).
