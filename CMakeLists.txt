@@ -10,6 +10,7 @@ endif()
 
 option(SCANVDB_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SCANVDB_BUILD_BENCH "Build the benchmark program" ON)
+option(SCANVDB_BUILD_FUZZERS "Build only the libFuzzer targets (clang; docs/FUZZING.md)" OFF)
 
 # Debian bookworm landmines (see docs/BUILDING.md):
 # 1. TBB's config must be found before FindOpenVDB defines its own TBB::tbb.
@@ -41,6 +42,11 @@ set(SCANVDB_WARNINGS -Wall -Wextra)
 configure_file(src/scanvdb/core/Version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/scanvdb/core/Version.h @ONLY)
 
+if(SCANVDB_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 # The library: every area of src/scanvdb but analysis/ (docs/BUILDING.md draws the layers).
 # Its headers need OpenVDB and TBB only; OIIO (io/, output/) and cpp-httplib (view/) are
 # implementation details.
@@ -66,7 +72,7 @@ target_include_directories(scanvdb_lib PUBLIC src ${CMAKE_CURRENT_BINARY_DIR}/ge
 target_link_libraries(scanvdb_lib PUBLIC OpenVDB::openvdb TBB::tbb Threads::Threads
                                   PRIVATE PkgConfig::OIIO PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                                           gdcmMSFF ${NIFTI2_LIBRARY}
-                                          ${ZNZ_LIBRARY} ${TEEM_LIBRARY} ZLIB::ZLIB)
+                                          ${ZNZ_LIBRARY} ${TEEM_LIBRARY} Blosc::blosc ZLIB::ZLIB)
 target_include_directories(scanvdb_lib PRIVATE ${NIFTI_INCLUDE_DIR} ${TEEM_INCLUDE_DIR})
 target_compile_options(scanvdb_lib PRIVATE ${SCANVDB_WARNINGS})
 set_target_properties(scanvdb_lib PROPERTIES OUTPUT_NAME scanvdb)

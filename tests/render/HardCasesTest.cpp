@@ -207,8 +207,8 @@ TEST_F(HardCasesTest, NonFiniteVoxelsAreRefusedNamingTheVoxel)
         const char* expect;
     };
     for (const Case& c : {Case{Coord(4, 4, 4), std::numeric_limits<float>::quiet_NaN(), "NaN"},
-                          Case{Coord(2, 4, 4), std::numeric_limits<float>::infinity(), "Inf"},
-                          Case{Coord(6, 4, 5), -std::numeric_limits<float>::infinity(), "Inf"}}) {
+                          Case{Coord(2, 4, 4), std::numeric_limits<float>::infinity(), "infinite"},
+                          Case{Coord(6, 4, 5), -std::numeric_limits<float>::infinity(), "infinite"}}) {
         auto bad = scanvdb::analysis::makeGaussianBlob(3, Vec3d(4), Coord(9));
         bad->getAccessor().setValueOn(c.ijk, c.value);
         try {

@@ -5,6 +5,7 @@
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/render/Filter.h>
+#include <scanvdb/volume/NonFinite.h>
 
 #include <openvdb/tools/Morphology.h>
 
@@ -21,10 +22,6 @@ namespace {
 
 /// Widens @a r by @a v.
 void include(VolumeScene::Range& r, float v);
-
-/// Throws scanvdb::Error naming the grid and @a ijk unless @a v is finite: the renderer's one
-/// NaN policy (render/Kernels.h) is that no non-finite value reaches a kernel.
-void requireFinite(const openvdb::FloatGrid& grid, float v, const openvdb::Coord& ijk);
 
 /// Range of one 8^3 block: its leaf's 512 values, or the tile/background value covering it.
 VolumeScene::Range rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc,
@@ -47,9 +44,9 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid)
                                       "non-linear (frustum) transform");
     }
     const openvdb::FloatTree& tree = mGrid->tree();
+    // The renderer's one NaN policy (render/Kernels.h): no non-finite value reaches a kernel.
+    volume::requireFinite(*mGrid, "");
     const float background = mGrid->background();
-    if (!std::isfinite(background))
-        throw Error(mGrid->getName(), "the background value is not finite (NaN or Inf)");
     mOutside = Range{background, background};
     mMin = mMax = background;
     {
@@ -57,16 +54,12 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid)
         for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
             const float* data = leaf->buffer().data();
             for (openvdb::Index i = 0; i < openvdb::FloatTree::LeafNodeType::SIZE; ++i) {
-                requireFinite(*mGrid, data[i], leaf->offsetToGlobalCoord(i));
                 include(r, data[i]);
             }
         }
         auto tile = tree.cbeginValueAll();
         tile.setMaxDepth(openvdb::FloatTree::ValueAllCIter::LEAF_DEPTH - 1);
-        for (; tile; ++tile) {
-            requireFinite(*mGrid, *tile, tile.getCoord());
-            include(r, *tile);
-        }
+        for (; tile; ++tile) include(r, *tile);
         mMin = r.min;
         mMax = r.max;
     }
@@ -108,9 +101,10 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid)
     for (int i = 0; i < nx; ++i) {
         for (int j = 0; j < ny; ++j) {
             for (int k = 0; k < nz; ++k) {
-                const openvdb::Coord origin((bmin.x() + i) << BlockLog2,
-                                            (bmin.y() + j) << BlockLog2,
-                                            (bmin.z() + k) << BlockLog2);
+                // Multiplied, not shifted: block coordinates may be negative.
+                const openvdb::Coord origin((bmin.x() + i) * (1 << BlockLog2),
+                                            (bmin.y() + j) * (1 << BlockLog2),
+                                            (bmin.z() + k) * (1 << BlockLog2));
                 raw[at(i, j, k)] = rawBlockRange(acc, origin);
             }
         }
@@ -151,9 +145,9 @@ VolumeScene::buildSubRanges()
         for (size_t b = r.begin(); b != r.end(); ++b) {
             if (mSubSlot[b] < 0) continue;
             const openvdb::Coord origin(
-                (mBlockMin.x() + int(b / (size_t(ny) * nz))) << BlockLog2,
-                (mBlockMin.y() + int((b / nz) % ny)) << BlockLog2,
-                (mBlockMin.z() + int(b % nz)) << BlockLog2);
+                (mBlockMin.x() + int(b / (size_t(ny) * nz))) * (1 << BlockLog2),
+                (mBlockMin.y() + int((b / nz) % ny)) * (1 << BlockLog2),
+                (mBlockMin.z() + int(b % nz)) * (1 << BlockLog2));
             subBlockRanges(acc, origin, &mSubRanges[size_t(mSubSlot[b]) * SubCount]);
         }
     });
@@ -175,17 +169,6 @@ include(VolumeScene::Range& r, float v)
 {
     r.min = std::min(r.min, v);
     r.max = std::max(r.max, v);
-}
-
-void
-requireFinite(const openvdb::FloatGrid& grid, float v, const openvdb::Coord& ijk)
-{
-    if (std::isfinite(v)) return;
-    throw Error(grid.getName(), std::string("holds a non-finite value (") +
-                                    (std::isnan(v) ? "NaN" : "Inf") + ") at voxel (" +
-                                    std::to_string(ijk.x()) + ", " + std::to_string(ijk.y()) +
-                                    ", " + std::to_string(ijk.z()) +
-                                    "): nothing can be rendered from it");
 }
 
 VolumeScene::Range
