@@ -57,7 +57,7 @@ struct PixelTruth {
     bool hit = false;
     bool inside = false; ///< the ray enters the volume already inside (a cut-open face)
     double t = 0;
-    Vec3d normal{0};     ///< outward unit normal at the true hit (head: of the reference)
+    Vec3d normal{0}; ///< outward unit normal at the true hit (head: of the reference)
 };
 
 /// One scene of the study: a grid, its camera and the truth per pixel.
@@ -83,52 +83,55 @@ struct Row {
     double mrays() const { return usPerRay > 0 ? 1.0 / usPerRay : 0.0; }
 };
 
-double
-now()
-{
-    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+double now() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
 }
 
-std::string
-fmt(double v, int prec = 3)
-{
-    if (!std::isfinite(v)) return "-";
+std::string fmt(double v, int prec = 3) {
+    if (!std::isfinite(v))
+        return "-";
     std::ostringstream os;
     const double a = std::abs(v);
-    if (v == 0.0) os << "0";
-    else if (a >= 0.01 && a < 1e4) os << std::setprecision(prec) << v;
-    else os << std::scientific << std::setprecision(prec - 1) << v;
+    if (v == 0.0)
+        os << "0";
+    else if (a >= 0.01 && a < 1e4)
+        os << std::setprecision(prec) << v;
+    else
+        os << std::scientific << std::setprecision(prec - 1) << v;
     return os.str();
 }
 
-render::CameraSettings
-viewFor(const std::string& name, int size)
-{
+render::CameraSettings viewFor(const std::string& name, int size) {
     render::CameraSettings cs;
     cs.projection = render::Projection::Orthographic;
     cs.width = cs.height = size;
     cs.azimuthDeg = 30;
     cs.elevationDeg = 20;
-    if (name == "marschner-lobb") cs.elevationDeg = 35;
-    if (name == "head") { cs.azimuthDeg = 25; cs.elevationDeg = 10; }
+    if (name == "marschner-lobb")
+        cs.elevationDeg = 35;
+    if (name == "head") {
+        cs.azimuthDeg = 25;
+        cs.elevationDeg = 10;
+    }
     return cs;
 }
 
 /// Truth of every pixel from the analytic field, over the same box the renderer clips to.
-std::vector<PixelTruth>
-analyticTruth(const Case& c)
-{
+std::vector<PixelTruth> analyticTruth(const Case& c) {
     const auto& f = c.analytic->truth;
     const openvdb::BBoxd box = c.volume->worldBounds();
     std::vector<PixelTruth> out(std::size_t(c.camera->width()) * c.camera->height());
     for (int j = 0; j < c.camera->height(); ++j)
         for (int i = 0; i < c.camera->width(); ++i) {
             render::Ray r = c.camera->pixelRay(i, j);
-            if (!r.clip(box)) continue;
+            if (!r.clip(box))
+                continue;
             PixelTruth& pt = out[std::size_t(j) * c.camera->width() + i];
             bool inside = false;
             const auto t = analysis::traceTrueSurface(f, r, r.t0(), r.t1(), 0.05 * c.unit, &inside);
-            if (!t) continue;
+            if (!t)
+                continue;
             pt.hit = true;
             pt.inside = inside;
             pt.t = *t;
@@ -139,9 +142,7 @@ analyticTruth(const Case& c)
 
 /// The head's reference for @a filter: exact refinement onto that filter's surface from a
 /// march of 0.02 voxel; normals from the Catmull-Rom analytic gradient at the reference hit.
-std::vector<PixelTruth>
-referenceTruth(const Case& c, FilterKind filter)
-{
+std::vector<PixelTruth> referenceTruth(const Case& c, FilterKind filter) {
     render::IsoSettings s;
     s.iso = c.iso;
     s.step = 0.02;
@@ -157,64 +158,65 @@ referenceTruth(const Case& c, FilterKind filter)
     for (int j = 0; j < c.camera->height(); ++j)
         for (int i = 0; i < c.camera->width(); ++i) {
             const auto hit = isect.intersect(c.camera->pixelRay(i, j));
-            if (!hit) continue;
+            if (!hit)
+                continue;
             PixelTruth& pt = out[std::size_t(j) * c.camera->width() + i];
             pt.hit = true;
             pt.inside = hit->enteredInside;
             pt.t = hit->t;
-            if (auto n = grad.normal(hit->index)) pt.normal = *n;
+            if (auto n = grad.normal(hit->index))
+                pt.normal = *n;
         }
     return out;
 }
 
 /// Scores one pixel's hit (world point @a p, normal @a n if any) against the truth.
-void
-score(const Case& c, const PixelTruth& truth, const render::Ray& ray, const Vec3d& p,
-      const std::optional<Vec3d>& n, Row& row)
-{
+void score(const Case& c, const PixelTruth& truth, const render::Ray& ray, const Vec3d& p,
+           const std::optional<Vec3d>& n, Row& row) {
     ++row.hits;
-    if (!truth.hit) ++row.falseHits;
+    if (!truth.hit)
+        ++row.falseHits;
     if (c.analytic) {
         const auto& f = c.analytic->truth;
         const Vec3d g = f.gradient(p);
         row.dist.add(analysis::firstOrderDistance(f.value(p), f.iso, g) / c.unit);
-        if (n) row.normal.add(analysis::angleDegrees(*n, -g));
-        else ++row.noNormal;
+        if (n)
+            row.normal.add(analysis::angleDegrees(*n, -g));
+        else
+            ++row.noNormal;
         return;
     }
-    if (!truth.hit || truth.inside) return;
+    if (!truth.hit || truth.inside)
+        return;
     // Depth difference projected on the reference normal: the distance between the two
     // surfaces near this pixel, to first order.
     const double t = (p - ray.eye()).dot(ray.dir());
     row.dist.add(std::abs(t - truth.t) * std::abs(ray.dir().dot(truth.normal)) / c.unit);
-    if (n) row.normal.add(analysis::angleDegrees(*n, truth.normal));
-    else ++row.noNormal;
+    if (n)
+        row.normal.add(analysis::angleDegrees(*n, truth.normal));
+    else
+        ++row.noNormal;
 }
 
 /// True when world point @a w lies within 2 voxels (the widest filter apron) of the faces of
 /// the volume's box: there every filter reads the background beyond the data, so neither the
 /// truth nor any method is meaningful; such hits are counted apart with the face hits.
-bool
-nearFace(const Case& c, const Vec3d& w)
-{
+bool nearFace(const Case& c, const Vec3d& w) {
     const Vec3d i = c.volume->grid().transform().worldToIndex(w);
     const openvdb::CoordBBox b = c.volume->indexBounds();
     for (int a = 0; a < 3; ++a) {
-        if (i[a] - (b.min()[a] - 0.5) < 2.0 || (b.max()[a] + 0.5) - i[a] < 2.0) return true;
+        if (i[a] - (b.min()[a] - 0.5) < 2.0 || (b.max()[a] + 0.5) - i[a] < 2.0)
+            return true;
     }
     return false;
 }
 
-int
-filterIndex(FilterKind f)
-{
+int filterIndex(FilterKind f) {
     return f == FilterKind::Linear ? 0 : f == FilterKind::CatmullRom ? 1 : 2;
 }
 
 /// One intersection setting on one scene: timed pass, then the scoring pass.
-Row
-runSetting(const Case& c, const render::IsoSettings& s, int repeats)
-{
+Row runSetting(const Case& c, const render::IsoSettings& s, int repeats) {
     Row row;
     row.scene = c.name;
     row.march = render::kMarchNames.name(s.march);
@@ -231,14 +233,16 @@ runSetting(const Case& c, const render::IsoSettings& s, int repeats)
     std::vector<render::Ray> rays;
     rays.reserve(std::size_t(w) * h);
     for (int j = 0; j < h; ++j)
-        for (int i = 0; i < w; ++i) rays.push_back(c.camera->pixelRay(i, j));
+        for (int i = 0; i < w; ++i)
+            rays.push_back(c.camera->pixelRay(i, j));
     std::vector<std::optional<render::IsoHit>> hits(rays.size());
     double best = 1e300;
     long samples = 0;
     for (int rep = 0; rep < repeats; ++rep) {
         int count = 0;
         const double t0 = now();
-        for (std::size_t k = 0; k < rays.size(); ++k) hits[k] = isect.intersect(rays[k], &count);
+        for (std::size_t k = 0; k < rays.size(); ++k)
+            hits[k] = isect.intersect(rays[k], &count);
         best = std::min(best, now() - t0);
         samples = count;
     }
@@ -249,10 +253,14 @@ runSetting(const Case& c, const render::IsoSettings& s, int repeats)
     for (std::size_t k = 0; k < rays.size(); ++k) {
         const PixelTruth& pt = truth[k];
         if (!hits[k]) {
-            if (pt.hit && !pt.inside) ++row.missed;
+            if (pt.hit && !pt.inside)
+                ++row.missed;
             continue;
         }
-        if (hits[k]->enteredInside || nearFace(c, hits[k]->world)) { ++row.faceHits; continue; }
+        if (hits[k]->enteredInside || nearFace(c, hits[k]->world)) {
+            ++row.faceHits;
+            continue;
+        }
         score(c, pt, rays[k], hits[k]->world, grad.normal(hits[k]->index), row);
     }
     return row;
@@ -261,17 +269,21 @@ runSetting(const Case& c, const render::IsoSettings& s, int repeats)
 // ---------------------------------------------------------------------------------------------
 // The peer: vdb_tool -iso2ls, then vdb_render with the position and normal shaders.
 
-struct CommandResult { int rc = -1; std::string output; double seconds = 0; };
+struct CommandResult {
+    int rc = -1;
+    std::string output;
+    double seconds = 0;
+};
 
-CommandResult
-runCommand(const std::string& cmd)
-{
+CommandResult runCommand(const std::string& cmd) {
     CommandResult r;
     const double t0 = now();
     FILE* pipe = popen((cmd + " 2>&1").c_str(), "r");
-    if (!pipe) return r;
+    if (!pipe)
+        return r;
     char buf[4096];
-    while (std::fgets(buf, sizeof buf, pipe)) r.output += buf;
+    while (std::fgets(buf, sizeof buf, pipe))
+        r.output += buf;
     r.rc = pclose(pipe);
     r.seconds = now() - t0;
     return r;
@@ -279,32 +291,35 @@ runCommand(const std::string& cmd)
 
 /// Seconds of the step whose log line contains @a label ("Iso to SDF ... completed in
 /// 1 second and 219.647 milliseconds (1219.647ms)" or "... completed in 0.0119 sec").
-std::optional<double>
-parseSeconds(const std::string& log, const std::string& label)
-{
+std::optional<double> parseSeconds(const std::string& log, const std::string& label) {
     std::istringstream is(log);
     std::string line;
     bool armed = false;
-    static const std::regex ms(R"(\(([0-9.]+)ms\))"), msec(R"(completed in ([0-9.]+) milliseconds)"),
-        sec(R"(completed in ([0-9.]+) sec)");
+    static const std::regex ms(R"(\(([0-9.]+)ms\))"),
+        msec(R"(completed in ([0-9.]+) milliseconds)"), sec(R"(completed in ([0-9.]+) sec)");
     while (std::getline(is, line)) {
-        if (line.find(label) != std::string::npos) armed = true;
-        if (!armed || line.find("completed") == std::string::npos) continue;
+        if (line.find(label) != std::string::npos)
+            armed = true;
+        if (!armed || line.find("completed") == std::string::npos)
+            continue;
         std::smatch m;
-        if (std::regex_search(line, m, ms)) return std::stod(m[1]) / 1000.0;
-        if (std::regex_search(line, m, msec)) return std::stod(m[1]) / 1000.0;
-        if (std::regex_search(line, m, sec)) return std::stod(m[1]);
+        if (std::regex_search(line, m, ms))
+            return std::stod(m[1]) / 1000.0;
+        if (std::regex_search(line, m, msec))
+            return std::stod(m[1]) / 1000.0;
+        if (std::regex_search(line, m, sec))
+            return std::stod(m[1]);
     }
     return std::nullopt;
 }
 
-bool
-readExr(const std::string& path, int w, int h, std::vector<float>& rgb)
-{
+bool readExr(const std::string& path, int w, int h, std::vector<float>& rgb) {
     OIIO::ImageBuf buf(path);
-    if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT)) return false;
+    if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT))
+        return false;
     const auto& spec = buf.spec();
-    if (spec.width != w || spec.height != h || spec.nchannels < 3) return false;
+    if (spec.width != w || spec.height != h || spec.nchannels < 3)
+        return false;
     rgb.assign(std::size_t(w) * h * 3, 0.f);
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x)
@@ -313,18 +328,14 @@ readExr(const std::string& path, int w, int h, std::vector<float>& rgb)
     return true;
 }
 
-std::string
-vec(const Vec3d& v)
-{
+std::string vec(const Vec3d& v) {
     std::ostringstream os;
     os << std::setprecision(17) << v.x() << "," << v.y() << "," << v.z();
     return os.str();
 }
 
 /// The peer on one scene. Fills @a row, or sets row.note to why it could not run.
-Row
-runPeer(const Case& c, const fs::path& work, std::string* isoNote, double* isoSeconds)
-{
+Row runPeer(const Case& c, const fs::path& work, std::string* isoNote, double* isoSeconds) {
     Row row;
     row.scene = c.name;
     row.kind = "peer";
@@ -334,7 +345,8 @@ runPeer(const Case& c, const fs::path& work, std::string* isoNote, double* isoSe
     row.gradient = "ls-grad";
     const fs::path in = work / (c.name + ".vdb"), ls = work / (c.name + "_ls.vdb");
     {
-        openvdb::FloatGrid::Ptr g = openvdb::deepCopyTypedGrid<openvdb::FloatGrid>(c.volume->grid());
+        openvdb::FloatGrid::Ptr g =
+            openvdb::deepCopyTypedGrid<openvdb::FloatGrid>(c.volume->grid());
         g->setName("density");
         openvdb::io::File(in.string()).write({g});
     }
@@ -342,12 +354,18 @@ runPeer(const Case& c, const fs::path& work, std::string* isoNote, double* isoSe
     const bool uniform = std::abs(vs.x() - vs.y()) < 1e-9 && std::abs(vs.x() - vs.z()) < 1e-9;
     std::ostringstream isoCmd;
     isoCmd << "vdb_tool -read " << in << " -iso2ls iso=" << c.iso;
-    if (!uniform) isoCmd << " voxel=" << std::min({vs.x(), vs.y(), vs.z()});
+    if (!uniform)
+        isoCmd << " voxel=" << std::min({vs.x(), vs.y(), vs.z()});
     isoCmd << " -write " << ls;
     const CommandResult iso = runCommand(isoCmd.str());
-    if (iso.rc != 0) { row.note = "vdb_tool -iso2ls failed"; return row; }
+    if (iso.rc != 0) {
+        row.note = "vdb_tool -iso2ls failed";
+        return row;
+    }
     *isoSeconds = parseSeconds(iso.output, "Iso to SDF").value_or(iso.seconds);
-    if (!uniform) *isoNote = "anisotropic voxels: resampled to uniform voxel=" + fmt(std::min({vs.x(), vs.y(), vs.z()})) + " by iso2ls";
+    if (!uniform)
+        *isoNote = "anisotropic voxels: resampled to uniform voxel=" +
+                   fmt(std::min({vs.x(), vs.y(), vs.z()})) + " by iso2ls";
 
     const render::Camera& cam = *c.camera;
     const int w = cam.width(), h = cam.height();
@@ -360,7 +378,10 @@ runPeer(const Case& c, const fs::path& work, std::string* isoNote, double* isoSe
                                         " -shader position" + common.str());
     const CommandResult rn = runCommand("vdb_render " + ls.string() + " " + nrm.string() +
                                         " -shader normal" + common.str());
-    if (rp.rc != 0 || rn.rc != 0) { row.note = "vdb_render failed: " + rp.output.substr(0, 200); return row; }
+    if (rp.rc != 0 || rn.rc != 0) {
+        row.note = "vdb_render failed: " + rp.output.substr(0, 200);
+        return row;
+    }
     const double trace = std::min(parseSeconds(rp.output, "ray-tracing").value_or(rp.seconds),
                                   parseSeconds(rn.output, "ray-tracing").value_or(rn.seconds));
     std::vector<float> prgb, nrgb;
@@ -374,7 +395,8 @@ runPeer(const Case& c, const fs::path& work, std::string* isoNote, double* isoSe
     file.open();
     auto lsGrid = openvdb::gridPtrCast<openvdb::FloatGrid>(file.getGrids()->front());
     file.close();
-    const openvdb::BBoxd wb = lsGrid->transform().indexToWorld(lsGrid->evalActiveVoxelBoundingBox());
+    const openvdb::BBoxd wb =
+        lsGrid->transform().indexToWorld(lsGrid->evalActiveVoxelBoundingBox());
     row.rays = long(w) * h;
     row.usPerRay = trace / double(row.rays) * 1e6;
     const auto& truth = c.truth[c.analytic ? 0 : 1];
@@ -382,24 +404,31 @@ runPeer(const Case& c, const fs::path& work, std::string* isoNote, double* isoSe
     for (int j = 0; j < h; ++j)
         for (int i = 0; i < w; ++i) {
             const std::size_t k = std::size_t(j) * w + i;
-            const Vec3d n(2.0 * nrgb[3 * k] - 1.0, 2.0 * nrgb[3 * k + 1] - 1.0, 2.0 * nrgb[3 * k + 2] - 1.0);
+            const Vec3d n(2.0 * nrgb[3 * k] - 1.0, 2.0 * nrgb[3 * k + 1] - 1.0,
+                          2.0 * nrgb[3 * k + 2] - 1.0);
             const bool hit = std::abs(n.length() - 1.0) < 0.05;
             const PixelTruth& pt = truth[k];
             if (!hit) {
-                if (pt.hit && !pt.inside) ++row.missed;
+                if (pt.hit && !pt.inside)
+                    ++row.missed;
                 continue;
             }
-            const Vec3d p = wb.min() + Vec3d(prgb[3 * k], prgb[3 * k + 1], prgb[3 * k + 2]) * wb.extents();
+            const Vec3d p =
+                wb.min() + Vec3d(prgb[3 * k], prgb[3 * k + 1], prgb[3 * k + 2]) * wb.extents();
             const render::Ray ray = cam.pixelRay(i, j);
             const double t = (p - ray.eye()).dot(ray.dir());
             offRay.add((p - ray(t)).length() / c.unit);
             // Hits on the box's faces (the rebuilt level set closes a cut-open volume) and
             // within the apron of them are counted apart, as for our own rows.
-            if (pt.inside || nearFace(c, p)) { ++row.faceHits; continue; }
+            if (pt.inside || nearFace(c, p)) {
+                ++row.faceHits;
+                continue;
+            }
             score(c, pt, ray, p, n.unitSafe(), row);
         }
     if (offRay.count() && offRay.p95() > 0.05) {
-        row.note = "decoded hits lie " + fmt(offRay.p95()) + " vox off their pixel rays (camera mismatch)";
+        row.note =
+            "decoded hits lie " + fmt(offRay.p95()) + " vox off their pixel rays (camera mismatch)";
     }
     return row;
 }
@@ -407,12 +436,11 @@ runPeer(const Case& c, const fs::path& work, std::string* isoNote, double* isoSe
 // ---------------------------------------------------------------------------------------------
 // Output.
 
-void
-markPareto(std::vector<Row>& rows)
-{
+void markPareto(std::vector<Row>& rows) {
     std::map<std::string, std::vector<Row*>> byScene;
     for (Row& r : rows)
-        if (r.kind == "run") byScene[r.scene].push_back(&r);
+        if (r.kind == "run")
+            byScene[r.scene].push_back(&r);
     for (auto& [name, v] : byScene) {
         std::sort(v.begin(), v.end(), [](const Row* a, const Row* b) {
             return a->usPerRay < b->usPerRay ||
@@ -420,51 +448,51 @@ markPareto(std::vector<Row>& rows)
         });
         double best = 1e300;
         for (Row* r : v) {
-            if (r->dist.count() && r->dist.mean() < best) { r->pareto = true; best = r->dist.mean(); }
+            if (r->dist.count() && r->dist.mean() < best) {
+                r->pareto = true;
+                best = r->dist.mean();
+            }
         }
     }
 }
 
-std::string
-csvLine(const Row& r)
-{
+std::string csvLine(const Row& r) {
     std::ostringstream os;
     os << std::setprecision(6) << r.scene << "," << r.kind << "," << r.march << "," << r.step << ","
        << r.refine << "," << r.filter << "," << r.gradient << "," << r.usPerRay << "," << r.mrays()
-       << "," << r.samplesPerRay << "," << r.dist.mean() << "," << r.dist.p95() << "," << r.dist.max()
-       << "," << r.normal.mean() << "," << r.normal.p95() << "," << r.normal.max() << "," << r.hits
-       << "," << r.missed << "," << r.falseHits << "," << r.faceHits << "," << int(r.pareto) << ","
-       << int(r.isDefault) << ",\"" << r.note << "\"";
+       << "," << r.samplesPerRay << "," << r.dist.mean() << "," << r.dist.p95() << ","
+       << r.dist.max() << "," << r.normal.mean() << "," << r.normal.p95() << "," << r.normal.max()
+       << "," << r.hits << "," << r.missed << "," << r.falseHits << "," << r.faceHits << ","
+       << int(r.pareto) << "," << int(r.isDefault) << ",\"" << r.note << "\"";
     return os.str();
 }
 
-std::string
-tableHeader()
-{
-    return "| march | step | refine | filter | normal op | us/ray | Mrays/s | samples/ray | dist mean | "
+std::string tableHeader() {
+    return "| march | step | refine | filter | normal op | us/ray | Mrays/s | samples/ray | dist "
+           "mean | "
            "p95 | max | normal deg mean | p95 | max | missed | false | faces | |\n"
            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
 }
 
-std::string
-tableLine(const Row& r)
-{
+std::string tableLine(const Row& r) {
     std::ostringstream os;
-    os << "| " << r.march << " | " << (r.kind == "peer" ? "-" : r.step == 0 ? "256 steps" : fmt(r.step))
+    os << "| " << r.march << " | "
+       << (r.kind == "peer" ? "-"
+           : r.step == 0    ? "256 steps"
+                            : fmt(r.step))
        << " | " << r.refine << " | " << r.filter << " | " << r.gradient << " | " << fmt(r.usPerRay)
-       << " | " << fmt(r.mrays()) << " | " << (r.kind == "peer" ? "-" : fmt(r.samplesPerRay)) << " | "
-       << fmt(r.dist.mean()) << " | " << fmt(r.dist.p95()) << " | " << fmt(r.dist.max()) << " | "
-       << fmt(r.normal.mean()) << " | " << fmt(r.normal.p95()) << " | " << fmt(r.normal.max())
-       << " | " << r.missed << " | " << r.falseHits << " | " << r.faceHits << " | "
-       << (r.isDefault ? "**default** " : "") << (r.pareto ? "pareto " : "") << r.note << " |\n";
+       << " | " << fmt(r.mrays()) << " | " << (r.kind == "peer" ? "-" : fmt(r.samplesPerRay))
+       << " | " << fmt(r.dist.mean()) << " | " << fmt(r.dist.p95()) << " | " << fmt(r.dist.max())
+       << " | " << fmt(r.normal.mean()) << " | " << fmt(r.normal.p95()) << " | "
+       << fmt(r.normal.max()) << " | " << r.missed << " | " << r.falseHits << " | " << r.faceHits
+       << " | " << (r.isDefault ? "**default** " : "") << (r.pareto ? "pareto " : "") << r.note
+       << " |\n";
     return os.str();
 }
 
 /// Replaces the "## Speed against error" section of @a path (up to the next "## " heading)
 /// with @a section, appending it when absent; other sections are left as they are.
-void
-writeSection(const fs::path& path, const std::string& section)
-{
+void writeSection(const fs::path& path, const std::string& section) {
     std::string text;
     if (fs::exists(path)) {
         std::ifstream in(path);
@@ -477,7 +505,8 @@ writeSection(const fs::path& path, const std::string& section)
     const std::string head = "## Speed against error";
     const auto start = text.find("\n" + head);
     if (start == std::string::npos) {
-        if (!text.empty() && text.back() != '\n') text += "\n";
+        if (!text.empty() && text.back() != '\n')
+            text += "\n";
         text += "\n" + section;
     } else {
         auto end = text.find("\n## ", start + 1);
@@ -489,13 +518,14 @@ writeSection(const fs::path& path, const std::string& section)
     fs::rename(tmp, path);
 }
 
-std::string
-machine()
-{
+std::string machine() {
     std::ifstream cpu("/proc/cpuinfo");
     std::string line, model = "unknown CPU";
     while (std::getline(cpu, line)) {
-        if (line.rfind("model name", 0) == 0) { model = line.substr(line.find(':') + 2); break; }
+        if (line.rfind("model name", 0) == 0) {
+            model = line.substr(line.find(':') + 2);
+            break;
+        }
     }
     std::ostringstream os;
     os << model << ", " << std::thread::hardware_concurrency() << " logical CPUs (shared); "
@@ -505,14 +535,13 @@ machine()
 
 } // namespace
 
-int
-runAccuracyBench(const AccuracyBenchOptions& o)
-{
+int runAccuracyBench(const AccuracyBenchOptions& o) {
     tbb::global_control oneThread(tbb::global_control::max_allowed_parallelism, 1);
     const fs::path work = o.workDir, out = o.outDir;
     fs::create_directories(work);
     fs::create_directories(out);
-    const bool havePeer = o.peer && runCommand("command -v vdb_tool && command -v vdb_render").rc == 0;
+    const bool havePeer =
+        o.peer && runCommand("command -v vdb_tool && command -v vdb_render").rc == 0;
     const double start = now();
 
     std::vector<AnalyticScene> analytic = analysis::standardScenes();
@@ -547,23 +576,30 @@ runAccuracyBench(const AccuracyBenchOptions& o)
     std::vector<Row> rows;
     std::ostringstream floorsMd, normalsMd, summaryMd, peerNotes;
     std::vector<std::string> csvExtra;
-    normalsMd << "| scene | operator | at true surface: mean deg | p95 | max | at default hits: mean deg "
-                 "| ns/normal | no normal |\n|---|---|---|---|---|---|---|---|\n";
-    floorsMd << "| scene | filter | floor dist mean (vox) | p95 | max | floor normal deg mean | p95 | "
-                "max | lost points |\n|---|---|---|---|---|---|---|---|---|\n";
-    summaryMd << "| scene | default dist mean (vox) | best floor dist mean | default / best floor | "
-                 "peer dist mean | default normal deg | best floor normal deg | peer normal deg | "
-                 "default Mrays/s (render) | peer Mrays/s | peer iso2ls s | goals |\n"
-                 "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    normalsMd
+        << "| scene | operator | at true surface: mean deg | p95 | max | at default hits: mean deg "
+           "| ns/normal | no normal |\n|---|---|---|---|---|---|---|---|\n";
+    floorsMd
+        << "| scene | filter | floor dist mean (vox) | p95 | max | floor normal deg mean | p95 | "
+           "max | lost points |\n|---|---|---|---|---|---|---|---|---|\n";
+    summaryMd
+        << "| scene | default dist mean (vox) | best floor dist mean | default / best floor | "
+           "peer dist mean | default normal deg | best floor normal deg | peer normal deg | "
+           "default Mrays/s (render) | peer Mrays/s | peer iso2ls s | goals |\n"
+           "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     std::map<std::string, std::string> fullTables;
 
     for (Case& c : cases) {
         std::cerr << "accuracy: " << c.name << " ..." << std::endl;
-        c.camera = std::make_unique<render::Camera>(viewFor(c.name, o.size), c.volume->worldBounds());
+        c.camera =
+            std::make_unique<render::Camera>(viewFor(c.name, o.size), c.volume->worldBounds());
         c.volume->bsplineCoefficients();
         c.volume->gradientGrid();
-        if (c.analytic) c.truth[0] = analyticTruth(c);
-        else for (FilterKind f : kFilters) c.truth[filterIndex(f)] = referenceTruth(c, f);
+        if (c.analytic)
+            c.truth[0] = analyticTruth(c);
+        else
+            for (FilterKind f : kFilters)
+                c.truth[filterIndex(f)] = referenceTruth(c, f);
 
         // Floors (analytic scenes only).
         std::array<std::optional<analysis::FloorResult>, 3> floors;
@@ -592,8 +628,8 @@ runAccuracyBench(const AccuracyBenchOptions& o)
         // The intersection factorial.
         std::vector<Row> sceneRows;
         for (auto m : {render::March::Fixed, render::March::Hdda, render::March::HddaRange}) {
-            const std::vector<double> steps = m == render::March::Fixed ? std::vector<double>{0.5}
-                                                                         : o.steps;
+            const std::vector<double> steps =
+                m == render::March::Fixed ? std::vector<double>{0.5} : o.steps;
             for (double step : steps)
                 for (auto r : {render::Refine::None, render::Refine::Bisect, render::Refine::Secant,
                                render::Refine::Exact})
@@ -612,7 +648,9 @@ runAccuracyBench(const AccuracyBenchOptions& o)
                     }
         }
         const Row* def = nullptr;
-        for (const Row& r : sceneRows) if (r.isDefault) def = &r;
+        for (const Row& r : sceneRows)
+            if (r.isDefault)
+                def = &r;
 
         // Full default render (intersection + normals + shading + tile loop), one thread.
         render::RenderSettings rs;
@@ -636,15 +674,20 @@ runAccuracyBench(const AccuracyBenchOptions& o)
                 for (int j = 0; j < c.camera->height(); ++j)
                     for (int i = 0; i < c.camera->width(); ++i)
                         if (auto hit = isect.intersect(c.camera->pixelRay(i, j)))
-                            if (!hit->enteredInside) hitPts.push_back(hit->world);
+                            if (!hit->enteredInside)
+                                hitPts.push_back(hit->world);
             }
             for (const auto& op : analysis::standardNormalOperators()) {
-                const auto atSurface = analysis::scoreNormals(op, *c.volume, c.analytic->truth, pts);
-                const auto atHits = analysis::scoreNormals(op, *c.volume, c.analytic->truth, hitPts);
-                normalsMd << "| " << c.name << " | " << op.name << " | " << fmt(atSurface.degrees.mean())
-                          << " | " << fmt(atSurface.degrees.p95()) << " | " << fmt(atSurface.degrees.max())
-                          << " | " << fmt(atHits.degrees.mean()) << " | "
-                          << fmt(atSurface.secondsPerNormal * 1e9) << " | " << atSurface.none << " |\n";
+                const auto atSurface =
+                    analysis::scoreNormals(op, *c.volume, c.analytic->truth, pts);
+                const auto atHits =
+                    analysis::scoreNormals(op, *c.volume, c.analytic->truth, hitPts);
+                normalsMd << "| " << c.name << " | " << op.name << " | "
+                          << fmt(atSurface.degrees.mean()) << " | " << fmt(atSurface.degrees.p95())
+                          << " | " << fmt(atSurface.degrees.max()) << " | "
+                          << fmt(atHits.degrees.mean()) << " | "
+                          << fmt(atSurface.secondsPerNormal * 1e9) << " | " << atSurface.none
+                          << " |\n";
                 Row nr;
                 nr.scene = c.name;
                 nr.kind = "normal";
@@ -663,17 +706,20 @@ runAccuracyBench(const AccuracyBenchOptions& o)
         double isoSeconds = 0;
         if (havePeer) {
             peer = runPeer(c, work, &isoNote, &isoSeconds);
-            if (!isoNote.empty()) peer->note = isoNote + (peer->note.empty() ? "" : "; " + peer->note);
+            if (!isoNote.empty())
+                peer->note = isoNote + (peer->note.empty() ? "" : "; " + peer->note);
             if (c.name == "marschner-lobb")
                 peer->note += std::string(peer->note.empty() ? "" : "; ") +
                               "terraced: the level-set rebuild quantises the open surface";
-            peerNotes << "- " << c.name << ": iso2ls " << fmt(isoSeconds) << " s; " << peer->note << "\n";
+            peerNotes << "- " << c.name << ": iso2ls " << fmt(isoSeconds) << " s; " << peer->note
+                      << "\n";
         }
 
         // Summary and goals.
         double bestFloorD = 0, bestFloorN = 0;
         if (c.analytic) {
-            bestFloorD = 1e300; bestFloorN = 1e300;
+            bestFloorD = 1e300;
+            bestFloorN = 1e300;
             for (const auto& f : floors) {
                 bestFloorD = std::min(bestFloorD, f->distance.mean());
                 bestFloorN = std::min(bestFloorN, f->normalDegrees.mean());
@@ -683,7 +729,8 @@ runAccuracyBench(const AccuracyBenchOptions& o)
         if (def) {
             if (c.analytic) {
                 const double ratio = def->dist.mean() / bestFloorD;
-                goals << (ratio <= 1.5 ? "floor x1.5: met" : "floor x1.5: MISSED (x" + fmt(ratio) + ")");
+                goals << (ratio <= 1.5 ? "floor x1.5: met"
+                                       : "floor x1.5: MISSED (x" + fmt(ratio) + ")");
             }
             if (peer && peer->dist.count()) {
                 const bool floorAllows = c.analytic && bestFloorD * 10 < peer->dist.mean();
@@ -691,7 +738,8 @@ runAccuracyBench(const AccuracyBenchOptions& o)
                                    def->normal.mean() <= 0.1 * peer->normal.mean();
                 const bool notWorse = def->dist.mean() <= peer->dist.mean() &&
                                       def->normal.mean() <= peer->normal.mean();
-                if (floorAllows) goals << "; 1/10 of peer: " << (tenth ? "met" : "MISSED");
+                if (floorAllows)
+                    goals << "; 1/10 of peer: " << (tenth ? "met" : "MISSED");
                 goals << "; not worse than peer: " << (notWorse ? "met" : "MISSED");
                 goals << "; faster: " << (renderMrays > peer->mrays() ? "met" : "MISSED");
             }
@@ -704,9 +752,12 @@ runAccuracyBench(const AccuracyBenchOptions& o)
                       << " | " << (peer ? fmt(peer->mrays()) : "-") << " | "
                       << (peer ? fmt(isoSeconds) : "-") << " | " << goals.str() << " |\n";
         }
-        if (peer) sceneRows.push_back(*peer);
-        for (Row& r : sceneRows) rows.push_back(std::move(r));
-        std::cerr << "accuracy: " << c.name << " done at " << fmt(now() - start) << " s" << std::endl;
+        if (peer)
+            sceneRows.push_back(*peer);
+        for (Row& r : sceneRows)
+            rows.push_back(std::move(r));
+        std::cerr << "accuracy: " << c.name << " done at " << fmt(now() - start) << " s"
+                  << std::endl;
     }
     markPareto(rows);
 
@@ -717,25 +768,31 @@ runAccuracyBench(const AccuracyBenchOptions& o)
                "dist_mean,dist_p95,dist_max,normal_mean,normal_p95,normal_max,hits,missed,"
                "false_hits,face_hits,pareto,default,note\n";
         std::vector<const Row*> sorted;
-        for (const Row& r : rows) sorted.push_back(&r);
+        for (const Row& r : rows)
+            sorted.push_back(&r);
         std::stable_sort(sorted.begin(), sorted.end(), [](const Row* a, const Row* b) {
             return a->scene < b->scene || (a->scene == b->scene && a->usPerRay < b->usPerRay);
         });
-        for (const Row* r : sorted) csv << csvLine(*r) << "\n";
-        for (const std::string& l : csvExtra) csv << l << "\n";
+        for (const Row* r : sorted)
+            csv << csvLine(*r) << "\n";
+        for (const std::string& l : csvExtra)
+            csv << l << "\n";
     }
     for (const Row& r : rows) {
         auto& t = fullTables[r.scene];
-        if (t.empty()) t = tableHeader();
+        if (t.empty())
+            t = tableHeader();
         t += tableLine(r);
     }
 
     // Plot.
     std::string plotNote;
     if (!o.plotScript.empty() && runCommand("command -v gnuplot").rc == 0) {
-        const auto r = runCommand("gnuplot -e \"csv='" + (out / "accuracy.csv").string() + "'; png='" +
-                                  (out / "accuracy.png").string() + "'\" " + o.plotScript);
-        if (r.rc != 0) std::cerr << "accuracy: gnuplot failed:\n" << r.output;
+        const auto r =
+            runCommand("gnuplot -e \"csv='" + (out / "accuracy.csv").string() + "'; png='" +
+                       (out / "accuracy.png").string() + "'\" " + o.plotScript);
+        if (r.rc != 0)
+            std::cerr << "accuracy: gnuplot failed:\n" << r.output;
     } else {
         plotNote = "(gnuplot not found: no plot written)\n";
     }
@@ -757,7 +814,8 @@ runAccuracyBench(const AccuracyBenchOptions& o)
        << " orthographic rays per scene. Time per ray is the intersection alone "
        << "(`IsoIntersector::intersect` over every pixel ray, misses included, best of "
        << o.repeats << "); \"render Mrays/s\" is the full default `renderImage` in normals mode "
-       << "(intersection, normal, shading, tile loop; best of the passes), comparable to `vdb_render -cpus 1`'s "
+       << "(intersection, normal, shading, tile loop; best of the passes), comparable to "
+          "`vdb_render -cpus 1`'s "
        << "ray-tracing time (position shader; both count every pixel). Hit distance is "
        << "|f(P) - iso| / |grad f(P)| with the TRUE field, in voxels of the smallest edge; normal "
        << "error is the angle to the true normal at the hit, with the renderer's default operator "
@@ -771,15 +829,21 @@ runAccuracyBench(const AccuracyBenchOptions& o)
        << "distance = depth difference times |cos| to the reference normal, normals against the "
        << "Catmull-Rom analytic gradient at the reference hit; so its figures are intersection "
        << "error only, and its peer row is scored against the Catmull-Rom reference.\n\n"
-       << notes << "### Default against floor and peer\n\n" << summaryMd.str() << "\n"
+       << notes << "### Default against floor and peer\n\n"
+       << summaryMd.str() << "\n"
        << "### Reconstruction floors\n\nPoints on the true surface followed along the true normal "
-       << "to the filter's exact iso-surface (no ray marching).\n\n" << floorsMd.str() << "\n"
+       << "to the filter's exact iso-surface (no ray marching).\n\n"
+       << floorsMd.str() << "\n"
        << "### Normals study\n\nEach operator at " << o.floorPoints << " random points on the true "
        << "surface (pure operator error) and at the default's hits (what the picture shows); cost "
-       << "per normal on one thread.\n\n" << normalsMd.str() << "\n"
-       << "### The peer (vdb_tool -iso2ls, vdb_render)\n\n" << peerNotes.str() << "\n"
-       << "### Plot\n\n" << plotNote
-       << "![speed against error](accuracy.png)\n\nEach panel: every setting (x: us per ray, y: mean "
+       << "per normal on one thread.\n\n"
+       << normalsMd.str() << "\n"
+       << "### The peer (vdb_tool -iso2ls, vdb_render)\n\n"
+       << peerNotes.str() << "\n"
+       << "### Plot\n\n"
+       << plotNote
+       << "![speed against error](accuracy.png)\n\nEach panel: every setting (x: us per ray, y: "
+          "mean "
        << "hit distance, log-log), the Pareto front as a line, the default and the peer marked.\n\n"
        << "### Full tables\n\n";
     for (const auto& [name, table] : fullTables)

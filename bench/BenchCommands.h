@@ -9,9 +9,9 @@
 namespace scanvdb::bench {
 
 struct ConvertBenchOptions {
-    std::string mosaic;       ///< the 256x256x100 phantom mosaic PNG
-    std::string workDir;      ///< where generated inputs are cached
-    int stackSize = 1024;     ///< edge of the generated stack (0: skip it)
+    std::string mosaic;   ///< the 256x256x100 phantom mosaic PNG
+    std::string workDir;  ///< where generated inputs are cached
+    int stackSize = 1024; ///< edge of the generated stack (0: skip it)
     int repeats = 5;
     int stackRepeats = 1;
 };
@@ -20,14 +20,14 @@ int runConvertBench(const ConvertBenchOptions& options);
 
 /// Options of `scanvdb_bench accuracy` (see AccuracyBench.cpp and docs/BENCHMARKS.md).
 struct AccuracyBenchOptions {
-    std::string outDir = "docs";                 ///< BENCHMARKS.md, accuracy.csv, accuracy.png
+    std::string outDir = "docs";                   ///< BENCHMARKS.md, accuracy.csv, accuracy.png
     std::string workDir = "/tmp/scanvdb-accuracy"; ///< the peer's VDB and EXR files
     std::string head = "/usr/share/doc/libvolpack1-dev/examples/brainsmall.den";
     std::string plotScript = "bench/accuracy_plot.gp";
     std::string notesFile = "bench/AccuracyNotes.md"; ///< conclusions placed atop the section
-    int size = 128;                              ///< image edge: size^2 rays per scene
-    int repeats = 2;                             ///< timed passes per setting (best kept)
-    int floorPoints = 2000;                      ///< true surface points per scene
+    int size = 128;                                   ///< image edge: size^2 rays per scene
+    int repeats = 2;                                  ///< timed passes per setting (best kept)
+    int floorPoints = 2000;                           ///< true surface points per scene
     std::vector<double> steps{1.0, 0.5, 0.25};
     bool peer = true;
 };

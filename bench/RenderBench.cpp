@@ -12,10 +12,10 @@
 #include "BenchCommands.h"
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/output/ImageWriter.h>
 #include <scanvdb/io/SourceFactory.h>
-#include <scanvdb/store/VdbFile.h>
+#include <scanvdb/output/ImageWriter.h>
 #include <scanvdb/render/Renderer.h>
+#include <scanvdb/store/VdbFile.h>
 #include <scanvdb/volume/GridBuilder.h>
 
 #include <tbb/global_control.h>
@@ -41,22 +41,19 @@ namespace {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-double seconds(Clock::time_point start)
-{
+double seconds(Clock::time_point start) {
     return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
 /// User plus system CPU seconds of this process so far (all threads).
-double cpuSeconds()
-{
+double cpuSeconds() {
     rusage u{};
     getrusage(RUSAGE_SELF, &u);
     return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
            1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-double median(std::vector<double> v)
-{
+double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v.empty() ? 0.0 : v[v.size() / 2];
 }
@@ -67,28 +64,27 @@ struct CommandResult {
     double wallSeconds = 0.0;
 };
 
-CommandResult runCommand(const std::string& command)
-{
+CommandResult runCommand(const std::string& command) {
     CommandResult r;
     const auto start = Clock::now();
     FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-    if (!pipe) return r;
+    if (!pipe)
+        return r;
     std::array<char, 4096> buf;
-    while (size_t n = fread(buf.data(), 1, buf.size(), pipe)) r.output.append(buf.data(), n);
+    while (size_t n = fread(buf.data(), 1, buf.size(), pipe))
+        r.output.append(buf.data(), n);
     r.rc = pclose(pipe);
     r.wallSeconds = seconds(start);
     return r;
 }
 
-std::string vec(const openvdb::Vec3d& v)
-{
+std::string vec(const openvdb::Vec3d& v) {
     std::ostringstream os;
     os << std::setprecision(17) << v.x() << "," << v.y() << "," << v.z();
     return os.str();
 }
 
-std::string fmt(double v, int precision = 3)
-{
+std::string fmt(double v, int precision = 3) {
     std::ostringstream os;
     os << std::fixed << std::setprecision(precision) << v;
     return os.str();
@@ -103,8 +99,7 @@ struct Run {
 };
 
 Run renderRepeated(const render::VolumeScene& scene, const render::Camera& camera,
-                   const render::RenderSettings& settings, int threads, int repeats)
-{
+                   const render::RenderSettings& settings, int threads, int repeats) {
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                                     std::size_t(threads));
     std::vector<double> wall, cpu;
@@ -122,29 +117,30 @@ Run renderRepeated(const render::VolumeScene& scene, const render::Camera& camer
     return run;
 }
 
-bool sameFilm(const render::Film& a, const render::Film& b)
-{
-    if (a.width() != b.width() || a.height() != b.height()) return false;
+bool sameFilm(const render::Film& a, const render::Film& b) {
+    if (a.width() != b.width() || a.height() != b.height())
+        return false;
     for (int y = 0; y < a.height(); ++y)
         for (int x = 0; x < a.width(); ++x)
             for (int c = 0; c < 4; ++c)
-                if (a.rgba(x, y)[c] != b.rgba(x, y)[c]) return false;
+                if (a.rgba(x, y)[c] != b.rgba(x, y)[c])
+                    return false;
     return true;
 }
 
 /// vdb_render's -v trace time: the "completed in" line after "ray-tracing".
-double peerTraceSeconds(const std::string& output)
-{
+double peerTraceSeconds(const std::string& output) {
     const auto pos = output.find("ray-tracing");
-    if (pos == std::string::npos) return -1.0;
+    if (pos == std::string::npos)
+        return -1.0;
     std::smatch m;
     const std::string rest = output.substr(pos);
-    if (!std::regex_search(rest, m, std::regex("completed in ([0-9.eE+-]+) sec"))) return -1.0;
+    if (!std::regex_search(rest, m, std::regex("completed in ([0-9.eE+-]+) sec")))
+        return -1.0;
     return std::stod(m[1].str());
 }
 
-openvdb::FloatGrid::Ptr loadHead(const RenderBenchOptions& o, fs::path& vdbPath)
-{
+openvdb::FloatGrid::Ptr loadHead(const RenderBenchOptions& o, fs::path& vdbPath) {
     if (!o.vdb.empty()) {
         vdbPath = o.vdb;
         return store::findFloatGrid(store::readVdb(vdbPath), "", vdbPath);
@@ -166,8 +162,7 @@ openvdb::FloatGrid::Ptr loadHead(const RenderBenchOptions& o, fs::path& vdbPath)
 
 } // namespace
 
-int runRenderBench(const RenderBenchOptions& o)
-{
+int runRenderBench(const RenderBenchOptions& o) {
     fs::create_directories(o.workDir);
     fs::path vdbPath;
     openvdb::FloatGrid::Ptr grid = loadHead(o, vdbPath);
@@ -207,13 +202,14 @@ int runRenderBench(const RenderBenchOptions& o)
         const double mrays = rays / r.traceSeconds * 1e-6;
         std::cout << "| scanvdb | " << threads << " | " << r.stats.rays << " | " << r.stats.hits
                   << " | " << fmt(r.traceSeconds, 4) << " | " << fmt(mrays, 2) << " | "
-                  << fmt(mrays / threads, 2) << " | " << fmt(rays / r.cpuSeconds * 1e-6, 2)
-                  << " | " << fmt(perRay, 1) << " | "
+                  << fmt(mrays / threads, 2) << " | " << fmt(rays / r.cpuSeconds * 1e-6, 2) << " | "
+                  << fmt(perRay, 1) << " | "
                   << fmt(r.cpuSeconds / std::max<double>(1.0, double(r.stats.samples)) * 1e9, 1)
                   << " |\n";
     }
     bool identical = true;
-    for (const Run& r : runs) identical = identical && sameFilm(r.film, runs.front().film);
+    for (const Run& r : runs)
+        identical = identical && sameFilm(r.film, runs.front().film);
     output::writeImage(fs::path(o.workDir) / "scanvdb.png", runs.front().film, true, nullptr);
 
     // The peer: a level set per iso-value, then its renderer on the same camera.
@@ -231,13 +227,12 @@ int runRenderBench(const RenderBenchOptions& o)
         } else {
             iso2lsSeconds = ri.wallSeconds;
             std::ostringstream cmd;
-            cmd << "vdb_render " << ls.string() << " " << (fs::path(o.workDir) / "peer.png").string()
-                << " -res " << o.width << "x" << o.height << " -camera ortho -translate "
-                << vec(camera.eye()) << " -lookat " << vec(camera.eye() + camera.forward())
-                << " -up " << vec(camera.up()) << " -frame " << std::setprecision(17)
-                << camera.frameWidth() << " -shader diffuse -v -cpus ";
-            std::cout << "\nPeer commands:\n\n    " << iso.str() << "\n    " << cmd.str()
-                      << "N\n";
+            cmd << "vdb_render " << ls.string() << " "
+                << (fs::path(o.workDir) / "peer.png").string() << " -res " << o.width << "x"
+                << o.height << " -camera ortho -translate " << vec(camera.eye()) << " -lookat "
+                << vec(camera.eye() + camera.forward()) << " -up " << vec(camera.up()) << " -frame "
+                << std::setprecision(17) << camera.frameWidth() << " -shader diffuse -v -cpus ";
+            std::cout << "\nPeer commands:\n\n    " << iso.str() << "\n    " << cmd.str() << "N\n";
             for (int threads : o.threads) {
                 std::vector<double> times;
                 for (int i = 0; i < std::max(1, o.repeats); ++i) {
@@ -249,7 +244,8 @@ int runRenderBench(const RenderBenchOptions& o)
                     }
                     times.push_back(t);
                 }
-                if (!times.empty()) peer.emplace_back(threads, median(times));
+                if (!times.empty())
+                    peer.emplace_back(threads, median(times));
             }
         }
     }
@@ -260,10 +256,11 @@ int runRenderBench(const RenderBenchOptions& o)
     for (const auto& [threads, t] : peer) {
         const Run* ours = nullptr;
         for (size_t i = 0; i < o.threads.size(); ++i)
-            if (o.threads[i] == threads) ours = &runs[i];
+            if (o.threads[i] == threads)
+                ours = &runs[i];
         const double mrays = rays / t * 1e-6;
-        std::cout << "| vdb_render (level set, diffuse) | " << threads << " | "
-                  << std::size_t(rays) << " | " << fmt(t, 4) << " | " << fmt(mrays, 2) << " | "
+        std::cout << "| vdb_render (level set, diffuse) | " << threads << " | " << std::size_t(rays)
+                  << " | " << fmt(t, 4) << " | " << fmt(mrays, 2) << " | "
                   << fmt(mrays / threads, 2) << " | "
                   << (ours ? fmt(t / ours->traceSeconds, 1) + "x" : std::string("-")) << " |\n";
     }
@@ -271,7 +268,8 @@ int runRenderBench(const RenderBenchOptions& o)
         std::cout << "\nPeer per iso-value: vdb_tool -iso2ls (read, rebuild, write) "
                   << fmt(iso2lsSeconds, 3) << " s wall.\n";
     }
-    if (!peerNote.empty()) std::cout << "\nPeer: " << peerNote << "\n";
+    if (!peerNote.empty())
+        std::cout << "\nPeer: " << peerNote << "\n";
 
     // Changing the iso-value or the camera rebuilds nothing: only the trace runs again.
     render::RenderSettings newIso = settings;
@@ -287,8 +285,7 @@ int runRenderBench(const RenderBenchOptions& o)
               << "| VolumeScene build (once per grid) | " << fmt(buildSeconds, 4) << " |\n"
               << "| re-render, iso " << newIso.iso.iso << " | " << fmt(isoRun.traceSeconds, 4)
               << " |\n"
-              << "| re-render, azimuth 30 elevation 15 | " << fmt(camRun.traceSeconds, 4)
-              << " |\n";
+              << "| re-render, azimuth 30 elevation 15 | " << fmt(camRun.traceSeconds, 4) << " |\n";
     std::cout << "\nPictures for 1 and 2 threads identical: " << (identical ? "yes" : "NO")
               << "; images in " << o.workDir << " (scanvdb.png, peer.png).\n";
     return identical ? 0 : 1;

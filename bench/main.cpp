@@ -11,12 +11,12 @@
 #include <exception>
 #include <iostream>
 
-int main(int argc, char** argv)
-{
+int main(int argc, char** argv) {
     CLI::App app{"scanvdb benchmarks: each prints a Markdown table on stdout"};
     app.require_subcommand(1);
     scanvdb::bench::ConvertBenchOptions conv;
-    auto* c = app.add_subcommand("convert", "Conversion time and peak memory against the dense baseline");
+    auto* c =
+        app.add_subcommand("convert", "Conversion time and peak memory against the dense baseline");
     c->add_option("--mosaic", conv.mosaic, "Report-size mosaic PNG")->required();
     c->add_option("--work", conv.workDir, "Directory for generated inputs")->required();
     c->add_option("--stack", conv.stackSize, "Edge of the generated slice stack (0 skips it)");
@@ -50,9 +50,12 @@ int main(int argc, char** argv)
     try {
         app.parse(argc, argv);
         openvdb::initialize();
-        if (*c) return scanvdb::bench::runConvertBench(conv);
-        if (*a) return scanvdb::bench::runAccuracyBench(acc);
-        if (*r) return scanvdb::bench::runRenderBench(ren);
+        if (*c)
+            return scanvdb::bench::runConvertBench(conv);
+        if (*a)
+            return scanvdb::bench::runAccuracyBench(acc);
+        if (*r)
+            return scanvdb::bench::runRenderBench(ren);
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
     } catch (const std::exception& e) {

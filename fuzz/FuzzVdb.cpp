@@ -5,9 +5,9 @@
 #include "FuzzSupport.h"
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/volume/NonFinite.h>
 #include <scanvdb/store/VdbCheck.h>
 #include <scanvdb/store/VdbFile.h>
+#include <scanvdb/volume/NonFinite.h>
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
     openvdb::initialize();

@@ -1,6 +1,7 @@
 /// @file make_samples.cpp
 /// @brief Makes the shipped samples: the MRI head as a report-style mosaic, and a synthetic
-/// CT-like phantom mosaic of 100 slices of 256x256 (docs/ORIGINS.md) whose geometry is known exactly.
+/// CT-like phantom mosaic of 100 slices of 256x256 (docs/ORIGINS.md) whose geometry is known
+/// exactly.
 ///
 ///   make_samples mri-mosaic brainsmall.den OUT.png   (10x9 tiles of 128x128, 84 slices)
 ///   make_samples phantom OUT.png                     (10x10 tiles of 256x256, 16-bit)
@@ -10,8 +11,8 @@
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/OutputSet.h>
-#include <scanvdb/output/ImageProxy.h>
 #include <scanvdb/io/RawReader.h>
+#include <scanvdb/output/ImageProxy.h>
 
 #include <CLI/CLI.hpp>
 #include <OpenImageIO/imageio.h>
@@ -25,8 +26,7 @@ namespace {
 
 template <typename T>
 void writeMosaic(const std::string& path, const std::vector<T>& volume, int nx, int ny, int nz,
-                 int cols, OIIO::TypeDesc type)
-{
+                 int cols, OIIO::TypeDesc type) {
     const int rows = (nz + cols - 1) / cols;
     const int w = cols * nx, h = rows * ny;
     std::vector<T> image(std::size_t(w) * h, T(0));
@@ -53,8 +53,7 @@ void writeMosaic(const std::string& path, const std::vector<T>& volume, int nx, 
               << nz << " slices\n";
 }
 
-void mriMosaic(const std::string& den, const std::string& out)
-{
+void mriMosaic(const std::string& den, const std::string& out) {
     const scanvdb::io::RawLayout layout = scanvdb::io::readDenHeader(den);
     scanvdb::io::RawReader reader(den, layout, "den");
     const auto& info = reader.info();
@@ -67,8 +66,7 @@ void mriMosaic(const std::string& den, const std::string& out)
 /// Smoothed inside indicator of an ellipsoid: 1 deep inside, 0 outside, 0.5 on the surface,
 /// ramping over about one voxel (partial volume, as a scanner sees it).
 double ellipsoid(double x, double y, double z, double cx, double cy, double cz, double ax,
-                 double ay, double az)
-{
+                 double ay, double az) {
     const double r = std::sqrt(std::pow((x - cx) / ax, 2) + std::pow((y - cy) / ay, 2) +
                                std::pow((z - cz) / az, 2));
     const double meanAxis = (ax + ay + az) / 3.0;
@@ -76,8 +74,7 @@ double ellipsoid(double x, double y, double z, double cx, double cy, double cz, 
     return 0.5 + 0.5 * std::tanh(2.0 * d);
 }
 
-void phantom(const std::string& out)
-{
+void phantom(const std::string& out) {
     // A CT-like head of 256x256x100 voxels: skin/soft tissue, a skull shell, brain, two eyes.
     // Values (of full scale): air 0, soft tissue 0.25, bone 0.8, brain 0.35, eyes 0.15.
     const int nx = 256, ny = 256, nz = 100;
@@ -101,8 +98,7 @@ void phantom(const std::string& out)
 
 } // namespace
 
-int main(int argc, char** argv)
-{
+int main(int argc, char** argv) {
     CLI::App app{"Makes scanvdb's sample mosaics"};
     app.require_subcommand(1);
     std::string den, out;
@@ -113,8 +109,10 @@ int main(int argc, char** argv)
     ph->add_option("output", out, "Output PNG")->required();
     try {
         app.parse(argc, argv);
-        if (*mri) mriMosaic(den, out);
-        if (*ph) phantom(out);
+        if (*mri)
+            mriMosaic(den, out);
+        if (*ph)
+            phantom(out);
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
     } catch (const std::exception& e) {

@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v clang-format >/dev/null || { echo "check_format: clang-format missing: run scripts/setup.sh" >&2; exit 1; }
-mapfile -t files < <(git ls-files '*.h' '*.cpp' '*.h.in' 2>/dev/null || find src tools tests bench samples fuzz -name '*.h' -o -name '*.cpp')
+mapfile -t files < <(git ls-files '*.h' '*.cpp')
 if [ "${1:-}" = "--fix" ]; then
   clang-format -i "${files[@]}"
   exit 0

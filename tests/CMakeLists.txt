@@ -22,6 +22,7 @@ endforeach()
 # The structure stays as docs/BUILDING.md draws it: includes follow the layers, and the
 # tree is formatted as .clang-format says.
 add_test(NAME structure.layers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layers.sh)
+add_test(NAME structure.format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
 
 # CLI behaviour, end to end through the real executable.
 file(GLOB SCANVDB_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)

@@ -7,25 +7,25 @@
 #include "ScanInput.h"
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/core/Version.h>
 #include <scanvdb/core/OutputSet.h>
+#include <scanvdb/core/Version.h>
+#include <scanvdb/io/DicomReader.h>
+#include <scanvdb/io/LabelTable.h>
+#include <scanvdb/io/SourceFactory.h>
+#include <scanvdb/io/StackReader.h>
 #include <scanvdb/output/MeshWriter.h>
 #include <scanvdb/store/NanoVdbWriter.h>
-#include <scanvdb/io/SourceFactory.h>
 #include <scanvdb/store/VdbFile.h>
-#include <scanvdb/io/DicomReader.h>
-#include <scanvdb/io/StackReader.h>
-#include <scanvdb/io/LabelTable.h>
 #include <scanvdb/volume/GridBuilder.h>
-#include <scanvdb/volume/LabelGrids.h>
 #include <scanvdb/volume/GridMetadata.h>
 #include <scanvdb/volume/IsoMesh.h>
+#include <scanvdb/volume/LabelGrids.h>
 #include <scanvdb/volume/LevelSetBuilder.h>
 #include <scanvdb/volume/NormalGrid.h>
 
 #include <cmath>
-#include <filesystem>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -51,8 +51,7 @@ struct ConvertOptions : ScanInputOptions {
     std::string labels; ///< lookup table of label names; empty: label_N
 };
 
-std::string mebibytes(std::size_t bytes)
-{
+std::string mebibytes(std::size_t bytes) {
     char buf[32];
     std::snprintf(buf, sizeof(buf), "%.2f MiB", double(bytes) / (1024.0 * 1024.0));
     return buf;
@@ -69,31 +68,36 @@ struct ConvertOutputs {
 /// Refuses, before any work, options that conflict and outputs that could not be written, and
 /// claims the outputs in @a set.
 ConvertOutputs checkPlan(const ConvertOptions& o, const volume::BuildOptions& build,
-                         core::OutputSet& set)
-{
+                         core::OutputSet& set) {
     store::requireCompression(o.compression);
     const std::optional<double> meshIso = o.meshIso ? o.meshIso : o.levelSetIso;
     if (!o.mesh.empty() && !meshIso)
         throw Error("--mesh", "needs an iso-value: give --mesh-iso or --levelset");
-    if (o.meshIso && o.mesh.empty()) throw Error("--mesh-iso", "only applies with --mesh");
-    if (!o.mesh.empty()) output::meshFormatFromPath(o.mesh);
-    if (o.levelSetIso) volume::checkIsoInBand(*o.levelSetIso, build, "levelSetIso");
-    if (meshIso && !o.mesh.empty()) volume::checkIsoInBand(*meshIso, build, "meshIso");
+    if (o.meshIso && o.mesh.empty())
+        throw Error("--mesh-iso", "only applies with --mesh");
+    if (!o.mesh.empty())
+        output::meshFormatFromPath(o.mesh);
+    if (o.levelSetIso)
+        volume::checkIsoInBand(*o.levelSetIso, build, "levelSetIso");
+    if (meshIso && !o.mesh.empty())
+        volume::checkIsoInBand(*meshIso, build, "meshIso");
     if (std::filesystem::path(o.output).extension() != ".vdb")
         throw Error(o.output, "the output must be a .vdb file");
     if (!o.nanovdb.empty() && std::filesystem::path(o.nanovdb).extension() != ".nvdb")
         throw Error(o.nanovdb, "a NanoVDB output must be a .nvdb file (--nanovdb)");
     ConvertOutputs out;
     out.vdb = &set.add(o.output);
-    if (!o.mesh.empty()) out.mesh = &set.add(o.mesh);
-    if (!o.nanovdb.empty()) out.nanovdb = &set.add(o.nanovdb);
+    if (!o.mesh.empty())
+        out.mesh = &set.add(o.mesh);
+    if (!o.nanovdb.empty())
+        out.nanovdb = &set.add(o.nanovdb);
     return out;
 }
 
 /// The level set 'surface' of --levelset, added to @a grids; returns its summary line.
 std::string addLevelSet(const ConvertOptions& o, const openvdb::FloatGrid& density,
-                        openvdb::GridPtrVec& grids, std::vector<openvdb::FloatGrid::ConstPtr>& nano)
-{
+                        openvdb::GridPtrVec& grids,
+                        std::vector<openvdb::FloatGrid::ConstPtr>& nano) {
     volume::LevelSetOptions ls;
     ls.iso = float(*o.levelSetIso);
     openvdb::FloatGrid::Ptr surface = volume::buildLevelSet(density, ls);
@@ -105,15 +109,14 @@ std::string addLevelSet(const ConvertOptions& o, const openvdb::FloatGrid& densi
     std::snprintf(buf, sizeof(buf),
                   "grid 'surface': level set of iso %g, %llu active voxels, voxel %g, half width "
                   "%g voxels\n",
-                  ls.iso, (unsigned long long)surface->activeVoxelCount(),
-                  surface->voxelSize()[0], ls.halfWidth);
+                  ls.iso, (unsigned long long)surface->activeVoxelCount(), surface->voxelSize()[0],
+                  ls.halfWidth);
     return buf;
 }
 
 /// The Vec3 grid 'normal' of --normals, added to @a grids; returns its summary line.
 std::string addNormals(const ConvertOptions& o, const openvdb::FloatGrid& density,
-                       openvdb::GridPtrVec& grids)
-{
+                       openvdb::GridPtrVec& grids) {
     openvdb::Vec3SGrid::Ptr normals = volume::buildNormalGrid(density);
     normals->setSaveFloatAsHalf(o.half);
     grids.push_back(normals);
@@ -125,16 +128,15 @@ std::string addNormals(const ConvertOptions& o, const openvdb::FloatGrid& densit
 
 /// The mesh of --mesh; returns its summary line.
 std::string writeMeshOutput(const ConvertOptions& o, const openvdb::FloatGrid& density,
-                            const std::string& sourcePath, core::PendingOutput& target)
-{
+                            const std::string& sourcePath, core::PendingOutput& target) {
     const double iso = o.meshIso ? *o.meshIso : *o.levelSetIso;
     const volume::IsoMesh mesh = volume::extractIsoMesh(density, float(iso), o.adaptivity);
     output::MeshWriteOptions mo;
     // OBJ is Y-up: a Z-up world goes in as (x, z, -y), a Y-up world (--up y) as it is.
-    mo.zUpToYUp = output::meshFormatFromPath(o.mesh) == output::MeshFormat::Obj &&
-                  o.up == volume::UpAxis::Z;
-    mo.comment = std::string("scanvdb ") + kVersion + " iso " + std::to_string(iso) + " of " +
-                 sourcePath;
+    mo.zUpToYUp =
+        output::meshFormatFromPath(o.mesh) == output::MeshFormat::Obj && o.up == volume::UpAxis::Z;
+    mo.comment =
+        std::string("scanvdb ") + kVersion + " iso " + std::to_string(iso) + " of " + sourcePath;
     output::writeMesh(target, mesh, mo);
     char buf[160];
     std::snprintf(buf, sizeof(buf), "mesh: %zu vertices, %zu faces at iso %g -> %s\n",
@@ -143,8 +145,7 @@ std::string writeMeshOutput(const ConvertOptions& o, const openvdb::FloatGrid& d
 }
 
 void printSummary(const ConvertOptions& o, const io::VolumeSource& source,
-                  const volume::BuildOptions& build, const volume::BuildReport& report)
-{
+                  const volume::BuildOptions& build, const volume::BuildReport& report) {
     const io::VolumeInfo& info = source.info();
     const double total = double(info.sliceVoxels()) * info.nz;
     std::printf("%s: %s %dx%dx%d %s (%s) -> %s\n", source.path().c_str(), info.format.c_str(),
@@ -164,8 +165,7 @@ void printSummary(const ConvertOptions& o, const io::VolumeSource& source,
 
 /// --labels: one fog grid per label of a segmentation instead of one density grid.
 void runLabels(const ConvertOptions& o, const io::SourceOptions& srcOpt, io::VolumeSource& source,
-               const volume::BuildOptions& build)
-{
+               const volume::BuildOptions& build) {
     if (o.levelSetIso || !o.mesh.empty() || o.normals || !o.nanovdb.empty() ||
         o.up != volume::UpAxis::Z)
         throw Error("--labels", "makes one grid per label; it excludes --levelset, --mesh, "
@@ -178,9 +178,10 @@ void runLabels(const ConvertOptions& o, const io::SourceOptions& srcOpt, io::Vol
     core::OutputSet outputs(o.force);
     core::PendingOutput& vdbOut = outputs.add(o.output);
     const std::vector<int> labels = volume::findLabels(source);
-    if (labels.empty()) throw Error(source.path(), "holds no label other than 0");
-    const auto grids = volume::buildLabelGrids([&srcOpt] { return io::openSource(srcOpt); },
-                                               labels, names, build);
+    if (labels.empty())
+        throw Error(source.path(), "holds no label other than 0");
+    const auto grids =
+        volume::buildLabelGrids([&srcOpt] { return io::openSource(srcOpt); }, labels, names, build);
     openvdb::GridPtrVec out;
     for (const auto& g : grids) {
         g.grid->setSaveFloatAsHalf(o.half);
@@ -203,8 +204,7 @@ void runLabels(const ConvertOptions& o, const io::SourceOptions& srcOpt, io::Vol
                     (unsigned long long)g.grid->activeVoxelCount());
 }
 
-void runConvert(const ConvertOptions& o)
-{
+void runConvert(const ConvertOptions& o) {
     const io::SourceOptions srcOpt = sourceOptions(o);
     auto source = io::openSource(srcOpt);
     if (o.inputs.size() > 1 && !srcOpt.raw && !srcOpt.isMosaic() &&
@@ -212,13 +212,15 @@ void runConvert(const ConvertOptions& o)
         std::cerr << "scanvdb: note: slice files are read in name order (natural: s2 before "
                      "s10), not in the order given\n";
     if (auto* dicom = dynamic_cast<io::DicomReader*>(source.get())) {
-        for (const std::string& note : dicom->notes()) std::printf("%s\n", note.c_str());
+        for (const std::string& note : dicom->notes())
+            std::printf("%s\n", note.c_str());
     } else if (!o.series.empty() || o.allowGaps) {
         throw Error(!o.series.empty() ? "--series" : "--allow-gaps",
                     "only applies to a DICOM series");
     }
     volume::BuildOptions build = buildOptions(o, source->info());
-    if (o.labelsGiven) return runLabels(o, srcOpt, *source, build);
+    if (o.labelsGiven)
+        return runLabels(o, srcOpt, *source, build);
     core::OutputSet outputs(o.force);
     const ConvertOutputs out = checkPlan(o, build, outputs);
 
@@ -233,13 +235,16 @@ void runConvert(const ConvertOptions& o)
     openvdb::GridPtrVec grids{grid};
     std::vector<openvdb::FloatGrid::ConstPtr> nanoGrids{grid};
     std::string extra;
-    if (o.levelSetIso) extra += addLevelSet(o, *grid, grids, nanoGrids);
-    if (o.normals) extra += addNormals(o, *grid, grids);
-    if (out.mesh) extra += writeMeshOutput(o, *grid, source->path(), *out.mesh);
+    if (o.levelSetIso)
+        extra += addLevelSet(o, *grid, grids, nanoGrids);
+    if (o.normals)
+        extra += addNormals(o, *grid, grids);
+    if (out.mesh)
+        extra += writeMeshOutput(o, *grid, source->path(), *out.mesh);
     if (out.nanovdb) {
         store::writeNanoVdb(*out.nanovdb, nanoGrids);
-        extra += "nanovdb: " + std::to_string(nanoGrids.size()) + " float grid(s) -> " +
-                 o.nanovdb + "\n";
+        extra += "nanovdb: " + std::to_string(nanoGrids.size()) + " float grid(s) -> " + o.nanovdb +
+                 "\n";
     }
 
     openvdb::MetaMap fileMeta;
@@ -253,8 +258,7 @@ void runConvert(const ConvertOptions& o)
 
 } // namespace
 
-void addConvertCommand(CLI::App& app)
-{
+void addConvertCommand(CLI::App& app) {
     auto opt = std::make_shared<ConvertOptions>();
     CLI::App* cmd = app.add_subcommand("convert", "Convert a scan (mosaic, slice stack, raw, .den) "
                                                   "to a sparse OpenVDB float grid");
@@ -269,23 +273,29 @@ void addConvertCommand(CLI::App& app)
                         "Segmentation: one fog grid (1 inside) per non-zero label, named from a "
                         "lookup table (ITK-SNAP, FreeSurfer or CSV value,name) when given")
             ->expected(0, 1);
-    addEnumOption(cmd, "--compression", opt->compression, store::kCompressionNames,
-                  "VDB compression (zip: refused, OpenVDB drops it for fog volumes and level sets)");
+    addEnumOption(
+        cmd, "--compression", opt->compression, store::kCompressionNames,
+        "VDB compression (zip: refused, OpenVDB drops it for fog volumes and level sets)");
     cmd->add_flag("--half", opt->half, "Save values as half float (half the file)");
     cmd->add_flag("-f,--force", opt->force, "Overwrite existing outputs");
-    auto* interchange = cmd->add_option_group("interchange", "Grids and files for Blender, Houdini "
-                                                             "and GPU renderers (docs/INTERCHANGE.md)");
-    interchange->add_option("--levelset", opt->levelSetIso,
-                            "Add the level set 'surface' (negative inside) of iso-value ISO")
+    auto* interchange =
+        cmd->add_option_group("interchange", "Grids and files for Blender, Houdini "
+                                             "and GPU renderers (docs/INTERCHANGE.md)");
+    interchange
+        ->add_option("--levelset", opt->levelSetIso,
+                     "Add the level set 'surface' (negative inside) of iso-value ISO")
         ->check(kFinite);
     interchange->add_option("--mesh", opt->mesh, "Write the iso-surface as a mesh (.obj or .ply)");
-    interchange->add_option("--mesh-iso", opt->meshIso, "Iso-value of --mesh (default: --levelset's)")
+    interchange
+        ->add_option("--mesh-iso", opt->meshIso, "Iso-value of --mesh (default: --levelset's)")
         ->check(kFinite);
-    interchange->add_option("--adaptivity", opt->adaptivity,
-                            "Mesh simplification: 0 keeps every voxel's quad, 1 merges most")
+    interchange
+        ->add_option("--adaptivity", opt->adaptivity,
+                     "Mesh simplification: 0 keeps every voxel's quad, 1 merges most")
         ->check(kFinite & CLI::Range(0.0, 1.0))
         ->capture_default_str();
-    interchange->add_option("--nanovdb", opt->nanovdb, "Also write the float grids as NanoVDB (.nvdb)");
+    interchange->add_option("--nanovdb", opt->nanovdb,
+                            "Also write the float grids as NanoVDB (.nvdb)");
     interchange->add_flag("--normals", opt->normals,
                           "Add the Vec3 grid 'normal': outward unit normals -grad/|grad| (world)");
     addEnumOption(interchange, "--up", opt->up, volume::kUpAxisNames,

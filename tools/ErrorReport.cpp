@@ -57,23 +57,24 @@ constexpr std::pair<const char*, const char*> kFlags[] = {
 
 } // namespace
 
-std::string flagForParameter(const std::string& parameter)
-{
+std::string flagForParameter(const std::string& parameter) {
     for (const auto& [name, flag] : kFlags)
-        if (parameter == name) return flag;
+        if (parameter == name)
+            return flag;
     return parameter;
 }
 
-std::string describeError(const std::exception& e)
-{
+std::string describeError(const std::exception& e) {
     if (const auto* p = dynamic_cast<const ParameterError*>(&e)) {
         const std::string flag = flagForParameter(p->parameter());
-        if (p->subject() == p->parameter()) return flag + ": " + p->problem();
+        if (p->subject() == p->parameter())
+            return flag + ": " + p->problem();
         return p->subject() + ": " + p->problem() + " (" + flag + ")";
     }
     if (const auto* x = dynamic_cast<const OutputExistsError*>(&e))
         return x->subject() + ": " + x->problem() + " (use --force to overwrite)";
-    if (dynamic_cast<const Error*>(&e)) return e.what();
+    if (dynamic_cast<const Error*>(&e))
+        return e.what();
     // Library and standard exceptions name no file and no option: say what happened in words
     // (a bare "std::bad_alloc" tells a user nothing).
     if (dynamic_cast<const std::bad_alloc*>(&e))

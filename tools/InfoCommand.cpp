@@ -26,20 +26,19 @@ struct InfoOptions {
 };
 
 /// Value range of scalar grids (active values and tiles), null for other types.
-template <typename GridT>
-bool scalarRange(const openvdb::GridBase& base, double& lo, double& hi)
-{
+template <typename GridT> bool scalarRange(const openvdb::GridBase& base, double& lo, double& hi) {
     const auto* grid = dynamic_cast<const GridT*>(&base);
-    if (!grid) return false;
-    if (grid->tree().activeVoxelCount() == 0) return false;
+    if (!grid)
+        return false;
+    if (grid->tree().activeVoxelCount() == 0)
+        return false;
     const auto mm = openvdb::tools::minMax(grid->tree());
     lo = double(mm.min());
     hi = double(mm.max());
     return true;
 }
 
-nlohmann::json describe(const openvdb::GridBase& g)
-{
+nlohmann::json describe(const openvdb::GridBase& g) {
     nlohmann::json j;
     j["name"] = g.getName();
     j["type"] = g.valueType();
@@ -73,7 +72,8 @@ nlohmann::json describe(const openvdb::GridBase& g)
     }
     nlohmann::json meta = nlohmann::json::object();
     for (auto it = g.beginMeta(); it != g.endMeta(); ++it) {
-        if (!it->second) continue;
+        if (!it->second)
+            continue;
         meta[it->first] = it->second->str();
     }
     j["metadata"] = meta;
@@ -81,8 +81,7 @@ nlohmann::json describe(const openvdb::GridBase& g)
 }
 
 /// A DICOM folder or file: its series, numbered as `convert --series N` counts them.
-void describeDicom(const InfoOptions& o)
-{
+void describeDicom(const InfoOptions& o) {
     const io::DicomSeriesList list = io::listDicomSeries(o.input);
     nlohmann::json out;
     out["path"] = o.input;
@@ -101,7 +100,8 @@ void describeDicom(const InfoOptions& o)
         return;
     }
     std::printf("%s: %zu DICOM series", o.input.c_str(), list.series.size());
-    if (list.ignoredFiles) std::printf(" (%d other file(s) ignored)", list.ignoredFiles);
+    if (list.ignoredFiles)
+        std::printf(" (%d other file(s) ignored)", list.ignoredFiles);
     std::printf("\n");
     for (std::size_t n = 0; n < list.series.size(); ++n) {
         const auto& s = list.series[n];
@@ -112,15 +112,16 @@ void describeDicom(const InfoOptions& o)
     }
 }
 
-void runInfo(const InfoOptions& o)
-{
-    if (std::filesystem::is_directory(o.input) || io::isDicomFile(o.input)) return describeDicom(o);
+void runInfo(const InfoOptions& o) {
+    if (std::filesystem::is_directory(o.input) || io::isDicomFile(o.input))
+        return describeDicom(o);
     const openvdb::GridPtrVec grids = store::readVdb(o.input);
     nlohmann::json out;
     out["file"] = o.input;
     out["grids"] = nlohmann::json::array();
     for (const auto& g : grids)
-        if (g) out["grids"].push_back(describe(*g));
+        if (g)
+            out["grids"].push_back(describe(*g));
     if (o.json) {
         std::cout << out.dump(2) << "\n";
         return;
@@ -129,7 +130,8 @@ void runInfo(const InfoOptions& o)
     for (const auto& g : out["grids"]) {
         std::cout << "grid '" << g["name"].get<std::string>() << "'\n";
         for (const auto& [key, value] : g.items()) {
-            if (key == "name" || key == "metadata") continue;
+            if (key == "name" || key == "metadata")
+                continue;
             std::cout << "  " << key << ": " << value.dump() << "\n";
         }
         for (const auto& [key, value] : g["metadata"].items())
@@ -139,8 +141,7 @@ void runInfo(const InfoOptions& o)
 
 } // namespace
 
-void addInfoCommand(CLI::App& app)
-{
+void addInfoCommand(CLI::App& app) {
     auto opt = std::make_shared<InfoOptions>();
     CLI::App* cmd = app.add_subcommand("info", "Describe the grids of a .vdb file, or the series "
                                                "of a DICOM folder");

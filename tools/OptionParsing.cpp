@@ -10,26 +10,26 @@ namespace scanvdb::cli {
 
 namespace {
 
-bool parseDouble(const std::string& s, double& out)
-{
-    if (s.empty()) return false;
+bool parseDouble(const std::string& s, double& out) {
+    if (s.empty())
+        return false;
     const char* first = s.data();
-    if (*first == '+') ++first;
+    if (*first == '+')
+        ++first;
     const auto [ptr, ec] = std::from_chars(first, s.data() + s.size(), out);
     return ec == std::errc() && ptr == s.data() + s.size() && std::isfinite(out);
 }
 
-bool parseInt(const std::string& s, int& out)
-{
-    if (s.empty()) return false;
+bool parseInt(const std::string& s, int& out) {
+    if (s.empty())
+        return false;
     const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
     return ec == std::errc() && ptr == s.data() + s.size();
 }
 
 } // namespace
 
-std::pair<int, int> parseSize(const std::string& text, const std::string& option)
-{
+std::pair<int, int> parseSize(const std::string& text, const std::string& option) {
     const std::size_t x = text.find_first_of("xX");
     int w = 0, h = 0;
     if (x == std::string::npos || !parseInt(text.substr(0, x), w) ||
@@ -38,16 +38,15 @@ std::pair<int, int> parseSize(const std::string& text, const std::string& option
     return {w, h};
 }
 
-double parseNumber(const std::string& text, const std::string& option)
-{
+double parseNumber(const std::string& text, const std::string& option) {
     double v = 0;
-    if (!parseDouble(text, v)) throw Error(option, "expected a finite number, got '" + text + "'");
+    if (!parseDouble(text, v))
+        throw Error(option, "expected a finite number, got '" + text + "'");
     return v;
 }
 
 template <std::size_t N>
-std::array<double, N> parseNumbers(const std::string& text, const std::string& option)
-{
+std::array<double, N> parseNumbers(const std::string& text, const std::string& option) {
     std::array<double, N> out{};
     std::size_t pos = 0;
     for (std::size_t i = 0; i < N; ++i) {
@@ -68,8 +67,7 @@ template std::array<double, 3> parseNumbers<3>(const std::string&, const std::st
 namespace {
 
 template <typename Parse>
-CLI::Validator strictValidator(Parse parse, const std::string& description)
-{
+CLI::Validator strictValidator(Parse parse, const std::string& description) {
     return CLI::Validator(
         [parse](std::string& text) -> std::string {
             try {

@@ -13,8 +13,8 @@
 #include <CLI/CLI.hpp>
 
 #include <array>
-#include <type_traits>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 namespace scanvdb::cli {
@@ -39,10 +39,10 @@ extern const CLI::Validator kSize;
 /// The value of @a table named @a name in any case (`--world lps` is LPS); throws the table's
 /// ParameterError, listing the names, for anything else.
 template <typename Enum, std::size_t N>
-Enum parseAnyCase(const core::NameTable<Enum, N>& table, const std::string& name)
-{
+Enum parseAnyCase(const core::NameTable<Enum, N>& table, const std::string& name) {
     for (const auto& [value, spelled] : table.entries())
-        if (CLI::detail::to_lower(name) == CLI::detail::to_lower(spelled)) return value;
+        if (CLI::detail::to_lower(name) == CLI::detail::to_lower(spelled))
+            return value;
     return table.parse(name);
 }
 
@@ -51,15 +51,15 @@ Enum parseAnyCase(const core::NameTable<Enum, N>& table, const std::string& name
 /// tells whether the option was given.
 template <typename Target, typename Enum, std::size_t N>
 CLI::Option* addEnumOption(CLI::App* app, const std::string& flag, Target& target,
-                           const core::NameTable<Enum, N>& table, const std::string& help)
-{
+                           const core::NameTable<Enum, N>& table, const std::string& help) {
     CLI::Option* option =
         app->add_option_function<std::string>(
                flag,
                [&target, &table](const std::string& name) { target = parseAnyCase(table, name); },
                help)
             ->check(CLI::IsMember(table.names(), CLI::ignore_case));
-    if constexpr (std::is_same_v<Target, Enum>) option->default_str(table.name(target));
+    if constexpr (std::is_same_v<Target, Enum>)
+        option->default_str(table.name(target));
     return option;
 }
 

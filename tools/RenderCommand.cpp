@@ -3,15 +3,15 @@
 
 #include "Commands.h"
 #include "OptionParsing.h"
-#include "Validators.h"
 #include "Progress.h"
+#include "Validators.h"
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/OutputSet.h>
 #include <scanvdb/output/ImageWriter.h>
-#include <scanvdb/store/VdbFile.h>
 #include <scanvdb/render/Renderer.h>
 #include <scanvdb/render/Window.h>
+#include <scanvdb/store/VdbFile.h>
 
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
@@ -54,43 +54,45 @@ struct RenderOptions {
     bool force = false;
 };
 
-render::Vec3d vec3(const std::string& text, const std::string& option)
-{
+render::Vec3d vec3(const std::string& text, const std::string& option) {
     const auto a = parseNumbers<3>(text, option);
     return render::Vec3d(a[0], a[1], a[2]);
 }
 
-render::Color3 color(const std::string& text, const std::string& option)
-{
+render::Color3 color(const std::string& text, const std::string& option) {
     const auto a = parseNumbers<3>(text, option);
     for (double c : a) {
-        if (c < 0.0) throw Error(option, "colour components must not be negative");
+        if (c < 0.0)
+            throw Error(option, "colour components must not be negative");
     }
     return render::Color3(float(a[0]), float(a[1]), float(a[2]));
 }
 
-render::CameraSettings cameraSettings(const RenderOptions& o)
-{
+render::CameraSettings cameraSettings(const RenderOptions& o) {
     render::CameraSettings c;
     c.projection = o.camera;
-    if (!o.size.empty()) std::tie(c.width, c.height) = parseSize(o.size, "--size");
+    if (!o.size.empty())
+        std::tie(c.width, c.height) = parseSize(o.size, "--size");
     c.rotateDeg = o.rotate;
     c.azimuthDeg = o.azimuth;
     c.elevationDeg = o.elevation;
     c.zoom = o.zoom;
     c.fovDeg = o.fov;
     c.frame = o.frame;
-    if (!o.eye.empty()) c.eye = vec3(o.eye, "--eye");
-    if (!o.lookAt.empty()) c.lookAt = vec3(o.lookAt, "--lookat");
-    if (!o.up.empty()) c.up = vec3(o.up, "--up");
+    if (!o.eye.empty())
+        c.eye = vec3(o.eye, "--eye");
+    if (!o.lookAt.empty())
+        c.lookAt = vec3(o.lookAt, "--lookat");
+    if (!o.up.empty())
+        c.up = vec3(o.up, "--up");
     return c;
 }
 
-render::RenderSettings renderSettings(const RenderOptions& o)
-{
+render::RenderSettings renderSettings(const RenderOptions& o) {
     render::RenderSettings s;
     s.mode = o.mode;
-    if (o.iso) s.iso.iso = float(*o.iso);
+    if (o.iso)
+        s.iso.iso = float(*o.iso);
     s.iso.step = o.step;
     s.iso.refine = o.refine;
     s.iso.march = o.march;
@@ -108,7 +110,8 @@ render::RenderSettings renderSettings(const RenderOptions& o)
     s.background = {bg.x(), bg.y(), bg.z(), 1.f};
     s.slice.axis = o.axis;
     if (!o.window.empty()) {
-        if (s.mode != render::Mode::Slice && s.mode != render::Mode::XRay && s.mode != render::Mode::Mip)
+        if (s.mode != render::Mode::Slice && s.mode != render::Mode::XRay &&
+            s.mode != render::Mode::Mip)
             throw Error("--window", "only applies to --mode slice, xray or mip");
         if (o.window.find(',') == std::string::npos) {
             s.window = render::windowPreset(o.window);
@@ -123,22 +126,20 @@ render::RenderSettings renderSettings(const RenderOptions& o)
     return s;
 }
 
-output::Matrix44 toArray(const openvdb::math::Mat4d& m)
-{
+output::Matrix44 toArray(const openvdb::math::Mat4d& m) {
     output::Matrix44 a;
     for (int r = 0; r < 4; ++r)
-        for (int c = 0; c < 4; ++c) a[4 * r + c] = m(r, c);
+        for (int c = 0; c < 4; ++c)
+            a[4 * r + c] = m(r, c);
     return a;
 }
 
-output::CameraMatrices matrices(const render::Camera& camera)
-{
+output::CameraMatrices matrices(const render::Camera& camera) {
     return {toArray(camera.worldToCamera()), toArray(camera.worldToScreen()),
             toArray(camera.worldToNDC())};
 }
 
-void run(const RenderOptions& o)
-{
+void run(const RenderOptions& o) {
     const render::CameraSettings cam = cameraSettings(o);
     render::RenderSettings settings = renderSettings(o);
     std::optional<render::Sweep> sweep;
@@ -157,8 +158,10 @@ void run(const RenderOptions& o)
     } else if (o.frames > 1) {
         throw Error("--frames", "several frames need --sweep iso A,B or --sweep azimuth A,B");
     }
-    if (sweep && !o.aov.empty()) throw Error("--aov", "AOVs are written for single pictures only");
-    if (sweep && !output::isFramePattern(o.output) && std::filesystem::path(o.output).extension() != ".gif")
+    if (sweep && !o.aov.empty())
+        throw Error("--aov", "AOVs are written for single pictures only");
+    if (sweep && !output::isFramePattern(o.output) &&
+        std::filesystem::path(o.output).extension() != ".gif")
         throw Error(o.output, "an animation needs a .gif file or a name with '#' (frame_###.png)");
     // Claim every output before any work; they appear together at the end, or not at all.
     core::OutputSet outputs(o.force);
@@ -166,12 +169,15 @@ void run(const RenderOptions& o)
     core::PendingOutput* imageOut = nullptr;
     core::PendingOutput* aovOut = nullptr;
     if (sweep) {
-        animation = std::make_unique<output::AnimationWriter>(outputs, o.output, sweep->frames, o.fps);
+        animation =
+            std::make_unique<output::AnimationWriter>(outputs, o.output, sweep->frames, o.fps);
     } else {
         output::requireImageFormat(o.output);
-        if (!o.aov.empty()) output::requireAovFormat(o.aov);
+        if (!o.aov.empty())
+            output::requireAovFormat(o.aov);
         imageOut = &outputs.add(o.output);
-        if (!o.aov.empty()) aovOut = &outputs.add(o.aov);
+        if (!o.aov.empty())
+            aovOut = &outputs.add(o.aov);
     }
 
     const openvdb::GridPtrVec grids = store::readVdb(o.input);
@@ -197,7 +203,8 @@ void run(const RenderOptions& o)
         };
         if (sweep && sweep->parameter == render::Sweep::Parameter::Iso) {
             warnRange(std::min(sweep->from, sweep->to));
-            if (sweep->to != sweep->from) warnRange(std::max(sweep->from, sweep->to));
+            if (sweep->to != sweep->from)
+                warnRange(std::max(sweep->from, sweep->to));
         } else {
             warnRange(settings.iso.iso);
         }
@@ -214,7 +221,8 @@ void run(const RenderOptions& o)
     const render::ProgressFn progress = [&](double f) {
         const double s =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        if (s > 0.5) bar.update(long(f * 1000.0), 1000);
+        if (s > 0.5)
+            bar.update(long(f * 1000.0), 1000);
     };
 
     render::RenderStats stats;
@@ -230,7 +238,8 @@ void run(const RenderOptions& o)
         const output::CameraMatrices m = matrices(camera);
         const bool slice = settings.mode == render::Mode::Slice;
         output::writeImage(*imageOut, film, slice ? nullptr : &m);
-        if (aovOut) output::writeAovExr(*aovOut, film, m);
+        if (aovOut)
+            output::writeAovExr(*aovOut, film, m);
     }
     outputs.commit();
     if (o.stats) {
@@ -250,8 +259,7 @@ void run(const RenderOptions& o)
 
 } // namespace
 
-void addRenderCommand(CLI::App& app)
-{
+void addRenderCommand(CLI::App& app) {
     auto opts = std::make_shared<RenderOptions>();
     CLI::App* cmd = app.add_subcommand(
         "render", "Render a density grid: slice, x-ray, MIP or an iso-surface (white, normals, "
@@ -267,9 +275,10 @@ void addRenderCommand(CLI::App& app)
                     "Output picture (.png .exr .tif .jpg .gif); for an animation a .gif or a "
                     "name with # (frame_###.png)")
         ->required();
-    cmd->add_option("--grid", o.grid, "Float grid to render (default: density, else the first "
-                                      "float grid; vector grids are skipped; a level set is "
-                                      "traced at its zero crossing)");
+    cmd->add_option("--grid", o.grid,
+                    "Float grid to render (default: density, else the first "
+                    "float grid; vector grids are skipped; a level set is "
+                    "traced at its zero crossing)");
     addEnumOption(cmd, "--mode", o.mode, render::kModeNames, "What to show");
 
     cmd->add_option("--iso", o.iso, "Iso-value (default 0.5; 0 for a level set)")->check(kFinite);
@@ -291,15 +300,20 @@ void addRenderCommand(CLI::App& app)
                   "Trace a level set rebuilt from the iso-surface (OpenVDB's intersector)");
 
     cmd->add_option("--diffuse", o.diffuse, "Phong diffuse colour R,G,B")
-        ->check(kVec3)->capture_default_str();
+        ->check(kVec3)
+        ->capture_default_str();
     cmd->add_option("--specular", o.specular, "Phong specular colour R,G,B")
-        ->check(kVec3)->capture_default_str();
+        ->check(kVec3)
+        ->capture_default_str();
     cmd->add_option("--shininess", o.shininess, "Phong exponent")
-        ->check(numberIn(0.0, 10000.0))->capture_default_str();
+        ->check(numberIn(0.0, 10000.0))
+        ->capture_default_str();
     cmd->add_option("--ambient", o.ambient, "Ambient fraction of the diffuse colour")
-        ->check(numberIn(0.0, 1.0))->capture_default_str();
+        ->check(numberIn(0.0, 1.0))
+        ->capture_default_str();
     cmd->add_option("--background", o.background, "Background colour R,G,B")
-        ->check(kVec3)->capture_default_str();
+        ->check(kVec3)
+        ->capture_default_str();
 
     addEnumOption(cmd, "--camera", o.camera, render::kProjectionNames, "Projection");
     cmd->add_option("--size", o.size, "Image size (default 512x512; slices: one pixel per voxel)")
@@ -312,34 +326,43 @@ void addRenderCommand(CLI::App& app)
     cmd->add_option("--elevation", o.elevation, "Orbit up (degrees, |e| < 90)")
         ->check(numberIn(-89.99, 89.99));
     cmd->add_option("--zoom", o.zoom, "Magnification")
-        ->check(numberIn(1e-3, 1e3))->capture_default_str();
+        ->check(numberIn(1e-3, 1e3))
+        ->capture_default_str();
     cmd->add_option("--frame", o.frame, "Orthographic frame width (world units)")
         ->check(kFinite & CLI::PositiveNumber);
     cmd->add_option("--fov", o.fov, "Vertical field of view of --camera persp (degrees)")
-        ->check(kFinite)->capture_default_str();
+        ->check(kFinite)
+        ->capture_default_str();
     cmd->add_option("--eye", o.eye, "Eye position X,Y,Z (world)")->check(kVec3);
     cmd->add_option("--lookat", o.lookAt, "Point looked at X,Y,Z (default: box centre)")
         ->check(kVec3);
     cmd->add_option("--up", o.up, "Up vector X,Y,Z (default 0,0,1)")->check(kVec3);
 
     cmd->add_option_function<std::string>(
-           "--axis", [&o](const std::string& a) { o.axis = a == "x" ? 0 : a == "y" ? 1 : 2; },
+           "--axis", [&o](const std::string& a) { o.axis = a == "x"   ? 0
+                                                           : a == "y" ? 1
+                                                                      : 2; },
            "Slice axis")
         ->check(CLI::IsMember({"x", "y", "z"}))
         ->default_str("z");
     auto* index = cmd->add_option("--index", o.index, "Slice index (index space)");
-    cmd->add_option("--at", o.at, "Slice at this world coordinate")->check(kFinite)->excludes(index);
+    cmd->add_option("--at", o.at, "Slice at this world coordinate")
+        ->check(kFinite)
+        ->excludes(index);
 
-    cmd->add_option("--aov", o.aov, "Also write R,G,B,A,Z,P,N and the camera matrices to this .exr");
-    cmd->add_option("--window", o.window, "Slice, x-ray and MIP grey: LEVEL,WIDTH in the data's units "
-                                          "(HU for CT) or a preset: bone, soft, lung, brain");
+    cmd->add_option("--aov", o.aov,
+                    "Also write R,G,B,A,Z,P,N and the camera matrices to this .exr");
+    cmd->add_option("--window", o.window,
+                    "Slice, x-ray and MIP grey: LEVEL,WIDTH in the data's units "
+                    "(HU for CT) or a preset: bone, soft, lung, brain");
     cmd->add_flag("--stats", o.stats, "Print one JSON line of render statistics on stderr");
     cmd->add_option("--frames", o.frames, "Frames of an animation")
-        ->check(CLI::Range(1, 10000))->capture_default_str();
-    cmd->add_option("--sweep", o.sweep, "Animate: 'iso A,B' or 'azimuth A,B'")
-        ->expected(2);
+        ->check(CLI::Range(1, 10000))
+        ->capture_default_str();
+    cmd->add_option("--sweep", o.sweep, "Animate: 'iso A,B' or 'azimuth A,B'")->expected(2);
     cmd->add_option("--fps", o.fps, "Frames per second of an animated GIF")
-        ->check(CLI::Range(1, 100))->capture_default_str();
+        ->check(CLI::Range(1, 100))
+        ->capture_default_str();
     cmd->add_option("--threads", o.threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(1, 1024));
     cmd->add_flag("--force", o.force, "Overwrite existing outputs");

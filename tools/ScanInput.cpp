@@ -36,7 +36,8 @@ void addScanInputOptions(CLI::App& cmd, ScanInputOptions& o) {
     c->add_option("--origin", o.origin,
                   "World position X,Y,Z of voxel (0,0,0) (default 0,0,0; refused for "
                   "DICOM/NIfTI/NRRD)");
-    auto* scanner = c->add_option_group("scanner", "DICOM series, NIfTI and NRRD (docs/CONVERT.md)");
+    auto* scanner =
+        c->add_option_group("scanner", "DICOM series, NIfTI and NRRD (docs/CONVERT.md)");
     scanner->add_option("--series", o.series,
                         "DICOM series to read: its UID or its number in `scanvdb info DIR` "
                         "(default: the one with most files)");
@@ -86,9 +87,12 @@ io::SourceOptions sourceOptions(const ScanInputOptions& o) {
     const bool den = o.raw.empty() && o.inputs.size() == 1 &&
                      std::filesystem::path(o.inputs[0]).extension() == ".den";
     if (o.raw.empty()) {
-        if (o.rawType) throw Error("--type", "only applies with --raw X,Y,Z");
-        if (o.endian) throw Error("--endian", "only applies with --raw X,Y,Z");
-        if (o.headerBytes) throw Error("--header-bytes", "only applies with --raw X,Y,Z");
+        if (o.rawType)
+            throw Error("--type", "only applies with --raw X,Y,Z");
+        if (o.endian)
+            throw Error("--endian", "only applies with --raw X,Y,Z");
+        if (o.headerBytes)
+            throw Error("--header-bytes", "only applies with --raw X,Y,Z");
     }
     if ((den || !o.raw.empty()) && o.channel != io::ChannelChoice::Auto)
         throw Error("--channel", std::string("only applies to colour images; ") +
@@ -122,7 +126,8 @@ volume::BuildOptions buildOptions(const ScanInputOptions& o, const io::VolumeInf
     if (info.indexToWorld) {
         // A scanner's geometry places the scan in the patient; a user's spacing or origin would
         // silently contradict it, so they are refused rather than mixed in.
-        for (const auto& [flag, text] : {std::pair{"--spacing", &o.spacing}, {"--origin", &o.origin}})
+        for (const auto& [flag, text] :
+             {std::pair{"--spacing", &o.spacing}, {"--origin", &o.origin}})
             if (!text->empty())
                 throw Error(flag, "the " + info.format +
                                       " input carries its own geometry (spacing, origin, "
@@ -130,11 +135,13 @@ volume::BuildOptions buildOptions(const ScanInputOptions& o, const io::VolumeInf
         b.indexToWorld = io::convertFrame(*info.indexToWorld, o.world);
         b.worldFrame = o.world;
         const io::Affine& m = *b.indexToWorld;
-        b.spacing = openvdb::Vec3d(io::axisSpacing(m, 0), io::axisSpacing(m, 1), io::axisSpacing(m, 2));
+        b.spacing =
+            openvdb::Vec3d(io::axisSpacing(m, 0), io::axisSpacing(m, 1), io::axisSpacing(m, 2));
         b.origin = openvdb::Vec3d(m[3], m[7], m[11]);
     } else {
         if (o.world != io::WorldFrame::LPS)
-            throw Error("--world", "only applies to inputs with patient geometry (DICOM, NIfTI, NRRD)");
+            throw Error("--world",
+                        "only applies to inputs with patient geometry (DICOM, NIfTI, NRRD)");
         const auto sp = parseNumbers<3>(o.spacing.empty() ? "1,1,1" : o.spacing, "--spacing");
         const auto org = parseNumbers<3>(o.origin.empty() ? "0,0,0" : o.origin, "--origin");
         b.spacing = openvdb::Vec3d(sp[0], sp[1], sp[2]);

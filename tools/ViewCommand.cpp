@@ -7,10 +7,10 @@
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/io/SourceFactory.h>
+#include <scanvdb/store/VdbFile.h>
 #include <scanvdb/view/Server.h>
 #include <scanvdb/view/ViewSession.h>
 #include <scanvdb/volume/GridBuilder.h>
-#include <scanvdb/store/VdbFile.h>
 
 #include <atomic>
 #include <charconv>

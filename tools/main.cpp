@@ -16,8 +16,7 @@
 #include <iostream>
 #include <new>
 
-int main(int argc, char** argv)
-{
+int main(int argc, char** argv) {
     CLI::App app{"scanvdb: CT and MRI scans to sparse OpenVDB grids, and pictures of their "
                  "iso-surfaces"};
     app.set_version_flag("--version", std::string("scanvdb ") + scanvdb::kVersion);
@@ -52,7 +51,8 @@ int main(int argc, char** argv)
     } catch (const CLI::ParseError& e) {
         // --help and --version exit 0 through CLI11; a usage error gets one line naming the
         // option, like every other error (CLI11's own handler adds a second line).
-        if (e.get_exit_code() == 0) return app.exit(e);
+        if (e.get_exit_code() == 0)
+            return app.exit(e);
         std::cerr << "scanvdb: " << e.what() << " (see --help)\n";
         return e.get_exit_code();
     } catch (const std::exception& e) {

@@ -17,8 +17,7 @@ protected:
     static void SetUpTestSuite() { openvdb::initialize(); }
 };
 
-TEST_F(AnalyticSceneTest, GradientsMatchCentralDifferencesAndGridsHoldTheSamples)
-{
+TEST_F(AnalyticSceneTest, GradientsMatchCentralDifferencesAndGridsHoldTheSamples) {
     for (const AnalyticScene& s : standardScenes()) {
         SCOPED_TRACE(s.name);
         std::mt19937 rng(3);
@@ -36,7 +35,8 @@ TEST_F(AnalyticSceneTest, GradientsMatchCentralDifferencesAndGridsHoldTheSamples
             const Vec3d g = s.truth.gradient(p);
             EXPECT_NEAR((g - fd).length(), 0.0, 1e-6 * (1.0 + g.length()) / s.voxelUnit);
         }
-        if (s.name == "noisy") continue;
+        if (s.name == "noisy")
+            continue;
         const auto acc = s.grid->getConstAccessor();
         for (int n = 0; n < 50; ++n) {
             const auto ijk = s.grid->evalActiveVoxelBoundingBox().getStart().offsetBy(
@@ -47,8 +47,7 @@ TEST_F(AnalyticSceneTest, GradientsMatchCentralDifferencesAndGridsHoldTheSamples
     }
 }
 
-TEST_F(AnalyticSceneTest, SurfacePointsLieOnTheSphere)
-{
+TEST_F(AnalyticSceneTest, SurfacePointsLieOnTheSphere) {
     const AnalyticScene s = makeGaussianSphere();
     const auto pts = surfacePoints(s.truth, s.interior, 300);
     ASSERT_GT(pts.size(), 250u);
@@ -63,8 +62,7 @@ TEST_F(AnalyticSceneTest, SurfacePointsLieOnTheSphere)
         EXPECT_NEAR((p - Vec3d(32.3, 31.7, 32.25)).length(), R, 1e-8);
 }
 
-TEST_F(AnalyticSceneTest, TrueCrossingIsTheSphereEntryOrTheStartInside)
-{
+TEST_F(AnalyticSceneTest, TrueCrossingIsTheSphereEntryOrTheStartInside) {
     const AnalyticScene s = makeGaussianSphere();
     const Vec3d c(32.3, 31.7, 32.1);
     const double R = 12.0 * std::sqrt(2.0 * std::log(2.0));

@@ -11,10 +11,10 @@
 using namespace scanvdb::analysis;
 using openvdb::math::Vec3d;
 
-TEST(ErrorStatsTest, MeanQuantileMaxAndNonFiniteApart)
-{
+TEST(ErrorStatsTest, MeanQuantileMaxAndNonFiniteApart) {
     ErrorStats s;
-    for (int i = 1; i <= 100; ++i) s.add(double(i));
+    for (int i = 1; i <= 100; ++i)
+        s.add(double(i));
     s.add(std::numeric_limits<double>::quiet_NaN());
     s.add(std::numeric_limits<double>::infinity());
     EXPECT_EQ(s.count(), 100u);
@@ -30,8 +30,7 @@ TEST(ErrorStatsTest, MeanQuantileMaxAndNonFiniteApart)
     EXPECT_EQ(ErrorStats().mean(), 0.0);
 }
 
-TEST(ErrorStatsTest, AngleIsAccurateNearZeroAndOneEighty)
-{
+TEST(ErrorStatsTest, AngleIsAccurateNearZeroAndOneEighty) {
     const double eps = 1e-9;
     EXPECT_NEAR(angleDegrees(Vec3d(1, 0, 0), Vec3d(1, eps, 0)), eps * 180.0 / M_PI, 1e-15);
     EXPECT_NEAR(angleDegrees(Vec3d(1, 0, 0), Vec3d(-1, eps, 0)), 180.0 - eps * 180.0 / M_PI, 1e-9);
@@ -39,8 +38,7 @@ TEST(ErrorStatsTest, AngleIsAccurateNearZeroAndOneEighty)
     EXPECT_EQ(angleDegrees(Vec3d(0), Vec3d(1, 0, 0)), 180.0);
 }
 
-TEST(ErrorStatsTest, FirstOrderDistanceIsExactForALinearField)
-{
+TEST(ErrorStatsTest, FirstOrderDistanceIsExactForALinearField) {
     // f = 3x + 4y: |grad| = 5, so (f - iso) / 5 is the Euclidean distance to the plane.
     const Vec3d g(3, 4, 0), p(1.0, 2.0, 7.0);
     const double iso = 1.0, f = g.dot(p);

@@ -10,8 +10,8 @@
 #include <cmath>
 
 using namespace scanvdb::analysis;
-using scanvdb::render::FilterKind;
 using openvdb::Vec3d;
+using scanvdb::render::FilterKind;
 
 class FloorTest : public ::testing::Test {
 protected:
@@ -23,9 +23,7 @@ namespace {
 /// f = g . (w - o) + 0.5 on a 40^3 grid of voxel size @a voxel: a plane through o. The scored
 /// interior keeps 13 voxels from the grid's edge, where the B-spline prefilter (which takes the
 /// background beyond the data) has decayed below float resolution (0.268^13 = 4e-8).
-AnalyticScene
-linearScene(const Vec3d& g, const Vec3d& voxel)
-{
+AnalyticScene linearScene(const Vec3d& g, const Vec3d& voxel) {
     AnalyticScene s;
     s.name = "plane";
     const Vec3d o = Vec3d(20.0) * voxel;
@@ -42,8 +40,7 @@ linearScene(const Vec3d& g, const Vec3d& voxel)
 
 } // namespace
 
-TEST_F(FloorTest, EveryFilterReproducesAPlane)
-{
+TEST_F(FloorTest, EveryFilterReproducesAPlane) {
     const AnalyticScene s = linearScene(Vec3d(0.03, -0.02, 0.05), Vec3d(1.0));
     scanvdb::render::VolumeScene volume(s.grid);
     const auto pts = surfacePoints(s.truth, s.interior, 100);
@@ -57,8 +54,7 @@ TEST_F(FloorTest, EveryFilterReproducesAPlane)
     }
 }
 
-TEST_F(FloorTest, SphereFloorsOrderLinearAboveTheCubics)
-{
+TEST_F(FloorTest, SphereFloorsOrderLinearAboveTheCubics) {
     const AnalyticScene s = makeGaussianSphere();
     scanvdb::render::VolumeScene volume(s.grid);
     const auto pts = surfacePoints(s.truth, s.interior, 400);
@@ -73,20 +69,18 @@ TEST_F(FloorTest, SphereFloorsOrderLinearAboveTheCubics)
     EXPECT_EQ(lin.lost + cr.lost + bs.lost, 0);
 }
 
-TEST_F(FloorTest, NearestRootOfAPlaneIsItsFoot)
-{
+TEST_F(FloorTest, NearestRootOfAPlaneIsItsFoot) {
     const AnalyticScene s = linearScene(Vec3d(0.0, 0.0, 0.04), Vec3d(1.0));
     scanvdb::render::VolumeScene volume(s.grid);
     const auto q = nearestFilterRoot(FilterKind::Linear, volume, 0.5, Vec3d(18.3, 19.1, 21.5),
                                      Vec3d(0, 0, -1), 3.0);
     ASSERT_TRUE(q);
     EXPECT_NEAR(q->z(), 20.0, 1e-4);
-    EXPECT_FALSE(nearestFilterRoot(FilterKind::Linear, volume, 0.5, Vec3d(18, 18, 26),
-                                   Vec3d(0, 0, 1), 3.0));
+    EXPECT_FALSE(
+        nearestFilterRoot(FilterKind::Linear, volume, 0.5, Vec3d(18, 18, 26), Vec3d(0, 0, 1), 3.0));
 }
 
-TEST_F(FloorTest, HandDifferencesIgnoreTheVoxelShapeAndEightBitsCostAFraction)
-{
+TEST_F(FloorTest, HandDifferencesIgnoreTheVoxelShapeAndEightBitsCostAFraction) {
     // World gradient along (1, 0, 1) on 1 x 1 x 2.5 voxels: the index-space difference is
     // (1, 0, 2.5), so a normal that skips the spacing leans by atan(2.5) - 45 = 23.2 degrees.
     const AnalyticScene s = linearScene(Vec3d(0.02, 0.0, 0.02), Vec3d(1, 1, 2.5));

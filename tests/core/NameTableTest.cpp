@@ -23,8 +23,7 @@ namespace {
 /// @a table has one entry per enumerator 0 .. @a last (enum classes here count from 0 without
 /// gaps), distinct non-empty names, and refuses a name outside it the documented way.
 template <typename Enum, std::size_t N>
-void expectComplete(const core::NameTable<Enum, N>& table, Enum last)
-{
+void expectComplete(const core::NameTable<Enum, N>& table, Enum last) {
     SCOPED_TRACE(table.parameter());
     ASSERT_EQ(N, std::size_t(last) + 1) << "an enumerator has no name (or a name no enumerator)";
     std::set<int> values;
@@ -50,8 +49,7 @@ void expectComplete(const core::NameTable<Enum, N>& table, Enum last)
 
 } // namespace
 
-TEST(NameTable, EveryEnumNamesEveryValueOnce)
-{
+TEST(NameTable, EveryEnumNamesEveryValueOnce) {
     expectComplete(render::kModeNames, render::Mode::Phong);
     expectComplete(render::kRefineNames, render::Refine::Exact);
     expectComplete(render::kMarchNames, render::March::HddaRange);
@@ -67,8 +65,7 @@ TEST(NameTable, EveryEnumNamesEveryValueOnce)
     expectComplete(volume::kUpAxisNames, volume::UpAxis::Y);
 }
 
-TEST(NameTable, ListsNamesForMessagesAndMatchesExactly)
-{
+TEST(NameTable, ListsNamesForMessagesAndMatchesExactly) {
     constexpr core::NameTable<int, 3> t{"p", "thing", {{{0, "a"}, {1, "b"}, {2, "c"}}}};
     EXPECT_EQ(t.list(), "a, b or c");
     EXPECT_EQ(t.names(), (std::vector<std::string>{"a", "b", "c"}));

@@ -19,9 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 
 /// Runs @a f and returns the scanvdb::Error message it throws ("" if none).
-template <typename F>
-std::string errorOf(F&& f)
-{
+template <typename F> std::string errorOf(F&& f) {
     try {
         f();
     } catch (const Error& e) {
@@ -32,8 +30,7 @@ std::string errorOf(F&& f)
 
 } // namespace
 
-TEST(Readers, NaturalOrder)
-{
+TEST(Readers, NaturalOrder) {
     EXPECT_TRUE(io::naturalLess("s2", "s10"));
     EXPECT_FALSE(io::naturalLess("s10", "s2"));
     EXPECT_TRUE(io::naturalLess("slice_9.png", "slice_10.png"));
@@ -42,8 +39,7 @@ TEST(Readers, NaturalOrder)
     EXPECT_FALSE(io::naturalLess("x", "x"));
 }
 
-TEST(Readers, MosaicLayoutRules)
-{
+TEST(Readers, MosaicLayoutRules) {
     io::MosaicLayout l;
     l.tileWidth = 256;
     l.tileHeight = 256;
@@ -66,18 +62,19 @@ TEST(Readers, MosaicLayoutRules)
     EXPECT_EQ(io::resolveMosaicLayout(g, 3 * 12, 2 * 9, "m").tileHeight, 8);
 
     l.tileWidth = 300;
-    EXPECT_NE(errorOf([&] { io::resolveMosaicLayout(l, 2560, 2560, "m.png"); }).find("does not divide"),
-              std::string::npos);
+    EXPECT_NE(
+        errorOf([&] { io::resolveMosaicLayout(l, 2560, 2560, "m.png"); }).find("does not divide"),
+        std::string::npos);
     l.tileWidth = 256;
     l.slices = 101;
-    EXPECT_NE(errorOf([&] { io::resolveMosaicLayout(l, 2560, 2560, "m.png"); }).find("only 100 tiles"),
-              std::string::npos);
+    EXPECT_NE(
+        errorOf([&] { io::resolveMosaicLayout(l, 2560, 2560, "m.png"); }).find("only 100 tiles"),
+        std::string::npos);
     io::MosaicLayout none;
     EXPECT_FALSE(errorOf([&] { io::resolveMosaicLayout(none, 10, 10, "m"); }).empty());
 }
 
-TEST(Readers, RawChecksSizeAndByteOrder)
-{
+TEST(Readers, RawChecksSizeAndByteOrder) {
     test::ScratchDir dir("raw");
     const fs::path p = dir / "v.raw";
     {
@@ -108,10 +105,10 @@ TEST(Readers, RawChecksSizeAndByteOrder)
     EXPECT_NE(e.find("12 bytes"), std::string::npos) << e;
 }
 
-TEST(Readers, DenHeaderOfTheMriHead)
-{
+TEST(Readers, DenHeaderOfTheMriHead) {
     const std::string den = "/usr/share/doc/libvolpack1-dev/examples/brainsmall.den";
-    if (!fs::exists(den)) GTEST_SKIP() << den << " missing (scripts/setup.sh installs libvolpack1-dev)";
+    if (!fs::exists(den))
+        GTEST_SKIP() << den << " missing (scripts/setup.sh installs libvolpack1-dev)";
     const io::RawLayout l = io::readDenHeader(den);
     EXPECT_EQ(l.nx, 128);
     EXPECT_EQ(l.ny, 128);
@@ -120,27 +117,26 @@ TEST(Readers, DenHeaderOfTheMriHead)
     EXPECT_EQ(fs::file_size(den), 62u + 128u * 128u * 84u);
 }
 
-TEST(Readers, DenRefusesOtherFiles)
-{
+TEST(Readers, DenRefusesOtherFiles) {
     test::ScratchDir dir("den");
     const fs::path p = dir / "x.den";
     std::ofstream(p) << std::string(100, 'x');
-    EXPECT_NE(errorOf([&] { io::readDenHeader(p.string()); }).find("not a VolPack"), std::string::npos);
+    EXPECT_NE(errorOf([&] { io::readDenHeader(p.string()); }).find("not a VolPack"),
+              std::string::npos);
 }
 
-TEST(Readers, StackRefusesMismatchedSlices)
-{
+TEST(Readers, StackRefusesMismatchedSlices) {
     test::ScratchDir dir("stack");
     test::writeGray16(dir / "s1.png", 8, 8, [](int, int) { return uint16_t(1); });
     test::writeGray16(dir / "s2.png", 9, 8, [](int, int) { return uint16_t(1); });
-    const std::string e = errorOf([&] { io::StackReader(io::listStackFiles({dir.path().string()}),
-                                                        io::ChannelChoice::Auto); });
+    const std::string e = errorOf([&] {
+        io::StackReader(io::listStackFiles({dir.path().string()}), io::ChannelChoice::Auto);
+    });
     EXPECT_NE(e.find("s2.png"), std::string::npos) << e;
     EXPECT_NE(e.find("9x8"), std::string::npos) << e;
 }
 
-TEST(Readers, TruncatedImageIsAnErrorNotACrash)
-{
+TEST(Readers, TruncatedImageIsAnErrorNotACrash) {
     test::ScratchDir dir("trunc");
     const fs::path good = dir / "m.png", bad = dir / "t.png";
     test::writeGray16(good, 64, 64, [](int x, int y) { return uint16_t(x * 1000 + y); });
@@ -161,8 +157,7 @@ TEST(Readers, TruncatedImageIsAnErrorNotACrash)
     EXPECT_NE(e.find(bad.string()), std::string::npos) << e;
 }
 
-TEST(Readers, ColourChannelsAndLuma)
-{
+TEST(Readers, ColourChannelsAndLuma) {
     test::ScratchDir dir("rgb");
     const fs::path p = dir / "c.png";
     {
@@ -184,8 +179,7 @@ TEST(Readers, ColourChannelsAndLuma)
               std::string::npos);
 }
 
-TEST(Readers, MissingFileNamesIt)
-{
+TEST(Readers, MissingFileNamesIt) {
     io::SourceOptions so;
     so.inputs = {"/nonexistent/scan.png"};
     const std::string e = errorOf([&] { io::openSource(so); });

@@ -18,8 +18,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-render::Film testFilm(int w = 5, int h = 3)
-{
+render::Film testFilm(int w = 5, int h = 3) {
     render::Film film(w, h);
     for (int y = 0; y < h; ++y) {
         for (int x = 0; x < w; ++x) {
@@ -36,11 +35,11 @@ render::Film testFilm(int w = 5, int h = 3)
     return film;
 }
 
-std::vector<float> readFloats(const fs::path& path, OIIO::ImageSpec& spec, int subimage = 0)
-{
+std::vector<float> readFloats(const fs::path& path, OIIO::ImageSpec& spec, int subimage = 0) {
     auto in = OIIO::ImageInput::open(path.string());
     EXPECT_TRUE(in) << OIIO::geterror();
-    if (!in) return {};
+    if (!in)
+        return {};
     if (subimage > 0) {
         EXPECT_TRUE(in->seek_subimage(subimage, 0));
     }
@@ -52,24 +51,24 @@ std::vector<float> readFloats(const fs::path& path, OIIO::ImageSpec& spec, int s
 
 } // namespace
 
-TEST(ImageWriter, ExrKeepsTheFloatsAndMatrices)
-{
+TEST(ImageWriter, ExrKeepsTheFloatsAndMatrices) {
     test::ScratchDir dir("imagewriter");
     const render::Film film = testFilm();
     output::CameraMatrices m;
-    for (int i = 0; i < 16; ++i) m.worldToCamera[i] = i * 0.5, m.worldToScreen[i] = -i;
+    for (int i = 0; i < 16; ++i)
+        m.worldToCamera[i] = i * 0.5, m.worldToScreen[i] = -i;
     output::writeImage(dir / "a.exr", film, false, &m);
     OIIO::ImageSpec spec;
     const auto px = readFloats(dir / "a.exr", spec);
     ASSERT_EQ(spec.nchannels, 4);
-    for (std::size_t i = 0; i < px.size(); ++i) EXPECT_EQ(px[i], film.rgba()[i]);
+    for (std::size_t i = 0; i < px.size(); ++i)
+        EXPECT_EQ(px[i], film.rgba()[i]);
     float w2c[16];
     ASSERT_TRUE(spec.getattribute("worldtocamera", OIIO::TypeMatrix44, w2c));
     EXPECT_FLOAT_EQ(w2c[13], 6.5f); // row 3, column 1: the layout is kept
 }
 
-TEST(ImageWriter, PngIsSrgbEncodedBytes)
-{
+TEST(ImageWriter, PngIsSrgbEncodedBytes) {
     test::ScratchDir dir("imagewriter");
     const render::Film film = testFilm();
     output::writeImage(dir / "a.png", film, false);
@@ -82,15 +81,15 @@ TEST(ImageWriter, PngIsSrgbEncodedBytes)
     // Opaque pixels only: OIIO reads colour premultiplied by alpha.
     for (int y = 0; y < 3; ++y) {
         for (int x = 0; x < 5; ++x) {
-            if ((x + y) % 2 != 0) continue;
+            if ((x + y) % 2 != 0)
+                continue;
             EXPECT_EQ(px[(y * 5 + x) * 4], (x * 37 + y * 91) % 256);
             EXPECT_EQ(px[(y * 5 + x) * 4 + 3], 255);
         }
     }
 }
 
-TEST(ImageWriter, AovExrHasTheChannels)
-{
+TEST(ImageWriter, AovExrHasTheChannels) {
     test::ScratchDir dir("imagewriter");
     const render::Film film = testFilm();
     output::CameraMatrices m;
@@ -119,31 +118,29 @@ TEST(ImageWriter, AovExrHasTheChannels)
     EXPECT_FLOAT_EQ(px[p + channel("N.X")], 0.f);
 }
 
-TEST(ImageWriter, AnimatedGifAndNumberedFrames)
-{
+TEST(ImageWriter, AnimatedGifAndNumberedFrames) {
     test::ScratchDir dir("imagewriter");
     std::vector<render::Film> frames{testFilm(), testFilm(), testFilm()};
     output::writeAnimation((dir / "a.gif").string(), frames, 12, false);
     auto in = OIIO::ImageInput::open((dir / "a.gif").string());
     ASSERT_TRUE(in);
     int subimages = 0;
-    while (in->seek_subimage(subimages, 0)) ++subimages;
+    while (in->seek_subimage(subimages, 0))
+        ++subimages;
     EXPECT_EQ(subimages, 3);
 
     EXPECT_EQ(output::frameFileName("f_###.png", 7), "f_007.png");
     EXPECT_EQ(output::frameFileName("f_#.png", 12), "f_12.png");
     output::writeAnimation((dir / "f_##.png").string(), frames, 12, false);
-    for (const char* name : {"f_00.png", "f_01.png", "f_02.png"}) EXPECT_TRUE(fs::exists(dir / name));
+    for (const char* name : {"f_00.png", "f_01.png", "f_02.png"})
+        EXPECT_TRUE(fs::exists(dir / name));
     EXPECT_FALSE(fs::exists(dir / "f_03.png"));
 }
 
-TEST(ImageWriter, RefusalsLeaveFilesAlone)
-{
+TEST(ImageWriter, RefusalsLeaveFilesAlone) {
     test::ScratchDir dir("imagewriter");
     const render::Film film = testFilm();
-    {
-        std::ofstream(dir / "old.png") << "keep";
-    }
+    { std::ofstream(dir / "old.png") << "keep"; }
     EXPECT_THROW(output::writeImage(dir / "old.png", film, false), Error);
     std::ifstream in(dir / "old.png");
     std::string text;

@@ -17,10 +17,10 @@ using namespace scanvdb;
 
 namespace {
 
-volume::IsoMesh tetraAndQuad()
-{
+volume::IsoMesh tetraAndQuad() {
     volume::IsoMesh m;
-    m.points = {{0.f, 0.f, 0.f}, {1.f, 0.f, 0.f}, {0.f, 2.f, 0.f}, {0.f, 0.f, 3.f}, {1.5f, -2.25f, 7.f}};
+    m.points = {
+        {0.f, 0.f, 0.f}, {1.f, 0.f, 0.f}, {0.f, 2.f, 0.f}, {0.f, 0.f, 3.f}, {1.5f, -2.25f, 7.f}};
     m.triangles = {{0, 2, 1}, {0, 1, 3}};
     m.quads = {{1, 2, 3, 4}};
     return m;
@@ -28,8 +28,7 @@ volume::IsoMesh tetraAndQuad()
 
 } // namespace
 
-TEST(MeshWriter, ObjIsYUp)
-{
+TEST(MeshWriter, ObjIsYUp) {
     test::ScratchDir dir("meshwriter");
     const auto mesh = tetraAndQuad();
     output::MeshWriteOptions o;
@@ -50,7 +49,8 @@ TEST(MeshWriter, ObjIsYUp)
         } else if (tag == "f") {
             std::vector<int> face;
             int i;
-            while (s >> i) face.push_back(i);
+            while (s >> i)
+                face.push_back(i);
             f.push_back(face);
         }
     }
@@ -64,8 +64,7 @@ TEST(MeshWriter, ObjIsYUp)
     EXPECT_EQ(f[1], (std::vector<int>{1, 3, 2}));
 }
 
-TEST(MeshWriter, PlyIsBinaryWorld)
-{
+TEST(MeshWriter, PlyIsBinaryWorld) {
     test::ScratchDir dir("meshwriter");
     const auto mesh = tetraAndQuad();
     output::writeMesh(dir / "m.PLY", mesh, {});
@@ -92,8 +91,7 @@ TEST(MeshWriter, PlyIsBinaryWorld)
     EXPECT_EQ(std::size_t(p + 17 + 2 * 13 - data.data()), data.size());
 }
 
-TEST(MeshWriter, RefusesUnknownFormatsAndExistingFiles)
-{
+TEST(MeshWriter, RefusesUnknownFormatsAndExistingFiles) {
     test::ScratchDir dir("meshwriter");
     EXPECT_THROW(output::writeMesh(dir / "m.stl", tetraAndQuad(), {}), Error);
     output::writeMesh(dir / "m.obj", tetraAndQuad(), {});

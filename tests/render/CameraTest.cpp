@@ -17,8 +17,7 @@ const openvdb::math::BBox<Vec3d> kBox(Vec3d(0, 0, 0), Vec3d(10, 20, 10));
 
 /// p * M for a row vector with homogeneous divide, computed by hand (independent of the
 /// matrix library's own convention).
-Vec3d applyRowH(const openvdb::math::Mat4d& m, const Vec3d& p)
-{
+Vec3d applyRowH(const openvdb::math::Mat4d& m, const Vec3d& p) {
     double out[4];
     for (int c = 0; c < 4; ++c)
         out[c] = p.x() * m(0, c) + p.y() * m(1, c) + p.z() * m(2, c) + m(3, c);
@@ -27,8 +26,7 @@ Vec3d applyRowH(const openvdb::math::Mat4d& m, const Vec3d& p)
 
 } // namespace
 
-TEST(Camera, OrthoRaysAreParallelAndHitTheirPixels)
-{
+TEST(Camera, OrthoRaysAreParallelAndHitTheirPixels) {
     CameraSettings s;
     s.width = 100;
     s.height = 50;
@@ -51,8 +49,7 @@ TEST(Camera, OrthoRaysAreParallelAndHitTheirPixels)
     EXPECT_DOUBLE_EQ(cam.frameHeight(), 5.0);
 }
 
-TEST(Camera, OrbitConventions)
-{
+TEST(Camera, OrbitConventions) {
     CameraSettings s;
     s.azimuthDeg = 90.0;
     EXPECT_NEAR((Camera(s, kBox).forward() - Vec3d(-1, 0, 0)).length(), 0.0, 1e-12);
@@ -67,8 +64,7 @@ TEST(Camera, OrbitConventions)
     EXPECT_NEAR(up.right().dot(Vec3d(1, 0, 0)), 1.0, 1e-12);
 }
 
-TEST(Camera, DefaultFramingSeesTheWholeBox)
-{
+TEST(Camera, DefaultFramingSeesTheWholeBox) {
     for (Projection p : {Projection::Orthographic, Projection::Perspective}) {
         CameraSettings s;
         s.projection = p;
@@ -92,8 +88,7 @@ TEST(Camera, DefaultFramingSeesTheWholeBox)
     }
 }
 
-TEST(Camera, MatricesMapPointsBackToTheirPixels)
-{
+TEST(Camera, MatricesMapPointsBackToTheirPixels) {
     for (Projection p : {Projection::Orthographic, Projection::Perspective}) {
         CameraSettings s;
         s.projection = p;
@@ -130,8 +125,7 @@ TEST(Camera, MatricesMapPointsBackToTheirPixels)
     }
 }
 
-TEST(Camera, PerspectiveFieldOfView)
-{
+TEST(Camera, PerspectiveFieldOfView) {
     CameraSettings s;
     s.projection = Projection::Perspective;
     s.fovDeg = 60.0;
@@ -142,8 +136,7 @@ TEST(Camera, PerspectiveFieldOfView)
     EXPECT_NEAR(cam.ray(50.0, 50.0).dir().dot(cam.forward()), 1.0, 1e-12);
 }
 
-TEST(Camera, ExplicitPlacement)
-{
+TEST(Camera, ExplicitPlacement) {
     CameraSettings s;
     s.eye = Vec3d(5, 10, 50);
     s.lookAt = Vec3d(5, 10, 5);
@@ -154,11 +147,8 @@ TEST(Camera, ExplicitPlacement)
     EXPECT_NEAR((cam.right() - Vec3d(1, 0, 0)).length(), 0.0, 1e-12); // seen from +z: x right
 }
 
-TEST(Camera, DegenerateSettingsThrow)
-{
-    auto expectThrow = [](CameraSettings s) {
-        EXPECT_THROW(Camera(s, kBox), scanvdb::Error);
-    };
+TEST(Camera, DegenerateSettingsThrow) {
+    auto expectThrow = [](CameraSettings s) { EXPECT_THROW(Camera(s, kBox), scanvdb::Error); };
     CameraSettings s;
     s.width = 0;
     expectThrow(s);

@@ -11,8 +11,7 @@
 
 using namespace scanvdb::render;
 
-TEST(Film, StartsAsMissesAndKeepsEveryPlane)
-{
+TEST(Film, StartsAsMissesAndKeepsEveryPlane) {
     Film film(5, 3);
     EXPECT_EQ(film.pixelCount(), 15u);
     EXPECT_EQ(film.hitCount(), 0u);
@@ -49,8 +48,7 @@ TEST(Film, StartsAsMissesAndKeepsEveryPlane)
     EXPECT_EQ(film.pixelAspect(), 2.5);
 }
 
-TEST(Film, SrgbCurveMatchesItsDefinitionAndInverts)
-{
+TEST(Film, SrgbCurveMatchesItsDefinitionAndInverts) {
     for (float v : {0.f, 0.001f, 0.0031308f, 0.01f, 0.2f, 0.5f, 1.f}) {
         const double expect =
             v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(double(v), 1.0 / 2.4) - 0.055;

@@ -2,8 +2,8 @@
 /// @brief Reconstruction filters against independent truth: interpolation at grid points,
 /// analytic gradients against finite differences, and accuracy on a smooth field.
 
-#include "scanvdb/core/Error.h"
 #include "scanvdb/render/Filter.h"
+#include "scanvdb/core/Error.h"
 #include "scanvdb/render/VolumeScene.h"
 #include <scanvdb/analysis/AnalyticScene.h>
 
@@ -24,29 +24,26 @@ protected:
 };
 
 /// A rough, non-smooth grid: random values, so interpolation cannot pass by smoothness.
-openvdb::FloatGrid::Ptr
-makeNoise(int n, unsigned seed)
-{
+openvdb::FloatGrid::Ptr makeNoise(int n, unsigned seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<float> dist(0.f, 1.f);
     auto grid = openvdb::FloatGrid::create(0.f);
     auto acc = grid->getAccessor();
     for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j)
-            for (int k = 0; k < n; ++k) acc.setValueOn(Coord(i, j, k), dist(rng));
+            for (int k = 0; k < n; ++k)
+                acc.setValueOn(Coord(i, j, k), dist(rng));
     return grid;
 }
 
 } // namespace
 
-TEST_F(FilterTest, ApronIsTheSupportBeyondTheCell)
-{
+TEST_F(FilterTest, ApronIsTheSupportBeyondTheCell) {
     EXPECT_EQ(filterApron(FilterKind::Linear), 1);
     EXPECT_EQ(filterApron(FilterKind::BSpline), 2);
 }
 
-TEST_F(FilterTest, InterpolatingFiltersReproduceVoxelValues)
-{
+TEST_F(FilterTest, InterpolatingFiltersReproduceVoxelValues) {
     auto grid = makeNoise(20, 1);
     VolumeScene scene(grid);
     auto acc = grid->getConstAccessor();
@@ -57,12 +54,12 @@ TEST_F(FilterTest, InterpolatingFiltersReproduceVoxelValues)
             for (int k = -3; k < 23; k += 2) {
                 const Coord ijk(i, j, k);
                 const double v = acc.getValue(ijk);
-                worstLinear = std::max(worstLinear,
-                    std::abs(sampleValue(FilterKind::Linear, acc, ijk.asVec3d()) - v));
-                worstCR = std::max(worstCR,
-                    std::abs(sampleValue(FilterKind::CatmullRom, acc, ijk.asVec3d()) - v));
-                worstBS = std::max(worstBS,
-                    std::abs(sampleValue(FilterKind::BSpline, coeff, ijk.asVec3d()) - v));
+                worstLinear = std::max(
+                    worstLinear, std::abs(sampleValue(FilterKind::Linear, acc, ijk.asVec3d()) - v));
+                worstCR = std::max(
+                    worstCR, std::abs(sampleValue(FilterKind::CatmullRom, acc, ijk.asVec3d()) - v));
+                worstBS = std::max(
+                    worstBS, std::abs(sampleValue(FilterKind::BSpline, coeff, ijk.asVec3d()) - v));
             }
         }
     }
@@ -75,13 +72,13 @@ TEST_F(FilterTest, InterpolatingFiltersReproduceVoxelValues)
     for (int i = 2; i < 18; ++i) {
         const Coord ijk(i, 7, 9);
         unfiltered = std::max(unfiltered,
-            double(std::abs(sampleValue(FilterKind::BSpline, acc, ijk.asVec3d()) - acc.getValue(ijk))));
+                              double(std::abs(sampleValue(FilterKind::BSpline, acc, ijk.asVec3d()) -
+                                              acc.getValue(ijk))));
     }
     EXPECT_GT(unfiltered, 0.05);
 }
 
-TEST_F(FilterTest, AnalyticGradientMatchesFiniteDifferenceOfValue)
-{
+TEST_F(FilterTest, AnalyticGradientMatchesFiniteDifferenceOfValue) {
     auto grid = makeNoise(16, 2);
     VolumeScene scene(grid);
     auto acc = grid->getConstAccessor();
@@ -96,13 +93,15 @@ TEST_F(FilterTest, AnalyticGradientMatchesFiniteDifferenceOfValue)
             float value = 0;
             const Vec3d g = sampleGradient(kind, a, p, &value);
             EXPECT_NEAR(value, sampleValue(kind, a, p), 1e-6);
-            const double h = 1e-3;   // stays inside one cell unless p is within h of a face
+            const double h = 1e-3; // stays inside one cell unless p is within h of a face
             for (int axis = 0; axis < 3; ++axis) {
                 Vec3d dp(0);
                 dp[axis] = h;
-                if (std::floor(p[axis] + h) != std::floor(p[axis] - h)) continue;
-                const double fd = (double(sampleValue(kind, a, p + dp)) -
-                                   double(sampleValue(kind, a, p - dp))) / (2 * h);
+                if (std::floor(p[axis] + h) != std::floor(p[axis] - h))
+                    continue;
+                const double fd =
+                    (double(sampleValue(kind, a, p + dp)) - double(sampleValue(kind, a, p - dp))) /
+                    (2 * h);
                 worst = std::max(worst, std::abs(fd - g[axis]));
             }
         }
@@ -111,8 +110,7 @@ TEST_F(FilterTest, AnalyticGradientMatchesFiniteDifferenceOfValue)
     }
 }
 
-TEST_F(FilterTest, CubicFiltersBeatTrilinearOnSmoothField)
-{
+TEST_F(FilterTest, CubicFiltersBeatTrilinearOnSmoothField) {
     // Gaussian blob sigma = 6 voxels: compare to the analytic field between grid points.
     const double sigma = 6;
     const Vec3d c(16.3, 15.7, 16.1);
@@ -140,8 +138,7 @@ TEST_F(FilterTest, CubicFiltersBeatTrilinearOnSmoothField)
     EXPECT_GT(errCR, 5 * errBS);
 }
 
-TEST_F(FilterTest, EmptyGridPrefiltersToEmpty)
-{
+TEST_F(FilterTest, EmptyGridPrefiltersToEmpty) {
     auto grid = openvdb::FloatGrid::create(0.25f);
     auto coeff = prefilterBSpline(*grid);
     EXPECT_TRUE(coeff->empty());

@@ -1,10 +1,10 @@
 /// @file GradientTest.cpp
 /// @brief Normals against the known radial normal of a Gaussian blob's iso-sphere, for every
-/// gradient operator, on isotropic and anisotropic voxels; the course project's hand-written differences
-/// against OpenVDB's CD_2ND.
+/// gradient operator, on isotropic and anisotropic voxels; the course project's hand-written
+/// differences against OpenVDB's CD_2ND.
 
-#include "scanvdb/core/Error.h"
 #include "scanvdb/render/Gradient.h"
+#include "scanvdb/core/Error.h"
 #include <scanvdb/analysis/AnalyticScene.h>
 
 #include <openvdb/math/Operators.h>
@@ -27,18 +27,14 @@ protected:
     static void SetUpTestSuite() { openvdb::initialize(); }
 };
 
-double
-angleDeg(const Vec3d& a, const Vec3d& b)
-{
+double angleDeg(const Vec3d& a, const Vec3d& b) {
     return std::atan2(a.cross(b).length(), a.dot(b)) * 180.0 / M_PI;
 }
 
 /// Max angle (degrees) between the sampler's normal and the outward radial direction at 500
 /// random points of the iso-0.5 sphere.
-double
-maxRadialAngle(const VolumeScene& scene, const GradientSettings& gs, const Vec3d& centreWorld,
-               double radius, int* failures = nullptr)
-{
+double maxRadialAngle(const VolumeScene& scene, const GradientSettings& gs,
+                      const Vec3d& centreWorld, double radius, int* failures = nullptr) {
     GradientSampler sampler(scene, gs);
     std::mt19937 rng(11);
     std::normal_distribution<double> gauss;
@@ -48,7 +44,8 @@ maxRadialAngle(const VolumeScene& scene, const GradientSettings& gs, const Vec3d
         const Vec3d w = centreWorld + radius * u;
         auto nrm = sampler.normal(scene.grid().transform().worldToIndex(w));
         if (!nrm) {
-            if (failures) ++*failures;
+            if (failures)
+                ++*failures;
             continue;
         }
         EXPECT_NEAR(nrm->length(), 1.0, 1e-9);
@@ -59,8 +56,7 @@ maxRadialAngle(const VolumeScene& scene, const GradientSettings& gs, const Vec3d
 
 } // namespace
 
-TEST_F(GradientTest, HandFDEqualsOpenVDBCentralDifferencesAtGridPoints)
-{
+TEST_F(GradientTest, HandFDEqualsOpenVDBCentralDifferencesAtGridPoints) {
     auto grid = scanvdb::analysis::makeGaussianBlob(5, Vec3d(10.3, 9.8, 10.1), Coord(21));
     VolumeScene scene(grid);
     GradientSettings gs;
@@ -72,21 +68,26 @@ TEST_F(GradientTest, HandFDEqualsOpenVDBCentralDifferencesAtGridPoints)
         for (int j = 1; j < 20; j += 2)
             for (int k = 1; k < 20; k += 3) {
                 const Coord ijk(i, j, k);
-                const Vec3d cd2 = openvdb::math::ISGradient<openvdb::math::CD_2ND>::result(acc, ijk);
+                const Vec3d cd2 =
+                    openvdb::math::ISGradient<openvdb::math::CD_2ND>::result(acc, ijk);
                 const Vec3d h = hand.gridPointGradient(ijk);
                 worst = std::max(worst, (h - cd2.unitSafe()).length());
             }
     EXPECT_LT(worst, 1e-6);
 }
 
-TEST_F(GradientTest, NormalsAreRadialOnIsotropicVoxels)
-{
+TEST_F(GradientTest, NormalsAreRadialOnIsotropicVoxels) {
     const double sigma = 12;
     const Vec3d c(32.3, 31.7, 32.1);
     auto grid = scanvdb::analysis::makeGaussianBlob(sigma, c, Coord(64));
     VolumeScene scene(grid);
     const double R = scanvdb::analysis::gaussianBlobRadius(sigma, 0.5f);
-    struct Case { GradientKind kind; FilterKind filter; bool q8; double maxDeg; };
+    struct Case {
+        GradientKind kind;
+        FilterKind filter;
+        bool q8;
+        double maxDeg;
+    };
     // Bounds: about twice the measured worst angle (printed below).
     const Case cases[] = {
         {GradientKind::CD2, FilterKind::CatmullRom, false, 0.05},
@@ -108,17 +109,19 @@ TEST_F(GradientTest, NormalsAreRadialOnIsotropicVoxels)
         std::printf("%-9s %-10s %s max angle %.3g deg\n", kGradientNames.name(k.kind),
                     kFilterNames.name(k.filter), k.q8 ? "8-bit" : "     ", deg);
         EXPECT_EQ(failures, 0);
-        EXPECT_LT(deg, k.maxDeg) << kGradientNames.name(k.kind) << " " << kFilterNames.name(k.filter);
-        if (k.kind == GradientKind::CD2 && k.filter == FilterKind::Linear) cd2Linear = deg;
-        if (k.kind == GradientKind::Analytic && k.filter == FilterKind::Linear) analyticLinear = deg;
+        EXPECT_LT(deg, k.maxDeg) << kGradientNames.name(k.kind) << " "
+                                 << kFilterNames.name(k.filter);
+        if (k.kind == GradientKind::CD2 && k.filter == FilterKind::Linear)
+            cd2Linear = deg;
+        if (k.kind == GradientKind::Analytic && k.filter == FilterKind::Linear)
+            analyticLinear = deg;
     }
     // The trilinear analytic gradient is far worse than interpolated differences (measured in
     // docs/BENCHMARKS.md, the normals study).
     EXPECT_GT(analyticLinear, 5 * cd2Linear);
 }
 
-TEST_F(GradientTest, AnisotropicVoxelsGoThroughTheJacobianExceptHandFD)
-{
+TEST_F(GradientTest, AnisotropicVoxelsGoThroughTheJacobianExceptHandFD) {
     const Vec3d voxel(1, 1, 2.5), origin(-300, 20, 1e5);
     const double sigma = 12;
     const Vec3d ci(32.2, 31.6, 12.9);
@@ -128,20 +131,21 @@ TEST_F(GradientTest, AnisotropicVoxelsGoThroughTheJacobianExceptHandFD)
     const double R = scanvdb::analysis::gaussianBlobRadius(sigma, 0.5f, voxel);
     for (auto kind : {GradientKind::CD2, GradientKind::CD4, GradientKind::CD6,
                       GradientKind::Analytic, GradientKind::Precomputed}) {
-        const double deg = maxRadialAngle(scene, GradientSettings{kind, FilterKind::CatmullRom, false}, c, R);
+        const double deg =
+            maxRadialAngle(scene, GradientSettings{kind, FilterKind::CatmullRom, false}, c, R);
         std::printf("anisotropic %-9s max angle %.3g deg\n", kGradientNames.name(kind), deg);
         // Measured: cd2 0.45, cd4 0.037, cd6 0.023, analytic 0.51, grid 0.45 degrees.
         EXPECT_LT(deg, kind == GradientKind::CD4 || kind == GradientKind::CD6 ? 0.08 : 1.0)
             << kGradientNames.name(kind);
     }
     // The hand-written differences ignore the 2.5x spacing: normals tilt by tens of degrees.
-    const double hand = maxRadialAngle(scene, GradientSettings{GradientKind::HandFD, FilterKind::CatmullRom, false}, c, R);
+    const double hand = maxRadialAngle(
+        scene, GradientSettings{GradientKind::HandFD, FilterKind::CatmullRom, false}, c, R);
     std::printf("anisotropic handfd    max angle %.3g deg (spacing ignored by design)\n", hand);
     EXPECT_GT(hand, 20.0);
 }
 
-TEST_F(GradientTest, ZeroGradientOrNonFinitePointGivesNoNormal)
-{
+TEST_F(GradientTest, ZeroGradientOrNonFinitePointGivesNoNormal) {
     auto flat = openvdb::FloatGrid::create(0.f);
     flat->fill(openvdb::CoordBBox(Coord(0), Coord(15)), 0.7f, true);
     VolumeScene scene(flat);

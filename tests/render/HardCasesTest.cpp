@@ -29,12 +29,10 @@ protected:
 
 /// The settings every case runs: each march x refinement x filter, with each mode that
 /// traces, and a gradient operator that varies with the combination (so all are exercised).
-std::vector<RenderSettings>
-allSettings(float iso, double step = 0.5)
-{
+std::vector<RenderSettings> allSettings(float iso, double step = 0.5) {
     std::vector<RenderSettings> out;
-    const GradientKind grads[] = {GradientKind::CD2,      GradientKind::CD4,
-                                  GradientKind::CD6,      GradientKind::Analytic,
+    const GradientKind grads[] = {GradientKind::CD2,         GradientKind::CD4,
+                                  GradientKind::CD6,         GradientKind::Analytic,
                                   GradientKind::Precomputed, GradientKind::HandFD};
     int n = 0;
     for (auto m : {March::Fixed, March::Hdda, March::HddaRange})
@@ -59,18 +57,19 @@ allSettings(float iso, double step = 0.5)
 /// No NaN anywhere; hits have finite Z and P and, in the shaded modes, a unit normal (the
 /// viewer-facing fallback where the gradient vanished; iso mode stores none); misses keep
 /// Z = +inf.
-void
-expectClean(const Film& film, const std::string& what, Mode mode = Mode::Normals)
-{
+void expectClean(const Film& film, const std::string& what, Mode mode = Mode::Normals) {
     SCOPED_TRACE(what);
     int bad = 0;
     for (int y = 0; y < film.height(); ++y)
         for (int x = 0; x < film.width(); ++x) {
             const PixelSample s = film.get(x, y);
             bool ok = true;
-            for (float c : s.rgba) ok = ok && std::isfinite(c);
-            for (float c : s.p) ok = ok && std::isfinite(c);
-            for (float c : s.n) ok = ok && std::isfinite(c);
+            for (float c : s.rgba)
+                ok = ok && std::isfinite(c);
+            for (float c : s.p)
+                ok = ok && std::isfinite(c);
+            for (float c : s.n)
+                ok = ok && std::isfinite(c);
             ok = ok && !std::isnan(s.z) && !std::isnan(s.value);
             if (s.hit) {
                 ok = ok && std::isfinite(s.z);
@@ -91,29 +90,29 @@ expectClean(const Film& film, const std::string& what, Mode mode = Mode::Normals
 }
 
 /// Renders @a grid with every setting through @a camera; returns the hit count of each.
-std::vector<std::size_t>
-renderAll(const openvdb::FloatGrid::Ptr& grid, const Camera& camera,
-          const std::vector<RenderSettings>& settings, std::vector<RenderStats>* stats = nullptr)
-{
+std::vector<std::size_t> renderAll(const openvdb::FloatGrid::Ptr& grid, const Camera& camera,
+                                   const std::vector<RenderSettings>& settings,
+                                   std::vector<RenderStats>* stats = nullptr) {
     const VolumeScene scene(grid);
     std::vector<std::size_t> hits;
     for (const RenderSettings& s : settings) {
         RenderStats st;
         const Film film = renderImage(scene, camera, s, &st);
-        expectClean(film, std::string(kMarchNames.name(s.iso.march)) + "/" + kRefineNames.name(s.iso.refine) +
-                              "/" + kFilterNames.name(s.iso.refineFilter) + "/" +
-                              kGradientNames.name(s.gradient.kind),
+        expectClean(film,
+                    std::string(kMarchNames.name(s.iso.march)) + "/" +
+                        kRefineNames.name(s.iso.refine) + "/" +
+                        kFilterNames.name(s.iso.refineFilter) + "/" +
+                        kGradientNames.name(s.gradient.kind),
                     s.mode);
         hits.push_back(film.hitCount());
-        if (stats) stats->push_back(st);
+        if (stats)
+            stats->push_back(st);
     }
     return hits;
 }
 
 /// An orthographic camera looking along +y at @a lookAt, one world unit per pixel.
-Camera
-orthoAlongY(const Vec3d& lookAt, int size, const openvdb::BBoxd& box)
-{
+Camera orthoAlongY(const Vec3d& lookAt, int size, const openvdb::BBoxd& box) {
     CameraSettings cs;
     cs.width = cs.height = size;
     cs.frame = double(size);
@@ -123,9 +122,7 @@ orthoAlongY(const Vec3d& lookAt, int size, const openvdb::BBoxd& box)
     return Camera(cs, box);
 }
 
-Camera
-orbit(const openvdb::BBoxd& box, int size, double az, double el, Projection p)
-{
+Camera orbit(const openvdb::BBoxd& box, int size, double az, double el, Projection p) {
     CameraSettings cs;
     cs.width = cs.height = size;
     cs.azimuthDeg = az;
@@ -138,33 +135,35 @@ const openvdb::BBoxd kBox(Vec3d(-0.5), Vec3d(8.5));
 
 } // namespace
 
-TEST_F(HardCasesTest, IntegerDataAtAnIntegerIsoAndAPlateauAtIso)
-{
+TEST_F(HardCasesTest, IntegerDataAtAnIntegerIsoAndAPlateauAtIso) {
     // (i+j+k) % 3 with iso 1: crossings land exactly on voxels (0/0 in a linear crossing).
     auto ints = openvdb::FloatGrid::create(0.f);
     auto a = ints->getAccessor();
     for (int i = 0; i < 8; ++i)
         for (int j = 0; j < 8; ++j)
-            for (int k = 0; k < 8; ++k) a.setValueOn(Coord(i, j, k), float((i + j + k) % 3));
+            for (int k = 0; k < 8; ++k)
+                a.setValueOn(Coord(i, j, k), float((i + j + k) % 3));
     // Axis-parallel rays through voxel centres (integers) and through voxel faces (.5).
     for (double cx : {4.0, 4.5}) {
         const Camera cam = orthoAlongY(Vec3d(cx, 4, cx), 12, kBox);
-        for (std::size_t h : renderAll(ints, cam, allSettings(1.f))) EXPECT_GT(h, 0u);
+        for (std::size_t h : renderAll(ints, cam, allSettings(1.f)))
+            EXPECT_GT(h, 0u);
     }
     auto plateau = openvdb::FloatGrid::create(0.f);
     plateau->fill(openvdb::CoordBBox(Coord(2), Coord(5)), 0.5f, true);
     const Camera cam = orbit(kBox, 16, 30, 20, Projection::Perspective);
-    for (std::size_t h : renderAll(plateau, cam, allSettings(0.5f))) EXPECT_GT(h, 0u);
+    for (std::size_t h : renderAll(plateau, cam, allSettings(0.5f)))
+        EXPECT_GT(h, 0u);
 }
 
-TEST_F(HardCasesTest, ZeroGradientsFallBackWithoutNaN)
-{
+TEST_F(HardCasesTest, ZeroGradientsFallBackWithoutNaN) {
     // A constant block above iso: every hit is on a cut-open face where all differences are 0.
     auto block = openvdb::FloatGrid::create(0.f);
     block->fill(openvdb::CoordBBox(Coord(0), Coord(7)), 1.f, true);
     std::vector<RenderStats> st;
     renderAll(block, orthoAlongY(Vec3d(3.5), 8, kBox), allSettings(0.5f), &st);
-    for (const RenderStats& s : st) EXPECT_EQ(s.enteredInside, s.hits);
+    for (const RenderStats& s : st)
+        EXPECT_EQ(s.enteredInside, s.hits);
     // Eye at the exact centre of a symmetric blob (centre on a grid point): gradient 0 there.
     auto blob = scanvdb::analysis::makeGaussianBlob(4, Vec3d(8), Coord(17));
     CameraSettings cs;
@@ -177,13 +176,12 @@ TEST_F(HardCasesTest, ZeroGradientsFallBackWithoutNaN)
     st.clear();
     renderAll(blob, cam, allSettings(0.5f), &st);
     for (const RenderStats& s : st) {
-        EXPECT_EQ(s.hits, s.rays);  // the camera is inside the surface: every ray starts there
+        EXPECT_EQ(s.hits, s.rays); // the camera is inside the surface: every ray starts there
         EXPECT_EQ(s.enteredInside, s.rays);
     }
 }
 
-TEST_F(HardCasesTest, EmptyAndSingleVoxelGridsTerminate)
-{
+TEST_F(HardCasesTest, EmptyAndSingleVoxelGridsTerminate) {
     const Camera persp = orbit(kBox, 16, 10, 10, Projection::Perspective);
     for (std::size_t h : renderAll(openvdb::FloatGrid::create(0.f), persp, allSettings(0.5f)))
         EXPECT_EQ(h, 0u);
@@ -194,11 +192,11 @@ TEST_F(HardCasesTest, EmptyAndSingleVoxelGridsTerminate)
     single->tree().setValueOn(Coord(3, 3, 3), 1.f);
     renderAll(single, orthoAlongY(Vec3d(3.0, 3.0, 3.0), 9, kBox), allSettings(0.5f));
     // Iso above every value: no hit, and the march must still end.
-    for (std::size_t h : renderAll(single, persp, allSettings(2.f))) EXPECT_EQ(h, 0u);
+    for (std::size_t h : renderAll(single, persp, allSettings(2.f)))
+        EXPECT_EQ(h, 0u);
 }
 
-TEST_F(HardCasesTest, NonFiniteVoxelsAreRefusedNamingTheVoxel)
-{
+TEST_F(HardCasesTest, NonFiniteVoxelsAreRefusedNamingTheVoxel) {
     // The renderer's one NaN policy: no non-finite value reaches a kernel, so the scene
     // refuses the grid and names the first bad voxel (leaf order) or the background.
     struct Case {
@@ -206,9 +204,10 @@ TEST_F(HardCasesTest, NonFiniteVoxelsAreRefusedNamingTheVoxel)
         float value;
         const char* expect;
     };
-    for (const Case& c : {Case{Coord(4, 4, 4), std::numeric_limits<float>::quiet_NaN(), "NaN"},
-                          Case{Coord(2, 4, 4), std::numeric_limits<float>::infinity(), "infinite"},
-                          Case{Coord(6, 4, 5), -std::numeric_limits<float>::infinity(), "infinite"}}) {
+    for (const Case& c :
+         {Case{Coord(4, 4, 4), std::numeric_limits<float>::quiet_NaN(), "NaN"},
+          Case{Coord(2, 4, 4), std::numeric_limits<float>::infinity(), "infinite"},
+          Case{Coord(6, 4, 5), -std::numeric_limits<float>::infinity(), "infinite"}}) {
         auto bad = scanvdb::analysis::makeGaussianBlob(3, Vec3d(4), Coord(9));
         bad->getAccessor().setValueOn(c.ijk, c.value);
         try {
@@ -218,7 +217,8 @@ TEST_F(HardCasesTest, NonFiniteVoxelsAreRefusedNamingTheVoxel)
             const std::string what = e.what();
             EXPECT_NE(what.find(c.expect), std::string::npos) << what;
             const std::string at = "(" + std::to_string(c.ijk.x()) + ", " +
-                                   std::to_string(c.ijk.y()) + ", " + std::to_string(c.ijk.z()) + ")";
+                                   std::to_string(c.ijk.y()) + ", " + std::to_string(c.ijk.z()) +
+                                   ")";
             EXPECT_NE(what.find(at), std::string::npos) << what;
         }
     }
@@ -229,8 +229,7 @@ TEST_F(HardCasesTest, NonFiniteVoxelsAreRefusedNamingTheVoxel)
                  scanvdb::Error);
 }
 
-TEST_F(HardCasesTest, GrazingRaysAtTheSilhouetteCoverTheDisc)
-{
+TEST_F(HardCasesTest, GrazingRaysAtTheSilhouetteCoverTheDisc) {
     // Sphere of radius R seen orthographically: the hit pixels are the pixels whose centre
     // lies inside the disc, up to the pixels the silhouette crosses (grazing rays).
     const double sigma = 6, R = sigma * std::sqrt(2.0 * std::log(2.0));
@@ -261,8 +260,7 @@ TEST_F(HardCasesTest, GrazingRaysAtTheSilhouetteCoverTheDisc)
     }
 }
 
-TEST_F(HardCasesTest, FarOffsetsAndExtremeVoxelSizesKeepTheSphere)
-{
+TEST_F(HardCasesTest, FarOffsetsAndExtremeVoxelSizesKeepTheSphere) {
     // Hit points rebuilt in double from the camera ray and the (float) depth lie on the world
     // sphere to a small fraction of a voxel. The P plane is float: at an offset of 1e5 it
     // resolves only ~0.008 world units, so it is checked only for being finite.
@@ -270,7 +268,8 @@ TEST_F(HardCasesTest, FarOffsetsAndExtremeVoxelSizesKeepTheSphere)
         for (double off : {0.0, 1e5}) {
             SCOPED_TRACE("voxel " + std::to_string(vs) + " offset " + std::to_string(off));
             const Vec3d origin(off, -off, off);
-            auto blob = scanvdb::analysis::makeGaussianBlob(6, Vec3d(16.3), Coord(33), Vec3d(vs), origin);
+            auto blob =
+                scanvdb::analysis::makeGaussianBlob(6, Vec3d(16.3), Coord(33), Vec3d(vs), origin);
             const VolumeScene scene(blob);
             const Vec3d c = scanvdb::analysis::gaussianBlobCentre(Vec3d(16.3), Vec3d(vs), origin);
             const double R = scanvdb::analysis::gaussianBlobRadius(6, 0.5f, Vec3d(vs));
@@ -279,11 +278,12 @@ TEST_F(HardCasesTest, FarOffsetsAndExtremeVoxelSizesKeepTheSphere)
             s.mode = Mode::Normals;
             const Film film = renderImage(scene, cam, s);
             expectClean(film, "default");
-            ASSERT_GT(film.hitCount(), 10u);  // the sphere fills ~20 of the 576 pixels
+            ASSERT_GT(film.hitCount(), 10u); // the sphere fills ~20 of the 576 pixels
             double worst = 0;
             for (int y = 0; y < 24; ++y)
                 for (int x = 0; x < 24; ++x) {
-                    if (!film.hit(x, y)) continue;
+                    if (!film.hit(x, y))
+                        continue;
                     const Ray r = cam.pixelRay(x, y);
                     const Vec3d p = r(double(film.get(x, y).z));
                     worst = std::max(worst, std::abs((p - c).length() - R) / vs);
@@ -294,14 +294,14 @@ TEST_F(HardCasesTest, FarOffsetsAndExtremeVoxelSizesKeepTheSphere)
     }
 }
 
-TEST_F(HardCasesTest, ExactModeFindsASheetNarrowerThanTheStep)
-{
+TEST_F(HardCasesTest, ExactModeFindsASheetNarrowerThanTheStep) {
     // One voxel sheet of 1s at y = 8 in zeros, iso 0.9: the linear iso band is 0.2 voxel thick.
     auto sheet = openvdb::FloatGrid::create(0.f);
     sheet->denseFill(openvdb::CoordBBox(Coord(0), Coord(15)), 0.f, true);
     auto acc = sheet->getAccessor();
     for (int i = 0; i < 16; ++i)
-        for (int k = 0; k < 16; ++k) acc.setValueOn(Coord(i, 8, k), 1.f);
+        for (int k = 0; k < 16; ++k)
+            acc.setValueOn(Coord(i, 8, k), 1.f);
     const VolumeScene scene(sheet);
     // Oblique rays that all cross the sheet well inside its x/z extent.
     CameraSettings cs;
@@ -334,8 +334,7 @@ TEST_F(HardCasesTest, ExactModeFindsASheetNarrowerThanTheStep)
     }
 }
 
-TEST_F(HardCasesTest, ExactModeDepthIsTheFirstOfSeveralCrossingsInACell)
-{
+TEST_F(HardCasesTest, ExactModeDepthIsTheFirstOfSeveralCrossingsInACell) {
     // Random data crosses the iso several times inside single cells; the exact linear render
     // must report the first crossing, found here by brute-force sampling of the trilinear
     // interpolant every 1e-4 voxel along each pixel ray.
@@ -360,16 +359,22 @@ TEST_F(HardCasesTest, ExactModeDepthIsTheFirstOfSeveralCrossingsInACell)
         for (int x = 0; x < 20; ++x) {
             const Ray r = cam.pixelRay(x, y);
             Ray clipped = r;
-            if (!clipped.clip(box)) continue;
+            if (!clipped.clip(box))
+                continue;
             std::optional<double> truth;
             for (double t = clipped.t0(); t <= clipped.t1(); t += 1e-4) {
-                if (sampleValue(FilterKind::Linear, acc, r(t)) >= s.iso.iso) { truth = t; break; }
+                if (sampleValue(FilterKind::Linear, acc, r(t)) >= s.iso.iso) {
+                    truth = t;
+                    break;
+                }
             }
             ASSERT_EQ(bool(truth), film.hit(x, y)) << x << "," << y;
-            if (!truth) continue;
-            if (*truth == clipped.t0()) continue;  // entered inside: counted apart
+            if (!truth)
+                continue;
+            if (*truth == clipped.t0())
+                continue; // entered inside: counted apart
             EXPECT_NEAR(double(film.get(x, y).z), *truth, 2e-4) << x << "," << y;
             ++compared;
         }
-    EXPECT_GT(compared, 50);  // ~80 of the 400 rays cross the iso after entering below it
+    EXPECT_GT(compared, 50); // ~80 of the 400 rays cross the iso after entering below it
 }

@@ -2,8 +2,8 @@
 /// @brief Iso-surface hits against independent truth: the known sphere of a Gaussian blob,
 /// brute-force sampling of the trilinear interpolant, thin sheets, and the hard cases.
 
-#include "scanvdb/core/Error.h"
 #include "scanvdb/render/IsoIntersector.h"
+#include "scanvdb/core/Error.h"
 #include <scanvdb/analysis/AnalyticScene.h>
 
 #include <gtest/gtest.h>
@@ -25,14 +25,16 @@ protected:
     static void SetUpTestSuite() { openvdb::initialize(); }
 };
 
-struct SphereStats { double maxErr = 0; int hits = 0, misses = 0, inside = 0; long samples = 0; };
+struct SphereStats {
+    double maxErr = 0;
+    int hits = 0, misses = 0, inside = 0;
+    long samples = 0;
+};
 
 /// Parallel rays (direction @a dir) over a square of half-size 0.9 R around the sphere, and
 /// rays from @a eye towards points near the centre; error = | |hit - centre| - R | in world.
-SphereStats
-sphereStats(const VolumeScene& scene, const IsoSettings& s, const Vec3d& centre, double radius,
-            const Vec3d& dir, const Vec3d& eye)
-{
+SphereStats sphereStats(const VolumeScene& scene, const IsoSettings& s, const Vec3d& centre,
+                        double radius, const Vec3d& dir, const Vec3d& eye) {
     SphereStats st;
     IsoIntersector isect(scene, s);
     Vec3d u = dir.cross(Vec3d(0.3, 0.5, 0.81)).unitSafe(), v = dir.cross(u).unitSafe();
@@ -40,7 +42,10 @@ sphereStats(const VolumeScene& scene, const IsoSettings& s, const Vec3d& centre,
         int samples = 0;
         auto hit = isect.intersect(ray, &samples);
         st.samples += samples;
-        if (!hit) { st.misses += expectHit; return; }
+        if (!hit) {
+            st.misses += expectHit;
+            return;
+        }
         ++st.hits;
         st.inside += hit->enteredInside;
         EXPECT_TRUE(std::isfinite(hit->t));
@@ -52,7 +57,8 @@ sphereStats(const VolumeScene& scene, const IsoSettings& s, const Vec3d& centre,
         for (int j = 0; j < n; ++j) {
             const double a = (2.0 * (i + 0.37) / n - 1) * 0.9 * radius;
             const double b = (2.0 * (j + 0.61) / n - 1) * 0.9 * radius;
-            if (a * a + b * b > 0.81 * radius * radius) continue;
+            if (a * a + b * b > 0.81 * radius * radius)
+                continue;
             const Vec3d o = centre + a * u + b * v - 3 * radius * dir;
             record(Ray(o, dir), true);
             const Vec3d target = centre + 0.6 * a * u + 0.6 * b * v;
@@ -64,8 +70,7 @@ sphereStats(const VolumeScene& scene, const IsoSettings& s, const Vec3d& centre,
 
 } // namespace
 
-TEST_F(IsoIntersectorTest, HitsLieOnTheBlobSphereAtEachFilterFloor)
-{
+TEST_F(IsoIntersectorTest, HitsLieOnTheBlobSphereAtEachFilterFloor) {
     // sigma 12 voxels, iso 0.5: R = 12 sqrt(2 ln 2) = 14.13 voxels.
     const double sigma = 12;
     const Vec3d c(32.3, 31.7, 32.1);
@@ -74,7 +79,13 @@ TEST_F(IsoIntersectorTest, HitsLieOnTheBlobSphereAtEachFilterFloor)
     const double R = scanvdb::analysis::gaussianBlobRadius(sigma, 0.5f);
     const Vec3d dir = Vec3d(0.2, -0.3, 1).unitSafe(), eye(5, 70, -30);
 
-    struct Case { const char* name; Refine refine; FilterKind refineFilter; March march; double lo, hi; };
+    struct Case {
+        const char* name;
+        Refine refine;
+        FilterKind refineFilter;
+        March march;
+        double lo, hi;
+    };
     // [lo, hi]: the measured floor must be reached (< hi) and not beaten by far (> lo shows the
     // filter really is the one being used).
     const Case cases[] = {
@@ -103,23 +114,22 @@ TEST_F(IsoIntersectorTest, HitsLieOnTheBlobSphereAtEachFilterFloor)
     }
 }
 
-TEST_F(IsoIntersectorTest, AnisotropicVoxelsAndFarOriginKeepTheWorldSphere)
-{
+TEST_F(IsoIntersectorTest, AnisotropicVoxelsAndFarOriginKeepTheWorldSphere) {
     // Voxels (1, 1, 2.5) world units, origin at 1e5: the sphere is round in WORLD space.
     const Vec3d voxel(1, 1, 2.5), origin(1e5, -1e5, 1e5);
     const double sigma = 12;
-    auto grid = scanvdb::analysis::makeGaussianBlob(sigma, Vec3d(32.2, 31.6, 12.9), Coord(64, 64, 26),
-                                                voxel, origin);
+    auto grid = scanvdb::analysis::makeGaussianBlob(sigma, Vec3d(32.2, 31.6, 12.9),
+                                                    Coord(64, 64, 26), voxel, origin);
     VolumeScene scene(grid);
     const Vec3d c = scanvdb::analysis::gaussianBlobCentre(Vec3d(32.2, 31.6, 12.9), voxel, origin);
     const double R = scanvdb::analysis::gaussianBlobRadius(sigma, 0.5f, voxel);
     for (auto refineFilter : {FilterKind::Linear, FilterKind::CatmullRom}) {
         IsoSettings s;
         s.refineFilter = refineFilter;
-        const SphereStats st = sphereStats(scene, s, c, R, Vec3d(0.1, 0.7, 0.7).unitSafe(),
-                                           c + Vec3d(-40, 50, -45));
-        std::printf("anisotropic %-10s max error %.3g world (%d hits)\n", kFilterNames.name(refineFilter),
-                    st.maxErr, st.hits);
+        const SphereStats st =
+            sphereStats(scene, s, c, R, Vec3d(0.1, 0.7, 0.7).unitSafe(), c + Vec3d(-40, 50, -45));
+        std::printf("anisotropic %-10s max error %.3g world (%d hits)\n",
+                    kFilterNames.name(refineFilter), st.maxErr, st.hits);
         EXPECT_EQ(st.misses, 0);
         // The z spacing is 2.5, so the index-space floors scale by up to 2.5 (and the cubic's
         // error grows as h^4 along z).
@@ -127,8 +137,7 @@ TEST_F(IsoIntersectorTest, AnisotropicVoxelsAndFarOriginKeepTheWorldSphere)
     }
 }
 
-TEST_F(IsoIntersectorTest, ExactLinearFindsTheFirstRootAgainstBruteForce)
-{
+TEST_F(IsoIntersectorTest, ExactLinearFindsTheFirstRootAgainstBruteForce) {
     // Random values in a 6^3 grid: the trilinear interpolant crosses iso several times per
     // cell along many rays. Truth: dense brute-force sampling of sampleValue(Linear).
     std::mt19937 rng(7);
@@ -137,12 +146,13 @@ TEST_F(IsoIntersectorTest, ExactLinearFindsTheFirstRootAgainstBruteForce)
     auto wacc = grid->getAccessor();
     for (int i = 0; i < 6; ++i)
         for (int j = 0; j < 6; ++j)
-            for (int k = 0; k < 6; ++k) wacc.setValueOn(Coord(i, j, k), val(rng));
+            for (int k = 0; k < 6; ++k)
+                wacc.setValueOn(Coord(i, j, k), val(rng));
     VolumeScene scene(grid);
     IsoSettings s;
     s.iso = 0.62f;
     s.refineFilter = FilterKind::Linear;
-    s.step = 3.0;   // coarse: the cell walk, not the step, must find the crossings
+    s.step = 3.0; // coarse: the cell walk, not the step, must find the crossings
     IsoIntersector isect(scene, s);
     auto acc = grid->getConstAccessor();
     std::uniform_real_distribution<double> pos(0.5, 4.5), ang(-1, 1);
@@ -162,7 +172,10 @@ TEST_F(IsoIntersectorTest, ExactLinearFindsTheFirstRootAgainstBruteForce)
                 leftBox = true;
                 break;
             }
-            if (sampleValue(FilterKind::Linear, acc, p) >= s.iso) { tb = t; break; }
+            if (sampleValue(FilterKind::Linear, acc, p) >= s.iso) {
+                tb = t;
+                break;
+            }
         }
         if (tb < 0) {
             if (hit) { // only a tangential touch narrower than h may be missed by brute force
@@ -172,7 +185,10 @@ TEST_F(IsoIntersectorTest, ExactLinearFindsTheFirstRootAgainstBruteForce)
             continue;
         }
         ASSERT_TRUE(hit) << "ray " << n;
-        if (hit->enteredInside) { EXPECT_LT(tb, h); continue; }
+        if (hit->enteredInside) {
+            EXPECT_LT(tb, h);
+            continue;
+        }
         ++compared;
         EXPECT_LE(hit->t, tb + 1e-9) << "ray " << n;
         EXPECT_GT(hit->t, tb - h - 1e-6) << "ray " << n;
@@ -181,15 +197,15 @@ TEST_F(IsoIntersectorTest, ExactLinearFindsTheFirstRootAgainstBruteForce)
     EXPECT_GT(compared, 100);
 }
 
-TEST_F(IsoIntersectorTest, ExactLinearFindsASheetThinnerThanTheStep)
-{
+TEST_F(IsoIntersectorTest, ExactLinearFindsASheetThinnerThanTheStep) {
     // One voxel layer of 0.6 at z = 10 in zeros, iso 0.5: trilinear exceeds iso only for
     // |z - 10| < 1/6 voxel, a band of a third of a voxel, marched with step 2.
     auto grid = openvdb::FloatGrid::create(0.f);
     auto acc = grid->getAccessor();
     for (int i = 0; i < 20; ++i)
         for (int j = 0; j < 20; ++j)
-            for (int k = 0; k < 20; ++k) acc.setValueOn(Coord(i, j, k), k == 10 ? 0.6f : 0.f);
+            for (int k = 0; k < 20; ++k)
+                acc.setValueOn(Coord(i, j, k), k == 10 ? 0.6f : 0.f);
     VolumeScene scene(grid);
     IsoSettings exact;
     exact.step = 2.0;
@@ -211,8 +227,7 @@ TEST_F(IsoIntersectorTest, ExactLinearFindsASheetThinnerThanTheStep)
     EXPECT_GT(sampledMisses, 0);
 }
 
-TEST_F(IsoIntersectorTest, RangeSkippingSavesSamplesAndAgrees)
-{
+TEST_F(IsoIntersectorTest, RangeSkippingSavesSamplesAndAgrees) {
     // A small blob in a large active box of low values: HddaRange skips most leaves.
     auto grid = scanvdb::analysis::makeGaussianBlob(4, Vec3d(60.2, 60.4, 60.1), Coord(120));
     VolumeScene scene(grid);
@@ -238,8 +253,7 @@ TEST_F(IsoIntersectorTest, RangeSkippingSavesSamplesAndAgrees)
     EXPECT_LT(sa * 3, sb);
 }
 
-TEST_F(IsoIntersectorTest, OpenSurfaceReachingTheBoundary)
-{
+TEST_F(IsoIntersectorTest, OpenSurfaceReachingTheBoundary) {
     // Marschner-Lobb at 41^3: iso 0.5 reaches the box; its bottom face is above iso.
     auto grid = scanvdb::analysis::makeMarschnerLobb(41).grid; // voxel 2/40 = 0.05
     VolumeScene scene(grid);
@@ -276,8 +290,7 @@ TEST_F(IsoIntersectorTest, OpenSurfaceReachingTheBoundary)
     }
 }
 
-TEST_F(IsoIntersectorTest, HardCasesTerminateWithoutNaN)
-{
+TEST_F(IsoIntersectorTest, HardCasesTerminateWithoutNaN) {
     std::vector<IsoSettings> all;
     for (auto m : {March::Fixed, March::Hdda, March::HddaRange})
         for (auto r : {Refine::None, Refine::Bisect, Refine::Secant, Refine::Exact})
@@ -296,9 +309,11 @@ TEST_F(IsoIntersectorTest, HardCasesTerminateWithoutNaN)
             IsoIntersector isect(scene, s);
             for (const Ray& r : rays) {
                 auto hit = isect.intersect(r);
-                if (!hit) continue;
+                if (!hit)
+                    continue;
                 ++hits;
-                EXPECT_TRUE(std::isfinite(hit->t) && hit->world.isFinite() && hit->index.isFinite());
+                EXPECT_TRUE(std::isfinite(hit->t) && hit->world.isFinite() &&
+                            hit->index.isFinite());
             }
         }
         return hits;
@@ -316,7 +331,8 @@ TEST_F(IsoIntersectorTest, HardCasesTerminateWithoutNaN)
         auto a = ints->getAccessor();
         for (int i = 0; i < 8; ++i)
             for (int j = 0; j < 8; ++j)
-                for (int k = 0; k < 8; ++k) a.setValueOn(Coord(i, j, k), float((i + j + k) % 3));
+                for (int k = 0; k < 8; ++k)
+                    a.setValueOn(Coord(i, j, k), float((i + j + k) % 3));
     }
     EXPECT_GT(check(ints, 1.f, axisRays), 0);
     {
@@ -339,7 +355,7 @@ TEST_F(IsoIntersectorTest, HardCasesTerminateWithoutNaN)
     single->tree().setValueOn(Coord(3, 3, 3), 1.f);
     std::vector<Ray> toSingle = axisRays;
     toSingle.emplace_back(Vec3d(3, 3, -1e30), Vec3d(0, 0, 1));
-    toSingle.emplace_back(Vec3d(3, 3, 3), Vec3d(0, 0, 1));   // starts inside
+    toSingle.emplace_back(Vec3d(3, 3, 3), Vec3d(0, 0, 1)); // starts inside
     EXPECT_GT(check(single, 0.5f, toSingle), 0);
     // NaN and Inf voxels never reach the intersector: the scene refuses them
     // (HardCasesTest.NonFiniteVoxelsAreRefusedNamingTheVoxel).
@@ -352,12 +368,13 @@ TEST_F(IsoIntersectorTest, HardCasesTerminateWithoutNaN)
         auto hit = isect.intersect(inside);
         ASSERT_TRUE(hit);
         EXPECT_TRUE(hit->enteredInside);
-        EXPECT_EQ(hit->t, inside.t0());   // Ray's default t0 is a tiny epsilon, not 0
+        EXPECT_EQ(hit->t, inside.t0()); // Ray's default t0 is a tiny epsilon, not 0
     }
     // Tiny and huge voxels far from the origin.
     for (double vs : {1e-3, 1e3}) {
         const Vec3d origin(1e5, 1e5, -1e5);
-        auto blob = scanvdb::analysis::makeGaussianBlob(6, Vec3d(16.3), Coord(33), Vec3d(vs), origin);
+        auto blob =
+            scanvdb::analysis::makeGaussianBlob(6, Vec3d(16.3), Coord(33), Vec3d(vs), origin);
         VolumeScene scene(blob);
         const Vec3d c = scanvdb::analysis::gaussianBlobCentre(Vec3d(16.3), Vec3d(vs), origin);
         const double R = scanvdb::analysis::gaussianBlobRadius(6, 0.5f, Vec3d(vs));

@@ -26,8 +26,7 @@ protected:
 };
 
 /// Random values in [0, 1) at every voxel of [0, dims-1], voxel size @a voxel.
-openvdb::FloatGrid::Ptr randomGrid(const Coord& dims, const openvdb::Vec3d& voxel)
-{
+openvdb::FloatGrid::Ptr randomGrid(const Coord& dims, const openvdb::Vec3d& voxel) {
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> u(0.f, 1.f);
     return scanvdb::analysis::sampleField([&](const openvdb::Vec3d&) { return u(rng); }, dims,
@@ -36,8 +35,7 @@ openvdb::FloatGrid::Ptr randomGrid(const Coord& dims, const openvdb::Vec3d& voxe
 
 } // namespace
 
-TEST_F(RendererTest, SliceEqualsTheVoxels)
-{
+TEST_F(RendererTest, SliceEqualsTheVoxels) {
     const Coord dims(7, 5, 3);
     auto grid = randomGrid(dims, {1.0, 2.0, 3.0});
     const VolumeScene scene(grid);
@@ -65,7 +63,8 @@ TEST_F(RendererTest, SliceEqualsTheVoxels)
     ASSERT_EQ(xs.width(), 5);
     ASSERT_EQ(xs.height(), 3);
     for (int y = 0; y < 3; ++y)
-        for (int x = 0; x < 5; ++x) EXPECT_EQ(xs.value(x, y), acc.getValue(Coord(5, x, 2 - y)));
+        for (int x = 0; x < 5; ++x)
+            EXPECT_EQ(xs.value(x, y), acc.getValue(Coord(5, x, 2 - y)));
 
     // Grey = value over the range, stored so that the sRGB encoding is linear in the value.
     const float g = (z.value(3, 2) - scene.minValue()) / (scene.maxValue() - scene.minValue());
@@ -77,8 +76,7 @@ TEST_F(RendererTest, SliceEqualsTheVoxels)
     EXPECT_THROW(renderImage(scene, camera, s), scanvdb::Error);
 }
 
-TEST_F(RendererTest, XRayIsTheDirectSumAndMipTheMax)
-{
+TEST_F(RendererTest, XRayIsTheDirectSumAndMipTheMax) {
     // Anisotropic along the view (y) only, so that square pixels meet voxel centres.
     const Coord dims(6, 5, 4);
     const double dy = 2.5;
@@ -120,8 +118,7 @@ TEST_F(RendererTest, XRayIsTheDirectSumAndMipTheMax)
             EXPECT_NEAR(linearToSrgb(xray.rgba(x, y)[0]), xray.value(x, y) / peak, 1e-5);
 }
 
-TEST_F(RendererTest, SamePictureForOneAndTwoThreads)
-{
+TEST_F(RendererTest, SamePictureForOneAndTwoThreads) {
     auto grid = scanvdb::analysis::makeGaussianBlob(5.0, {12, 12, 12}, Coord(25));
     const VolumeScene scene(grid);
     CameraSettings cs;
@@ -151,8 +148,7 @@ TEST_F(RendererTest, SamePictureForOneAndTwoThreads)
     }
 }
 
-TEST_F(RendererTest, BlobIsoRenderIsItsSphere)
-{
+TEST_F(RendererTest, BlobIsoRenderIsItsSphere) {
     const double sigma = 6.0;
     const float iso = 0.5f;
     const openvdb::Vec3d centreIndex(16, 16, 16);
@@ -181,7 +177,8 @@ TEST_F(RendererTest, BlobIsoRenderIsItsSphere)
         double maxRadiusErr = 0.0, minNormalDot = 1.0;
         for (int y = 0; y < film.height(); ++y) {
             for (int x = 0; x < film.width(); ++x) {
-                if (!film.hit(x, y)) continue;
+                if (!film.hit(x, y))
+                    continue;
                 const PixelSample p = film.get(x, y);
                 const openvdb::Vec3d pw(p.p[0], p.p[1], p.p[2]);
                 maxRadiusErr = std::max(maxRadiusErr, std::abs((pw - centre).length() - radius));
@@ -201,8 +198,7 @@ TEST_F(RendererTest, BlobIsoRenderIsItsSphere)
     }
 }
 
-TEST_F(RendererTest, PhongFacingHitIsDiffusePlusAmbientPlusSpecular)
-{
+TEST_F(RendererTest, PhongFacingHitIsDiffusePlusAmbientPlusSpecular) {
     auto grid = scanvdb::analysis::makeGaussianBlob(5.0, {12, 12, 12}, Coord(25));
     const VolumeScene scene(grid);
     CameraSettings cs;
@@ -218,8 +214,7 @@ TEST_F(RendererTest, PhongFacingHitIsDiffusePlusAmbientPlusSpecular)
     EXPECT_NEAR(c[2], ph.diffuse.z() * (1 + ph.ambient) + ph.specular.z(), 0.02);
 }
 
-TEST_F(RendererTest, IsoOutsideTheValueRangeRendersEmpty)
-{
+TEST_F(RendererTest, IsoOutsideTheValueRangeRendersEmpty) {
     auto grid = scanvdb::analysis::makeGaussianBlob(4.0, {8, 8, 8}, Coord(17));
     const VolumeScene scene(grid);
     CameraSettings cs;

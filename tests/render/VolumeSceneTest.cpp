@@ -21,13 +21,12 @@ protected:
 };
 } // namespace
 
-TEST_F(VolumeSceneTest, BoundsAndRangeOfTheVoxels)
-{
+TEST_F(VolumeSceneTest, BoundsAndRangeOfTheVoxels) {
     std::mt19937 rng(3);
     std::uniform_real_distribution<float> u(-2.f, 5.f);
-    auto grid = scanvdb::analysis::sampleField([&](const Vec3d&) { return u(rng); },
-                                               Coord(13, 9, 20),
-                                               scanvdb::analysis::scaleTranslate({0.5, 1, 2}, {10, 0, -4}));
+    auto grid =
+        scanvdb::analysis::sampleField([&](const Vec3d&) { return u(rng); }, Coord(13, 9, 20),
+                                       scanvdb::analysis::scaleTranslate({0.5, 1, 2}, {10, 0, -4}));
     float lo = grid->background(), hi = grid->background();
     for (auto it = grid->cbeginValueOn(); it; ++it) {
         lo = std::min(lo, *it);
@@ -45,8 +44,7 @@ TEST_F(VolumeSceneTest, BoundsAndRangeOfTheVoxels)
     EXPECT_NEAR(w.max().z(), -4 + 19.5 * 2, 1e-12);
 }
 
-TEST_F(VolumeSceneTest, BlockRangesCoverTheirNeighbourhood)
-{
+TEST_F(VolumeSceneTest, BlockRangesCoverTheirNeighbourhood) {
     // Each block's range must hold every value within one block of it (the apron of any
     // filter evaluated inside), checked against the voxels themselves.
     auto grid = scanvdb::analysis::makeGaussianBlob(6, Vec3d(15.2, 14.7, 16.1), Coord(32));
@@ -77,8 +75,7 @@ TEST_F(VolumeSceneTest, BlockRangesCoverTheirNeighbourhood)
     EXPECT_EQ(far.max, grid->background());
 }
 
-TEST_F(VolumeSceneTest, EmptyGridHasEmptyBounds)
-{
+TEST_F(VolumeSceneTest, EmptyGridHasEmptyBounds) {
     const VolumeScene scene(openvdb::FloatGrid::create(0.f));
     EXPECT_TRUE(scene.empty());
     EXPECT_TRUE(scene.indexBounds().empty());

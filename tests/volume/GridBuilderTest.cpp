@@ -29,23 +29,21 @@ namespace {
 constexpr int kNx = 37, kNy = 29, kNz = 19; // not multiples of 8: partial leaves at the edges
 
 /// An asymmetric analytic field (no axis can be swapped or flipped unnoticed), 16-bit.
-uint16_t field16(int i, int j, int k)
-{
+uint16_t field16(int i, int j, int k) {
     const double v = 0.5 + 0.3 * std::sin(0.21 * i + 0.05 * j * j / kNy) + 0.15 * j / kNy -
                      0.12 * std::cos(0.4 * k + 0.1 * i);
     return uint16_t(std::lround(std::clamp(v, 0.0, 1.0) * 65535.0));
 }
 
 void expectMatchesField(const openvdb::FloatGrid& grid, const openvdb::Vec3d& spacing,
-                        const openvdb::Vec3d& origin)
-{
+                        const openvdb::Vec3d& origin) {
     auto acc = grid.getConstAccessor();
     for (int k = 0; k < kNz; ++k)
         for (int j = 0; j < kNy; ++j)
             for (int i = 0; i < kNx; ++i) {
                 // The formula's world position of sample (i,j,k) and the grid's agree...
-                const openvdb::Vec3d world = origin + openvdb::Vec3d(i * spacing[0],
-                                                                     j * spacing[1], k * spacing[2]);
+                const openvdb::Vec3d world =
+                    origin + openvdb::Vec3d(i * spacing[0], j * spacing[1], k * spacing[2]);
                 const openvdb::Vec3d idx = grid.worldToIndex(world);
                 const openvdb::Coord c(int(std::lround(idx[0])), int(std::lround(idx[1])),
                                        int(std::lround(idx[2])));
@@ -58,8 +56,7 @@ void expectMatchesField(const openvdb::FloatGrid& grid, const openvdb::Vec3d& sp
 
 } // namespace
 
-TEST(GridBuilder, MosaicWithGutterMatchesFormulaAtWorldPositions)
-{
+TEST(GridBuilder, MosaicWithGutterMatchesFormulaAtWorldPositions) {
     test::ScratchDir dir("mosaic");
     const fs::path png = dir / "mosaic.png";
     test::writeMosaic16(png, kNx, kNy, kNz, /*cols=*/5, /*gutter=*/3, field16);
@@ -84,8 +81,7 @@ TEST(GridBuilder, MosaicWithGutterMatchesFormulaAtWorldPositions)
     expectMatchesField(*grid, opt.spacing, opt.origin);
 }
 
-TEST(GridBuilder, StackInNaturalOrderEqualsMosaic)
-{
+TEST(GridBuilder, StackInNaturalOrderEqualsMosaic) {
     test::ScratchDir dir("stack");
     test::writeStack16(dir / "slices", "s", kNx, kNy, kNz, field16);
     io::SourceOptions so;
@@ -100,8 +96,7 @@ TEST(GridBuilder, StackInNaturalOrderEqualsMosaic)
     expectMatchesField(*grid, opt.spacing, opt.origin);
 }
 
-TEST(GridBuilder, VdbRoundTripKeepsValuesTransformAndMetadata)
-{
+TEST(GridBuilder, VdbRoundTripKeepsValuesTransformAndMetadata) {
     test::ScratchDir dir("roundtrip");
     const fs::path png = dir / "m.png";
     test::writeMosaic16(png, kNx, kNy, kNz, 4, 0, field16);
@@ -141,12 +136,8 @@ namespace {
 struct Dense {
     int nx, ny, nz;
     std::vector<float> v;
-    float at(int i, int j, int k) const
-    {
-        return v[(std::size_t(k) * ny + j) * nx + i];
-    }
-    float trilinear(const openvdb::Vec3d& p) const
-    {
+    float at(int i, int j, int k) const { return v[(std::size_t(k) * ny + j) * nx + i]; }
+    float trilinear(const openvdb::Vec3d& p) const {
         const int i = int(std::floor(p[0])), j = int(std::floor(p[1])), k = int(std::floor(p[2]));
         const double fx = p[0] - i, fy = p[1] - j, fz = p[2] - k;
         double acc = 0;
@@ -157,23 +148,22 @@ struct Dense {
         }
         return float(acc);
     }
-    openvdb::Vec3d cd(int i, int j, int k) const
-    {
-        return {0.5 * (at(i + 1, j, k) - at(i - 1, j, k)), 0.5 * (at(i, j + 1, k) - at(i, j - 1, k)),
+    openvdb::Vec3d cd(int i, int j, int k) const {
+        return {0.5 * (at(i + 1, j, k) - at(i - 1, j, k)),
+                0.5 * (at(i, j + 1, k) - at(i, j - 1, k)),
                 0.5 * (at(i, j, k + 1) - at(i, j, k - 1))};
     }
-    bool cellHasAtLeast(const openvdb::Vec3d& p, float t) const
-    {
+    bool cellHasAtLeast(const openvdb::Vec3d& p, float t) const {
         const int i = int(std::floor(p[0])), j = int(std::floor(p[1])), k = int(std::floor(p[2]));
         for (int c = 0; c < 8; ++c)
-            if (at(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1)) >= t) return true;
+            if (at(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1)) >= t)
+                return true;
         return false;
     }
 };
 
 /// Blobs in noise: the shape of a scan (an object in air whose noise lies below threshold).
-Dense makeScanLike(int nx, int ny, int nz)
-{
+Dense makeScanLike(int nx, int ny, int nz) {
     Dense d{nx, ny, nz, std::vector<float>(std::size_t(nx) * ny * nz)};
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> noise(0.f, 0.03f);
@@ -191,8 +181,7 @@ Dense makeScanLike(int nx, int ny, int nz)
 /// A VolumeSource over a dense array (f32 raw semantics), to test the builder alone.
 class ArraySource : public io::VolumeSource {
 public:
-    explicit ArraySource(const Dense& d) : mDense(d)
-    {
+    explicit ArraySource(const Dense& d) : mDense(d) {
         mInfo.nx = d.nx;
         mInfo.ny = d.ny;
         mInfo.nz = d.nz;
@@ -201,8 +190,7 @@ public:
     }
     const io::VolumeInfo& info() const override { return mInfo; }
     const std::string& path() const override { return mPath; }
-    void readSlices(int k0, int count, float* out) override
-    {
+    void readSlices(int k0, int count, float* out) override {
         std::copy_n(mDense.v.begin() + std::ptrdiff_t(mInfo.sliceVoxels() * k0),
                     mInfo.sliceVoxels() * count, out);
     }
@@ -213,13 +201,13 @@ private:
     std::string mPath = "array";
 };
 
-openvdb::Vec3d cdInterpolated(const openvdb::FloatGrid& g, const openvdb::Vec3d& p)
-{
+openvdb::Vec3d cdInterpolated(const openvdb::FloatGrid& g, const openvdb::Vec3d& p) {
     auto acc = g.getConstAccessor();
     auto cd = [&](const openvdb::Coord& c) {
-        return openvdb::Vec3d(0.5 * (acc.getValue(c.offsetBy(1, 0, 0)) - acc.getValue(c.offsetBy(-1, 0, 0))),
-                              0.5 * (acc.getValue(c.offsetBy(0, 1, 0)) - acc.getValue(c.offsetBy(0, -1, 0))),
-                              0.5 * (acc.getValue(c.offsetBy(0, 0, 1)) - acc.getValue(c.offsetBy(0, 0, -1))));
+        return openvdb::Vec3d(
+            0.5 * (acc.getValue(c.offsetBy(1, 0, 0)) - acc.getValue(c.offsetBy(-1, 0, 0))),
+            0.5 * (acc.getValue(c.offsetBy(0, 1, 0)) - acc.getValue(c.offsetBy(0, -1, 0))),
+            0.5 * (acc.getValue(c.offsetBy(0, 0, 1)) - acc.getValue(c.offsetBy(0, 0, -1))));
     };
     const openvdb::Coord c0 = openvdb::Coord::floor(p);
     const openvdb::Vec3d f = p - c0.asVec3d();
@@ -232,8 +220,7 @@ openvdb::Vec3d cdInterpolated(const openvdb::FloatGrid& g, const openvdb::Vec3d&
     return acc3;
 }
 
-openvdb::Vec3d denseCdInterpolated(const Dense& d, const openvdb::Vec3d& p)
-{
+openvdb::Vec3d denseCdInterpolated(const Dense& d, const openvdb::Vec3d& p) {
     const int i = int(std::floor(p[0])), j = int(std::floor(p[1])), k = int(std::floor(p[2]));
     const openvdb::Vec3d f(p[0] - i, p[1] - j, p[2] - k);
     openvdb::Vec3d acc(0.0);
@@ -247,8 +234,7 @@ openvdb::Vec3d denseCdInterpolated(const Dense& d, const openvdb::Vec3d& p)
 
 } // namespace
 
-TEST(GridBuilder, ThresholdHaloKeepsTrilinearAndGradientsExact)
-{
+TEST(GridBuilder, ThresholdHaloKeepsTrilinearAndGradientsExact) {
     const Dense dense = makeScanLike(56, 40, 36);
     ArraySource source(dense);
     volume::BuildOptions opt;
@@ -263,11 +249,13 @@ TEST(GridBuilder, ThresholdHaloKeepsTrilinearAndGradientsExact)
     openvdb::tools::GridSampler<openvdb::FloatGrid::ConstAccessor, openvdb::tools::BoxSampler>
         sampler(grid->getConstAccessor(), grid->transform());
     std::mt19937 rng(11);
-    std::uniform_real_distribution<double> ux(2, dense.nx - 3), uy(2, dense.ny - 3), uz(2, dense.nz - 3);
+    std::uniform_real_distribution<double> ux(2, dense.nx - 3), uy(2, dense.ny - 3),
+        uz(2, dense.nz - 3);
     int checked = 0;
     for (int n = 0; n < 200000; ++n) {
         const openvdb::Vec3d p(ux(rng), uy(rng), uz(rng));
-        if (!dense.cellHasAtLeast(p, opt.lower)) continue;
+        if (!dense.cellHasAtLeast(p, opt.lower))
+            continue;
         ++checked;
         ASSERT_FLOAT_EQ(float(sampler.isSample(p)), dense.trilinear(p)) << p;
         const openvdb::Vec3d gs = cdInterpolated(*grid, p), gd = denseCdInterpolated(dense, p);
@@ -281,15 +269,15 @@ TEST(GridBuilder, ThresholdHaloKeepsTrilinearAndGradientsExact)
     int gradientDiffers = 0;
     for (int n = 0; n < 200000; ++n) {
         const openvdb::Vec3d p(ux(rng), uy(rng), uz(rng));
-        if (!dense.cellHasAtLeast(p, opt.lower)) continue;
+        if (!dense.cellHasAtLeast(p, opt.lower))
+            continue;
         if ((cdInterpolated(*thin, p) - denseCdInterpolated(dense, p)).length() > 1e-6)
             ++gradientDiffers;
     }
     EXPECT_GT(gradientDiffers, 0);
 }
 
-TEST(GridBuilder, IsoRangeKeepsCrossingsAndMarksInsideAboveRange)
-{
+TEST(GridBuilder, IsoRangeKeepsCrossingsAndMarksInsideAboveRange) {
     const Dense dense = makeScanLike(56, 40, 36);
     ArraySource source(dense);
     volume::BuildOptions opt;
@@ -301,7 +289,8 @@ TEST(GridBuilder, IsoRangeKeepsCrossingsAndMarksInsideAboveRange)
     auto acc = grid->getConstAccessor();
 
     std::mt19937 rng(5);
-    std::uniform_real_distribution<double> ux(2, dense.nx - 3), uy(2, dense.ny - 3), uz(2, dense.nz - 3);
+    std::uniform_real_distribution<double> ux(2, dense.nx - 3), uy(2, dense.ny - 3),
+        uz(2, dense.nz - 3);
     openvdb::tools::GridSampler<openvdb::FloatGrid::ConstAccessor, openvdb::tools::BoxSampler>
         sampler(acc, grid->transform());
     int crossing = 0;
@@ -333,12 +322,12 @@ TEST(GridBuilder, IsoRangeKeepsCrossingsAndMarksInsideAboveRange)
     EXPECT_EQ(report.maxValue, *std::max_element(dense.v.begin(), dense.v.end()));
 }
 
-TEST(GridBuilder, ConstantRegionsBecomeTiles)
-{
+TEST(GridBuilder, ConstantRegionsBecomeTiles) {
     Dense d{64, 64, 64, std::vector<float>(64 * 64 * 64, 0.f)};
     for (int k = 8; k < 56; ++k)
         for (int j = 8; j < 56; ++j)
-            for (int i = 8; i < 56; ++i) d.v[(std::size_t(k) * 64 + j) * 64 + i] = 1.f;
+            for (int i = 8; i < 56; ++i)
+                d.v[(std::size_t(k) * 64 + j) * 64 + i] = 1.f;
     ArraySource source(d);
     volume::BuildOptions opt;
     opt.lower = 0.5f;
@@ -355,14 +344,14 @@ TEST(GridBuilder, ConstantRegionsBecomeTiles)
     EXPECT_FALSE(acc.isValueOn(openvdb::Coord(2, 2, 2)));
 }
 
-TEST(GridBuilder, NegativeDataGetsBackgroundBelowEveryDroppedValue)
-{
+TEST(GridBuilder, NegativeDataGetsBackgroundBelowEveryDroppedValue) {
     // Hounsfield-like: air at -1000, tissue at 40. The background must stay below the band,
     // or a renderer would find surfaces in empty space.
     Dense d{32, 32, 32, std::vector<float>(32 * 32 * 32, -1000.f)};
     for (int k = 12; k < 20; ++k)
         for (int j = 12; j < 20; ++j)
-            for (int i = 12; i < 20; ++i) d.v[(std::size_t(k) * 32 + j) * 32 + i] = 40.f;
+            for (int i = 12; i < 20; ++i)
+                d.v[(std::size_t(k) * 32 + j) * 32 + i] = 40.f;
     ArraySource source(d);
     volume::BuildOptions opt;
     opt.lower = -500.f;
@@ -371,8 +360,7 @@ TEST(GridBuilder, NegativeDataGetsBackgroundBelowEveryDroppedValue)
     EXPECT_EQ(grid->getConstAccessor().getValue(openvdb::Coord(0, 0, 0)), -1000.f);
 }
 
-TEST(GridBuilder, RefusesNonFiniteSamplesNamingFileAndSlice)
-{
+TEST(GridBuilder, RefusesNonFiniteSamplesNamingFileAndSlice) {
     test::ScratchDir dir("nan");
     const fs::path raw = dir / "v.raw";
     test::writeRawF32(raw, 8, 8, 4, [](int i, int j, int k) {
@@ -394,8 +382,7 @@ TEST(GridBuilder, RefusesNonFiniteSamplesNamingFileAndSlice)
     }
 }
 
-TEST(GridBuilder, RefusesBadSpacing)
-{
+TEST(GridBuilder, RefusesBadSpacing) {
     EXPECT_THROW(volume::makeTransform({1, 0, 1}, {0, 0, 0}), Error);
     EXPECT_THROW(volume::makeTransform({1, -2, 1}, {0, 0, 0}), Error);
     EXPECT_THROW(volume::makeTransform({1, 1, std::nan("")}, {0, 0, 0}), Error);

@@ -23,14 +23,14 @@ struct MeshError {
     std::size_t inwardFaces = 0;
 };
 
-MeshError meshError(const volume::IsoMesh& mesh, const openvdb::Vec3d& c, double radius)
-{
+MeshError meshError(const volume::IsoMesh& mesh, const openvdb::Vec3d& c, double radius) {
     MeshError e;
     for (const auto& p : mesh.points)
         e.maxRadial = std::max(e.maxRadial, std::abs((openvdb::Vec3d(p) - c).length() - radius));
     auto faceCheck = [&](const openvdb::Vec3d& a, const openvdb::Vec3d& b, const openvdb::Vec3d& d,
                          const openvdb::Vec3d& centroid) {
-        if ((b - a).cross(d - a).dot(centroid - c) <= 0.0) ++e.inwardFaces;
+        if ((b - a).cross(d - a).dot(centroid - c) <= 0.0)
+            ++e.inwardFaces;
     };
     for (const auto& q : mesh.quads) {
         const openvdb::Vec3d a(mesh.points[q[0]]), b(mesh.points[q[1]]), d(mesh.points[q[2]]),
@@ -46,8 +46,7 @@ MeshError meshError(const volume::IsoMesh& mesh, const openvdb::Vec3d& c, double
 
 } // namespace
 
-TEST(IsoMesh, BlobVerticesOnTheSphereFacesOutward)
-{
+TEST(IsoMesh, BlobVerticesOnTheSphereFacesOutward) {
     const openvdb::Vec3d vs(0.8, 1.0, 1.25), origin(-7, 3, 11), ci(26.2, 21.7, 17.4);
     auto density = analysis::makeGaussianBlob(kSigma, ci, openvdb::Coord(52, 44, 36), vs, origin);
     const volume::IsoMesh mesh = volume::extractIsoMesh(*density, kIso);
@@ -61,8 +60,7 @@ TEST(IsoMesh, BlobVerticesOnTheSphereFacesOutward)
     EXPECT_EQ(e.inwardFaces, 0u) << "faces must face out of the dense region";
 }
 
-TEST(IsoMesh, AdaptivityMergesFacesAndStaysNearTheSurface)
-{
+TEST(IsoMesh, AdaptivityMergesFacesAndStaysNearTheSurface) {
     const openvdb::Vec3d ci(24.3, 23.7, 24.1);
     auto density = analysis::makeGaussianBlob(kSigma, ci, openvdb::Coord(48));
     const volume::IsoMesh fine = volume::extractIsoMesh(*density, kIso, 0.0);
@@ -76,8 +74,7 @@ TEST(IsoMesh, AdaptivityMergesFacesAndStaysNearTheSurface)
     EXPECT_EQ(e.inwardFaces, 0u);
 }
 
-TEST(IsoMesh, RefusesBadAdaptivityAndFrustums)
-{
+TEST(IsoMesh, RefusesBadAdaptivityAndFrustums) {
     auto density = analysis::makeGaussianBlob(kSigma, openvdb::Vec3d(12), openvdb::Coord(24));
     EXPECT_THROW(volume::extractIsoMesh(*density, kIso, 1.5), Error);
     EXPECT_THROW(volume::extractIsoMesh(*density, kIso, -0.1), Error);

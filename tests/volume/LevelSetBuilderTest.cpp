@@ -23,15 +23,14 @@ constexpr double kSigma = 8.0; // voxels: smooth enough that trilinear meshing i
 constexpr float kIso = 0.5f;
 
 struct SphereError {
-    double maxOnSurface = 0.0;  ///< max |phi| on the true sphere, world units
-    double maxDistance = 0.0;   ///< max |phi - signed distance| at +-1 voxel, world units
+    double maxOnSurface = 0.0; ///< max |phi| on the true sphere, world units
+    double maxDistance = 0.0;  ///< max |phi - signed distance| at +-1 voxel, world units
     bool signsRight = true;
 };
 
 /// Samples @a ls at random points of the world sphere (centre, radius) and one voxel in and out
 /// (further out, trilinear samples would read voxels beyond the 3-voxel band, clamped).
-SphereError sphereError(const openvdb::FloatGrid& ls, const openvdb::Vec3d& centre, double radius)
-{
+SphereError sphereError(const openvdb::FloatGrid& ls, const openvdb::Vec3d& centre, double radius) {
     openvdb::tools::GridSampler<openvdb::FloatGrid, openvdb::tools::BoxSampler> sampler(ls);
     std::mt19937 rng(7);
     std::normal_distribution<double> n;
@@ -40,7 +39,8 @@ SphereError sphereError(const openvdb::FloatGrid& ls, const openvdb::Vec3d& cent
     for (int s = 0; s < 500; ++s) {
         openvdb::Vec3d d(n(rng), n(rng), n(rng));
         d.normalize();
-        e.maxOnSurface = std::max(e.maxOnSurface, std::abs(double(sampler.wsSample(centre + d * radius))));
+        e.maxOnSurface =
+            std::max(e.maxOnSurface, std::abs(double(sampler.wsSample(centre + d * radius))));
         const double in = sampler.wsSample(centre + d * (radius - h));
         const double out = sampler.wsSample(centre + d * (radius + h));
         e.signsRight = e.signsRight && in < 0 && out > 0;
@@ -51,8 +51,7 @@ SphereError sphereError(const openvdb::FloatGrid& ls, const openvdb::Vec3d& cent
 
 } // namespace
 
-TEST(LevelSetBuilder, BlobSphereOnCubicVoxels)
-{
+TEST(LevelSetBuilder, BlobSphereOnCubicVoxels) {
     const openvdb::Vec3d centreIndex(24.3, 23.7, 24.1);
     auto density = analysis::makeGaussianBlob(kSigma, centreIndex, openvdb::Coord(48));
     volume::LevelSetOptions opt;
@@ -70,14 +69,14 @@ TEST(LevelSetBuilder, BlobSphereOnCubicVoxels)
     EXPECT_LT(e.maxOnSurface, 0.15) << "zero crossing off the iso-surface";
     EXPECT_LT(e.maxDistance, 0.2) << "not a world-unit distance";
     EXPECT_TRUE(e.signsRight) << "inside (density > iso) must be negative";
-    std::printf("cubic: max |phi| on sphere %.4f, max distance error %.4f voxel\n",
-                e.maxOnSurface, e.maxDistance);
+    std::printf("cubic: max |phi| on sphere %.4f, max distance error %.4f voxel\n", e.maxOnSurface,
+                e.maxDistance);
 }
 
-TEST(LevelSetBuilder, NonCubicVoxelsAreResampledToTheSmallestEdge)
-{
+TEST(LevelSetBuilder, NonCubicVoxelsAreResampledToTheSmallestEdge) {
     const openvdb::Vec3d vs(0.8, 1.0, 1.5), origin(-10, 5, 2), centreIndex(23.2, 19.6, 14.3);
-    auto density = analysis::makeGaussianBlob(kSigma, centreIndex, openvdb::Coord(48, 40, 30), vs, origin);
+    auto density =
+        analysis::makeGaussianBlob(kSigma, centreIndex, openvdb::Coord(48, 40, 30), vs, origin);
     ASSERT_FALSE(density->hasUniformVoxels());
     auto ls = volume::buildLevelSet(*density, {kIso, 3.f, "surface"});
     ASSERT_TRUE(ls->hasUniformVoxels());
@@ -85,7 +84,8 @@ TEST(LevelSetBuilder, NonCubicVoxelsAreResampledToTheSmallestEdge)
     // Same world position of index (0,0,0): the density's origin.
     EXPECT_NEAR((ls->indexToWorld(openvdb::Vec3d(0)) - origin).length(), 0.0, 1e-9);
     const double radius = analysis::gaussianBlobRadius(kSigma, kIso, vs);
-    const SphereError e = sphereError(*ls, analysis::gaussianBlobCentre(centreIndex, vs, origin), radius);
+    const SphereError e =
+        sphereError(*ls, analysis::gaussianBlobCentre(centreIndex, vs, origin), radius);
     // The coarse z (1.5) sets the meshing error: the cubic bound times the coarse edge.
     EXPECT_LT(e.maxOnSurface, 0.15 * 1.5);
     EXPECT_LT(e.maxDistance, 0.2 * 1.5);
@@ -94,8 +94,7 @@ TEST(LevelSetBuilder, NonCubicVoxelsAreResampledToTheSmallestEdge)
                 e.maxOnSurface, e.maxDistance);
 }
 
-TEST(LevelSetBuilder, RotatedTransformKeepsTheWorldSphere)
-{
+TEST(LevelSetBuilder, RotatedTransformKeepsTheWorldSphere) {
     const openvdb::Vec3d centreIndex(24.3, 23.7, 24.1);
     auto density = analysis::makeGaussianBlob(kSigma, centreIndex, openvdb::Coord(48));
     const openvdb::Vec3d centre = density->indexToWorld(centreIndex);
@@ -104,23 +103,22 @@ TEST(LevelSetBuilder, RotatedTransformKeepsTheWorldSphere)
     density->setTransform(xform);
     const openvdb::Vec3d rotated = density->indexToWorld(centreIndex);
     // (x, y, z) -> (x, z, -y)
-    EXPECT_NEAR((rotated - openvdb::Vec3d(centre.x(), centre.z(), -centre.y())).length(), 0.0, 1e-9);
+    EXPECT_NEAR((rotated - openvdb::Vec3d(centre.x(), centre.z(), -centre.y())).length(), 0.0,
+                1e-9);
     auto ls = volume::buildLevelSet(*density, {kIso, 3.f, "surface"});
     const SphereError e = sphereError(*ls, rotated, analysis::gaussianBlobRadius(kSigma, kIso));
     EXPECT_LT(e.maxOnSurface, 0.15);
     EXPECT_TRUE(e.signsRight);
 }
 
-TEST(LevelSetBuilder, IsoOutsideTheDataGivesAnEmptyLevelSet)
-{
+TEST(LevelSetBuilder, IsoOutsideTheDataGivesAnEmptyLevelSet) {
     auto density = analysis::makeGaussianBlob(kSigma, openvdb::Vec3d(12), openvdb::Coord(24));
     auto ls = volume::buildLevelSet(*density, {2.f, 3.f, "surface"});
     EXPECT_EQ(ls->activeVoxelCount(), 0u);
     EXPECT_EQ(ls->getGridClass(), openvdb::GRID_LEVEL_SET);
 }
 
-TEST(LevelSetBuilder, NegatedCopyFlipsInactiveValuesToo)
-{
+TEST(LevelSetBuilder, NegatedCopyFlipsInactiveValuesToo) {
     openvdb::FloatGrid grid(0.f);
     grid.tree().setValueOff(openvdb::Coord(1, 2, 3), 0.75f); // an "inside" value the builder drops
     grid.tree().setValueOn(openvdb::Coord(1, 2, 4), 0.25f);
@@ -132,8 +130,7 @@ TEST(LevelSetBuilder, NegatedCopyFlipsInactiveValuesToo)
     EXPECT_EQ(neg->tree().getValue(openvdb::Coord(4096)), -0.5f);
 }
 
-TEST(LevelSetBuilder, RefusesAFrustum)
-{
+TEST(LevelSetBuilder, RefusesAFrustum) {
     auto density = analysis::makeGaussianBlob(kSigma, openvdb::Vec3d(12), openvdb::Coord(24));
     density->setTransform(openvdb::math::Transform::createFrustumTransform(
         openvdb::BBoxd(openvdb::Vec3d(0), openvdb::Vec3d(24)), 0.5, 10.0, 1.0));

@@ -21,14 +21,14 @@ constexpr double kSigma = 8.0;
 /// Max angle (degrees) between the grid's normals and the analytic ones, over active voxels
 /// between 0.5 and 2 sigma from the centre (where the iso-surfaces of interest lie).
 double maxAngleDeg(const openvdb::Vec3SGrid& normals, const openvdb::Vec3d& centre, double sigma,
-                   std::size_t* tested)
-{
+                   std::size_t* tested) {
     double worst = 0.0;
     *tested = 0;
     for (auto it = normals.cbeginValueOn(); it; ++it) {
         const openvdb::Vec3d p = normals.indexToWorld(it.getCoord());
         const double r = (p - centre).length();
-        if (r < 0.5 * sigma || r > 2.0 * sigma) continue;
+        if (r < 0.5 * sigma || r > 2.0 * sigma)
+            continue;
         const openvdb::Vec3d truth = (p - centre) / r;
         const openvdb::Vec3d n(*it);
         EXPECT_NEAR(n.length(), 1.0, 1e-5);
@@ -40,8 +40,7 @@ double maxAngleDeg(const openvdb::Vec3SGrid& normals, const openvdb::Vec3d& cent
 
 } // namespace
 
-TEST(NormalGrid, BlobOnAnisotropicRotatedVoxels)
-{
+TEST(NormalGrid, BlobOnAnisotropicRotatedVoxels) {
     const openvdb::Vec3d vs(0.8, 1.0, 1.25), origin(-7, 3, 11), ci(26.2, 21.7, 17.4);
     auto density = analysis::makeGaussianBlob(kSigma, ci, openvdb::Coord(52, 44, 36), vs, origin);
     const double sigma = analysis::gaussianBlobSigmaWorld(kSigma, vs);
@@ -50,7 +49,8 @@ TEST(NormalGrid, BlobOnAnisotropicRotatedVoxels)
     EXPECT_EQ(normals->getVectorType(), openvdb::VEC_COVARIANT_NORMALIZE);
     EXPECT_EQ(normals->activeVoxelCount(), density->activeVoxelCount());
     std::size_t tested = 0;
-    const double angle = maxAngleDeg(*normals, analysis::gaussianBlobCentre(ci, vs, origin), sigma, &tested);
+    const double angle =
+        maxAngleDeg(*normals, analysis::gaussianBlobCentre(ci, vs, origin), sigma, &tested);
     std::printf("anisotropic: max angle %.4f deg over %zu voxels\n", angle, tested);
     ASSERT_GT(tested, 5000u);
     // CD2 on a sigma-8-voxel Gaussian errs by O((h/sigma)^2) per axis: measured 0.34 deg.
@@ -66,8 +66,7 @@ TEST(NormalGrid, BlobOnAnisotropicRotatedVoxels)
     EXPECT_LT(turnedAngle, 1.0);
 }
 
-TEST(NormalGrid, FlatRegionsGiveZeroVectors)
-{
+TEST(NormalGrid, FlatRegionsGiveZeroVectors) {
     openvdb::FloatGrid grid(0.f);
     grid.tree().fill(openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(15)), 0.5f, true);
     auto normals = volume::buildNormalGrid(grid);
@@ -77,8 +76,7 @@ TEST(NormalGrid, FlatRegionsGiveZeroVectors)
     EXPECT_NEAR(n.x(), -1.f, 1e-6);
 }
 
-TEST(NormalGrid, RefusesAFrustum)
-{
+TEST(NormalGrid, RefusesAFrustum) {
     auto density = analysis::makeGaussianBlob(kSigma, openvdb::Vec3d(12), openvdb::Coord(24));
     density->setTransform(openvdb::math::Transform::createFrustumTransform(
         openvdb::BBoxd(openvdb::Vec3d(0), openvdb::Vec3d(24)), 0.5, 10.0, 1.0));

@@ -12,18 +12,14 @@ namespace scanvdb::analysis {
 using openvdb::Coord;
 using openvdb::Vec3d;
 
-openvdb::math::Transform::Ptr
-scaleTranslate(const Vec3d& voxel, const Vec3d& origin)
-{
+openvdb::math::Transform::Ptr scaleTranslate(const Vec3d& voxel, const Vec3d& origin) {
     auto xform = openvdb::math::Transform::createLinearTransform(1.0);
     xform->preScale(voxel);
     xform->postTranslate(origin);
     return xform;
 }
 
-AnalyticField
-gaussianBlob(const Vec3d& centre, double sigma, double iso)
-{
+AnalyticField gaussianBlob(const Vec3d& centre, double sigma, double iso) {
     const double inv2s2 = 1.0 / (2.0 * sigma * sigma);
     AnalyticField f;
     f.iso = iso;
@@ -35,9 +31,7 @@ gaussianBlob(const Vec3d& centre, double sigma, double iso)
     return f;
 }
 
-AnalyticField
-marschnerLobb()
-{
+AnalyticField marschnerLobb() {
     constexpr double alpha = 0.25, fM = 6.0, norm = 1.0 / (2.0 * (1.0 + alpha));
     AnalyticField f;
     f.iso = 0.5;
@@ -50,8 +44,8 @@ marschnerLobb()
         const double r = std::sqrt(w.x() * w.x() + w.y() * w.y());
         // d rho / dr divided by r, finite at r = 0 (sin(pi r / 2) / r -> pi / 2).
         const double sinc = r > 1e-12 ? std::sin(M_PI * r / 2.0) / r : M_PI / 2.0;
-        const double drdr = std::sin(2.0 * M_PI * fM * std::cos(M_PI * r / 2.0)) * 2.0 * M_PI *
-                            fM * (M_PI / 2.0) * sinc;
+        const double drdr = std::sin(2.0 * M_PI * fM * std::cos(M_PI * r / 2.0)) * 2.0 * M_PI * fM *
+                            (M_PI / 2.0) * sinc;
         return Vec3d(alpha * drdr * w.x() * norm, alpha * drdr * w.y() * norm,
                      -(M_PI / 2.0) * std::cos(M_PI * w.z() / 2.0) * norm);
     };
@@ -61,18 +55,15 @@ marschnerLobb()
 namespace {
 
 /// Grid cells of [0, dims-1] in world space, shrunk by @a margin voxels of @a voxel.
-openvdb::BBoxd
-interiorBox(const openvdb::math::Transform& xform, const Coord& dims, double margin)
-{
+openvdb::BBoxd interiorBox(const openvdb::math::Transform& xform, const Coord& dims,
+                           double margin) {
     const Vec3d lo = xform.indexToWorld(Vec3d(-0.5 + margin));
     const Vec3d hi = xform.indexToWorld(dims.asVec3d() - Vec3d(0.5 + margin));
     return openvdb::BBoxd(lo, hi);
 }
 
-AnalyticScene
-finish(std::string name, std::string description, AnalyticField truth, const Coord& dims,
-       openvdb::math::Transform::Ptr xform)
-{
+AnalyticScene finish(std::string name, std::string description, AnalyticField truth,
+                     const Coord& dims, openvdb::math::Transform::Ptr xform) {
     AnalyticScene s;
     s.name = std::move(name);
     s.description = std::move(description);
@@ -86,10 +77,9 @@ finish(std::string name, std::string description, AnalyticField truth, const Coo
 
 } // namespace
 
-openvdb::FloatGrid::Ptr
-sampleField(const std::function<double(const Vec3d&)>& value, const Coord& dims,
-            openvdb::math::Transform::Ptr xform, float background)
-{
+openvdb::FloatGrid::Ptr sampleField(const std::function<double(const Vec3d&)>& value,
+                                    const Coord& dims, openvdb::math::Transform::Ptr xform,
+                                    float background) {
     auto grid = openvdb::FloatGrid::create(background);
     grid->setTransform(xform);
     auto acc = grid->getAccessor();
@@ -102,72 +92,57 @@ sampleField(const std::function<double(const Vec3d&)>& value, const Coord& dims,
     return grid;
 }
 
-openvdb::FloatGrid::Ptr
-sampleField(const AnalyticField& field, const Coord& dims, openvdb::math::Transform::Ptr xform)
-{
+openvdb::FloatGrid::Ptr sampleField(const AnalyticField& field, const Coord& dims,
+                                    openvdb::math::Transform::Ptr xform) {
     return sampleField(field.value, dims, std::move(xform));
 }
 
-double
-gaussianBlobSigmaWorld(double sigmaVoxels, const Vec3d& voxelSize)
-{
+double gaussianBlobSigmaWorld(double sigmaVoxels, const Vec3d& voxelSize) {
     return sigmaVoxels * std::min({voxelSize.x(), voxelSize.y(), voxelSize.z()});
 }
 
-double
-gaussianBlobRadius(double sigmaVoxels, float iso, const Vec3d& voxelSize)
-{
+double gaussianBlobRadius(double sigmaVoxels, float iso, const Vec3d& voxelSize) {
     return gaussianBlobSigmaWorld(sigmaVoxels, voxelSize) * std::sqrt(-2.0 * std::log(double(iso)));
 }
 
-Vec3d
-gaussianBlobCentre(const Vec3d& centreIndex, const Vec3d& voxelSize, const Vec3d& origin)
-{
+Vec3d gaussianBlobCentre(const Vec3d& centreIndex, const Vec3d& voxelSize, const Vec3d& origin) {
     return scaleTranslate(voxelSize, origin)->indexToWorld(centreIndex);
 }
 
-openvdb::FloatGrid::Ptr
-makeGaussianBlob(double sigmaVoxels, const Vec3d& centreIndex, const Coord& dims,
-                 const Vec3d& voxelSize, const Vec3d& origin)
-{
+openvdb::FloatGrid::Ptr makeGaussianBlob(double sigmaVoxels, const Vec3d& centreIndex,
+                                         const Coord& dims, const Vec3d& voxelSize,
+                                         const Vec3d& origin) {
     auto xform = scaleTranslate(voxelSize, origin);
     const AnalyticField blob = gaussianBlob(xform->indexToWorld(centreIndex),
                                             gaussianBlobSigmaWorld(sigmaVoxels, voxelSize), 0.5);
     return sampleField(blob, dims, xform);
 }
 
-AnalyticScene
-makeGaussianSphere()
-{
+AnalyticScene makeGaussianSphere() {
     auto xform = scaleTranslate(Vec3d(1), Vec3d(0));
     return finish("sphere", "Gaussian blob, sigma 12 vox, iso 0.5 (R 14.1 vox), 64^3",
                   gaussianBlob(Vec3d(32.3, 31.7, 32.1), 12.0, 0.5), Coord(64), xform);
 }
 
-AnalyticScene
-makeAnisotropicSphere()
-{
+AnalyticScene makeAnisotropicSphere() {
     auto xform = scaleTranslate(Vec3d(1, 1, 2.5), Vec3d(0));
     return finish("aniso", "the sphere on 1 x 1 x 2.5 voxels, 64 x 64 x 26",
                   gaussianBlob(Vec3d(32.3, 31.7, 32.25), 12.0, 0.5), Coord(64, 64, 26), xform);
 }
 
-AnalyticScene
-makeNoisySphere(double sigmaNoise, unsigned seed)
-{
+AnalyticScene makeNoisySphere(double sigmaNoise, unsigned seed) {
     AnalyticScene s = makeGaussianSphere();
     s.name = "noisy";
-    s.description = "the sphere plus Gaussian noise, sd " + std::to_string(sigmaNoise).substr(0, 5) +
-                    " (truth: the clean field)";
+    s.description = "the sphere plus Gaussian noise, sd " +
+                    std::to_string(sigmaNoise).substr(0, 5) + " (truth: the clean field)";
     std::mt19937 rng(seed);
     std::normal_distribution<double> noise(0.0, sigmaNoise);
-    for (auto it = s.grid->beginValueOn(); it; ++it) it.setValue(float(*it + noise(rng)));
+    for (auto it = s.grid->beginValueOn(); it; ++it)
+        it.setValue(float(*it + noise(rng)));
     return s;
 }
 
-AnalyticScene
-makeTorus()
-{
+AnalyticScene makeTorus() {
     const Vec3d c(35.6, 36.2, 19.7);
     const double R = 22.0, s = 5.0, inv2s2 = 1.0 / (2.0 * s * s);
     AnalyticField f;
@@ -184,22 +159,18 @@ makeTorus()
         const Vec3d v = dGradD(w);
         return -2.0 * inv2s2 * std::exp(-v.lengthSqr() * inv2s2) * v;
     };
-    return finish("torus", "Gaussian tube about a ring, R 22, s 5 vox, iso 0.5, 72 x 72 x 40",
-                  f, Coord(72, 72, 40), scaleTranslate(Vec3d(1), Vec3d(0)));
+    return finish("torus", "Gaussian tube about a ring, R 22, s 5 vox, iso 0.5, 72 x 72 x 40", f,
+                  Coord(72, 72, 40), scaleTranslate(Vec3d(1), Vec3d(0)));
 }
 
-AnalyticScene
-makeMarschnerLobb(int n)
-{
+AnalyticScene makeMarschnerLobb(int n) {
     const double h = 2.0 / double(n - 1);
     return finish("marschner-lobb",
                   "Marschner-Lobb f_M 6, alpha 0.25, " + std::to_string(n) + "^3, iso 0.5 (open)",
                   marschnerLobb(), Coord(n), scaleTranslate(Vec3d(h), Vec3d(-1)));
 }
 
-AnalyticScene
-makeThinShell()
-{
+AnalyticScene makeThinShell() {
     const Vec3d c(24.3, 23.8, 24.1);
     const double Rs = 14.0, s = 0.5, inv2s2 = 1.0 / (2.0 * s * s);
     AnalyticField f;
@@ -211,7 +182,8 @@ makeThinShell()
     f.gradient = [=](const Vec3d& w) {
         const Vec3d p = w - c;
         const double r = p.length();
-        if (!(r > 0.0)) return Vec3d(0);
+        if (!(r > 0.0))
+            return Vec3d(0);
         const double e = r - Rs;
         return -2.0 * inv2s2 * e * std::exp(-e * e * inv2s2) / r * p;
     };
@@ -219,9 +191,7 @@ makeThinShell()
                   Coord(48), scaleTranslate(Vec3d(1), Vec3d(0)));
 }
 
-std::vector<AnalyticScene>
-standardScenes()
-{
+std::vector<AnalyticScene> standardScenes() {
     std::vector<AnalyticScene> all;
     all.push_back(makeGaussianSphere());
     all.push_back(makeTorus());
@@ -232,9 +202,8 @@ standardScenes()
     return all;
 }
 
-std::vector<Vec3d>
-surfacePoints(const AnalyticField& field, const openvdb::BBoxd& box, int count, unsigned seed)
-{
+std::vector<Vec3d> surfacePoints(const AnalyticField& field, const openvdb::BBoxd& box, int count,
+                                 unsigned seed) {
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> ux(box.min().x(), box.max().x()),
         uy(box.min().y(), box.max().y()), uz(box.min().z(), box.max().z());
@@ -245,28 +214,36 @@ surfacePoints(const AnalyticField& field, const openvdb::BBoxd& box, int count, 
         for (int it = 0; it < 60; ++it) {
             const Vec3d g = field.gradient(p);
             const double g2 = g.lengthSqr(), r = field.value(p) - field.iso;
-            if (!(g2 > 1e-30)) break;
+            if (!(g2 > 1e-30))
+                break;
             const Vec3d dp = -r / g2 * g;
             // Newton steps longer than a few world units jump between sheets; give up.
-            if (dp.length() > 4.0 * (box.extents().length() / 64.0)) break;
+            if (dp.length() > 4.0 * (box.extents().length() / 64.0))
+                break;
             p += dp;
-            if (dp.length() < 1e-10) { ok = true; break; }
+            if (dp.length() < 1e-10) {
+                ok = true;
+                break;
+            }
         }
-        if (ok && box.isInside(p)) out.push_back(p);
+        if (ok && box.isInside(p))
+            out.push_back(p);
     }
     return out;
 }
 
-std::optional<double>
-traceTrueSurface(const AnalyticField& field, const openvdb::math::Ray<double>& ray, double t0,
-                 double t1, double step, bool* startedInside)
-{
-    if (startedInside) *startedInside = false;
-    if (!(t1 >= t0) || !(step > 0.0)) return std::nullopt;
+std::optional<double> traceTrueSurface(const AnalyticField& field,
+                                       const openvdb::math::Ray<double>& ray, double t0, double t1,
+                                       double step, bool* startedInside) {
+    if (startedInside)
+        *startedInside = false;
+    if (!(t1 >= t0) || !(step > 0.0))
+        return std::nullopt;
     double ta = t0;
     double fa = field.value(ray(ta)) - field.iso;
     if (fa >= 0.0) {
-        if (startedInside) *startedInside = true;
+        if (startedInside)
+            *startedInside = true;
         return t0;
     }
     while (ta < t1) {

@@ -77,8 +77,8 @@ AnalyticField marschnerLobb();
 /// Samples @a value (a function of the WORLD position) at the voxel centres of the index box
 /// [0, dims-1] under @a xform: all those voxels active, the rest @a background.
 openvdb::FloatGrid::Ptr sampleField(const std::function<double(const openvdb::Vec3d&)>& value,
-                                    const openvdb::Coord& dims,
-                                    openvdb::math::Transform::Ptr xform, float background = 0.f);
+                                    const openvdb::Coord& dims, openvdb::math::Transform::Ptr xform,
+                                    float background = 0.f);
 /// The same for an analytic field's value.
 openvdb::FloatGrid::Ptr sampleField(const AnalyticField& field, const openvdb::Coord& dims,
                                     openvdb::math::Transform::Ptr xform);
@@ -108,7 +108,7 @@ std::vector<openvdb::Vec3d> surfacePoints(const AnalyticField& field, const open
 /// @a step world units, the bracket bisected to 1e-12 relative. Sets @a startedInside when f
 /// is already >= iso at t0 (the hit is then t0).
 std::optional<double> traceTrueSurface(const AnalyticField& field,
-                                       const openvdb::math::Ray<double>& ray, double t0,
-                                       double t1, double step, bool* startedInside = nullptr);
+                                       const openvdb::math::Ray<double>& ray, double t0, double t1,
+                                       double step, bool* startedInside = nullptr);
 
 } // namespace scanvdb::analysis

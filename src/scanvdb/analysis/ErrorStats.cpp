@@ -10,9 +10,7 @@
 
 namespace scanvdb::analysis {
 
-double
-firstOrderDistance(double value, double iso, const openvdb::math::Vec3d& gradient)
-{
+double firstOrderDistance(double value, double iso, const openvdb::math::Vec3d& gradient) {
     const double len = gradient.length();
     if (!(len > 0.0) || !std::isfinite(len) || !std::isfinite(value)) {
         return std::numeric_limits<double>::infinity();
@@ -20,17 +18,14 @@ firstOrderDistance(double value, double iso, const openvdb::math::Vec3d& gradien
     return std::abs(value - iso) / len;
 }
 
-double
-angleDegrees(const openvdb::math::Vec3d& a, const openvdb::math::Vec3d& b)
-{
+double angleDegrees(const openvdb::math::Vec3d& a, const openvdb::math::Vec3d& b) {
     const double c = a.cross(b).length(), d = a.dot(b);
-    if (!(a.length() > 0.0) || !(b.length() > 0.0)) return 180.0;
+    if (!(a.length() > 0.0) || !(b.length() > 0.0))
+        return 180.0;
     return std::atan2(c, d) * 180.0 / M_PI;
 }
 
-void
-ErrorStats::add(double value)
-{
+void ErrorStats::add(double value) {
     if (!std::isfinite(value)) {
         ++mNonFinite;
         return;
@@ -39,25 +34,21 @@ ErrorStats::add(double value)
     mSorted = false;
 }
 
-void
-ErrorStats::merge(const ErrorStats& other)
-{
+void ErrorStats::merge(const ErrorStats& other) {
     mValues.insert(mValues.end(), other.mValues.begin(), other.mValues.end());
     mNonFinite += other.mNonFinite;
     mSorted = false;
 }
 
-double
-ErrorStats::mean() const
-{
-    if (mValues.empty()) return 0.0;
+double ErrorStats::mean() const {
+    if (mValues.empty())
+        return 0.0;
     return std::accumulate(mValues.begin(), mValues.end(), 0.0) / double(mValues.size());
 }
 
-double
-ErrorStats::quantile(double q) const
-{
-    if (mValues.empty()) return 0.0;
+double ErrorStats::quantile(double q) const {
+    if (mValues.empty())
+        return 0.0;
     if (!mSorted) {
         std::sort(mValues.begin(), mValues.end());
         mSorted = true;
@@ -67,9 +58,7 @@ ErrorStats::quantile(double q) const
     return mValues[std::min(i, mValues.size() - 1)];
 }
 
-double
-ErrorStats::max() const
-{
+double ErrorStats::max() const {
     return mValues.empty() ? 0.0 : *std::max_element(mValues.begin(), mValues.end());
 }
 

@@ -9,10 +9,8 @@ namespace scanvdb::analysis {
 
 using openvdb::Vec3d;
 
-std::optional<Vec3d>
-nearestFilterRoot(render::FilterKind filter, const render::VolumeScene& scene, double iso,
-                  const Vec3d& p, const Vec3d& n, double reach)
-{
+std::optional<Vec3d> nearestFilterRoot(render::FilterKind filter, const render::VolumeScene& scene,
+                                       double iso, const Vec3d& p, const Vec3d& n, double reach) {
     const openvdb::FloatGrid& g =
         filter == render::FilterKind::BSpline ? scene.bsplineCoefficients() : scene.grid();
     const auto acc = g.getConstAccessor();
@@ -21,8 +19,10 @@ nearestFilterRoot(render::FilterKind filter, const render::VolumeScene& scene, d
         return double(render::sampleValue(filter, acc, xform.worldToIndex(p + s * n))) - iso;
     };
     const double h0 = h(0.0);
-    if (h0 == 0.0) return p;
-    // Scan outward in both directions at 1/40 of the reach; the nearest sign change wins.
+    if (h0 == 0.0)
+        return p;
+    // Scan outward in both directions in steps of 1/120 of the reach; the nearest sign change
+    // wins.
     const int steps = 120;
     const double ds = reach / steps;
     double prevPos = h0, prevNeg = h0;
@@ -35,7 +35,12 @@ nearestFilterRoot(render::FilterKind filter, const render::VolumeScene& scene, d
                 double a = s - side * ds, b = s, fa = prev;
                 for (int i = 0; i < 80; ++i) {
                     const double m = 0.5 * (a + b), fm = h(m);
-                    if ((fm < 0.0) == (fa < 0.0)) { a = m; fa = fm; } else { b = m; }
+                    if ((fm < 0.0) == (fa < 0.0)) {
+                        a = m;
+                        fa = fm;
+                    } else {
+                        b = m;
+                    }
                 }
                 return p + 0.5 * (a + b) * n;
             }
@@ -45,10 +50,8 @@ nearestFilterRoot(render::FilterKind filter, const render::VolumeScene& scene, d
     return std::nullopt;
 }
 
-FloorResult
-computeFloor(render::FilterKind filter, const AnalyticScene& scene,
-             const render::VolumeScene& volume, const std::vector<Vec3d>& points)
-{
+FloorResult computeFloor(render::FilterKind filter, const AnalyticScene& scene,
+                         const render::VolumeScene& volume, const std::vector<Vec3d>& points) {
     FloorResult r;
     r.filter = filter;
     const openvdb::FloatGrid& g =
@@ -57,13 +60,18 @@ computeFloor(render::FilterKind filter, const AnalyticScene& scene,
     const auto& xform = volume.grid().transform();
     for (const Vec3d& p : points) {
         const Vec3d n = scene.truth.gradient(p).unitSafe();
-        const auto q = nearestFilterRoot(filter, volume, scene.truth.iso, p, n, 3.0 * scene.voxelUnit);
-        if (!q) { ++r.lost; continue; }
+        const auto q =
+            nearestFilterRoot(filter, volume, scene.truth.iso, p, n, 3.0 * scene.voxelUnit);
+        if (!q) {
+            ++r.lost;
+            continue;
+        }
         const Vec3d gTrue = scene.truth.gradient(*q);
         r.distance.add(firstOrderDistance(scene.truth.value(*q), scene.truth.iso, gTrue) /
                        scene.voxelUnit);
         const Vec3d qi = xform.worldToIndex(*q);
-        const Vec3d gFilter = xform.baseMap()->applyIJT(render::sampleGradient(filter, acc, qi), qi);
+        const Vec3d gFilter =
+            xform.baseMap()->applyIJT(render::sampleGradient(filter, acc, qi), qi);
         r.normalDegrees.add(angleDegrees(gFilter, gTrue));
     }
     return r;

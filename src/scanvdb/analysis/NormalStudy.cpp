@@ -11,9 +11,7 @@ namespace scanvdb::analysis {
 using render::FilterKind;
 using render::GradientKind;
 
-std::vector<NormalOperator>
-standardNormalOperators()
-{
+std::vector<NormalOperator> standardNormalOperators() {
     std::vector<NormalOperator> ops;
     auto add = [&](std::string name, GradientKind kind, FilterKind filter, bool q8 = false) {
         NormalOperator op;
@@ -36,24 +34,30 @@ standardNormalOperators()
     return ops;
 }
 
-NormalScore
-scoreNormals(const NormalOperator& op, const render::VolumeScene& volume,
-             const AnalyticField& truth, const std::vector<openvdb::Vec3d>& worldPoints)
-{
+NormalScore scoreNormals(const NormalOperator& op, const render::VolumeScene& volume,
+                         const AnalyticField& truth,
+                         const std::vector<openvdb::Vec3d>& worldPoints) {
     NormalScore score;
     render::GradientSampler sampler(volume, op.settings);
     const auto& xform = volume.grid().transform();
     std::vector<openvdb::Vec3d> index;
     index.reserve(worldPoints.size());
-    for (const auto& w : worldPoints) index.push_back(xform.worldToIndex(w));
+    for (const auto& w : worldPoints)
+        index.push_back(xform.worldToIndex(w));
     std::vector<std::optional<openvdb::Vec3d>> normals(index.size());
-    for (std::size_t i = 0; i < index.size(); ++i) normals[i] = sampler.normal(index[i]);
+    for (std::size_t i = 0; i < index.size(); ++i)
+        normals[i] = sampler.normal(index[i]);
     const auto start = std::chrono::steady_clock::now();
-    for (std::size_t i = 0; i < index.size(); ++i) normals[i] = sampler.normal(index[i]);
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    for (std::size_t i = 0; i < index.size(); ++i)
+        normals[i] = sampler.normal(index[i]);
+    const double secs =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     score.secondsPerNormal = index.empty() ? 0.0 : secs / double(index.size());
     for (std::size_t i = 0; i < index.size(); ++i) {
-        if (!normals[i]) { ++score.none; continue; }
+        if (!normals[i]) {
+            ++score.none;
+            continue;
+        }
         score.degrees.add(angleDegrees(*normals[i], -truth.gradient(worldPoints[i])));
     }
     return score;

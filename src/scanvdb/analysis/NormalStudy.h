@@ -23,10 +23,10 @@ struct NormalOperator {
     render::GradientSettings settings;
 };
 
-/// The operators of the study: cd2, cd4, cd6 (OpenVDB's ISGradient at grid points, each
-/// interpolated trilinearly ("-lin") and by Catmull-Rom ("-cr")), the analytic gradient of
-/// each filter, the tools::gradient grid, and the course project's hand-written differences in
-/// float and 8-bit storage (handfd, handfd8).
+/// The operators of the study: OpenVDB's ISGradient at grid points, cd2 interpolated
+/// trilinearly ("-lin") and by Catmull-Rom ("-cr"), cd4 and cd6 by Catmull-Rom; the analytic
+/// gradient of each filter; the tools::gradient grid (trilinear); and the course project's
+/// hand-written differences in float and 8-bit storage (handfd, handfd8), trilinear.
 std::vector<NormalOperator> standardNormalOperators();
 
 struct NormalScore {
@@ -41,6 +41,7 @@ struct NormalScore {
 /// alone, on this thread, after one warm-up pass (so the gradient grid's one-time build and
 /// cold caches are not charged to each normal).
 NormalScore scoreNormals(const NormalOperator& op, const render::VolumeScene& volume,
-                         const AnalyticField& truth, const std::vector<openvdb::Vec3d>& worldPoints);
+                         const AnalyticField& truth,
+                         const std::vector<openvdb::Vec3d>& worldPoints);
 
 } // namespace scanvdb::analysis

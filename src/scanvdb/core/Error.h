@@ -21,9 +21,7 @@ public:
     /// @param what    what is wrong, without a trailing period
     Error(const std::string& subject, const std::string& what)
         : std::runtime_error(subject.empty() ? what : subject + ": " + what), mSubject(subject),
-          mWhat(what)
-    {
-    }
+          mWhat(what) {}
     const std::string& subject() const { return mSubject; }
     /// The message without its subject.
     const std::string& problem() const { return mWhat; }
@@ -39,13 +37,9 @@ private:
 class ParameterError : public Error {
 public:
     ParameterError(const std::string& parameter, const std::string& what)
-        : Error(parameter, what), mParameter(parameter)
-    {
-    }
+        : Error(parameter, what), mParameter(parameter) {}
     ParameterError(const std::string& parameter, const std::string& what, const std::string& file)
-        : Error(file, what), mParameter(parameter)
-    {
-    }
+        : Error(file, what), mParameter(parameter) {}
     const std::string& parameter() const { return mParameter; }
 
 private:

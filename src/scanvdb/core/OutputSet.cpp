@@ -223,7 +223,7 @@ PendingOutput& OutputSet::add(const fs::path& target) {
             throw Error(name, "is a directory, not an output file");
         if (!S_ISREG(st.st_mode))
             throw Error(name, "exists and is not a regular file (a device, FIFO or socket); "
-                              "it is never replaced, with or without --force");
+                              "it is never replaced, whether overwriting is allowed or not");
         if (!mOverwrite)
             throw OutputExistsError(name);
     }

@@ -22,22 +22,24 @@ namespace {
 /// across threads (stacks decode slices in parallel): the first redirects, the last restores.
 class StderrCapture {
 public:
-    StderrCapture()
-    {
+    StderrCapture() {
         std::lock_guard<std::mutex> lock(mutex());
         State& s = state();
-        if (s.depth++ > 0) return;
+        if (s.depth++ > 0)
+            return;
         std::fflush(stderr);
         s.scratch = std::tmpfile();
         s.saved = s.scratch ? ::dup(2) : -1;
-        if (s.saved >= 0) ::dup2(::fileno(s.scratch), 2);
+        if (s.saved >= 0)
+            ::dup2(::fileno(s.scratch), 2);
     }
-    ~StderrCapture()
-    {
+    ~StderrCapture() {
         std::lock_guard<std::mutex> lock(mutex());
         State& s = state();
-        if (mFailed) s.failed = true;
-        if (--s.depth > 0) return;
+        if (mFailed)
+            s.failed = true;
+        if (--s.depth > 0)
+            return;
         std::fflush(stderr);
         if (s.saved >= 0) {
             ::dup2(s.saved, 2);
@@ -68,13 +70,11 @@ private:
         std::FILE* scratch = nullptr;
         bool failed = false;
     };
-    static std::mutex& mutex()
-    {
+    static std::mutex& mutex() {
         static std::mutex m;
         return m;
     }
-    static State& state()
-    {
+    static State& state() {
         static State s;
         return s;
     }
@@ -82,50 +82,58 @@ private:
 };
 
 /// OIIO joins the errors of one call with newlines; the first names the cause.
-std::string firstLine(const std::string& text)
-{
+std::string firstLine(const std::string& text) {
     const std::string line = text.substr(0, text.find('\n'));
     return line.empty() ? "unknown error" : line;
 }
 
-SampleType sampleTypeOf(const OIIO::TypeDesc& format)
-{
+SampleType sampleTypeOf(const OIIO::TypeDesc& format) {
     switch (format.basetype) {
-    case OIIO::TypeDesc::UINT8: return SampleType::UInt8;
-    case OIIO::TypeDesc::UINT16: return SampleType::UInt16;
-    case OIIO::TypeDesc::INT16: return SampleType::Int16;
-    case OIIO::TypeDesc::UINT32: return SampleType::UInt32;
-    case OIIO::TypeDesc::HALF: return SampleType::Half;
-    default: return SampleType::Float;
+    case OIIO::TypeDesc::UINT8:
+        return SampleType::UInt8;
+    case OIIO::TypeDesc::UINT16:
+        return SampleType::UInt16;
+    case OIIO::TypeDesc::INT16:
+        return SampleType::Int16;
+    case OIIO::TypeDesc::UINT32:
+        return SampleType::UInt32;
+    case OIIO::TypeDesc::HALF:
+        return SampleType::Half;
+    default:
+        return SampleType::Float;
     }
 }
 
 /// The OIIO type samples are read in: the stored one for integers (so values stay exact and
 /// no normalisation happens), float for everything else.
-OIIO::TypeDesc readFormatOf(SampleType type)
-{
+OIIO::TypeDesc readFormatOf(SampleType type) {
     switch (type) {
-    case SampleType::UInt8: return OIIO::TypeDesc::UINT8;
-    case SampleType::UInt16: return OIIO::TypeDesc::UINT16;
-    case SampleType::Int16: return OIIO::TypeDesc::INT16;
-    case SampleType::UInt32: return OIIO::TypeDesc::UINT32;
-    default: return OIIO::TypeDesc::FLOAT;
+    case SampleType::UInt8:
+        return OIIO::TypeDesc::UINT8;
+    case SampleType::UInt16:
+        return OIIO::TypeDesc::UINT16;
+    case SampleType::Int16:
+        return OIIO::TypeDesc::INT16;
+    case SampleType::UInt32:
+        return OIIO::TypeDesc::UINT32;
+    default:
+        return OIIO::TypeDesc::FLOAT;
     }
 }
 
 template <typename T>
 void convertRows(const unsigned char* raw, std::size_t pixels, int stride, int channel, bool luma,
-                 float* out)
-{
+                 float* out) {
     const T* src = reinterpret_cast<const T*>(raw);
     if (luma) {
         for (std::size_t p = 0; p < pixels; ++p) {
             const T* px = src + p * stride;
-            out[p] = float(0.2126 * double(px[0]) + 0.7152 * double(px[1]) +
-                           0.0722 * double(px[2]));
+            out[p] =
+                float(0.2126 * double(px[0]) + 0.7152 * double(px[1]) + 0.0722 * double(px[2]));
         }
     } else {
-        for (std::size_t p = 0; p < pixels; ++p) out[p] = float(src[p * stride + channel]);
+        for (std::size_t p = 0; p < pixels; ++p)
+            out[p] = float(src[p * stride + channel]);
     }
 }
 
@@ -138,8 +146,7 @@ struct ImageFile::Impl {
 };
 
 ImageFile::ImageFile(const std::string& path, ChannelChoice channel)
-    : mImpl(std::make_unique<Impl>()), mPath(path)
-{
+    : mImpl(std::make_unique<Impl>()), mPath(path) {
     core::requireReadable(path);
     StderrCapture capture;
     mImpl->input = OIIO::ImageInput::open(path);
@@ -169,19 +176,30 @@ ImageFile::ImageFile(const std::string& path, ChannelChoice channel)
     switch (channel) {
     case ChannelChoice::Auto:
         // The only channel of a gray image (or gray+alpha); luma of colour images.
-        if (n >= 3) mImpl->luma = true;
+        if (n >= 3)
+            mImpl->luma = true;
         break;
-    case ChannelChoice::R: need(0, "r"); break;
-    case ChannelChoice::G: need(1, "g"); break;
-    case ChannelChoice::B: need(2, "b"); break;
+    case ChannelChoice::R:
+        need(0, "r");
+        break;
+    case ChannelChoice::G:
+        need(1, "g");
+        break;
+    case ChannelChoice::B:
+        need(2, "b");
+        break;
     case ChannelChoice::A:
-        if (spec.alpha_channel >= 0) mImpl->channel = spec.alpha_channel;
-        else if (n == 2 || n == 4) mImpl->channel = n - 1;
-        else throw Error(path, "has no alpha channel");
+        if (spec.alpha_channel >= 0)
+            mImpl->channel = spec.alpha_channel;
+        else if (n == 2 || n == 4)
+            mImpl->channel = n - 1;
+        else
+            throw Error(path, "has no alpha channel");
         break;
     case ChannelChoice::Luma:
-        if (n < 3) throw Error(path, "luma needs an RGB image; it has " + std::to_string(n) +
-                                         " channel(s)");
+        if (n < 3)
+            throw Error(path,
+                        "luma needs an RGB image; it has " + std::to_string(n) + " channel(s)");
         mImpl->luma = true;
         break;
     }
@@ -191,8 +209,7 @@ ImageFile::~ImageFile() = default;
 ImageFile::ImageFile(ImageFile&&) noexcept = default;
 ImageFile& ImageFile::operator=(ImageFile&&) noexcept = default;
 
-void ImageFile::readRows(int y0, int rows, float* out)
-{
+void ImageFile::readRows(int y0, int rows, float* out) {
     const OIIO::TypeDesc format = readFormatOf(mType);
     const int chBegin = mImpl->luma ? 0 : mImpl->channel;
     const int chCount = mImpl->luma ? 3 : 1;
@@ -202,9 +219,8 @@ void ImageFile::readRows(int y0, int rows, float* out)
     scratch.resize(pixels * chCount * format.size());
     const OIIO::ImageSpec& spec = mImpl->input->spec();
     StderrCapture capture;
-    const bool ok = mImpl->input->read_scanlines(0, 0, spec.y + y0, spec.y + y0 + rows, 0,
-                                                 chBegin, chBegin + chCount, format,
-                                                 scratch.data());
+    const bool ok = mImpl->input->read_scanlines(0, 0, spec.y + y0, spec.y + y0 + rows, 0, chBegin,
+                                                 chBegin + chCount, format, scratch.data());
     // A truncated TIFF or JPEG decodes "successfully" with the missing rows zero: OIIO says
     // so only through its error state, so a read that left an error pending failed too.
     if (!ok || mImpl->input->has_error()) {
@@ -222,11 +238,21 @@ void ImageFile::readRows(int y0, int rows, float* out)
     const unsigned char* raw = scratch.data();
     const bool luma = mImpl->luma;
     switch (mType) {
-    case SampleType::UInt8: convertRows<uint8_t>(raw, pixels, chCount, 0, luma, out); break;
-    case SampleType::UInt16: convertRows<uint16_t>(raw, pixels, chCount, 0, luma, out); break;
-    case SampleType::Int16: convertRows<int16_t>(raw, pixels, chCount, 0, luma, out); break;
-    case SampleType::UInt32: convertRows<uint32_t>(raw, pixels, chCount, 0, luma, out); break;
-    default: convertRows<float>(raw, pixels, chCount, 0, luma, out); break;
+    case SampleType::UInt8:
+        convertRows<uint8_t>(raw, pixels, chCount, 0, luma, out);
+        break;
+    case SampleType::UInt16:
+        convertRows<uint16_t>(raw, pixels, chCount, 0, luma, out);
+        break;
+    case SampleType::Int16:
+        convertRows<int16_t>(raw, pixels, chCount, 0, luma, out);
+        break;
+    case SampleType::UInt32:
+        convertRows<uint32_t>(raw, pixels, chCount, 0, luma, out);
+        break;
+    default:
+        convertRows<float>(raw, pixels, chCount, 0, luma, out);
+        break;
     }
 }
 

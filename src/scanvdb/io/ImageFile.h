@@ -17,10 +17,14 @@ namespace scanvdb::io {
 
 enum class ChannelChoice { Auto, R, G, B, A, Luma };
 
-inline constexpr core::NameTable<ChannelChoice, 6> kChannelNames{
-    "channel", "channel",
-    {{{ChannelChoice::Auto, "auto"}, {ChannelChoice::R, "r"}, {ChannelChoice::G, "g"},
-      {ChannelChoice::B, "b"}, {ChannelChoice::A, "a"}, {ChannelChoice::Luma, "luma"}}}};
+inline constexpr core::NameTable<ChannelChoice, 6> kChannelNames{"channel",
+                                                                 "channel",
+                                                                 {{{ChannelChoice::Auto, "auto"},
+                                                                   {ChannelChoice::R, "r"},
+                                                                   {ChannelChoice::G, "g"},
+                                                                   {ChannelChoice::B, "b"},
+                                                                   {ChannelChoice::A, "a"},
+                                                                   {ChannelChoice::Luma, "luma"}}}};
 
 class ImageFile {
 public:

@@ -34,8 +34,8 @@ int64_t gzipSize(const std::string& path) {
 } // namespace
 
 bool isNiftiName(const std::string& path) {
-    return core::hasSuffix(path, ".nii") || core::hasSuffix(path, ".nii.gz") || core::hasSuffix(path, ".hdr") ||
-           core::hasSuffix(path, ".hdr.gz");
+    return core::hasSuffix(path, ".nii") || core::hasSuffix(path, ".nii.gz") ||
+           core::hasSuffix(path, ".hdr") || core::hasSuffix(path, ".hdr.gz");
 }
 
 struct NiftiReader::Impl {

@@ -22,17 +22,19 @@ namespace {
 
 /// The innermost of Teem's chained messages ("[nrrd] function: problem"), without the
 /// function name: one line that says what is wrong.
-std::string teemError()
-{
+std::string teemError() {
     char* err = biffGetDone(NRRD);
     std::string s = err ? err : "unknown error";
     std::free(err);
     std::replace(s.begin(), s.end(), '\n', ' ');
-    while (!s.empty() && s.back() == ' ') s.pop_back();
+    while (!s.empty() && s.back() == ' ')
+        s.pop_back();
     const std::size_t last = s.rfind("] ");
-    if (last != std::string::npos) s = s.substr(last + 2);
+    if (last != std::string::npos)
+        s = s.substr(last + 2);
     const std::size_t colon = s.find(": ");
-    if (colon != std::string::npos && s.find(' ') > colon) s = s.substr(colon + 2);
+    if (colon != std::string::npos && s.find(' ') > colon)
+        s = s.substr(colon + 2);
     return s;
 }
 

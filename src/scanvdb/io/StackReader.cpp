@@ -15,28 +15,35 @@ namespace fs = std::filesystem;
 
 namespace scanvdb::io {
 
-bool naturalLess(const std::string& a, const std::string& b)
-{
+bool naturalLess(const std::string& a, const std::string& b) {
     std::size_t i = 0, j = 0;
     while (i < a.size() && j < b.size()) {
         const bool da = std::isdigit(static_cast<unsigned char>(a[i]));
         const bool db = std::isdigit(static_cast<unsigned char>(b[j]));
         if (da && db) {
             std::size_t ie = i, je = j;
-            while (ie < a.size() && std::isdigit(static_cast<unsigned char>(a[ie]))) ++ie;
-            while (je < b.size() && std::isdigit(static_cast<unsigned char>(b[je]))) ++je;
+            while (ie < a.size() && std::isdigit(static_cast<unsigned char>(a[ie])))
+                ++ie;
+            while (je < b.size() && std::isdigit(static_cast<unsigned char>(b[je])))
+                ++je;
             // Compare digit runs by value: strip leading zeros, then longer is larger.
             std::size_t is = i, js = j;
-            while (is + 1 < ie && a[is] == '0') ++is;
-            while (js + 1 < je && b[js] == '0') ++js;
-            if (ie - is != je - js) return ie - is < je - js;
+            while (is + 1 < ie && a[is] == '0')
+                ++is;
+            while (js + 1 < je && b[js] == '0')
+                ++js;
+            if (ie - is != je - js)
+                return ie - is < je - js;
             const int c = a.compare(is, ie - is, b, js, je - js);
-            if (c != 0) return c < 0;
-            if (ie - i != je - j) return ie - i < je - j; // "01" after "1"
+            if (c != 0)
+                return c < 0;
+            if (ie - i != je - j)
+                return ie - i < je - j; // "01" after "1"
             i = ie;
             j = je;
         } else {
-            if (a[i] != b[j]) return a[i] < b[j];
+            if (a[i] != b[j])
+                return a[i] < b[j];
             ++i;
             ++j;
         }
@@ -46,23 +53,25 @@ bool naturalLess(const std::string& a, const std::string& b)
 
 namespace {
 
-std::set<std::string> imageExtensions()
-{
+std::set<std::string> imageExtensions() {
     // OIIO's "extension_list" reads "tiff:tif,tiff;jpeg:jpg,jpe,jpeg;...".
     std::set<std::string> exts;
     const std::string list = OIIO::get_string_attribute("extension_list");
     std::size_t pos = 0;
     while (pos < list.size()) {
         std::size_t end = list.find(';', pos);
-        if (end == std::string::npos) end = list.size();
+        if (end == std::string::npos)
+            end = list.size();
         const std::string entry = list.substr(pos, end - pos);
         const std::size_t colon = entry.find(':');
         std::string names = colon == std::string::npos ? entry : entry.substr(colon + 1);
         std::size_t p = 0;
         while (p <= names.size()) {
             std::size_t comma = names.find(',', p);
-            if (comma == std::string::npos) comma = names.size();
-            if (comma > p) exts.insert("." + names.substr(p, comma - p));
+            if (comma == std::string::npos)
+                comma = names.size();
+            if (comma > p)
+                exts.insert("." + names.substr(p, comma - p));
             p = comma + 1;
         }
         pos = end + 1;
@@ -72,36 +81,40 @@ std::set<std::string> imageExtensions()
 
 } // namespace
 
-std::vector<std::string> listStackFiles(const std::vector<std::string>& inputs)
-{
+std::vector<std::string> listStackFiles(const std::vector<std::string>& inputs) {
     std::vector<std::string> files;
     if (inputs.size() == 1 && fs::is_directory(inputs[0])) {
         const std::set<std::string> exts = imageExtensions();
         std::error_code ec;
         for (const auto& entry : fs::directory_iterator(inputs[0], ec)) {
             const std::string name = entry.path().filename().string();
-            if (name.empty() || name[0] == '.' || !entry.is_regular_file()) continue;
+            if (name.empty() || name[0] == '.' || !entry.is_regular_file())
+                continue;
             if (exts.count(core::lowercase(entry.path().extension().string())))
                 files.push_back(entry.path().string());
         }
-        if (ec) throw Error(inputs[0], "cannot list directory: " + ec.message());
-        if (files.empty()) throw Error(inputs[0], "directory holds no image files");
+        if (ec)
+            throw Error(inputs[0], "cannot list directory: " + ec.message());
+        if (files.empty())
+            throw Error(inputs[0], "directory holds no image files");
     } else {
         files = inputs;
     }
     std::sort(files.begin(), files.end(), [](const std::string& a, const std::string& b) {
         return naturalLess(fs::path(a).filename().string(), fs::path(b).filename().string());
     });
-    if (files.empty()) throw Error("", "no input slices given");
+    if (files.empty())
+        throw Error("", "no input slices given");
     return files;
 }
 
 StackReader::StackReader(const std::vector<std::string>& files, ChannelChoice channel)
-    : mFiles(files), mChannel(channel)
-{
-    if (mFiles.empty()) throw Error("", "no input slices given");
+    : mFiles(files), mChannel(channel) {
+    if (mFiles.empty())
+        throw Error("", "no input slices given");
     mPath = fs::path(mFiles[0]).parent_path().string();
-    if (mPath.empty()) mPath = ".";
+    if (mPath.empty())
+        mPath = ".";
     ImageFile first(mFiles[0], channel);
     mInfo.nx = first.width();
     mInfo.ny = first.height();
@@ -112,20 +125,19 @@ StackReader::StackReader(const std::vector<std::string>& files, ChannelChoice ch
     for (std::size_t k = 1; k < mFiles.size(); ++k) {
         ImageFile slice(mFiles[k], channel);
         if (slice.width() != mInfo.nx || slice.height() != mInfo.ny)
-            throw Error(mFiles[k], "slice " + std::to_string(k) + " is " +
-                                       std::to_string(slice.width()) + "x" +
-                                       std::to_string(slice.height()) + ", but slice 0 (" +
-                                       mFiles[0] + ") is " + std::to_string(mInfo.nx) + "x" +
-                                       std::to_string(mInfo.ny));
+            throw Error(mFiles[k],
+                        "slice " + std::to_string(k) + " is " + std::to_string(slice.width()) +
+                            "x" + std::to_string(slice.height()) + ", but slice 0 (" + mFiles[0] +
+                            ") is " + std::to_string(mInfo.nx) + "x" + std::to_string(mInfo.ny));
         if (slice.type() != mInfo.type)
             throw Error(mFiles[k], std::string("slice ") + std::to_string(k) + " holds " +
-                                       kSampleTypeNames.name(slice.type()) + " samples, but slice 0 holds " +
+                                       kSampleTypeNames.name(slice.type()) +
+                                       " samples, but slice 0 holds " +
                                        kSampleTypeNames.name(mInfo.type));
     }
 }
 
-void StackReader::readSlices(int k0, int count, float* out)
-{
+void StackReader::readSlices(int k0, int count, float* out) {
     const int nx = mInfo.nx, ny = mInfo.ny;
     for (int k = k0; k < k0 + count; ++k) {
         ImageFile image(mFiles.at(std::size_t(k)), mChannel);

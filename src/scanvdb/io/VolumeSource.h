@@ -16,10 +16,10 @@
 
 #include <scanvdb/io/Geometry.h>
 
-#include <scanvdb/core/NameTable.h>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <scanvdb/core/NameTable.h>
 #include <string>
 
 namespace scanvdb::io {
@@ -27,10 +27,14 @@ namespace scanvdb::io {
 /// The numeric type a scan's samples are stored in.
 enum class SampleType { UInt8, UInt16, Int16, UInt32, Half, Float };
 
-inline constexpr core::NameTable<SampleType, 6> kSampleTypeNames{
-    "type", "sample type",
-    {{{SampleType::UInt8, "u8"}, {SampleType::UInt16, "u16"}, {SampleType::Int16, "i16"},
-      {SampleType::UInt32, "u32"}, {SampleType::Half, "f16"}, {SampleType::Float, "f32"}}}};
+inline constexpr core::NameTable<SampleType, 6> kSampleTypeNames{"type",
+                                                                 "sample type",
+                                                                 {{{SampleType::UInt8, "u8"},
+                                                                   {SampleType::UInt16, "u16"},
+                                                                   {SampleType::Int16, "i16"},
+                                                                   {SampleType::UInt32, "u32"},
+                                                                   {SampleType::Half, "f16"},
+                                                                   {SampleType::Float, "f32"}}}};
 /// True for integer types, whose samples map to [0,1] by the type's maximum by default.
 bool isIntegerType(SampleType type);
 /// The type's largest value (255, 65535, 32767, ...); 1 for floating point types.
@@ -48,8 +52,8 @@ struct VolumeInfo {
     /// True when readSlices() delivers physical values (Hounsfield units, or a rescale the
     /// file prescribes, already applied): they are kept as they are, not mapped to [0,1].
     bool physicalValues = false;
-    std::string valueUnit;          ///< e.g. "HU"; empty when the file names no unit
-    double rescaleSlope = 1.0;      ///< physical = stored * slope + intercept (applied)
+    std::string valueUnit;     ///< e.g. "HU"; empty when the file names no unit
+    double rescaleSlope = 1.0; ///< physical = stored * slope + intercept (applied)
     double rescaleIntercept = 0.0;
 
     std::size_t sliceVoxels() const { return std::size_t(nx) * std::size_t(ny); }

@@ -24,58 +24,62 @@ enum class Encoding { Float, Byte };
 
 struct FormatInfo {
     Encoding encoding;
-    int channels; ///< 4 (RGBA) or 3 (RGB, alpha dropped)
+    int channels;  ///< 4 (RGBA) or 3 (RGB, alpha dropped)
     bool matrices; ///< the format stores camera matrices
 };
 
-FormatInfo formatFor(const fs::path& path)
-{
+FormatInfo formatFor(const fs::path& path) {
     const std::string ext = core::lowerExtension(path);
-    if (ext == ".exr") return {Encoding::Float, 4, true};
-    if (ext == ".tif" || ext == ".tiff") return {Encoding::Float, 4, true};
-    if (ext == ".png") return {Encoding::Byte, 4, false};
-    if (ext == ".jpg" || ext == ".jpeg") return {Encoding::Byte, 3, false};
-    if (ext == ".gif") return {Encoding::Byte, 3, false};
-    throw Error(path.string(), "unsupported image format '" + ext +
-                                   "' (use .png, .exr, .tif, .jpg or .gif)");
+    if (ext == ".exr")
+        return {Encoding::Float, 4, true};
+    if (ext == ".tif" || ext == ".tiff")
+        return {Encoding::Float, 4, true};
+    if (ext == ".png")
+        return {Encoding::Byte, 4, false};
+    if (ext == ".jpg" || ext == ".jpeg")
+        return {Encoding::Byte, 3, false};
+    if (ext == ".gif")
+        return {Encoding::Byte, 3, false};
+    throw Error(path.string(),
+                "unsupported image format '" + ext + "' (use .png, .exr, .tif, .jpg or .gif)");
 }
 
-std::uint8_t toByte(float v)
-{
-    if (!(v > 0.f)) return 0; // also NaN
-    if (v >= 1.f) return 255;
+std::uint8_t toByte(float v) {
+    if (!(v > 0.f))
+        return 0; // also NaN
+    if (v >= 1.f)
+        return 255;
     return std::uint8_t(std::lround(v * 255.f));
 }
 
 /// The film's colour in @a channels channels, display encoded for 8-bit formats.
-std::vector<std::uint8_t> encodeBytes(const render::Film& film, int channels)
-{
+std::vector<std::uint8_t> encodeBytes(const render::Film& film, int channels) {
     std::vector<std::uint8_t> out(film.pixelCount() * std::size_t(channels));
     const float* src = film.rgba();
     for (std::size_t i = 0; i < film.pixelCount(); ++i) {
-        for (int c = 0; c < 3; ++c) out[i * channels + c] = toByte(render::linearToSrgb(src[4 * i + c]));
-        if (channels == 4) out[i * channels + 3] = toByte(src[4 * i + 3]);
+        for (int c = 0; c < 3; ++c)
+            out[i * channels + c] = toByte(render::linearToSrgb(src[4 * i + c]));
+        if (channels == 4)
+            out[i * channels + 3] = toByte(src[4 * i + 3]);
     }
     return out;
 }
 
-void setMatrix(OIIO::ImageSpec& spec, const char* name, const Matrix44& m)
-{
+void setMatrix(OIIO::ImageSpec& spec, const char* name, const Matrix44& m) {
     float f[16];
-    for (int i = 0; i < 16; ++i) f[i] = float(m[i]);
+    for (int i = 0; i < 16; ++i)
+        f[i] = float(m[i]);
     spec.attribute(name, OIIO::TypeMatrix44, f);
 }
 
-void setMatrices(OIIO::ImageSpec& spec, const CameraMatrices& m)
-{
+void setMatrices(OIIO::ImageSpec& spec, const CameraMatrices& m) {
     setMatrix(spec, "worldtocamera", m.worldToCamera);
     setMatrix(spec, "worldtoscreen", m.worldToScreen);
     setMatrix(spec, "worldtoNDC", m.worldToNDC);
 }
 
 /// An OIIO writer for @a target's format that writes through @a proxy.
-std::unique_ptr<OIIO::ImageOutput> createOutput(const fs::path& target, CheckedProxy& proxy)
-{
+std::unique_ptr<OIIO::ImageOutput> createOutput(const fs::path& target, CheckedProxy& proxy) {
     auto out = OIIO::ImageOutput::create(target.string());
     if (!out)
         throw Error(target.string(), "cannot create an image writer: " + OIIO::geterror());
@@ -87,19 +91,21 @@ std::unique_ptr<OIIO::ImageOutput> createOutput(const fs::path& target, CheckedP
 /// Throws the failure of the write that made @a out fail: the checked file's own error (the
 /// system's words: "File too large") when there is one, else OIIO's message.
 [[noreturn]] void fail(const fs::path& target, OIIO::ImageOutput& out, const std::string& what,
-                       core::CheckedFile* file = nullptr)
-{
-    if (file && file->failed()) throw Error(target.string(), file->error());
+                       core::CheckedFile* file = nullptr) {
+    if (file && file->failed())
+        throw Error(target.string(), file->error());
     std::string msg = out.geterror();
-    if (msg.empty()) msg = OIIO::geterror();
+    if (msg.empty())
+        msg = OIIO::geterror();
     throw Error(target.string(), what + (msg.empty() ? "" : ": " + msg));
 }
 
 /// One picture to @a out.
-void writeOne(core::PendingOutput& pending, const render::Film& film, const CameraMatrices* matrices)
-{
+void writeOne(core::PendingOutput& pending, const render::Film& film,
+              const CameraMatrices* matrices) {
     const fs::path& target = pending.target();
-    if (film.width() < 1 || film.height() < 1) throw Error(target.string(), "empty image");
+    if (film.width() < 1 || film.height() < 1)
+        throw Error(target.string(), "empty image");
     const FormatInfo fmt = formatFor(target);
     core::CheckedFile& file = pending.open();
     CheckedProxy proxy(file, target.string());
@@ -107,12 +113,18 @@ void writeOne(core::PendingOutput& pending, const render::Film& film, const Came
     const OIIO::TypeDesc type =
         fmt.encoding == Encoding::Float ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8;
     OIIO::ImageSpec spec(film.width(), film.height(), fmt.channels, type);
-    if (fmt.channels == 4) spec.alpha_channel = 3;
-    if (film.pixelAspect() != 1.0) spec.attribute("PixelAspectRatio", float(film.pixelAspect()));
-    if (fmt.encoding == Encoding::Byte) spec.attribute("oiio:ColorSpace", "sRGB");
-    if (matrices && fmt.matrices) setMatrices(spec, *matrices);
-    if (core::lowerExtension(target) == ".exr") spec.attribute("compression", "zip");
-    if (!out->open(target.string(), spec)) fail(target, *out, "cannot open for writing", &file);
+    if (fmt.channels == 4)
+        spec.alpha_channel = 3;
+    if (film.pixelAspect() != 1.0)
+        spec.attribute("PixelAspectRatio", float(film.pixelAspect()));
+    if (fmt.encoding == Encoding::Byte)
+        spec.attribute("oiio:ColorSpace", "sRGB");
+    if (matrices && fmt.matrices)
+        setMatrices(spec, *matrices);
+    if (core::lowerExtension(target) == ".exr")
+        spec.attribute("compression", "zip");
+    if (!out->open(target.string(), spec))
+        fail(target, *out, "cannot open for writing", &file);
     bool ok;
     if (fmt.encoding == Encoding::Float) {
         ok = out->write_image(OIIO::TypeDesc::FLOAT, film.rgba());
@@ -120,34 +132,32 @@ void writeOne(core::PendingOutput& pending, const render::Film& film, const Came
         const std::vector<std::uint8_t> bytes = encodeBytes(film, fmt.channels);
         ok = out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
     }
-    if (!ok) fail(target, *out, "cannot write image", &file);
-    if (!out->close()) fail(target, *out, "cannot finish writing", &file);
+    if (!ok)
+        fail(target, *out, "cannot write image", &file);
+    if (!out->close())
+        fail(target, *out, "cannot finish writing", &file);
     out.reset();
     pending.finish(); // throws the first failed write, which some image libraries ignore
 }
 
 } // namespace
 
-void requireImageFormat(const fs::path& path)
-{
+void requireImageFormat(const fs::path& path) {
     formatFor(path);
 }
 
-void requireAovFormat(const fs::path& path)
-{
+void requireAovFormat(const fs::path& path) {
     if (core::lowerExtension(path) != ".exr")
         throw Error(path.string(), "an AOV file must be an OpenEXR file (.exr)");
 }
 
 void writeImage(core::PendingOutput& out, const render::Film& film,
-                const CameraMatrices* matrices)
-{
+                const CameraMatrices* matrices) {
     writeOne(out, film, matrices);
 }
 
 void writeImage(const fs::path& path, const render::Film& film, bool overwrite,
-                const CameraMatrices* matrices)
-{
+                const CameraMatrices* matrices) {
     formatFor(path); // reject unknown extensions before touching the file system
     core::OutputSet outputs(overwrite);
     writeOne(outputs.add(path), film, matrices);
@@ -155,11 +165,11 @@ void writeImage(const fs::path& path, const render::Film& film, bool overwrite,
 }
 
 void writeAovExr(core::PendingOutput& pending, const render::Film& film,
-                 const CameraMatrices& matrices)
-{
+                 const CameraMatrices& matrices) {
     const fs::path& path = pending.target();
     requireAovFormat(path);
-    if (film.width() < 1 || film.height() < 1) throw Error(path.string(), "empty image");
+    if (film.width() < 1 || film.height() < 1)
+        throw Error(path.string(), "empty image");
     core::CheckedFile& file = pending.open();
     CheckedProxy proxy(file, path.string());
     auto out = createOutput(path, proxy);
@@ -169,7 +179,8 @@ void writeAovExr(core::PendingOutput& pending, const render::Film& film,
     spec.alpha_channel = 3;
     spec.z_channel = 4;
     spec.attribute("compression", "zip");
-    if (film.pixelAspect() != 1.0) spec.attribute("PixelAspectRatio", float(film.pixelAspect()));
+    if (film.pixelAspect() != 1.0)
+        spec.attribute("PixelAspectRatio", float(film.pixelAspect()));
     setMatrices(spec, matrices);
 
     const std::size_t n = film.pixelCount();
@@ -181,36 +192,38 @@ void writeAovExr(core::PendingOutput& pending, const render::Film& film,
         std::copy_n(film.p() + 3 * i, 3, d + 5);
         std::copy_n(film.n() + 3 * i, 3, d + 8);
     }
-    if (!out->open(path.string(), spec)) fail(path, *out, "cannot open for writing", &file);
+    if (!out->open(path.string(), spec))
+        fail(path, *out, "cannot open for writing", &file);
     if (!out->write_image(OIIO::TypeDesc::FLOAT, data.data()))
         fail(path, *out, "cannot write image", &file);
-    if (!out->close()) fail(path, *out, "cannot finish writing", &file);
+    if (!out->close())
+        fail(path, *out, "cannot finish writing", &file);
     out.reset();
     pending.finish();
 }
 
 void writeAovExr(const fs::path& path, const render::Film& film, const CameraMatrices& matrices,
-                 bool overwrite)
-{
+                 bool overwrite) {
     requireAovFormat(path);
     core::OutputSet outputs(overwrite);
     writeAovExr(outputs.add(path), film, matrices);
     outputs.commit();
 }
 
-bool isFramePattern(const std::string& pattern)
-{
+bool isFramePattern(const std::string& pattern) {
     return fs::path(pattern).filename().string().find('#') != std::string::npos;
 }
 
-std::string frameFileName(const std::string& pattern, int frame)
-{
+std::string frameFileName(const std::string& pattern, int frame) {
     const std::size_t begin = pattern.find('#');
-    if (begin == std::string::npos) throw Error(pattern, "has no '#' for the frame number");
+    if (begin == std::string::npos)
+        throw Error(pattern, "has no '#' for the frame number");
     std::size_t end = begin;
-    while (end < pattern.size() && pattern[end] == '#') ++end;
+    while (end < pattern.size() && pattern[end] == '#')
+        ++end;
     std::string number = std::to_string(frame);
-    if (number.size() < end - begin) number.insert(0, end - begin - number.size(), '0');
+    if (number.size() < end - begin)
+        number.insert(0, end - begin - number.size(), '0');
     return pattern.substr(0, begin) + number + pattern.substr(end);
 }
 
@@ -224,9 +237,9 @@ struct AnimationWriter::Gif {
 
 AnimationWriter::AnimationWriter(core::OutputSet& outputs, const std::string& path, int frames,
                                  int fps)
-    : mPath(path), mFrames(frames), mFps(fps)
-{
-    if (frames < 1) throw Error(path, "no frames to write");
+    : mPath(path), mFrames(frames), mFps(fps) {
+    if (frames < 1)
+        throw Error(path, "no frames to write");
     if (isFramePattern(path)) {
         // Claim every target first: a refused name must not leave a partial sequence.
         for (int i = 0; i < frames; ++i) {
@@ -239,16 +252,17 @@ AnimationWriter::AnimationWriter(core::OutputSet& outputs, const std::string& pa
     if (core::lowerExtension(path) != ".gif")
         throw Error(path, "an animation needs a .gif file or a name with '#' for the frame "
                           "number (e.g. frame_###.png)");
-    if (fps < 1 || fps > 100) throw Error(path, "frames per second must lie in 1..100");
+    if (fps < 1 || fps > 100)
+        throw Error(path, "frames per second must lie in 1..100");
     mGif = std::make_unique<Gif>();
     mGif->pending = &outputs.add(path);
 }
 
 AnimationWriter::~AnimationWriter() = default;
 
-void AnimationWriter::add(const render::Film& film)
-{
-    if (mWritten >= mFrames) throw Error(mPath, "more frames than announced");
+void AnimationWriter::add(const render::Film& film) {
+    if (mWritten >= mFrames)
+        throw Error(mPath, "more frames than announced");
     if (mWritten > 0 && (film.width() != mWidth || film.height() != mHeight))
         throw Error(mPath, "animation frames differ in size");
     mWidth = film.width();
@@ -282,12 +296,12 @@ void AnimationWriter::add(const render::Film& film)
         fail(target, *mGif->out, "cannot write frame " + std::to_string(i), mGif->file);
 }
 
-void AnimationWriter::finish()
-{
+void AnimationWriter::finish() {
     if (mWritten != mFrames)
         throw Error(mPath, std::to_string(mWritten) + " of " + std::to_string(mFrames) +
                                " frames were written");
-    if (!mGif) return;
+    if (!mGif)
+        return;
     if (!mGif->out->close())
         fail(mGif->pending->target(), *mGif->out, "cannot finish writing", mGif->file);
     mGif->out.reset();
@@ -295,39 +309,49 @@ void AnimationWriter::finish()
 }
 
 void writeAnimation(const std::string& path, const std::vector<render::Film>& frames, int fps,
-                    bool overwrite)
-{
-    if (frames.empty()) throw Error(path, "no frames to write");
+                    bool overwrite) {
+    if (frames.empty())
+        throw Error(path, "no frames to write");
     core::OutputSet outputs(overwrite);
     AnimationWriter writer(outputs, path, int(frames.size()), fps);
-    for (const auto& f : frames) writer.add(f);
+    for (const auto& f : frames)
+        writer.add(f);
     writer.finish();
     outputs.commit();
 }
 
 std::vector<unsigned char> encodeImage(const render::Film& film, MemoryFormat format,
-                                       int jpegQuality)
-{
+                                       int jpegQuality) {
     const bool png = format == MemoryFormat::Png;
     const char* name = png ? "frame.png" : "frame.jpg";
-    if (film.width() < 1 || film.height() < 1) throw Error(name, "empty image");
+    if (film.width() < 1 || film.height() < 1)
+        throw Error(name, "empty image");
     auto out = OIIO::ImageOutput::create(name);
-    if (!out) throw Error(name, "cannot create an image writer: " + OIIO::geterror());
-    if (!out->supports("ioproxy")) throw Error(name, "this OpenImageIO cannot encode to memory");
+    if (!out)
+        throw Error(name, "cannot create an image writer: " + OIIO::geterror());
+    if (!out->supports("ioproxy"))
+        throw Error(name, "this OpenImageIO cannot encode to memory");
     const int channels = png ? 4 : 3;
     OIIO::ImageSpec spec(film.width(), film.height(), channels, OIIO::TypeDesc::UINT8);
-    if (png) spec.alpha_channel = 3;
+    if (png)
+        spec.alpha_channel = 3;
     // Frames are encoded per request: the fastest zlib level, for a bigger but quicker PNG.
-    if (png) spec.attribute("png:compressionLevel", 1);
-    if (png) spec.attribute("png:filter", 0x08); // PNG_FILTER_NONE: no per-row filter search
+    if (png)
+        spec.attribute("png:compressionLevel", 1);
+    if (png)
+        spec.attribute("png:filter", 0x08); // PNG_FILTER_NONE: no per-row filter search
     spec.attribute("oiio:ColorSpace", "sRGB");
-    if (!png) spec.attribute("Compression", "jpeg:" + std::to_string(std::clamp(jpegQuality, 1, 100)));
+    if (!png)
+        spec.attribute("Compression", "jpeg:" + std::to_string(std::clamp(jpegQuality, 1, 100)));
     std::vector<unsigned char> bytes;
     OIIO::Filesystem::IOVecOutput proxy(bytes);
-    if (!out->set_ioproxy(&proxy) || !out->open(name, spec)) fail(name, *out, "cannot encode");
+    if (!out->set_ioproxy(&proxy) || !out->open(name, spec))
+        fail(name, *out, "cannot encode");
     const std::vector<std::uint8_t> pixels = encodeBytes(film, channels);
-    if (!out->write_image(OIIO::TypeDesc::UINT8, pixels.data())) fail(name, *out, "cannot encode");
-    if (!out->close()) fail(name, *out, "cannot finish encoding");
+    if (!out->write_image(OIIO::TypeDesc::UINT8, pixels.data()))
+        fail(name, *out, "cannot encode");
+    if (!out->close())
+        fail(name, *out, "cannot finish encoding");
     return bytes;
 }
 

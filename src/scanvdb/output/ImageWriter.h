@@ -20,8 +20,8 @@
 #include <scanvdb/render/Film.h>
 
 #include <array>
-#include <memory>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 

@@ -13,14 +13,12 @@ namespace {
 constexpr double kDegToRad = M_PI / 180.0;
 constexpr int kMaxSize = 32768;
 
-bool finite(const Vec3d& v)
-{
+bool finite(const Vec3d& v) {
     return std::isfinite(v.x()) && std::isfinite(v.y()) && std::isfinite(v.z());
 }
 
 /// The 8 corners of @a box.
-void corners(const openvdb::math::BBox<Vec3d>& box, Vec3d out[8])
-{
+void corners(const openvdb::math::BBox<Vec3d>& box, Vec3d out[8]) {
     const Vec3d& a = box.min();
     const Vec3d& b = box.max();
     for (int c = 0; c < 8; ++c)
@@ -30,12 +28,11 @@ void corners(const openvdb::math::BBox<Vec3d>& box, Vec3d out[8])
 } // namespace
 
 Camera::Camera(const CameraSettings& s, const openvdb::math::BBox<Vec3d>& bounds)
-    : mProjection(s.projection), mWidth(s.width), mHeight(s.height)
-{
+    : mProjection(s.projection), mWidth(s.width), mHeight(s.height) {
     if (s.width < 1 || s.height < 1 || s.width > kMaxSize || s.height > kMaxSize)
         throw ParameterError("width", "image size " + std::to_string(s.width) + "x" +
-                                  std::to_string(s.height) + " is outside 1.." +
-                                  std::to_string(kMaxSize));
+                                          std::to_string(s.height) + " is outside 1.." +
+                                          std::to_string(kMaxSize));
     if (!std::isfinite(s.zoom) || s.zoom <= 0.0)
         throw ParameterError("zoom", "zoom must be a positive finite number");
     if (!std::isfinite(s.azimuthDeg) || !std::isfinite(s.elevationDeg) ||
@@ -46,8 +43,7 @@ Camera::Camera(const CameraSettings& s, const openvdb::math::BBox<Vec3d>& bounds
         throw ParameterError("fovDeg", "field of view must lie strictly between 0 and 180 degrees");
     if (s.frame && !(std::isfinite(*s.frame) && *s.frame > 0.0))
         throw ParameterError("frame", "frame width must be a positive finite number");
-    if ((s.eye && !finite(*s.eye)) || (s.lookAt && !finite(*s.lookAt)) ||
-        (s.up && !finite(*s.up)))
+    if ((s.eye && !finite(*s.eye)) || (s.lookAt && !finite(*s.lookAt)) || (s.up && !finite(*s.up)))
         throw Error("camera", "eye, lookat and up must be finite");
 
     const bool haveBox = !bounds.empty() && finite(bounds.min()) && finite(bounds.max());
@@ -64,13 +60,15 @@ Camera::Camera(const CameraSettings& s, const openvdb::math::BBox<Vec3d>& bounds
         mForward.normalize();
     } else {
         if (std::abs(s.elevationDeg) >= 90.0)
-            throw ParameterError("elevationDeg", "elevation must lie strictly between -90 and 90 degrees");
+            throw ParameterError("elevationDeg",
+                                 "elevation must lie strictly between -90 and 90 degrees");
         const double az = (s.azimuthDeg - s.rotateDeg) * kDegToRad;
         const double el = s.elevationDeg * kDegToRad;
         mForward = Vec3d(-std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), -std::sin(el));
     }
     const Vec3d upHint = s.up ? *s.up : Vec3d(0, 0, 1);
-    if (upHint.length() <= 0.0) throw ParameterError("up", "up vector is zero");
+    if (upHint.length() <= 0.0)
+        throw ParameterError("up", "up vector is zero");
     mRight = mForward.cross(upHint);
     if (mRight.length() <= 1e-9 * upHint.length())
         throw ParameterError("up", "up vector is parallel to the viewing direction");
@@ -120,13 +118,13 @@ Camera::Camera(const CameraSettings& s, const openvdb::math::BBox<Vec3d>& bounds
             dmax = std::max(dmax, d);
         }
     }
-    if (mProjection == Projection::Perspective) dmin = std::max(dmin, 1e-4 * std::max(dmax, 1e-6));
+    if (mProjection == Projection::Perspective)
+        dmin = std::max(dmin, 1e-4 * std::max(dmax, 1e-6));
     mNear = dmin;
     mFar = dmax > dmin ? dmax : dmin + 1.0;
 }
 
-Ray Camera::ray(double x, double y) const
-{
+Ray Camera::ray(double x, double y) const {
     const double u = 2.0 * x / mWidth - 1.0;
     const double v = 1.0 - 2.0 * y / mHeight;
     if (mProjection == Projection::Orthographic)
@@ -136,13 +134,13 @@ Ray Camera::ray(double x, double y) const
     return Ray(mEye, dir);
 }
 
-bool Camera::worldToRaster(const Vec3d& world, double& x, double& y) const
-{
+bool Camera::worldToRaster(const Vec3d& world, double& x, double& y) const {
     const Vec3d d = world - mEye;
     double u = d.dot(mRight), v = d.dot(mUp);
     const double z = d.dot(mForward);
     if (mProjection == Projection::Perspective) {
-        if (z <= 0.0) return false;
+        if (z <= 0.0)
+            return false;
         u /= z;
         v /= z;
     }
@@ -151,38 +149,27 @@ bool Camera::worldToRaster(const Vec3d& world, double& x, double& y) const
     return true;
 }
 
-openvdb::math::Mat4d Camera::worldToCamera() const
-{
+openvdb::math::Mat4d Camera::worldToCamera() const {
     const Vec3d &r = mRight, &u = mUp, &f = mForward;
-    return openvdb::math::Mat4d(r.x(), u.x(), f.x(), 0.0,
-                                r.y(), u.y(), f.y(), 0.0,
-                                r.z(), u.z(), f.z(), 0.0,
-                                -mEye.dot(r), -mEye.dot(u), -mEye.dot(f), 1.0);
+    return openvdb::math::Mat4d(r.x(), u.x(), f.x(), 0.0, r.y(), u.y(), f.y(), 0.0, r.z(), u.z(),
+                                f.z(), 0.0, -mEye.dot(r), -mEye.dot(u), -mEye.dot(f), 1.0);
 }
 
-openvdb::math::Mat4d Camera::worldToScreen() const
-{
+openvdb::math::Mat4d Camera::worldToScreen() const {
     const double n = mNear, f = mFar;
     openvdb::math::Mat4d proj;
     if (mProjection == Projection::Orthographic) {
-        proj = openvdb::math::Mat4d(1.0 / mHalfW, 0.0, 0.0, 0.0,
-                                    0.0, 1.0 / mHalfH, 0.0, 0.0,
-                                    0.0, 0.0, 1.0 / (f - n), 0.0,
-                                    0.0, 0.0, -n / (f - n), 1.0);
+        proj = openvdb::math::Mat4d(1.0 / mHalfW, 0.0, 0.0, 0.0, 0.0, 1.0 / mHalfH, 0.0, 0.0, 0.0,
+                                    0.0, 1.0 / (f - n), 0.0, 0.0, 0.0, -n / (f - n), 1.0);
     } else {
-        proj = openvdb::math::Mat4d(1.0 / mHalfW, 0.0, 0.0, 0.0,
-                                    0.0, 1.0 / mHalfH, 0.0, 0.0,
-                                    0.0, 0.0, f / (f - n), 1.0,
-                                    0.0, 0.0, -f * n / (f - n), 0.0);
+        proj = openvdb::math::Mat4d(1.0 / mHalfW, 0.0, 0.0, 0.0, 0.0, 1.0 / mHalfH, 0.0, 0.0, 0.0,
+                                    0.0, f / (f - n), 1.0, 0.0, 0.0, -f * n / (f - n), 0.0);
     }
     return worldToCamera() * proj;
 }
 
-openvdb::math::Mat4d Camera::worldToNDC() const
-{
-    const openvdb::math::Mat4d toNdc(0.5, 0.0, 0.0, 0.0,
-                                     0.0, -0.5, 0.0, 0.0,
-                                     0.0, 0.0, 1.0, 0.0,
+openvdb::math::Mat4d Camera::worldToNDC() const {
+    const openvdb::math::Mat4d toNdc(0.5, 0.0, 0.0, 0.0, 0.0, -0.5, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0,
                                      0.5, 0.5, 0.0, 1.0);
     return worldToScreen() * toNdc;
 }

@@ -6,11 +6,13 @@
 /// Conventions (chosen for head scans stored with index (i,j,k) = (column, row, slice), world
 /// +y the image top of a slice and z the slice axis):
 /// - The default view (azimuth 0, elevation 0) looks along world +y from the -y side, with
-///   world +z up and world +x to the right: the front view of the course project's ray marcher (docs/ORIGINS.md).
+///   world +z up and world +x to the right: the front view of the course project's ray marcher
+///   (docs/ORIGINS.md).
 /// - Positive azimuth moves the eye counter-clockwise about the world z axis as seen from
 ///   above (+z): azimuth 90 looks along -x from the +x side. Positive elevation raises the eye
 ///   (it looks down); |elevation| must stay below 90.
-/// - `rotate` is the course project's rotation about z: the volume turns by +rotate (counter-clockwise
+/// - `rotate` is the course project's rotation about z: the volume turns by +rotate
+/// (counter-clockwise
 ///   seen from above) about the vertical axis through the box centre, i.e. the eye moves by
 ///   -rotate in azimuth.
 /// - Raster coordinates: x to the right, y down, pixel (i, j) covers [i, i+1) x [j, j+1), so its
@@ -31,7 +33,8 @@ namespace scanvdb::render {
 
 enum class Projection { Orthographic, Perspective };
 inline constexpr core::NameTable<Projection, 2> kProjectionNames{
-    "projection", "projection",
+    "projection",
+    "projection",
     {{{Projection::Orthographic, "ortho"}, {Projection::Perspective, "persp"}}}};
 
 using Vec3d = openvdb::math::Vec3<double>;

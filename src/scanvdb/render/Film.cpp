@@ -8,28 +8,28 @@
 
 namespace scanvdb::render {
 
-float linearToSrgb(float x)
-{
-    if (!(x > 0.f)) return 0.f;
-    if (x >= 1.f) return 1.f;
+float linearToSrgb(float x) {
+    if (!(x > 0.f))
+        return 0.f;
+    if (x >= 1.f)
+        return 1.f;
     return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.f / 2.4f) - 0.055f;
 }
 
-float srgbToLinear(float x)
-{
-    if (!(x > 0.f)) return 0.f;
-    if (x >= 1.f) return 1.f;
+float srgbToLinear(float x) {
+    if (!(x > 0.f))
+        return 0.f;
+    if (x >= 1.f)
+        return 1.f;
     return x <= 0.04045f ? x / 12.92f : std::pow((x + 0.055f) / 1.055f, 2.4f);
 }
 
-Film::Film(int width, int height)
-    : mWidth(std::max(width, 0)), mHeight(std::max(height, 0))
-{
+Film::Film(int width, int height) : mWidth(std::max(width, 0)), mHeight(std::max(height, 0)) {
     const std::size_t n = pixelCount();
     // Colour, depth, point, normal and value floats plus the hit flag, per pixel.
     core::requireMemory(double(n) * (12 * sizeof(float) + 1),
-                        "an image of " + std::to_string(mWidth) + "x" + std::to_string(mHeight),
-                        "", "width");
+                        "an image of " + std::to_string(mWidth) + "x" + std::to_string(mHeight), "",
+                        "width");
     mRgba.assign(4 * n, 0.f);
     mZ.assign(n, std::numeric_limits<float>::infinity());
     mP.assign(3 * n, 0.f);
@@ -38,8 +38,7 @@ Film::Film(int width, int height)
     mHit.assign(n, 0);
 }
 
-void Film::set(int x, int y, const PixelSample& s)
-{
+void Film::set(int x, int y, const PixelSample& s) {
     const std::size_t i = index(x, y);
     std::copy(s.rgba.begin(), s.rgba.end(), mRgba.begin() + 4 * i);
     std::copy(s.p.begin(), s.p.end(), mP.begin() + 3 * i);
@@ -49,8 +48,7 @@ void Film::set(int x, int y, const PixelSample& s)
     mHit[i] = s.hit ? 1 : 0;
 }
 
-PixelSample Film::get(int x, int y) const
-{
+PixelSample Film::get(int x, int y) const {
     const std::size_t i = index(x, y);
     PixelSample s;
     std::copy_n(mRgba.begin() + 4 * i, 4, s.rgba.begin());
@@ -62,8 +60,7 @@ PixelSample Film::get(int x, int y) const
     return s;
 }
 
-std::size_t Film::hitCount() const
-{
+std::size_t Film::hitCount() const {
     return std::size_t(std::count(mHit.begin(), mHit.end(), std::uint8_t(1)));
 }
 

@@ -31,15 +31,11 @@ double evaluate(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d&
 
 } // namespace
 
-int
-filterApron(FilterKind kind)
-{
+int filterApron(FilterKind kind) {
     return kind == FilterKind::Linear ? 1 : 2;
 }
 
-void
-loadBlock(const FloatAccessor& acc, const openvdb::Coord& base, int n, float* out)
-{
+void loadBlock(const FloatAccessor& acc, const openvdb::Coord& base, int n, float* out) {
     using kernels::inLeaf;
     if (inLeaf(base.x()) + n <= kLeafDim && inLeaf(base.y()) + n <= kLeafDim &&
         inLeaf(base.z()) + n <= kLeafDim) {
@@ -48,7 +44,8 @@ loadBlock(const FloatAccessor& acc, const openvdb::Coord& base, int n, float* ou
             for (int i = 0; i < n; ++i) {
                 for (int j = 0; j < n; ++j) {
                     const float* row = corner + i * kStrideX + j * kStrideY;
-                    for (int k = 0; k < n; ++k) *out++ = row[k];
+                    for (int k = 0; k < n; ++k)
+                        *out++ = row[k];
                 }
             }
             return;
@@ -69,14 +66,16 @@ loadBlock(const FloatAccessor& acc, const openvdb::Coord& base, int n, float* ou
                         for (int j = 0; j < ny; ++j) {
                             const float* row = first + i * kStrideX + j * kStrideY;
                             float* dst = out + ((x0 + i) * n + y0 + j) * n + z0;
-                            for (int k = 0; k < nz; ++k) dst[k] = row[k];
+                            for (int k = 0; k < nz; ++k)
+                                dst[k] = row[k];
                         }
                 } else {
                     const float v = acc.getValue(corner);
                     for (int i = 0; i < nx; ++i)
                         for (int j = 0; j < ny; ++j) {
                             float* dst = out + ((x0 + i) * n + y0 + j) * n + z0;
-                            for (int k = 0; k < nz; ++k) dst[k] = v;
+                            for (int k = 0; k < nz; ++k)
+                                dst[k] = v;
                         }
                 }
                 z0 += nz;
@@ -87,16 +86,13 @@ loadBlock(const FloatAccessor& acc, const openvdb::Coord& base, int n, float* ou
     }
 }
 
-float
-sampleValue(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p)
-{
+float sampleValue(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p) {
     return float(evaluate(kind, acc, p, nullptr));
 }
 
-float
-sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t)
-{
-    if (kind == FilterKind::Linear) return float(kernels::trilinear(block, t.x(), t.y(), t.z()));
+float sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t) {
+    if (kind == FilterKind::Linear)
+        return float(kernels::trilinear(block, t.x(), t.y(), t.z()));
     double wx[4], wy[4], wz[4], dw[4];
     auto weights = kind == FilterKind::CatmullRom ? catmullRomWeights : bsplineWeights;
     weights(t.x(), wx, dw);
@@ -105,24 +101,23 @@ sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t)
     return float(tensorProduct(block, 4, wx, wy, wz, nullptr, nullptr, nullptr, nullptr));
 }
 
-openvdb::Vec3d
-sampleGradient(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p, float* value)
-{
+openvdb::Vec3d sampleGradient(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p,
+                              float* value) {
     openvdb::Vec3d grad;
     const double v = evaluate(kind, acc, p, &grad);
-    if (value) *value = float(v);
+    if (value)
+        *value = float(v);
     return grad;
 }
 
-openvdb::FloatGrid::Ptr
-prefilterBSpline(const openvdb::FloatGrid& grid)
-{
+openvdb::FloatGrid::Ptr prefilterBSpline(const openvdb::FloatGrid& grid) {
     const float background = grid.background();
     auto coeffs = openvdb::FloatGrid::create(background);
     coeffs->setTransform(grid.transform().copy());
     coeffs->setName(grid.getName());
     const openvdb::CoordBBox active = grid.evalActiveVoxelBoundingBox();
-    if (grid.empty() || active.empty()) return coeffs;
+    if (grid.empty() || active.empty())
+        return coeffs;
 
     constexpr int margin = 12;
     const openvdb::CoordBBox box(active.min().offsetBy(-margin), active.max().offsetBy(margin));
@@ -141,11 +136,14 @@ prefilterBSpline(const openvdb::FloatGrid& grid)
         }
     }
     for (size_t i = 0; i < nx; ++i)
-        for (size_t j = 0; j < ny; ++j) prefilterLine(&data[index(i, j, 0)], nz, 1);
+        for (size_t j = 0; j < ny; ++j)
+            prefilterLine(&data[index(i, j, 0)], nz, 1);
     for (size_t i = 0; i < nx; ++i)
-        for (size_t k = 0; k < nz; ++k) prefilterLine(&data[index(i, 0, k)], ny, nz);
+        for (size_t k = 0; k < nz; ++k)
+            prefilterLine(&data[index(i, 0, k)], ny, nz);
     for (size_t j = 0; j < ny; ++j)
-        for (size_t k = 0; k < nz; ++k) prefilterLine(&data[index(0, j, k)], nx, ny * nz);
+        for (size_t k = 0; k < nz; ++k)
+            prefilterLine(&data[index(0, j, k)], nx, ny * nz);
 
     auto out = coeffs->getAccessor();
     for (size_t i = 0; i < nx; ++i) {
@@ -161,9 +159,7 @@ prefilterBSpline(const openvdb::FloatGrid& grid)
 
 namespace {
 
-void
-prefilterLine(float* data, size_t count, size_t stride)
-{
+void prefilterLine(float* data, size_t count, size_t stride) {
     const double z = std::sqrt(3.0) - 2.0;
     // Causal pass c+[k] = 6 s[k] + z c+[k-1], anti-causal c[k] = z (c[k+1] - c+[k]), zero
     // outside the line (the margin makes that exact to ~z^12).
@@ -180,16 +176,16 @@ prefilterLine(float* data, size_t count, size_t stride)
     }
 }
 
-double
-evaluate(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p, openvdb::Vec3d* grad)
-{
+double evaluate(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p,
+                openvdb::Vec3d* grad) {
     const openvdb::Vec3d fl(std::floor(p.x()), std::floor(p.y()), std::floor(p.z()));
     const openvdb::Vec3d t = p - fl;
     const openvdb::Coord cell(int(fl.x()), int(fl.y()), int(fl.z()));
     if (kind == FilterKind::Linear) {
         float block[8];
         loadBlock(acc, cell, 2, block);
-        if (!grad) return kernels::trilinear(block, t.x(), t.y(), t.z());
+        if (!grad)
+            return kernels::trilinear(block, t.x(), t.y(), t.z());
         const double wx[2] = {1.0 - t.x(), t.x()}, wy[2] = {1.0 - t.y(), t.y()},
                      wz[2] = {1.0 - t.z(), t.z()}, d[2] = {-1.0, 1.0};
         return tensorProduct(block, 2, wx, wy, wz, d, d, d, grad);

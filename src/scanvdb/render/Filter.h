@@ -9,8 +9,8 @@
 /// All functions here work in index space and are pure: they read through an accessor the
 /// caller owns (one per thread) and never throw.
 
-#include <scanvdb/core/NameTable.h>
 #include <openvdb/openvdb.h>
+#include <scanvdb/core/NameTable.h>
 
 #include <string>
 
@@ -19,8 +19,10 @@ namespace scanvdb::render {
 enum class FilterKind { Linear, CatmullRom, BSpline };
 
 inline constexpr core::NameTable<FilterKind, 3> kFilterNames{
-    "filter", "filter",
-    {{{FilterKind::Linear, "linear"}, {FilterKind::CatmullRom, "catmullrom"},
+    "filter",
+    "filter",
+    {{{FilterKind::Linear, "linear"},
+      {FilterKind::CatmullRom, "catmullrom"},
       {FilterKind::BSpline, "bspline"}}}};
 
 /// Index-space half width of the filter's support, in voxels beyond the cell (1 for Linear,

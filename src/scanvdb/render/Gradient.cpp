@@ -32,11 +32,8 @@ openvdb::Vec3d handDifference(const FloatAccessor& acc, const openvdb::Coord& ij
 } // namespace
 
 GradientSampler::GradientSampler(const VolumeScene& scene, const GradientSettings& settings)
-    : mScene(&scene)
-    , mMap(scene.grid().transform().baseMap())
-    , mSettings(settings)
-    , mAcc(scene.grid().getConstAccessor())
-{
+    : mScene(&scene), mMap(scene.grid().transform().baseMap()), mSettings(settings),
+      mAcc(scene.grid().getConstAccessor()) {
     if (mSettings.kind == GradientKind::Analytic && mSettings.filter == FilterKind::BSpline) {
         mCoeffAcc = std::make_unique<FloatAccessor>(scene.bsplineCoefficients().getConstAccessor());
     }
@@ -47,24 +44,24 @@ GradientSampler::GradientSampler(const VolumeScene& scene, const GradientSetting
 }
 
 GradientSampler::GradientSampler(const GradientSampler& other)
-    : GradientSampler(*other.mScene, other.mSettings)
-{
-}
+    : GradientSampler(*other.mScene, other.mSettings) {}
 
 GradientSampler::~GradientSampler() = default;
 
-openvdb::Vec3d
-GradientSampler::gridPointGradient(const openvdb::Coord& ijk)
-{
+openvdb::Vec3d GradientSampler::gridPointGradient(const openvdb::Coord& ijk) {
     using namespace openvdb::math;
     switch (mSettings.kind) {
-    case GradientKind::CD4: return ISGradient<CD_4TH>::result(mAcc, ijk);
-    case GradientKind::CD6: return ISGradient<CD_6TH>::result(mAcc, ijk);
-    case GradientKind::Precomputed: return mGradAcc->getValue(ijk);
+    case GradientKind::CD4:
+        return ISGradient<CD_4TH>::result(mAcc, ijk);
+    case GradientKind::CD6:
+        return ISGradient<CD_6TH>::result(mAcc, ijk);
+    case GradientKind::Precomputed:
+        return mGradAcc->getValue(ijk);
     case GradientKind::HandFD: {
         const openvdb::Vec3d g = handDifference(mAcc, ijk);
         const double len = g.length();
-        if (!(len > 0.0) || !std::isfinite(len)) return openvdb::Vec3d(0);
+        if (!(len > 0.0) || !std::isfinite(len))
+            return openvdb::Vec3d(0);
         openvdb::Vec3d n = -g / len;
         if (mSettings.quantize8) {
             for (int a = 0; a < 3; ++a) {
@@ -74,14 +71,14 @@ GradientSampler::gridPointGradient(const openvdb::Coord& ijk)
         }
         return -n;
     }
-    default: return ISGradient<CD_2ND>::result(mAcc, ijk);
+    default:
+        return ISGradient<CD_2ND>::result(mAcc, ijk);
     }
 }
 
-std::optional<openvdb::Vec3d>
-GradientSampler::normal(const openvdb::Vec3d& p)
-{
-    if (!p.isFinite()) return std::nullopt;
+std::optional<openvdb::Vec3d> GradientSampler::normal(const openvdb::Vec3d& p) {
+    if (!p.isFinite())
+        return std::nullopt;
     openvdb::Vec3d g(0);
     if (mSettings.kind == GradientKind::Analytic) {
         const FloatAccessor& acc = mCoeffAcc ? *mCoeffAcc : mAcc;
@@ -93,9 +90,10 @@ GradientSampler::normal(const openvdb::Vec3d& p)
         if (mSettings.filter == FilterKind::Linear) {
             for (int i = 0; i < 8; ++i) {
                 const int ix = (i >> 2) & 1, iy = (i >> 1) & 1, iz = i & 1;
-                const double w = (ix ? t.x() : 1 - t.x()) * (iy ? t.y() : 1 - t.y()) *
-                                 (iz ? t.z() : 1 - t.z());
-                if (w != 0.0) g += w * gridPointGradient(cell.offsetBy(ix, iy, iz));
+                const double w =
+                    (ix ? t.x() : 1 - t.x()) * (iy ? t.y() : 1 - t.y()) * (iz ? t.z() : 1 - t.z());
+                if (w != 0.0)
+                    g += w * gridPointGradient(cell.offsetBy(ix, iy, iz));
             }
         } else {
             double wx[4], wy[4], wz[4];
@@ -129,15 +127,15 @@ GradientSampler::normal(const openvdb::Vec3d& p)
         g = mMap->applyIJT(g, p);
     }
     const double len = g.length();
-    if (!(len > 0.0) || !std::isfinite(len)) return std::nullopt;
+    if (!(len > 0.0) || !std::isfinite(len))
+        return std::nullopt;
     return -g / len;
 }
 
 namespace {
 
-openvdb::Vec3d
-cd2CatmullRom(const float* block, const double wx[4], const double wy[4], const double wz[4])
-{
+openvdb::Vec3d cd2CatmullRom(const float* block, const double wx[4], const double wy[4],
+                             const double wz[4]) {
     // Per axis over the 6 voxels (offsets -2..3 from the cell): W[m] is the Catmull-Rom weight
     // of grid point m (zero at the two ends, which only the differences reach) and
     // D[m] = (W[m-1] - W[m+1]) / 2 the weight of voxel m in the interpolated central difference.
@@ -145,7 +143,8 @@ cd2CatmullRom(const float* block, const double wx[4], const double wy[4], const 
     const double* w[3] = {wx, wy, wz};
     for (int a = 0; a < 3; ++a) {
         W[a][0] = W[a][5] = 0.0;
-        for (int i = 0; i < 4; ++i) W[a][i + 1] = w[a][i];
+        for (int i = 0; i < 4; ++i)
+            W[a][i + 1] = w[a][i];
         for (int m = 0; m < 6; ++m) {
             D[a][m] = 0.5 * ((m > 0 ? W[a][m - 1] : 0.0) - (m < 5 ? W[a][m + 1] : 0.0));
         }
@@ -171,15 +170,16 @@ cd2CatmullRom(const float* block, const double wx[4], const double wy[4], const 
     return openvdb::Vec3d(gx, gy, gz);
 }
 
-openvdb::Vec3d
-handDifference(const FloatAccessor& acc, const openvdb::Coord& ijk)
-{
+openvdb::Vec3d handDifference(const FloatAccessor& acc, const openvdb::Coord& ijk) {
     const double gx = (double(acc.getValue(ijk.offsetBy(1, 0, 0))) -
-                       double(acc.getValue(ijk.offsetBy(-1, 0, 0)))) / 2.0;
+                       double(acc.getValue(ijk.offsetBy(-1, 0, 0)))) /
+                      2.0;
     const double gy = (double(acc.getValue(ijk.offsetBy(0, 1, 0))) -
-                       double(acc.getValue(ijk.offsetBy(0, -1, 0)))) / 2.0;
+                       double(acc.getValue(ijk.offsetBy(0, -1, 0)))) /
+                      2.0;
     const double gz = (double(acc.getValue(ijk.offsetBy(0, 0, 1))) -
-                       double(acc.getValue(ijk.offsetBy(0, 0, -1)))) / 2.0;
+                       double(acc.getValue(ijk.offsetBy(0, 0, -1)))) /
+                      2.0;
     return openvdb::Vec3d(gx, gy, gz);
 }
 

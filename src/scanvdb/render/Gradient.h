@@ -3,12 +3,12 @@
 /// @file Gradient.h
 /// @brief Surface normals at hit points, from several gradient operators, so they can be
 /// compared: OpenVDB's central differences of order 2/4/6 at grid points interpolated to the
-/// hit, a filter's analytic gradient, a precomputed tools::gradient grid, and the course project's (docs/ORIGINS.md)
-/// hand-written finite differences (section 3.1, Listings 4-6).
+/// hit, a filter's analytic gradient, a precomputed tools::gradient grid, and the course project's
+/// (docs/ORIGINS.md) hand-written finite differences (section 3.1, Listings 4-6).
 
-#include <scanvdb/core/NameTable.h>
 #include "scanvdb/render/Filter.h"
 #include "scanvdb/render/VolumeScene.h"
+#include <scanvdb/core/NameTable.h>
 
 #include <openvdb/openvdb.h>
 
@@ -21,9 +21,13 @@ namespace scanvdb::render {
 enum class GradientKind { CD2, CD4, CD6, Analytic, Precomputed, HandFD };
 
 inline constexpr core::NameTable<GradientKind, 6> kGradientNames{
-    "gradient", "gradient",
-    {{{GradientKind::CD2, "cd2"}, {GradientKind::CD4, "cd4"}, {GradientKind::CD6, "cd6"},
-      {GradientKind::Analytic, "analytic"}, {GradientKind::Precomputed, "grid"},
+    "gradient",
+    "gradient",
+    {{{GradientKind::CD2, "cd2"},
+      {GradientKind::CD4, "cd4"},
+      {GradientKind::CD6, "cd6"},
+      {GradientKind::Analytic, "analytic"},
+      {GradientKind::Precomputed, "grid"},
       {GradientKind::HandFD, "handfd"}}}};
 
 struct GradientSettings {
@@ -31,7 +35,8 @@ struct GradientSettings {
     /// CD*, Precomputed, HandFD: how grid-point gradients are interpolated to the hit (Linear
     /// or CatmullRom; BSpline reads as CatmullRom). Analytic: whose analytic gradient.
     FilterKind filter = FilterKind::CatmullRom;
-    /// HandFD only: store each grid-point normal in 8 bits per axis as the course project did (docs/ORIGINS.md)
+    /// HandFD only: store each grid-point normal in 8 bits per axis as the course project did
+    /// (docs/ORIGINS.md)
     /// ((unsigned char)((-g/|g| + 1)/2*255), decoded as 2c/255 - 1).
     bool quantize8 = false;
 };
@@ -48,8 +53,8 @@ public:
     /// Outward unit normal in WORLD space (-grad f / |grad f|: out of the dense side) at index
     /// position @a indexPos. Index-space gradients go to world space through the inverse
     /// transpose of the transform's Jacobian, so anisotropic voxels get correct normals
-    /// (except HandFD, which by design ignores the voxel spacing as the course project did (docs/ORIGINS.md)).
-    /// nullopt when the gradient is zero or non-finite; never NaN.
+    /// (except HandFD, which by design ignores the voxel spacing as the course project did
+    /// (docs/ORIGINS.md)). nullopt when the gradient is zero or non-finite; never NaN.
     std::optional<openvdb::Vec3d> normal(const openvdb::Vec3d& indexPos);
 
     /// Index-space gradient at grid point @a ijk for the grid-point kinds (CD*, HandFD); for

@@ -17,8 +17,7 @@ namespace scanvdb::render {
 namespace {
 
 /// @a c times 2^@a log2: a left shift of a negative coordinate is undefined behaviour.
-inline openvdb::Coord scaled(const openvdb::Coord& c, int log2)
-{
+inline openvdb::Coord scaled(const openvdb::Coord& c, int log2) {
     return openvdb::Coord(c.x() * (1 << log2), c.y() * (1 << log2), c.z() * (1 << log2));
 }
 
@@ -26,14 +25,13 @@ constexpr double Inf = std::numeric_limits<double>::infinity();
 
 /// First root in [x0, x1] of a function increasing through zero there (g(x0) < 0 <= g(x1)),
 /// by the Illinois variant of regula falsi, to an absolute tolerance @a tol.
-template<typename Func>
+template <typename Func>
 double illinois(Func g, double x0, double g0, double x1, double g1, double tol, int maxIter);
 
 /// A 3D DDA over cubic cells of edge 2^Log2 voxels along an index ray, visiting each cell the
 /// ray crosses in [t0, t1] with its entry and exit parameters, in order. Robust to zero
 /// direction components; bounded by a step count so it always terminates.
-template<int Log2>
-class CellWalk {
+template <int Log2> class CellWalk {
 public:
     CellWalk(const openvdb::Vec3d& origin, const openvdb::Vec3d& dir, double t0, double t1);
     /// The current cell and its span; false once past t1.
@@ -54,13 +52,10 @@ private:
 } // namespace
 
 IsoIntersector::IsoIntersector(const VolumeScene& scene, const IsoSettings& settings)
-    : mScene(&scene)
-    , mMap(scene.grid().transform().baseMap())
-    , mSettings(settings)
-    , mAcc(scene.grid().getConstAccessor())
-    , mTopoAcc(scene.dilatedTopology())
-{
-    if (!(mSettings.step > 0.0) || !std::isfinite(mSettings.step)) mSettings.step = 0.5;
+    : mScene(&scene), mMap(scene.grid().transform().baseMap()), mSettings(settings),
+      mAcc(scene.grid().getConstAccessor()), mTopoAcc(scene.dilatedTopology()) {
+    if (!(mSettings.step > 0.0) || !std::isfinite(mSettings.step))
+        mSettings.step = 0.5;
     mSettings.step = std::max(mSettings.step, 1e-3);
     mSettings.fixedSteps = std::max(mSettings.fixedSteps, 1);
     if (mSettings.marchFilter == FilterKind::BSpline ||
@@ -70,44 +65,47 @@ IsoIntersector::IsoIntersector(const VolumeScene& scene, const IsoSettings& sett
 }
 
 IsoIntersector::IsoIntersector(const IsoIntersector& other)
-    : mScene(other.mScene)
-    , mMap(other.mMap)
-    , mSettings(other.mSettings)
-    , mAcc(other.mScene->grid().getConstAccessor())
-    , mTopoAcc(other.mScene->dilatedTopology())
-{
+    : mScene(other.mScene), mMap(other.mMap), mSettings(other.mSettings),
+      mAcc(other.mScene->grid().getConstAccessor()), mTopoAcc(other.mScene->dilatedTopology()) {
     if (other.mCoeffAcc) {
-        mCoeffAcc = std::make_unique<FloatAccessor>(
-            mScene->bsplineCoefficients().getConstAccessor());
+        mCoeffAcc =
+            std::make_unique<FloatAccessor>(mScene->bsplineCoefficients().getConstAccessor());
     }
 }
 
 IsoIntersector::~IsoIntersector() = default;
 
-std::optional<IsoHit>
-IsoIntersector::intersect(const Ray& worldRay, int* samples)
-{
+std::optional<IsoHit> IsoIntersector::intersect(const Ray& worldRay, int* samples) {
     mCount = 0;
     struct CountOnExit {
-        int* out; const int& count;
-        ~CountOnExit() { if (out) *out += count; }
+        int* out;
+        const int& count;
+        ~CountOnExit() {
+            if (out)
+                *out += count;
+        }
     } countOnExit{samples, mCount};
 
-    if (mScene->empty()) return std::nullopt;
+    if (mScene->empty())
+        return std::nullopt;
     const openvdb::Vec3d& eye = worldRay.eye();
     const openvdb::Vec3d& dir = worldRay.dir();
-    if (!eye.isFinite() || !dir.isFinite() || dir.lengthSqr() == 0.0) return std::nullopt;
+    if (!eye.isFinite() || !dir.isFinite() || dir.lengthSqr() == 0.0)
+        return std::nullopt;
 
     const auto& xform = mScene->grid().transform();
     IndexRay ray;
     ray.origin = xform.worldToIndex(eye);
     ray.dir = mMap->applyInverseJacobian(dir);
     ray.speed = ray.dir.length();
-    if (!ray.origin.isFinite() || !ray.dir.isFinite() || !(ray.speed > 0.0)) return std::nullopt;
+    if (!ray.origin.isFinite() || !ray.dir.isFinite() || !(ray.speed > 0.0))
+        return std::nullopt;
 
     double t0 = worldRay.t0(), t1 = worldRay.t1();
-    if (std::isnan(t0) || std::isnan(t1)) return std::nullopt;
-    if (!clipToBox(ray, t0, t1)) return std::nullopt;
+    if (std::isnan(t0) || std::isnan(t1))
+        return std::nullopt;
+    if (!clipToBox(ray, t0, t1))
+        return std::nullopt;
 
     // March from the box entry (local parameter u = t - t0): a far eye (1e30 away) would
     // otherwise leave no precision for the steps, and OpenVDB's DDA stalls when t + dt == t.
@@ -127,7 +125,8 @@ IsoIntersector::intersect(const Ray& worldRay, int* samples)
     };
 
     const float f0 = sample(mSettings.marchFilter, ray.origin);
-    if (f0 >= iso) return makeHit(0.0, true);
+    if (f0 >= iso)
+        return makeHit(0.0, true);
 
     const bool exactCells =
         mSettings.refine == Refine::Exact && mSettings.refineFilter == FilterKind::Linear;
@@ -142,28 +141,29 @@ IsoIntersector::intersect(const Ray& worldRay, int* samples)
         for (const auto& span : mSpans) {
             t = exactCells ? walkCells(ray, span.t0, span.t1)
                            : marchSpan(ray, span.t0, span.t1, t1, dt);
-            if (t) break;
+            if (t)
+                break;
         }
     }
-    if (!t || !std::isfinite(*t)) return std::nullopt;
+    if (!t || !std::isfinite(*t))
+        return std::nullopt;
     return makeHit(*t, false);
 }
 
-float
-IsoIntersector::sample(FilterKind kind, const openvdb::Vec3d& p)
-{
+float IsoIntersector::sample(FilterKind kind, const openvdb::Vec3d& p) {
     ++mCount;
     switch (kind) {
-    case FilterKind::Linear: return sampleLinear(p);
-    case FilterKind::CatmullRom: return sampleCubic(kind, mAcc, p);
-    case FilterKind::BSpline: return sampleCubic(kind, *mCoeffAcc, p);
+    case FilterKind::Linear:
+        return sampleLinear(p);
+    case FilterKind::CatmullRom:
+        return sampleCubic(kind, mAcc, p);
+    case FilterKind::BSpline:
+        return sampleCubic(kind, *mCoeffAcc, p);
     }
     return -FLT_MAX;
 }
 
-float
-IsoIntersector::sampleLinear(const openvdb::Vec3d& p)
-{
+float IsoIntersector::sampleLinear(const openvdb::Vec3d& p) {
     const double fx = std::floor(p.x()), fy = std::floor(p.y()), fz = std::floor(p.z());
     const openvdb::Coord c{int(fx), int(fy), int(fz)};
     const double u = p.x() - fx, v = p.y() - fy, w = p.z() - fz;
@@ -193,9 +193,8 @@ IsoIntersector::sampleLinear(const openvdb::Vec3d& p)
     return float(trilinear(b, u, v, w));
 }
 
-float
-IsoIntersector::sampleCubic(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p)
-{
+float IsoIntersector::sampleCubic(FilterKind kind, const FloatAccessor& acc,
+                                  const openvdb::Vec3d& p) {
     const openvdb::Vec3d fl(std::floor(p.x()), std::floor(p.y()), std::floor(p.z()));
     const openvdb::Coord cell(int(fl.x()), int(fl.y()), int(fl.z()));
     if (cell != mCubicCell || kind != mCubicKind) {
@@ -206,27 +205,25 @@ IsoIntersector::sampleCubic(FilterKind kind, const FloatAccessor& acc, const ope
     return sampleBlock(kind, mCubicBlock, p - fl);
 }
 
-bool
-IsoIntersector::clipToBox(const IndexRay& ray, double& t0, double& t1) const
-{
+bool IsoIntersector::clipToBox(const IndexRay& ray, double& t0, double& t1) const {
     const openvdb::CoordBBox box = mScene->indexBounds();
     for (int a = 0; a < 3; ++a) {
         const double lo = box.min()[a] - 0.5, hi = box.max()[a] + 0.5;
         if (ray.dir[a] == 0.0) {
-            if (ray.origin[a] < lo || ray.origin[a] > hi) return false;
+            if (ray.origin[a] < lo || ray.origin[a] > hi)
+                return false;
             continue;
         }
         double ta = (lo - ray.origin[a]) / ray.dir[a], tb = (hi - ray.origin[a]) / ray.dir[a];
-        if (ta > tb) std::swap(ta, tb);
+        if (ta > tb)
+            std::swap(ta, tb);
         t0 = std::max(t0, ta);
         t1 = std::min(t1, tb);
     }
     return t0 <= t1 && std::isfinite(t0) && std::isfinite(t1);
 }
 
-void
-IsoIntersector::collectSpans(const IndexRay& ray, double t0, double t1)
-{
+void IsoIntersector::collectSpans(const IndexRay& ray, double t0, double t1) {
     mSpans.clear();
     if (mSettings.march == March::Hdda) {
         using Hdda = openvdb::math::VolumeHDDA<openvdb::BoolTree, Ray, 2>;
@@ -240,9 +237,12 @@ IsoIntersector::collectSpans(const IndexRay& ray, double t0, double t1)
         return;
     }
     const float iso = mSettings.iso;
-    for (CellWalk<VolumeScene::BlockLog2> walk(ray.origin, ray.dir, t0, t1); walk.valid(); walk.step()) {
-        const VolumeScene::Range r = mScene->blockRange(scaled(walk.cell(), VolumeScene::BlockLog2));
-        if (!(r.min < iso && r.max >= iso)) continue;
+    for (CellWalk<VolumeScene::BlockLog2> walk(ray.origin, ray.dir, t0, t1); walk.valid();
+         walk.step()) {
+        const VolumeScene::Range r =
+            mScene->blockRange(scaled(walk.cell(), VolumeScene::BlockLog2));
+        if (!(r.min < iso && r.max >= iso))
+            continue;
         const double a = walk.tEnter(), b = walk.tExit();
         if (!mSpans.empty() && mSpans.back().t1 >= a) {
             mSpans.back().t1 = b;
@@ -252,12 +252,11 @@ IsoIntersector::collectSpans(const IndexRay& ray, double t0, double t1)
     }
 }
 
-std::optional<double>
-IsoIntersector::marchRanges(const IndexRay& ray, double tEnd, double dt)
-{
+std::optional<double> IsoIntersector::marchRanges(const IndexRay& ray, double tEnd, double dt) {
     constexpr int BlockLog2 = VolumeScene::BlockLog2, SubLog2 = VolumeScene::SubLog2;
     constexpr int M = VolumeScene::SubPerBlock;
-    if (!(dt > 0.0)) return std::nullopt;
+    if (!(dt > 0.0))
+        return std::nullopt;
     const float iso = mSettings.iso;
     // Sub-block ranges bound the trilinear interpolant only (cubics overshoot their voxels).
     const bool fine = mSettings.marchFilter == FilterKind::Linear;
@@ -265,11 +264,13 @@ IsoIntersector::marchRanges(const IndexRay& ray, double tEnd, double dt)
          blocks.step()) {
         const openvdb::Coord origin = scaled(blocks.cell(), BlockLog2);
         const VolumeScene::Range r = mScene->blockRange(origin);
-        if (!(r.min < iso && r.max >= iso)) continue;
+        if (!(r.min < iso && r.max >= iso))
+            continue;
         const double a = blocks.tEnter(), b = blocks.tExit();
         const VolumeScene::Range* sub = fine ? mScene->subRanges(origin) : nullptr;
         if (!sub) {
-            if (auto t = marchSpan(ray, a, b, tEnd, dt)) return t;
+            if (auto t = marchSpan(ray, a, b, tEnd, dt))
+                return t;
             continue;
         }
         const openvdb::Coord first = scaled(blocks.cell(), BlockLog2 - SubLog2);
@@ -281,46 +282,49 @@ IsoIntersector::marchRanges(const IndexRay& ray, double tEnd, double dt)
                       k = std::clamp(c.z(), 0, M - 1);
             // Only sub-blocks wholly below iso are skipped: one wholly above may follow a
             // straddling one whose short span held no sample, and its first sample is the hit.
-            if (!(sub[(i * M + j) * M + k].max >= iso)) continue;
-            if (auto t = marchSpan(ray, cells.tEnter(), cells.tExit(), tEnd, dt)) return t;
+            if (!(sub[(i * M + j) * M + k].max >= iso))
+                continue;
+            if (auto t = marchSpan(ray, cells.tEnter(), cells.tExit(), tEnd, dt))
+                return t;
         }
     }
     return std::nullopt;
 }
 
-std::optional<double>
-IsoIntersector::marchSpan(const IndexRay& ray, double a, double b, double tEnd, double dt)
-{
-    if (!(dt > 0.0) || !(b >= a)) return std::nullopt;
+std::optional<double> IsoIntersector::marchSpan(const IndexRay& ray, double a, double b,
+                                                double tEnd, double dt) {
+    if (!(dt > 0.0) || !(b >= a))
+        return std::nullopt;
     const float iso = mSettings.iso;
     const FilterKind kind = mSettings.marchFilter;
     for (double i = std::max(0.0, std::ceil(a / dt));; i += 1.0) {
         double tb = i * dt;
         const bool last = tb >= tEnd;
-        if (last) tb = tEnd;
-        if (tb > b) break;
+        if (last)
+            tb = tEnd;
+        if (tb > b)
+            break;
         const float fb = sample(kind, ray.origin + tb * ray.dir);
         if (fb >= iso) {
             const double ta = i > 0.0 ? std::min((i - 1.0) * dt, tb) : tb;
             return refine(ray, ta, tb, fb, 0.0, tEnd);
         }
-        if (last) break;
+        if (last)
+            break;
     }
     return std::nullopt;
 }
 
-std::optional<double>
-IsoIntersector::walkCells(const IndexRay& ray, double t0, double t1)
-{
+std::optional<double> IsoIntersector::walkCells(const IndexRay& ray, double t0, double t1) {
     for (CellWalk<0> walk(ray.origin, ray.dir, t0, t1); walk.valid(); walk.step()) {
-        if (auto t = cellRoot(ray, walk.cell(), walk.tEnter(), walk.tExit())) return t;
+        if (auto t = cellRoot(ray, walk.cell(), walk.tEnter(), walk.tExit()))
+            return t;
     }
     return std::nullopt;
 }
 
-std::optional<double>
-IsoIntersector::cellRoot(const IndexRay& ray, const openvdb::Coord& cell, double ta, double tb)
-{
+std::optional<double> IsoIntersector::cellRoot(const IndexRay& ray, const openvdb::Coord& cell,
+                                               double ta, double tb) {
     ++mCount;
     const double iso = mSettings.iso;
     float b[8];
@@ -331,8 +335,10 @@ IsoIntersector::cellRoot(const IndexRay& ray, const openvdb::Coord& cell, double
         lo = std::min(lo, c[i]);
         hi = std::max(hi, c[i]);
     }
-    if (hi < 0.0) return std::nullopt;
-    if (lo >= 0.0) return ta;
+    if (hi < 0.0)
+        return std::nullopt;
+    if (lo >= 0.0)
+        return ta;
 
     // The trilinear interpolant along p(ta + u) = a + u d is a cubic in u: expand each
     // corner's product of three linear weights.
@@ -352,7 +358,8 @@ IsoIntersector::cellRoot(const IndexRay& ray, const openvdb::Coord& cell, double
     auto g = [&](double u) { return ((k3 * u + k2) * u + k1) * u + k0; };
     const double len = tb - ta;
     const double g0 = g(0.0);
-    if (g0 >= 0.0) return ta;
+    if (g0 >= 0.0)
+        return ta;
 
     // Split [0, len] at the cubic's extrema (roots of 3 k3 u^2 + 2 k2 u + k1) into monotone
     // pieces; the first piece whose end is at/above zero holds the first root.
@@ -364,18 +371,22 @@ IsoIntersector::cellRoot(const IndexRay& ray, const openvdb::Coord& cell, double
         double r[2];
         int nr = 0;
         if (A == 0.0) {
-            if (B != 0.0) r[nr++] = -C / B;
+            if (B != 0.0)
+                r[nr++] = -C / B;
         } else {
             const double disc = B * B - 4.0 * A * C;
             if (disc >= 0.0) {
                 const double q = -0.5 * (B + std::copysign(std::sqrt(disc), B));
                 r[nr++] = q / A;
-                if (q != 0.0) r[nr++] = C / q;
+                if (q != 0.0)
+                    r[nr++] = C / q;
             }
         }
-        if (nr == 2 && r[0] > r[1]) std::swap(r[0], r[1]);
+        if (nr == 2 && r[0] > r[1])
+            std::swap(r[0], r[1]);
         for (int i = 0; i < nr; ++i) {
-            if (std::isfinite(r[i]) && r[i] > 0.0 && r[i] < len) cuts[n++] = r[i];
+            if (std::isfinite(r[i]) && r[i] > 0.0 && r[i] < len)
+                cuts[n++] = r[i];
         }
     }
     cuts[n++] = len;
@@ -383,21 +394,22 @@ IsoIntersector::cellRoot(const IndexRay& ray, const openvdb::Coord& cell, double
     double x0 = 0.0, y0 = g0;
     for (int i = 1; i < n; ++i) {
         const double x1 = cuts[i], y1 = g(x1);
-        if (y1 >= 0.0) return ta + illinois(g, x0, y0, x1, y1, tol, 100);
+        if (y1 >= 0.0)
+            return ta + illinois(g, x0, y0, x1, y1, tol, 100);
         x0 = x1;
         y0 = y1;
     }
     return std::nullopt;
 }
 
-double
-IsoIntersector::refine(const IndexRay& ray, double a, double b, float fb, double tMin,
-                       double tMax)
-{
+double IsoIntersector::refine(const IndexRay& ray, double a, double b, float fb, double tMin,
+                              double tMax) {
     const Refine mode = mSettings.refine;
-    if (mode == Refine::None) return b;
+    if (mode == Refine::None)
+        return b;
     if (mode == Refine::Exact && mSettings.refineFilter == FilterKind::Linear) {
-        if (auto t = walkCells(ray, a, b)) return *t;
+        if (auto t = walkCells(ray, a, b))
+            return *t;
         return b;
     }
     const float iso = mSettings.iso;
@@ -432,9 +444,11 @@ IsoIntersector::refine(const IndexRay& ray, double a, double b, float fb, double
         }
         bracketed = ga < 0.0 && gb >= 0.0;
     }
-    if (!bracketed) return b;
+    if (!bracketed)
+        return b;
     switch (mode) {
-    case Refine::Secant: return a + (b - a) * (-ga / (gb - ga));
+    case Refine::Secant:
+        return a + (b - a) * (-ga / (gb - ga));
     case Refine::Bisect:
         for (int i = 0; i < 10; ++i) {
             const double m = 0.5 * (a + b);
@@ -446,44 +460,47 @@ IsoIntersector::refine(const IndexRay& ray, double a, double b, float fb, double
             }
         }
         return b;
-    default: return illinois(f, a, ga, b, gb, 1e-6 / ray.speed, 60);
+    default:
+        return illinois(f, a, ga, b, gb, 1e-6 / ray.speed, 60);
     }
 }
 
 namespace {
 
-template<typename Func>
-double
-illinois(Func g, double x0, double g0, double x1, double g1, double tol, int maxIter)
-{
-    if (g1 == 0.0) return x1;
+template <typename Func>
+double illinois(Func g, double x0, double g0, double x1, double g1, double tol, int maxIter) {
+    if (g1 == 0.0)
+        return x1;
     int side = 0;
     for (int i = 0; i < maxIter && std::abs(x1 - x0) > tol; ++i) {
         const double denom = g1 - g0;
         double x = denom != 0.0 ? x0 - g0 * (x1 - x0) / denom : 0.5 * (x0 + x1);
-        if (!(x > std::min(x0, x1) && x < std::max(x0, x1))) x = 0.5 * (x0 + x1);
+        if (!(x > std::min(x0, x1) && x < std::max(x0, x1)))
+            x = 0.5 * (x0 + x1);
         const double gx = g(x);
         if (gx >= 0.0) {
-            if (gx == 0.0) return x;
+            if (gx == 0.0)
+                return x;
             x1 = x;
             g1 = gx;
-            if (side == 1) g0 *= 0.5;
+            if (side == 1)
+                g0 *= 0.5;
             side = 1;
         } else {
             x0 = x;
             g0 = gx;
-            if (side == -1) g1 *= 0.5;
+            if (side == -1)
+                g1 *= 0.5;
             side = -1;
         }
     }
     return x1;
 }
 
-template<int Log2>
+template <int Log2>
 CellWalk<Log2>::CellWalk(const openvdb::Vec3d& origin, const openvdb::Vec3d& dir, double t0,
                          double t1)
-    : mT(t0), mT1(t1), mSteps(0)
-{
+    : mT(t0), mT1(t1), mSteps(0) {
     constexpr double size = double(1 << Log2);
     const openvdb::Vec3d p = origin + t0 * dir;
     // Enter slightly inside so a start exactly on a face picks the cell the ray goes into.
@@ -512,15 +529,14 @@ CellWalk<Log2>::CellWalk(const openvdb::Vec3d& origin, const openvdb::Vec3d& dir
     mSteps = int(std::min<long>(total + 3, std::numeric_limits<int>::max()));
 }
 
-template<int Log2>
-void
-CellWalk<Log2>::step()
-{
-    const int a = mNext[0] < mNext[1] ? (mNext[0] < mNext[2] ? 0 : 2) : (mNext[1] < mNext[2] ? 1 : 2);
+template <int Log2> void CellWalk<Log2>::step() {
+    const int a =
+        mNext[0] < mNext[1] ? (mNext[0] < mNext[2] ? 0 : 2) : (mNext[1] < mNext[2] ? 1 : 2);
     mT = std::max(mT, mNext[a]);
     mCell[a] += mStep[a];
     mNext[a] += mDelta[a];
-    if (--mSteps < 0 || !std::isfinite(mT)) mT = mT1;
+    if (--mSteps < 0 || !std::isfinite(mT))
+        mT = mT1;
 }
 
 } // namespace

@@ -10,9 +10,9 @@
 /// of the candidate leaves and solves the cubic that the trilinear interpolant is along a ray
 /// (Parker et al. 1998, Marmitt et al. 2004), so no crossing is missed however thin.
 
-#include <scanvdb/core/NameTable.h>
 #include "scanvdb/render/Filter.h"
 #include "scanvdb/render/VolumeScene.h"
+#include <scanvdb/core/NameTable.h>
 
 #include <openvdb/math/DDA.h>
 #include <openvdb/math/Ray.h>
@@ -31,21 +31,26 @@ namespace scanvdb::render {
 /// filter to ~1e-6 voxel (Illinois), or for Linear the exact cubic root per cell.
 enum class Refine { None, Bisect, Secant, Exact };
 
-/// Fixed: fixedSteps equal steps across the clipped box (the course project's march, docs/ORIGINS.md). Hdda:
-/// OpenVDB's math::VolumeHDDA over the active leaves/tiles dilated by the filter apron (assumes
-/// inactive space reads below iso, true for a background below it). HddaRange: a DDA over 8^3
-/// leaf blocks that skips blocks whose value range, widened by their neighbours, cannot contain
-/// the iso-value (correct for any background and tiles), and for the trilinear march a DDA
-/// over the 2^3 sub-blocks of the others that skips those wholly below iso. Every march
-/// samples at the same positions from the box entry, so skipping changes speed, not hits.
+/// Fixed: fixedSteps equal steps across the clipped box (the course project's march,
+/// docs/ORIGINS.md). Hdda: OpenVDB's math::VolumeHDDA over the active leaves/tiles dilated by the
+/// filter apron (assumes inactive space reads below iso, true for a background below it).
+/// HddaRange: a DDA over 8^3 leaf blocks that skips blocks whose value range, widened by their
+/// neighbours, cannot contain the iso-value (correct for any background and tiles), and for the
+/// trilinear march a DDA over the 2^3 sub-blocks of the others that skips those wholly below iso.
+/// Every march samples at the same positions from the box entry, so skipping changes speed, not
+/// hits.
 enum class March { Fixed, Hdda, HddaRange };
 
-inline constexpr core::NameTable<Refine, 4> kRefineNames{
-    "refine", "refinement",
-    {{{Refine::None, "none"}, {Refine::Bisect, "bisect"}, {Refine::Secant, "secant"},
-      {Refine::Exact, "exact"}}}};
+inline constexpr core::NameTable<Refine, 4> kRefineNames{"refine",
+                                                         "refinement",
+                                                         {{{Refine::None, "none"},
+                                                           {Refine::Bisect, "bisect"},
+                                                           {Refine::Secant, "secant"},
+                                                           {Refine::Exact, "exact"}}}};
 inline constexpr core::NameTable<March, 3> kMarchNames{
-    "march", "march", {{{March::Fixed, "fixed"}, {March::Hdda, "hdda"}, {March::HddaRange, "range"}}}};
+    "march",
+    "march",
+    {{{March::Fixed, "fixed"}, {March::Hdda, "hdda"}, {March::HddaRange, "range"}}}};
 
 struct IsoSettings {
     float iso = 0.5f;
@@ -93,7 +98,10 @@ public:
 
 private:
     /// The ray in index space: p(t) = mOrigin + t * mDir, t the world ray's parameter.
-    struct IndexRay { openvdb::Vec3d origin, dir; double speed; };
+    struct IndexRay {
+        openvdb::Vec3d origin, dir;
+        double speed;
+    };
 
     float sample(FilterKind kind, const openvdb::Vec3d& indexPos);
     float sampleLinear(const openvdb::Vec3d& indexPos);

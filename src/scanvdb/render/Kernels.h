@@ -25,25 +25,28 @@ inline constexpr int kStrideX = 1 << (2 * Leaf::LOG2DIM);
 inline constexpr int kStrideY = 1 << Leaf::LOG2DIM;
 
 /// Position of voxel @a ijk in its leaf's buffer.
-inline int leafOffset(const openvdb::Coord& ijk) { return int(Leaf::coordToOffset(ijk)); }
+inline int leafOffset(const openvdb::Coord& ijk) {
+    return int(Leaf::coordToOffset(ijk));
+}
 /// Position of voxel @a ijk inside its leaf along one axis.
-inline int inLeaf(int c) { return c & kLeafMask; }
+inline int inLeaf(int c) {
+    return c & kLeafMask;
+}
 /// The origin of the leaf holding @a ijk.
-inline openvdb::Coord leafOrigin(const openvdb::Coord& ijk)
-{
+inline openvdb::Coord leafOrigin(const openvdb::Coord& ijk) {
     return openvdb::Coord(ijk.x() & ~kLeafMask, ijk.y() & ~kLeafMask, ijk.z() & ~kLeafMask);
 }
 
 /// Catmull-Rom weights of the samples at offsets -1, 0, 1, 2 around fraction @a t, and their
 /// derivatives with respect to t (when @a dw is given).
-inline void catmullRomWeights(double t, double w[4], double dw[4] = nullptr)
-{
+inline void catmullRomWeights(double t, double w[4], double dw[4] = nullptr) {
     const double t2 = t * t, t3 = t2 * t;
     w[0] = 0.5 * (-t3 + 2.0 * t2 - t);
     w[1] = 0.5 * (3.0 * t3 - 5.0 * t2 + 2.0);
     w[2] = 0.5 * (-3.0 * t3 + 4.0 * t2 + t);
     w[3] = 0.5 * (t3 - t2);
-    if (!dw) return;
+    if (!dw)
+        return;
     dw[0] = 0.5 * (-3.0 * t2 + 4.0 * t - 1.0);
     dw[1] = 0.5 * (9.0 * t2 - 10.0 * t);
     dw[2] = 0.5 * (-9.0 * t2 + 8.0 * t + 1.0);
@@ -52,14 +55,14 @@ inline void catmullRomWeights(double t, double w[4], double dw[4] = nullptr)
 
 /// Uniform cubic B-spline weights of the coefficients at offsets -1, 0, 1, 2 around fraction
 /// @a t, and their derivatives.
-inline void bsplineWeights(double t, double w[4], double dw[4] = nullptr)
-{
+inline void bsplineWeights(double t, double w[4], double dw[4] = nullptr) {
     const double s = 1.0 - t, t2 = t * t, t3 = t2 * t;
     w[0] = s * s * s / 6.0;
     w[1] = (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0;
     w[2] = (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0;
     w[3] = t3 / 6.0;
-    if (!dw) return;
+    if (!dw)
+        return;
     dw[0] = -0.5 * s * s;
     dw[1] = 1.5 * t2 - 2.0 * t;
     dw[2] = -1.5 * t2 + t + 0.5;
@@ -71,8 +74,7 @@ inline void bsplineWeights(double t, double w[4], double dw[4] = nullptr)
 /// derivative weights @a dwx, @a dwy, @a dwz.
 inline double tensorProduct(const float* block, int n, const double* wx, const double* wy,
                             const double* wz, const double* dwx, const double* dwy,
-                            const double* dwz, openvdb::Vec3d* grad)
-{
+                            const double* dwz, openvdb::Vec3d* grad) {
     double value = 0.0, gx = 0.0, gy = 0.0, gz = 0.0;
     for (int i = 0; i < n; ++i) {
         double sv = 0.0, sdz = 0.0, sdy = 0.0;
@@ -81,7 +83,8 @@ inline double tensorProduct(const float* block, int n, const double* wx, const d
             double r = 0.0, rd = 0.0;
             for (int k = 0; k < n; ++k) {
                 r += wz[k] * row[k];
-                if (grad) rd += dwz[k] * row[k];
+                if (grad)
+                    rd += dwz[k] * row[k];
             }
             sv += wy[j] * r;
             if (grad) {
@@ -96,14 +99,14 @@ inline double tensorProduct(const float* block, int n, const double* wx, const d
             gz += wx[i] * sdz;
         }
     }
-    if (grad) *grad = openvdb::Vec3d(gx, gy, gz);
+    if (grad)
+        *grad = openvdb::Vec3d(gx, gy, gz);
     return value;
 }
 
 /// The trilinear interpolant of a cell's 2^3 corners @a b (x slowest, z fastest) at fraction
 /// (u, v, w), as three rounds of lerps: the march's sample, the cheapest form.
-inline double trilinear(const float b[8], double u, double v, double w)
-{
+inline double trilinear(const float b[8], double u, double v, double w) {
     const double x00 = b[0] + (b[4] - b[0]) * u, x01 = b[1] + (b[5] - b[1]) * u;
     const double x10 = b[2] + (b[6] - b[2]) * u, x11 = b[3] + (b[7] - b[3]) * u;
     const double y0 = x00 + (x10 - x00) * v, y1 = x01 + (x11 - x01) * v;

@@ -20,10 +20,7 @@ struct LevelSetPath::Impl {
     Intersector intersector;
 };
 
-LevelSetPath::LevelSetPath(const VolumeScene& scene, float iso)
-    : mScene(&scene)
-    , mIso(iso)
-{
+LevelSetPath::LevelSetPath(const VolumeScene& scene, float iso) : mScene(&scene), mIso(iso) {
     const openvdb::FloatGrid& grid = scene.grid();
     if (grid.getGridClass() == openvdb::GRID_LEVEL_SET && !grid.hasUniformVoxels()) {
         throw ParameterError("levelSet",
@@ -35,26 +32,21 @@ LevelSetPath::LevelSetPath(const VolumeScene& scene, float iso)
 }
 
 LevelSetPath::LevelSetPath(const LevelSetPath& other)
-    : mScene(other.mScene)
-    , mIso(other.mIso)
-    , mLevelSet(other.mLevelSet)
-{
-    if (other.mImpl) mImpl = std::make_unique<Impl>(*other.mImpl);
+    : mScene(other.mScene), mIso(other.mIso), mLevelSet(other.mLevelSet) {
+    if (other.mImpl)
+        mImpl = std::make_unique<Impl>(*other.mImpl);
 }
 
 LevelSetPath::~LevelSetPath() = default;
 
-void
-LevelSetPath::setIso(float iso)
-{
-    if (iso == mIso && mLevelSet) return;
+void LevelSetPath::setIso(float iso) {
+    if (iso == mIso && mLevelSet)
+        return;
     mIso = iso;
     build();
 }
 
-void
-LevelSetPath::build()
-{
+void LevelSetPath::build() {
     const openvdb::FloatGrid& grid = mScene->grid();
     mImpl.reset();
     if (grid.getGridClass() == openvdb::GRID_LEVEL_SET) {
@@ -62,16 +54,19 @@ LevelSetPath::build()
         // is, at the iso-value (0 by default), which must lie inside its narrow band.
         const float band = std::abs(grid.background());
         if (!(mIso > -band && mIso < band)) {
-            throw Error(grid.getName(), "iso-value " + std::to_string(mIso) + " lies outside the "
-                                        "level set's narrow band (-" + std::to_string(band) +
-                                        ", " + std::to_string(band) + ")");
+            throw Error(grid.getName(), "iso-value " + std::to_string(mIso) +
+                                            " lies outside the "
+                                            "level set's narrow band (-" +
+                                            std::to_string(band) + ", " + std::to_string(band) +
+                                            ")");
         }
         mLevelSet = mScene->gridPtr();
         if (!mScene->empty()) {
             try {
                 mImpl = std::make_unique<Impl>(grid, mIso);
             } catch (const std::exception& e) {
-                throw Error(grid.getName(), std::string("level-set intersector refused: ") + e.what());
+                throw Error(grid.getName(),
+                            std::string("level-set intersector refused: ") + e.what());
             }
         }
         return;
@@ -97,13 +92,14 @@ LevelSetPath::build()
     }
 }
 
-std::optional<IsoHit>
-LevelSetPath::intersect(const Ray& worldRay, openvdb::Vec3d* worldNormal)
-{
-    if (!mImpl) return std::nullopt;
-    if (!worldRay.eye().isFinite() || !worldRay.dir().isFinite()) return std::nullopt;
+std::optional<IsoHit> LevelSetPath::intersect(const Ray& worldRay, openvdb::Vec3d* worldNormal) {
+    if (!mImpl)
+        return std::nullopt;
+    if (!worldRay.eye().isFinite() || !worldRay.dir().isFinite())
+        return std::nullopt;
     const double len2 = worldRay.dir().lengthSqr();
-    if (!(len2 > 0.0)) return std::nullopt;
+    if (!(len2 > 0.0))
+        return std::nullopt;
     openvdb::Vec3d xyz, n;
     bool hit = false;
     try {
@@ -112,7 +108,8 @@ LevelSetPath::intersect(const Ray& worldRay, openvdb::Vec3d* worldNormal)
     } catch (...) {
         return std::nullopt;
     }
-    if (!hit || !xyz.isFinite()) return std::nullopt;
+    if (!hit || !xyz.isFinite())
+        return std::nullopt;
     IsoHit result;
     result.t = (xyz - worldRay.eye()).dot(worldRay.dir()) / len2;
     result.world = xyz;
@@ -123,6 +120,5 @@ LevelSetPath::intersect(const Ray& worldRay, openvdb::Vec3d* worldNormal)
     }
     return result;
 }
-
 
 } // namespace scanvdb::render

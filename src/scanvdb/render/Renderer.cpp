@@ -3,7 +3,6 @@
 
 #include <scanvdb/core/Error.h>
 
-
 #include <tbb/blocked_range2d.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -24,42 +23,38 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 
 /// Grey in [0, 1] for @a v in the window, else over the scene's value range (0 for a constant
 /// grid).
-float greyOf(const VolumeScene& scene, const RenderSettings& settings, float v)
-{
-    if (settings.window) return windowGrey(*settings.window, v);
+float greyOf(const VolumeScene& scene, const RenderSettings& settings, float v) {
+    if (settings.window)
+        return windowGrey(*settings.window, v);
     const float lo = scene.minValue(), hi = scene.maxValue();
-    if (!(hi > lo)) return 0.f;
+    if (!(hi > lo))
+        return 0.f;
     return std::clamp((v - lo) / (hi - lo), 0.f, 1.f);
 }
 
-void setGrey(PixelSample& s, float grey)
-{
+void setGrey(PixelSample& s, float grey) {
     const float g = srgbToLinear(grey);
     s.rgba = {g, g, g, 1.f};
 }
 
-PixelSample background(const RenderSettings& settings)
-{
+PixelSample background(const RenderSettings& settings) {
     PixelSample s;
     s.rgba = settings.background;
     s.z = kInf;
     return s;
 }
 
-bool isoInRange(const VolumeScene& scene, float iso)
-{
+bool isoInRange(const VolumeScene& scene, float iso) {
     return std::isfinite(iso) && iso >= scene.minValue() && iso <= scene.maxValue();
 }
 
 } // namespace
 
-bool isIsoMode(Mode mode)
-{
+bool isIsoMode(Mode mode) {
     return mode == Mode::Iso || mode == Mode::Normals || mode == Mode::Phong;
 }
 
-void RenderStats::add(const RenderStats& o)
-{
+void RenderStats::add(const RenderStats& o) {
     rays += o.rays;
     hits += o.hits;
     enteredInside += o.enteredInside;
@@ -72,8 +67,7 @@ namespace {
 
 /// The slice index along @a axis that @a ss names (its index, its world coordinate, or the
 /// middle of the active box). Throws ParameterError outside the grid.
-int sliceIndex(const VolumeScene& scene, const SliceSettings& ss, int axis)
-{
+int sliceIndex(const VolumeScene& scene, const SliceSettings& ss, int axis) {
     const openvdb::CoordBBox box = scene.indexBounds();
     const int lo = box.min()[axis], hi = box.max()[axis];
     if (ss.index) {
@@ -100,10 +94,11 @@ int sliceIndex(const VolumeScene& scene, const SliceSettings& ss, int axis)
 /// The raster of the slice @a ss through @a scene; sets the image size and pixel aspect: one
 /// pixel per voxel, or the slice fitted into @a width x @a height.
 PixelContext::SliceRaster makeSliceRaster(const VolumeScene& scene, const SliceSettings& ss,
-                                      int& width, int& height, double& pixelAspect)
-{
-    if (ss.axis < 0 || ss.axis > 2) throw ParameterError("axis", "slice axis must be x, y or z");
-    if (scene.empty()) throw Error(scene.grid().getName(), "cannot slice an empty grid");
+                                          int& width, int& height, double& pixelAspect) {
+    if (ss.axis < 0 || ss.axis > 2)
+        throw ParameterError("axis", "slice axis must be x, y or z");
+    if (scene.empty())
+        throw Error(scene.grid().getName(), "cannot slice an empty grid");
     const auto& xform = scene.grid().transform();
     const openvdb::CoordBBox box = scene.indexBounds();
     PixelContext::SliceRaster r;
@@ -142,18 +137,19 @@ PixelContext::SliceRaster makeSliceRaster(const VolumeScene& scene, const SliceS
 PixelContext::PixelContext(const VolumeScene& scene, const Camera& camera,
                            const RenderSettings& settings)
     : mScene(scene), mCamera(camera), mSettings(settings), mWidth(camera.width()),
-      mHeight(camera.height()), mAccessor(scene.grid().getConstAccessor())
-{
+      mHeight(camera.height()), mAccessor(scene.grid().getConstAccessor()) {
     if (settings.mode == Mode::Slice) {
         mSlice = makeSliceRaster(scene, settings.slice, mWidth, mHeight, mPixelAspect);
         return;
     }
-    if (!isIsoMode(settings.mode) || !isoInRange(scene, settings.iso.iso)) return;
+    if (!isIsoMode(settings.mode) || !isoInRange(scene, settings.iso.iso))
+        return;
     if (settings.levelSet) {
         mLevelSet.emplace(scene, settings.iso.iso);
     } else {
         mIso.emplace(scene, settings.iso);
-        if (settings.mode != Mode::Iso) mGradient.emplace(scene, settings.gradient);
+        if (settings.mode != Mode::Iso)
+            mGradient.emplace(scene, settings.gradient);
     }
 }
 
@@ -162,11 +158,11 @@ namespace {
 /// The slice voxel under a raster position.
 PixelSample shadeSlice(const VolumeScene& scene, const openvdb::FloatGrid::ConstAccessor& acc,
                        const RenderSettings& settings, const PixelContext::SliceRaster& r,
-                       double px, double py)
-{
+                       double px, double py) {
     const double fu = std::floor((px - r.offsetX) / r.scaleU);
     const double fv = std::floor((py - r.offsetY) / r.scaleV);
-    if (!(fu >= 0.0 && fu < r.countU && fv >= 0.0 && fv < r.countV)) return background(settings);
+    if (!(fu >= 0.0 && fu < r.countU && fv >= 0.0 && fv < r.countV))
+        return background(settings);
     const int cu = int(fu);
     const int cv = r.countV - 1 - int(fv); // raster rows run down, world V up
     openvdb::Coord ijk;
@@ -187,9 +183,9 @@ PixelSample shadeSlice(const VolumeScene& scene, const openvdb::FloatGrid::Const
 /// X-ray integral or MIP maximum along @a worldRay through the voxel cells of the active box,
 /// by the midpoint rule at an index-space step no longer than @a step.
 PixelSample shadeMarch(const VolumeScene& scene, const openvdb::FloatGrid::ConstAccessor& acc,
-                       const RenderSettings& settings, const Ray& worldRay, RenderStats* stats)
-{
-    if (scene.empty()) return background(settings);
+                       const RenderSettings& settings, const Ray& worldRay, RenderStats* stats) {
+    if (scene.empty())
+        return background(settings);
     const auto& xform = scene.grid().transform();
     // Mapping eye and eye + dir keeps t a world distance along the index-space ray.
     const openvdb::Vec3d eye = xform.worldToIndex(worldRay.eye());
@@ -199,7 +195,8 @@ PixelSample shadeMarch(const VolumeScene& scene, const openvdb::FloatGrid::Const
     const openvdb::math::BBox<openvdb::Vec3d> cells(ib.min().asVec3d() - openvdb::Vec3d(0.5),
                                                     ib.max().asVec3d() + openvdb::Vec3d(0.5));
     double t0, t1;
-    if (!indexRay.intersects(cells, t0, t1) || !(t1 > t0)) return background(settings);
+    if (!indexRay.intersects(cells, t0, t1) || !(t1 > t0))
+        return background(settings);
 
     const double indexPerWorld = dir.length();
     const double step = std::max(settings.iso.step, 1e-3);
@@ -214,7 +211,8 @@ PixelSample shadeMarch(const VolumeScene& scene, const openvdb::FloatGrid::Const
         sum += settings.window ? double(windowGrey(*settings.window, v)) : double(v);
         maxV = std::max(maxV, v);
     }
-    if (stats) stats->samples += std::uint64_t(n);
+    if (stats)
+        stats->samples += std::uint64_t(n);
 
     PixelSample s;
     s.hit = true;
@@ -233,22 +231,25 @@ PixelSample shadeMarch(const VolumeScene& scene, const openvdb::FloatGrid::Const
 
 } // namespace
 
-PixelSample shadePixel(PixelContext& ctx, double px, double py, RenderStats* stats)
-{
+PixelSample shadePixel(PixelContext& ctx, double px, double py, RenderStats* stats) {
     const RenderSettings& settings = ctx.settings();
     if (settings.mode == Mode::Slice) {
-        PixelSample s = shadeSlice(ctx.scene(), ctx.accessor(), settings, ctx.sliceRaster(), px, py);
+        PixelSample s =
+            shadeSlice(ctx.scene(), ctx.accessor(), settings, ctx.sliceRaster(), px, py);
         if (stats) {
             ++stats->rays; // one lookup per pixel
-            if (s.hit) ++stats->hits;
+            if (s.hit)
+                ++stats->hits;
         }
         return s;
     }
     const Ray ray = ctx.camera().ray(px, py);
-    if (stats) ++stats->rays;
+    if (stats)
+        ++stats->rays;
     if (settings.mode == Mode::XRay || settings.mode == Mode::Mip) {
         PixelSample s = shadeMarch(ctx.scene(), ctx.accessor(), settings, ray, stats);
-        if (stats && s.hit) ++stats->hits; // the ray crossed the box
+        if (stats && s.hit)
+            ++stats->hits; // the ray crossed the box
         return s;
     }
 
@@ -257,15 +258,18 @@ PixelSample shadePixel(PixelContext& ctx, double px, double py, RenderStats* sta
     if (LevelSetPath* levelSet = ctx.levelSetPath()) {
         openvdb::Vec3d n;
         hit = levelSet->intersect(ray, &n);
-        if (hit && n.lengthSqr() > 0.0) normal = n;
+        if (hit && n.lengthSqr() > 0.0)
+            normal = n;
     } else if (IsoIntersector* iso = ctx.isoIntersector()) {
         int samples = 0;
         hit = iso->intersect(ray, &samples);
-        if (stats) stats->samples += std::uint64_t(std::max(samples, 0));
+        if (stats)
+            stats->samples += std::uint64_t(std::max(samples, 0));
         if (GradientSampler* gradient = ctx.gradientSampler(); hit && gradient)
             normal = gradient->normal(hit->index);
     }
-    if (!hit) return background(settings);
+    if (!hit)
+        return background(settings);
 
     PixelSample s;
     s.hit = true;
@@ -275,32 +279,43 @@ PixelSample shadePixel(PixelContext& ctx, double px, double py, RenderStats* sta
     const openvdb::Vec3d toEye = -ray.dir();
     if (stats) {
         ++stats->hits;
-        if (hit->enteredInside) ++stats->enteredInside;
+        if (hit->enteredInside)
+            ++stats->enteredInside;
     }
     if (settings.mode != Mode::Iso && !normal) {
         normal = toEye; // a flat spot of the field: face the viewer rather than go black
-        if (stats) ++stats->zeroGradients;
+        if (stats)
+            ++stats->zeroGradients;
     }
-    if (normal) s.n = {float(normal->x()), float(normal->y()), float(normal->z())};
+    if (normal)
+        s.n = {float(normal->x()), float(normal->y()), float(normal->z())};
     Color3 c;
     switch (settings.mode) {
-    case Mode::Normals: c = shadeNormal(*normal); break;
-    case Mode::Phong: c = shadePhong(settings.phong, *normal, toEye); break;
-    default: c = shadeIso(); break;
+    case Mode::Normals:
+        c = shadeNormal(*normal);
+        break;
+    case Mode::Phong:
+        c = shadePhong(settings.phong, *normal, toEye);
+        break;
+    default:
+        c = shadeIso();
+        break;
     }
     s.rgba = {c.x(), c.y(), c.z(), 1.f};
     return s;
 }
 
-void finishImage(Film& film, Mode mode)
-{
-    if (mode != Mode::XRay) return;
+void finishImage(Film& film, Mode mode) {
+    if (mode != Mode::XRay)
+        return;
     float peak = 0.f;
     for (int y = 0; y < film.height(); ++y)
-        for (int x = 0; x < film.width(); ++x) peak = std::max(peak, film.value(x, y));
+        for (int x = 0; x < film.width(); ++x)
+            peak = std::max(peak, film.value(x, y));
     for (int y = 0; y < film.height(); ++y) {
         for (int x = 0; x < film.width(); ++x) {
-            if (!film.hit(x, y)) continue;
+            if (!film.hit(x, y))
+                continue;
             const float g = srgbToLinear(peak > 0.f ? film.value(x, y) / peak : 0.f);
             float* px = film.rgba(x, y);
             px[0] = px[1] = px[2] = g;
@@ -309,8 +324,7 @@ void finishImage(Film& film, Mode mode)
 }
 
 Film renderImage(const VolumeScene& scene, const Camera& camera, const RenderSettings& settings,
-                 RenderStats* stats, const ProgressFn& progress)
-{
+                 RenderStats* stats, const ProgressFn& progress) {
     // The first context checks the settings on this thread (errors surface here, not in a
     // worker), gives the image size, and is copied once per worker thread: copies share what
     // is expensive to build (the level set) and own their accessors.
@@ -327,40 +341,44 @@ Film renderImage(const VolumeScene& scene, const Camera& camera, const RenderSet
     std::mutex progressMutex;
 
     const auto start = std::chrono::steady_clock::now();
-    tbb::parallel_for(
-        tbb::blocked_range2d<int>(0, height, tile, 0, width, tile),
-        [&](const tbb::blocked_range2d<int>& r) {
-            std::optional<PixelContext>& ctx = contexts.local();
-            if (!ctx) ctx.emplace(probe);
-            RenderStats& st = localStats.local();
-            for (int y = r.rows().begin(); y != r.rows().end(); ++y) {
-                for (int x = r.cols().begin(); x != r.cols().end(); ++x)
-                    film.set(x, y, shadePixel(*ctx, x + 0.5, y + 0.5, &st));
-            }
-            const std::size_t n = std::size_t(r.rows().size()) * std::size_t(r.cols().size());
-            const std::size_t now = done.fetch_add(n) + n;
-            if (progress) {
-                std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
-                if (lock) progress(double(now) / double(std::max<std::size_t>(total, 1)));
-            }
-        });
+    tbb::parallel_for(tbb::blocked_range2d<int>(0, height, tile, 0, width, tile),
+                      [&](const tbb::blocked_range2d<int>& r) {
+                          std::optional<PixelContext>& ctx = contexts.local();
+                          if (!ctx)
+                              ctx.emplace(probe);
+                          RenderStats& st = localStats.local();
+                          for (int y = r.rows().begin(); y != r.rows().end(); ++y) {
+                              for (int x = r.cols().begin(); x != r.cols().end(); ++x)
+                                  film.set(x, y, shadePixel(*ctx, x + 0.5, y + 0.5, &st));
+                          }
+                          const std::size_t n =
+                              std::size_t(r.rows().size()) * std::size_t(r.cols().size());
+                          const std::size_t now = done.fetch_add(n) + n;
+                          if (progress) {
+                              std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
+                              if (lock)
+                                  progress(double(now) / double(std::max<std::size_t>(total, 1)));
+                          }
+                      });
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     finishImage(film, settings.mode);
-    if (progress) progress(1.0);
+    if (progress)
+        progress(1.0);
     if (stats) {
         RenderStats sum;
-        for (const RenderStats& s : localStats) sum.add(s);
+        for (const RenderStats& s : localStats)
+            sum.add(s);
         sum.traceSeconds = seconds;
         stats->add(sum);
     }
     return film;
 }
 
-void checkSweep(const Sweep& sweep, Mode mode)
-{
-    if (sweep.frames < 1) throw ParameterError("frames", "an animation needs at least one frame");
+void checkSweep(const Sweep& sweep, Mode mode) {
+    if (sweep.frames < 1)
+        throw ParameterError("frames", "an animation needs at least one frame");
     if (!std::isfinite(sweep.from) || !std::isfinite(sweep.to))
         throw ParameterError("sweep", "sweep bounds must be finite");
     if (sweep.parameter == Sweep::Parameter::Iso && !isIsoMode(mode))
@@ -369,31 +387,31 @@ void checkSweep(const Sweep& sweep, Mode mode)
         throw ParameterError("sweep", "slices do not use the camera: nothing to sweep");
 }
 
-void routeLevelSet(RenderSettings& settings, const VolumeScene& scene, bool isoGiven)
-{
-    if (scene.grid().getGridClass() != openvdb::GRID_LEVEL_SET || !isIsoMode(settings.mode)) return;
+void routeLevelSet(RenderSettings& settings, const VolumeScene& scene, bool isoGiven) {
+    if (scene.grid().getGridClass() != openvdb::GRID_LEVEL_SET || !isIsoMode(settings.mode))
+        return;
     settings.levelSet = true;
-    if (!isoGiven) settings.iso.iso = 0.f;
+    if (!isoGiven)
+        settings.iso.iso = 0.f;
 }
 
 void renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSettings,
                      const RenderSettings& settings, const Sweep& sweep, const FrameSink& sink,
-                     RenderStats* stats, const ProgressFn& progress)
-{
+                     RenderStats* stats, const ProgressFn& progress) {
     checkSweep(sweep, settings.mode);
     for (int f = 0; f < sweep.frames; ++f) {
         const double a = sweep.frames > 1 ? double(f) / double(sweep.frames - 1) : 0.0;
         const double value = sweep.from + a * (sweep.to - sweep.from);
         CameraSettings cs = cameraSettings;
         RenderSettings rs = settings;
-        if (sweep.parameter == Sweep::Parameter::Azimuth) cs.azimuthDeg = value;
-        else rs.iso.iso = float(value);
+        if (sweep.parameter == Sweep::Parameter::Azimuth)
+            cs.azimuthDeg = value;
+        else
+            rs.iso.iso = float(value);
         const Camera camera(cs, scene.worldBounds());
         ProgressFn frameProgress;
         if (progress) {
-            frameProgress = [&progress, f, n = sweep.frames](double x) {
-                progress((f + x) / n);
-            };
+            frameProgress = [&progress, f, n = sweep.frames](double x) { progress((f + x) / n); };
         }
         sink(f, renderImage(scene, camera, rs, stats, frameProgress));
     }
@@ -401,8 +419,7 @@ void renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSetti
 
 std::vector<Film> renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSettings,
                                   const RenderSettings& settings, const Sweep& sweep,
-                                  RenderStats* stats, const ProgressFn& progress)
-{
+                                  RenderStats* stats, const ProgressFn& progress) {
     std::vector<Film> frames;
     renderAnimation(
         scene, cameraSettings, settings, sweep,

@@ -35,10 +35,14 @@ namespace scanvdb::render {
 
 enum class Mode { Slice, XRay, Mip, Iso, Normals, Phong };
 
-inline constexpr core::NameTable<Mode, 6> kModeNames{
-    "mode", "mode",
-    {{{Mode::Slice, "slice"}, {Mode::XRay, "xray"}, {Mode::Mip, "mip"}, {Mode::Iso, "iso"},
-      {Mode::Normals, "normals"}, {Mode::Phong, "phong"}}}};
+inline constexpr core::NameTable<Mode, 6> kModeNames{"mode",
+                                                     "mode",
+                                                     {{{Mode::Slice, "slice"},
+                                                       {Mode::XRay, "xray"},
+                                                       {Mode::Mip, "mip"},
+                                                       {Mode::Iso, "iso"},
+                                                       {Mode::Normals, "normals"},
+                                                       {Mode::Phong, "phong"}}}};
 /// True for the modes that trace an iso-surface (iso, normals, phong).
 bool isIsoMode(Mode mode);
 
@@ -93,7 +97,9 @@ struct RenderStats {
 
     void add(const RenderStats& other);
     /// Rays per second of the tracing loop, in millions (0 before any ray).
-    double mraysPerSecond() const { return traceSeconds > 0.0 ? double(rays) / traceSeconds * 1e-6 : 0.0; }
+    double mraysPerSecond() const {
+        return traceSeconds > 0.0 ? double(rays) / traceSeconds * 1e-6 : 0.0;
+    }
     double samplesPerRay() const { return rays > 0 ? double(samples) / double(rays) : 0.0; }
 };
 
@@ -181,7 +187,8 @@ struct Sweep {
     int frames = 1;
 };
 inline constexpr core::NameTable<Sweep::Parameter, 2> kSweepParameterNames{
-    "sweep", "sweep parameter",
+    "sweep",
+    "sweep parameter",
     {{{Sweep::Parameter::Iso, "iso"}, {Sweep::Parameter::Azimuth, "azimuth"}}}};
 
 /// Throws ParameterError unless @a sweep can animate @a mode: at least one frame, finite

@@ -35,6 +35,8 @@ Color3 shadePhong(const PhongParams& params, const openvdb::math::Vec3<double>& 
 Color3 shadeNormal(const openvdb::math::Vec3<double>& normal);
 
 /// The iso picture: white wherever the ray hits.
-inline Color3 shadeIso() { return Color3(1.f, 1.f, 1.f); }
+inline Color3 shadeIso() {
+    return Color3(1.f, 1.f, 1.f);
+}
 
 } // namespace scanvdb::render

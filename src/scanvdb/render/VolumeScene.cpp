@@ -35,10 +35,9 @@ void subBlockRanges(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb:
 
 } // namespace
 
-VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid)
-    : mGrid(std::move(grid))
-{
-    if (!mGrid) throw Error("volume", "no grid given");
+VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid) : mGrid(std::move(grid)) {
+    if (!mGrid)
+        throw Error("volume", "no grid given");
     if (!mGrid->transform().isLinear()) {
         throw Error(mGrid->getName(), "the renderer needs an affine transform; this grid has a "
                                       "non-linear (frustum) transform");
@@ -59,7 +58,8 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid)
         }
         auto tile = tree.cbeginValueAll();
         tile.setMaxDepth(openvdb::FloatTree::ValueAllCIter::LEAF_DEPTH - 1);
-        for (; tile; ++tile) include(r, *tile);
+        for (; tile; ++tile)
+            include(r, *tile);
         mMin = r.min;
         mMax = r.max;
     }
@@ -128,73 +128,69 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid)
     buildSubRanges();
 }
 
-void
-VolumeScene::buildSubRanges()
-{
+void VolumeScene::buildSubRanges() {
     // Only blocks some iso-value could straddle get fine ranges (the others are skipped whole).
     mSubSlot.assign(mRanges.size(), -1);
     std::int32_t slots = 0;
     for (size_t b = 0; b < mRanges.size(); ++b) {
-        if (mRanges[b].min < mRanges[b].max) mSubSlot[b] = slots++;
+        if (mRanges[b].min < mRanges[b].max)
+            mSubSlot[b] = slots++;
     }
     mSubRanges.resize(size_t(slots) * SubCount);
     const int ny = mBlockDim.y(), nz = mBlockDim.z();
     tbb::parallel_for(tbb::blocked_range<size_t>(0, mRanges.size(), 64),
                       [&](const tbb::blocked_range<size_t>& r) {
-        auto acc = mGrid->getConstAccessor();
-        for (size_t b = r.begin(); b != r.end(); ++b) {
-            if (mSubSlot[b] < 0) continue;
-            const openvdb::Coord origin(
-                (mBlockMin.x() + int(b / (size_t(ny) * nz))) * (1 << BlockLog2),
-                (mBlockMin.y() + int((b / nz) % ny)) * (1 << BlockLog2),
-                (mBlockMin.z() + int(b % nz)) * (1 << BlockLog2));
-            subBlockRanges(acc, origin, &mSubRanges[size_t(mSubSlot[b]) * SubCount]);
-        }
-    });
+                          auto acc = mGrid->getConstAccessor();
+                          for (size_t b = r.begin(); b != r.end(); ++b) {
+                              if (mSubSlot[b] < 0)
+                                  continue;
+                              const openvdb::Coord origin(
+                                  (mBlockMin.x() + int(b / (size_t(ny) * nz))) * (1 << BlockLog2),
+                                  (mBlockMin.y() + int((b / nz) % ny)) * (1 << BlockLog2),
+                                  (mBlockMin.z() + int(b % nz)) * (1 << BlockLog2));
+                              subBlockRanges(acc, origin,
+                                             &mSubRanges[size_t(mSubSlot[b]) * SubCount]);
+                          }
+                      });
 }
 
 VolumeScene::~VolumeScene() = default;
 
-const openvdb::FloatGrid&
-VolumeScene::bsplineCoefficients() const
-{
+const openvdb::FloatGrid& VolumeScene::bsplineCoefficients() const {
     std::call_once(mBSplineOnce, [this] { mBSpline = prefilterBSpline(*mGrid); });
     return *mBSpline;
 }
 
 namespace {
 
-void
-include(VolumeScene::Range& r, float v)
-{
+void include(VolumeScene::Range& r, float v) {
     r.min = std::min(r.min, v);
     r.max = std::max(r.max, v);
 }
 
-VolumeScene::Range
-rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb::Coord& origin)
-{
+VolumeScene::Range rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc,
+                                 const openvdb::Coord& origin) {
     if (const auto* leaf = acc.probeConstLeaf(origin)) {
         const float* data = leaf->buffer().data();
         VolumeScene::Range r{FLT_MAX, -FLT_MAX};
         for (openvdb::Index i = 0; i < openvdb::FloatTree::LeafNodeType::SIZE; ++i) {
             include(r, data[i]);
         }
-        if (r.max < r.min) r.max = r.min;
+        if (r.max < r.min)
+            r.max = r.min;
         return r;
     }
     VolumeScene::Range r{FLT_MAX, -FLT_MAX};
     include(r, acc.getValue(origin));
-    if (r.max < r.min) r.max = r.min;
+    if (r.max < r.min)
+        r.max = r.min;
     return r;
 }
 
-void
-subBlockRanges(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb::Coord& origin,
-               VolumeScene::Range* out)
-{
+void subBlockRanges(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb::Coord& origin,
+                    VolumeScene::Range* out) {
     constexpr int S = 1 << VolumeScene::SubLog2, M = VolumeScene::SubPerBlock;
-    constexpr int W = S + 1;                            // window: [s, s + S]
+    constexpr int W = S + 1;                             // window: [s, s + S]
     constexpr int N = (1 << VolumeScene::BlockLog2) + 1; // voxels [o, o + 8]
     float v[N * N * N];
     loadBlock(acc, origin, N, v);
@@ -203,7 +199,8 @@ subBlockRanges(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb::Coor
         for (int j = 0; j < N; ++j)
             for (int k = 0; k < M; ++k) {
                 VolumeScene::Range r{FLT_MAX, -FLT_MAX};
-                for (int w = 0; w < W; ++w) include(r, v[(i * N + j) * N + k * S + w]);
+                for (int w = 0; w < W; ++w)
+                    include(r, v[(i * N + j) * N + k * S + w]);
                 z[(i * N + j) * M + k] = r;
             }
     for (int i = 0; i < N; ++i)
@@ -226,7 +223,8 @@ subBlockRanges(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb::Coor
                     r.min = std::min(r.min, n.min);
                     r.max = std::max(r.max, n.max);
                 }
-                if (r.max < r.min) r.max = r.min;
+                if (r.max < r.min)
+                    r.max = r.min;
                 out[(i * M + j) * M + k] = r;
             }
 }

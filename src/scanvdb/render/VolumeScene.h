@@ -24,7 +24,9 @@ public:
     static constexpr int BlockLog2 = 3;
     /// Value range of a block, widened by the range of its 26 neighbour blocks, so it covers
     /// the support of any filter (apron <= 2 voxels) evaluated anywhere in the block.
-    struct Range { float min, max; };
+    struct Range {
+        float min, max;
+    };
 
     /// Builds the bounds, the value range and the block ranges. An empty grid is allowed (it
     /// renders empty). Throws scanvdb::Error for a non-affine (e.g. frustum) transform (rays
@@ -54,8 +56,7 @@ public:
     /// Range of the block holding voxel @a ijk (see Range); blocks outside the table read as
     /// the background's range (there are only background and tiles there, and tiles outside
     /// the active box are inactive: the clip to the box never visits them).
-    Range blockRange(const openvdb::Coord& ijk) const
-    {
+    Range blockRange(const openvdb::Coord& ijk) const {
         const int bx = (ijk.x() >> BlockLog2) - mBlockMin.x();
         const int by = (ijk.y() >> BlockLog2) - mBlockMin.y();
         const int bz = (ijk.z() >> BlockLog2) - mBlockMin.z();
@@ -80,8 +81,7 @@ public:
     /// sub-blocks halve the samples per ray of a one-voxel slack and come within 1.4x of
     /// per-cell ranges at an eighth of their memory (512 bytes per leaf). nullptr for blocks
     /// whose (widened) range is a single value, which no iso-value can straddle.
-    const Range* subRanges(const openvdb::Coord& ijk) const
-    {
+    const Range* subRanges(const openvdb::Coord& ijk) const {
         const int bx = (ijk.x() >> BlockLog2) - mBlockMin.x();
         const int by = (ijk.y() >> BlockLog2) - mBlockMin.y();
         const int bz = (ijk.z() >> BlockLog2) - mBlockMin.z();

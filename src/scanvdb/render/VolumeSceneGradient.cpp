@@ -8,9 +8,7 @@
 
 namespace scanvdb::render {
 
-const openvdb::Vec3SGrid&
-VolumeScene::gradientGrid() const
-{
+const openvdb::Vec3SGrid& VolumeScene::gradientGrid() const {
     std::call_once(mGradientOnce, [this] {
         mGradient = openvdb::tools::gradient(*mGrid, /*threaded=*/true);
         mGradient->setTransform(mGrid->transform().copy());

@@ -12,8 +12,7 @@
 namespace scanvdb::store {
 
 void writeNanoVdb(core::PendingOutput& out,
-                  const std::vector<openvdb::FloatGrid::ConstPtr>& grids)
-{
+                  const std::vector<openvdb::FloatGrid::ConstPtr>& grids) {
     const std::string name = out.target().string();
     std::vector<nanovdb::GridHandle<nanovdb::HostBuffer>> handles;
     try {
@@ -32,15 +31,15 @@ void writeNanoVdb(core::PendingOutput& out,
     } catch (const Error&) {
         throw;
     } catch (const std::exception& e) {
-        if (file.failed()) out.finish();
+        if (file.failed())
+            out.finish();
         throw Error(name, std::string("cannot write NanoVDB: ") + e.what());
     }
     out.finish();
 }
 
 void writeNanoVdb(const std::filesystem::path& path,
-                  const std::vector<openvdb::FloatGrid::ConstPtr>& grids, bool overwrite)
-{
+                  const std::vector<openvdb::FloatGrid::ConstPtr>& grids, bool overwrite) {
     core::OutputSet outputs(overwrite);
     writeNanoVdb(outputs.add(path), grids);
     outputs.commit();

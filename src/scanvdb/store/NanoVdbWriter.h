@@ -20,8 +20,7 @@ namespace scanvdb::store {
 
 /// Writes each of @a grids into @a out (see core::OutputSet). Throws scanvdb::Error naming
 /// the target on failure.
-void writeNanoVdb(core::PendingOutput& out,
-                  const std::vector<openvdb::FloatGrid::ConstPtr>& grids);
+void writeNanoVdb(core::PendingOutput& out, const std::vector<openvdb::FloatGrid::ConstPtr>& grids);
 
 /// Writes each of @a grids (names, classes and transforms kept; full statistics and checksums
 /// computed) to @a path, uncompressed, through a temporary file. Throws scanvdb::Error naming

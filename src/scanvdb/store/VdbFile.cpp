@@ -24,14 +24,12 @@ namespace {
 class StreamArchive : public openvdb::io::Archive {
 public:
     void writeTo(std::ostream& os, const openvdb::GridPtrVec& grids,
-                 const openvdb::MetaMap& meta) const
-    {
+                 const openvdb::MetaMap& meta) const {
         openvdb::io::Archive::write(os, grids, /*seekable=*/true, meta);
     }
 };
 
-std::size_t writtenSize(const openvdb::GridPtrVec& grids, uint32_t codec)
-{
+std::size_t writtenSize(const openvdb::GridPtrVec& grids, uint32_t codec) {
     std::ostringstream os(std::ios::binary);
     StreamArchive archive;
     archive.setCompression(codec);
@@ -44,8 +42,7 @@ std::size_t writtenSize(const openvdb::GridPtrVec& grids, uint32_t codec)
 /// without as a fog volume, 27 KB with zip as an unclassed grid), and every grid scanvdb
 /// writes beside the normals is one of those. Measured once, on a fog volume of two values,
 /// so that an OpenVDB that zips them is used as such.
-bool zipCompresses()
-{
+bool zipCompresses() {
     static std::once_flag once;
     static bool works = false;
     std::call_once(once, [] {
@@ -53,20 +50,20 @@ bool zipCompresses()
         auto acc = grid->getAccessor();
         for (int i = 0; i < 32; ++i)
             for (int j = 0; j < 32; ++j)
-                for (int k = 0; k < 32; ++k) acc.setValue(openvdb::Coord(i, j, k), float((i + j + k) % 2));
+                for (int k = 0; k < 32; ++k)
+                    acc.setValue(openvdb::Coord(i, j, k), float((i + j + k) % 2));
         grid->setGridClass(openvdb::GRID_FOG_VOLUME);
         const openvdb::GridPtrVec grids{grid};
         const uint32_t plain = openvdb::io::COMPRESS_ACTIVE_MASK;
-        works = writtenSize(grids, plain | openvdb::io::COMPRESS_ZIP) <
-                writtenSize(grids, plain) / 2;
+        works =
+            writtenSize(grids, plain | openvdb::io::COMPRESS_ZIP) < writtenSize(grids, plain) / 2;
     });
     return works;
 }
 
 } // namespace
 
-void requireCompression(Compression compression)
-{
+void requireCompression(Compression compression) {
     if (compression == Compression::Zip && !zipCompresses())
         throw ParameterError("compression", "zip is not available: OpenVDB writes fog volumes and "
                                             "level sets without it (it drops the codec for those "
@@ -74,8 +71,7 @@ void requireCompression(Compression compression)
 }
 
 void writeVdb(core::PendingOutput& out, const openvdb::GridPtrVec& grids,
-              const openvdb::MetaMap& fileMeta, Compression compression)
-{
+              const openvdb::MetaMap& fileMeta, Compression compression) {
     openvdb::initialize(); // idempotent; library users need not remember it
     requireCompression(compression);
     const std::string name = out.target().string();
@@ -83,8 +79,10 @@ void writeVdb(core::PendingOutput& out, const openvdb::GridPtrVec& grids,
     try {
         StreamArchive archive;
         uint32_t codec = openvdb::io::COMPRESS_ACTIVE_MASK;
-        if (compression == Compression::Blosc) codec |= openvdb::io::COMPRESS_BLOSC;
-        if (compression == Compression::Zip) codec |= openvdb::io::COMPRESS_ZIP;
+        if (compression == Compression::Blosc)
+            codec |= openvdb::io::COMPRESS_BLOSC;
+        if (compression == Compression::Zip)
+            codec |= openvdb::io::COMPRESS_ZIP;
         archive.setCompression(codec);
         // The checksum covers the finished file, so a placeholder is written and the sum
         // stamped in place once the file is complete (stampVdbChecksum()).
@@ -95,7 +93,8 @@ void writeVdb(core::PendingOutput& out, const openvdb::GridPtrVec& grids,
     } catch (const Error&) {
         throw; // the checked file's own message: the failed write
     } catch (const std::exception& e) {
-        if (file.failed()) out.finish(); // throws the underlying write error
+        if (file.failed())
+            out.finish(); // throws the underlying write error
         throw Error(name, std::string("cannot write VDB: ") + e.what());
     }
     out.finish();
@@ -103,16 +102,14 @@ void writeVdb(core::PendingOutput& out, const openvdb::GridPtrVec& grids,
 }
 
 void writeVdb(const std::filesystem::path& path, const openvdb::GridPtrVec& grids,
-              const openvdb::MetaMap& fileMeta, const VdbWriteOptions& options)
-{
+              const openvdb::MetaMap& fileMeta, const VdbWriteOptions& options) {
     requireCompression(options.compression);
     core::OutputSet outputs(options.overwrite);
     writeVdb(outputs.add(path), grids, fileMeta, options.compression);
     outputs.commit();
 }
 
-openvdb::GridPtrVec readVdb(const std::filesystem::path& path)
-{
+openvdb::GridPtrVec readVdb(const std::filesystem::path& path) {
     openvdb::initialize();
     core::requireReadable(path);
     checkVdbFile(path); // OpenVDB trusts every size in the file: check them all first
@@ -123,7 +120,8 @@ openvdb::GridPtrVec readVdb(const std::filesystem::path& path)
         file.open(/*delayLoad=*/false);
         openvdb::GridPtrVecPtr all = file.getGrids();
         file.close();
-        if (all) grids = *all;
+        if (all)
+            grids = *all;
     } catch (const openvdb::Exception& e) {
         std::string what = e.what();
         if (what.find("not a VDB file") != std::string::npos ||
@@ -131,34 +129,40 @@ openvdb::GridPtrVec readVdb(const std::filesystem::path& path)
             throw Error(path.string(), "not a VDB file");
         throw Error(path.string(), "cannot read VDB (corrupt or truncated?): " + what);
     } catch (const std::exception& e) {
-        throw Error(path.string(), std::string("cannot read VDB (corrupt or truncated?): ") +
-                                       e.what());
+        throw Error(path.string(),
+                    std::string("cannot read VDB (corrupt or truncated?): ") + e.what());
     }
     return grids;
 }
 
 openvdb::FloatGrid::Ptr findFloatGrid(const openvdb::GridPtrVec& grids, const std::string& name,
-                                      const std::filesystem::path& path)
-{
+                                      const std::filesystem::path& path) {
     std::string held;
     openvdb::FloatGrid::Ptr firstFloat, density;
     for (const auto& g : grids) {
-        if (!g) continue;
+        if (!g)
+            continue;
         held += (held.empty() ? "" : ", ") + g->getName() + " (" + g->valueType() + ")";
         auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(g);
         if (!name.empty() && g->getName() == name) {
-            if (!f) throw Error(path.string(), "grid '" + name + "' is " + g->valueType() +
-                                                   ", not a float grid");
+            if (!f)
+                throw Error(path.string(),
+                            "grid '" + name + "' is " + g->valueType() + ", not a float grid");
             return f;
         }
-        if (f && !firstFloat) firstFloat = f;
-        if (f && g->getName() == "density" && !density) density = f;
+        if (f && !firstFloat)
+            firstFloat = f;
+        if (f && g->getName() == "density" && !density)
+            density = f;
     }
-    if (held.empty()) held = "none";
+    if (held.empty())
+        held = "none";
     if (!name.empty())
         throw Error(path.string(), "has no grid named '" + name + "' (grids: " + held + ")");
-    if (density) return density;
-    if (firstFloat) return firstFloat;
+    if (density)
+        return density;
+    if (firstFloat)
+        return firstFloat;
     throw Error(path.string(), "has no float grid (grids: " + held + ")");
 }
 

@@ -3,8 +3,8 @@
 /// @file VdbFile.h
 /// @brief Reading and writing .vdb files with clear errors and atomic output.
 
-#include <scanvdb/core/NameTable.h>
 #include <openvdb/openvdb.h>
+#include <scanvdb/core/NameTable.h>
 
 #include <filesystem>
 #include <string>
@@ -18,7 +18,8 @@ namespace scanvdb::store {
 enum class Compression { Blosc, Zip, None };
 
 inline constexpr core::NameTable<Compression, 3> kCompressionNames{
-    "compression", "compression",
+    "compression",
+    "compression",
     {{{Compression::Blosc, "blosc"}, {Compression::Zip, "zip"}, {Compression::None, "none"}}}};
 
 struct VdbWriteOptions {

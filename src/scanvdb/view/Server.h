@@ -11,7 +11,8 @@
 /// - `/api/command?...`: the batch command line that renders the same frame (from the
 ///   caller's CommandLineFn, since only the caller knows how its input was named).
 /// Security: a request without the token gets 403, and so does one whose Host header is not
-/// an IP address or `localhost` (a DNS-rebinding page sends its own name). A bad field gets 400 with one line naming it. Nothing a request says names a file.
+/// an IP address or `localhost` (a DNS-rebinding page sends its own name). A bad field gets 400
+/// with one line naming it. Nothing a request says names a file.
 
 #include <scanvdb/view/FrameRequest.h>
 

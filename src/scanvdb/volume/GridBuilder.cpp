@@ -11,9 +11,9 @@
 #include <tbb/task_group.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <vector>
@@ -25,27 +25,25 @@ using openvdb::FloatGrid;
 using openvdb::FloatTree;
 using LeafT = FloatTree::LeafNodeType;
 
-ValueMapping defaultMapping(io::SampleType type)
-{
+ValueMapping defaultMapping(io::SampleType type) {
     ValueMapping m;
-    if (io::isIntegerType(type)) m.scale = 1.0 / io::typeMaximum(type);
+    if (io::isIntegerType(type))
+        m.scale = 1.0 / io::typeMaximum(type);
     return m;
 }
 
-float automaticLowerBound(io::SampleType type, bool defaultMapping)
-{
+float automaticLowerBound(io::SampleType type, bool defaultMapping) {
     return io::isIntegerType(type) && defaultMapping ? kAutomaticThreshold
-                                                      : -std::numeric_limits<float>::infinity();
+                                                     : -std::numeric_limits<float>::infinity();
 }
 
-void checkIsoInBand(double iso, const BuildOptions& build, const std::string& parameter)
-{
-    if (iso >= build.lower && iso <= build.upper) return;
-    throw ParameterError(parameter, "iso-value " + std::to_string(iso) +
-                                        " lies outside the kept band [" +
-                                        std::to_string(build.lower) + ", " +
-                                        std::to_string(build.upper) +
-                                        "] (widen it with the threshold or the iso range)");
+void checkIsoInBand(double iso, const BuildOptions& build, const std::string& parameter) {
+    if (iso >= build.lower && iso <= build.upper)
+        return;
+    throw ParameterError(parameter,
+                         "iso-value " + std::to_string(iso) + " lies outside the kept band [" +
+                             std::to_string(build.lower) + ", " + std::to_string(build.upper) +
+                             "] (widen it with the threshold or the iso range)");
 }
 
 /// OpenVDB's scale maps require |det| >= 3 * Tolerance<double> (3e-15).
@@ -54,8 +52,7 @@ constexpr double kMinVoxelVolume = 3e-15;
 constexpr double kMaxOriginVoxels = 1e15;
 
 openvdb::math::Transform::Ptr makeTransform(const openvdb::Vec3d& spacing,
-                                            const openvdb::Vec3d& origin)
-{
+                                            const openvdb::Vec3d& origin) {
     auto text = [](double v) {
         char buf[32];
         std::snprintf(buf, sizeof(buf), "%g", v);
@@ -65,24 +62,24 @@ openvdb::math::Transform::Ptr makeTransform(const openvdb::Vec3d& spacing,
         if (!std::isfinite(spacing[a]) || spacing[a] <= 0.0)
             throw ParameterError("spacing", "voxel spacing must be finite and positive, got " +
                                                 text(spacing[a]));
-        if (!std::isfinite(origin[a])) throw ParameterError("origin", "origin must be finite");
+        if (!std::isfinite(origin[a]))
+            throw ParameterError("origin", "origin must be finite");
     }
     // OpenVDB refuses a scale whose determinant is below 3e-15 as singular.
     const double volume = spacing[0] * spacing[1] * spacing[2];
     if (volume < kMinVoxelVolume)
         throw ParameterError("spacing", "the voxel volume SX*SY*SZ is " + text(volume) +
-                                            ", below OpenVDB's smallest, " +
-                                            text(kMinVoxelVolume) +
+                                            ", below OpenVDB's smallest, " + text(kMinVoxelVolume) +
                                             " (give the spacing in larger units, e.g. mm)");
     // Beyond about 2^53 voxel sizes from index 0, OpenVDB's transform (a double 4x4 matrix)
     // loses the voxel size and refuses the map; 1e15 keeps well inside.
     const double smallest = std::min({spacing[0], spacing[1], spacing[2]});
     for (int a = 0; a < 3; ++a) {
         if (std::abs(origin[a]) > kMaxOriginVoxels * smallest)
-            throw ParameterError("origin", "|" + text(origin[a]) + "| is too far from 0: the "
+            throw ParameterError("origin", "|" + text(origin[a]) +
+                                               "| is too far from 0: the "
                                                "origin must lie within " +
-                                               text(kMaxOriginVoxels) +
-                                               " voxel sizes (here " +
+                                               text(kMaxOriginVoxels) + " voxel sizes (here " +
                                                text(kMaxOriginVoxels * smallest) + ")");
     }
     openvdb::math::MapBase::Ptr map;
@@ -93,13 +90,14 @@ openvdb::math::Transform::Ptr makeTransform(const openvdb::Vec3d& spacing,
     return std::make_shared<openvdb::math::Transform>(map);
 }
 
-openvdb::math::Transform::Ptr makeTransform(const io::Affine& m)
-{
+openvdb::math::Transform::Ptr makeTransform(const io::Affine& m) {
     for (double v : m)
-        if (!std::isfinite(v)) throw ParameterError("indexToWorld", "index-to-world map is not finite");
+        if (!std::isfinite(v))
+            throw ParameterError("indexToWorld", "index-to-world map is not finite");
     const double det = io::linearDeterminant(m);
     double scale = 0.0;
-    for (int c = 0; c < 3; ++c) scale = std::max(scale, io::axisSpacing(m, c));
+    for (int c = 0; c < 3; ++c)
+        scale = std::max(scale, io::axisSpacing(m, c));
     if (!(std::abs(det) > 1e-12 * scale * scale * scale) || m[12] != 0.0 || m[13] != 0.0 ||
         m[14] != 0.0 || m[15] != 1.0)
         throw ParameterError("indexToWorld", "index-to-world map is singular or not affine");
@@ -110,7 +108,8 @@ openvdb::math::Transform::Ptr makeTransform(const io::Affine& m)
     // OpenVDB multiplies row vectors (world = index * M): the transpose of io::Affine.
     openvdb::Mat4d mat;
     for (int r = 0; r < 4; ++r)
-        for (int c = 0; c < 4; ++c) mat(c, r) = m[std::size_t(r * 4 + c)];
+        for (int c = 0; c < 4; ++c)
+            mat(c, r) = m[std::size_t(r * 4 + c)];
     return std::make_shared<openvdb::math::Transform>(
         std::make_shared<openvdb::math::AffineMap>(mat));
 }
@@ -124,25 +123,28 @@ constexpr float kInsideMark = std::numeric_limits<float>::max();
 /// out(i,j) = op over the (2r+1)^2 box around (i,j), clipped to the slice. Separable, and
 /// written as whole-row passes per offset so that the compiler vectorises them.
 template <typename T, typename Op>
-void boxReduce2D(const T* in, T* out, int nx, int ny, int r, Op op, std::vector<T>& tmp)
-{
+void boxReduce2D(const T* in, T* out, int nx, int ny, int r, Op op, std::vector<T>& tmp) {
     tmp.resize(std::size_t(nx) * ny);
     for (int j = 0; j < ny; ++j) {
         const T* row = in + std::size_t(j) * nx;
         T* t = tmp.data() + std::size_t(j) * nx;
         std::memcpy(t, row, sizeof(T) * nx);
         for (int d = 1; d <= r && d < nx; ++d) {
-            for (int i = 0; i < nx - d; ++i) t[i] = op(t[i], row[i + d]);
-            for (int i = d; i < nx; ++i) t[i] = op(t[i], row[i - d]);
+            for (int i = 0; i < nx - d; ++i)
+                t[i] = op(t[i], row[i + d]);
+            for (int i = d; i < nx; ++i)
+                t[i] = op(t[i], row[i - d]);
         }
     }
     for (int j = 0; j < ny; ++j) {
         T* o = out + std::size_t(j) * nx;
         std::memcpy(o, tmp.data() + std::size_t(j) * nx, sizeof(T) * nx);
         for (int d = std::max(0, j - r); d <= std::min(ny - 1, j + r); ++d) {
-            if (d == j) continue;
+            if (d == j)
+                continue;
             const T* t = tmp.data() + std::size_t(d) * nx;
-            for (int i = 0; i < nx; ++i) o[i] = op(o[i], t[i]);
+            for (int i = 0; i < nx; ++i)
+                o[i] = op(o[i], t[i]);
         }
     }
 }
@@ -159,9 +161,7 @@ struct SliceData {
 class SlabPipeline {
 public:
     SlabPipeline(io::VolumeSource& source, const BuildOptions& options)
-        : mSource(source), mOpt(options), mInfo(source.info()), mSlices(std::size_t(mInfo.nz))
-    {
-    }
+        : mSource(source), mOpt(options), mInfo(source.info()), mSlices(std::size_t(mInfo.nz)) {}
 
     FloatTree::Ptr run(BuildReport& report);
 
@@ -187,16 +187,15 @@ private:
     float mMax = -std::numeric_limits<float>::infinity();
 };
 
-void SlabPipeline::release(int k)
-{
+void SlabPipeline::release(int k) {
     auto& held = mSlices[std::size_t(k)];
-    if (!held) return;
+    if (!held)
+        return;
     held->hasBand = false;
     mPool.push_back(std::move(held));
 }
 
-void SlabPipeline::acquire(int k0, int k1)
-{
+void SlabPipeline::acquire(int k0, int k1) {
     const std::size_t n = mInfo.sliceVoxels();
     for (int k = k0; k < k1; ++k) {
         if (mPool.empty()) {
@@ -209,8 +208,7 @@ void SlabPipeline::acquire(int k0, int k1)
     }
 }
 
-void SlabPipeline::fill(int k0, int k1)
-{
+void SlabPipeline::fill(int k0, int k1) {
     const std::size_t n = mInfo.sliceVoxels();
     // Each slice is read straight into its own buffer, in parallel where the source allows.
     auto mapSlice = [&](int k) {
@@ -240,26 +238,26 @@ void SlabPipeline::fill(int k0, int k1)
             mapSlice(k);
         });
     } else {
-        for (int k = k0; k < k1; ++k) mSource.readSlices(k, 1, slice(k).values.data());
+        for (int k = k0; k < k1; ++k)
+            mSource.readSlices(k, 1, slice(k).values.data());
         tbb::parallel_for(k0, k1, mapSlice);
     }
 }
 
-void SlabPipeline::finish(int k0, int k1)
-{
+void SlabPipeline::finish(int k0, int k1) {
     for (int k = k0; k < k1; ++k) {
         mMin = std::min(mMin, slice(k).lo);
         mMax = std::max(mMax, slice(k).hi);
     }
 }
 
-void SlabPipeline::computeBand(int kBegin, int kEnd)
-{
+void SlabPipeline::computeBand(int kBegin, int kEnd) {
     kBegin = std::max(kBegin, 0);
     kEnd = std::min(kEnd, mInfo.nz);
     tbb::parallel_for(kBegin, kEnd, [&](int k) {
         SliceData& s = slice(k);
-        if (s.hasBand) return;
+        if (s.hasBand)
+            return;
         const std::size_t n = mInfo.sliceVoxels();
         // The 3x3x3 range: min and max along z over k-1..k+1 first, then 3x3 in the slice.
         // Transient per-thread buffers: only the band is kept per slice.
@@ -276,22 +274,25 @@ void SlabPipeline::computeBand(int kBegin, int kEnd)
         }
         lo.resize(n);
         hi.resize(n);
-        boxReduce2D(zlo.data(), lo.data(), mInfo.nx, mInfo.ny, 1,
-                    [](float x, float y) { return std::min(x, y); }, tmpf);
-        boxReduce2D(zhi.data(), hi.data(), mInfo.nx, mInfo.ny, 1,
-                    [](float x, float y) { return std::max(x, y); }, tmpf);
+        boxReduce2D(
+            zlo.data(), lo.data(), mInfo.nx, mInfo.ny, 1,
+            [](float x, float y) { return std::min(x, y); }, tmpf);
+        boxReduce2D(
+            zhi.data(), hi.data(), mInfo.nx, mInfo.ny, 1,
+            [](float x, float y) { return std::max(x, y); }, tmpf);
         band.resize(n);
         const float lower = mOpt.lower, upper = mOpt.upper;
-        for (std::size_t p = 0; p < n; ++p) band[p] = uint8_t((lo[p] <= upper) & (hi[p] >= lower));
+        for (std::size_t p = 0; p < n; ++p)
+            band[p] = uint8_t((lo[p] <= upper) & (hi[p] >= lower));
         s.bandXY.resize(n);
-        boxReduce2D(band.data(), s.bandXY.data(), mInfo.nx, mInfo.ny, mOpt.halo,
-                    [](uint8_t x, uint8_t y) { return uint8_t(x | y); }, tmpb);
+        boxReduce2D(
+            band.data(), s.bandXY.data(), mInfo.nx, mInfo.ny, mOpt.halo,
+            [](uint8_t x, uint8_t y) { return uint8_t(x | y); }, tmpb);
         s.hasBand = true;
     });
 }
 
-void SlabPipeline::buildLayer(int k0, int k1, FloatTree& tree)
-{
+void SlabPipeline::buildLayer(int k0, int k1, FloatTree& tree) {
     const int nx = mInfo.nx, ny = mInfo.ny, h = mOpt.halo;
     const std::size_t n = mInfo.sliceVoxels();
     const bool all = mOpt.keepsEverything();
@@ -303,10 +304,12 @@ void SlabPipeline::buildLayer(int k0, int k1, FloatTree& tree)
             std::vector<uint8_t>& out = mKept[std::size_t(k - k0)];
             out.assign(slice(k).bandXY.begin(), slice(k).bandXY.end());
             for (int z = std::max(0, k - h); z <= std::min(mInfo.nz - 1, k + h); ++z) {
-                if (z == k) continue;
+                if (z == k)
+                    continue;
                 const uint8_t* b = slice(z).bandXY.data();
                 uint8_t* o = out.data();
-                for (std::size_t p = 0; p < n; ++p) o[p] |= b[p];
+                for (std::size_t p = 0; p < n; ++p)
+                    o[p] |= b[p];
             }
         });
     }
@@ -348,7 +351,8 @@ void SlabPipeline::buildLayer(int k0, int k1, FloatTree& tree)
             constant &= v == first;
         });
         Column& col = columns[std::size_t(c)];
-        if (keptCount == 0 && insideCount == 0) return;
+        if (keptCount == 0 && insideCount == 0)
+            return;
         if (fullColumn && constant && keptCount == kLeaf * kLeaf * kLeaf) {
             col.tile = true;
             col.tileValue = first;
@@ -372,14 +376,14 @@ void SlabPipeline::buildLayer(int k0, int k1, FloatTree& tree)
         if (col.leaf) {
             tree.addLeaf(col.leaf.release());
         } else if (col.tile) {
-            const Coord origin(int(c % std::size_t(bx)) * kLeaf, int(c / std::size_t(bx)) * kLeaf, k0);
+            const Coord origin(int(c % std::size_t(bx)) * kLeaf, int(c / std::size_t(bx)) * kLeaf,
+                               k0);
             tree.addTile(/*level=*/1, origin, col.tileValue, /*active=*/true);
         }
     }
 }
 
-FloatTree::Ptr SlabPipeline::run(BuildReport& report)
-{
+FloatTree::Ptr SlabPipeline::run(BuildReport& report) {
     auto tree = std::make_shared<FloatTree>(0.f);
     const int nz = mInfo.nz, h = mOpt.halo;
     const bool all = mOpt.keepsEverything();
@@ -398,7 +402,8 @@ FloatTree::Ptr SlabPipeline::run(BuildReport& report)
         tbb::task_group ahead;
         ahead.run([this, read, next] { fill(read, next); });
         try {
-            if (!all) computeBand(k0 - h, k1 + h);
+            if (!all)
+                computeBand(k0 - h, k1 + h);
             buildLayer(k0, k1, *tree);
         } catch (...) {
             ahead.wait();
@@ -410,18 +415,22 @@ FloatTree::Ptr SlabPipeline::run(BuildReport& report)
         // Keep what the next slab still reads: the bands of its halo (from k1 - h) and the
         // values its first new band test reads (slice k1 + h - 1).
         const int keepFrom = all ? k1 : std::min(k1 - h, k1 + h - 1);
-        for (int k = std::max(0, k0 - h - 1); k < keepFrom; ++k) release(k);
-        if (mOpt.progress) mOpt.progress(k1, nz);
+        for (int k = std::max(0, k0 - h - 1); k < keepFrom; ++k)
+            release(k);
+        if (mOpt.progress)
+            mOpt.progress(k1, nz);
     }
 
     const float dataMax = mMax;
     openvdb::tree::LeafManager<FloatTree> leaves(*tree);
     leaves.foreach ([dataMax](LeafT& leaf, size_t) {
         for (auto it = leaf.beginValueOff(); it; ++it)
-            if (*it == kInsideMark) it.setValue(dataMax);
+            if (*it == kInsideMark)
+                it.setValue(dataMax);
     });
     const float background = std::min(0.f, mMin);
-    if (background != 0.f) openvdb::tools::changeBackground(*tree, background);
+    if (background != 0.f)
+        openvdb::tools::changeBackground(*tree, background);
     openvdb::tools::prune(*tree);
 
     report.minValue = mMin;
@@ -433,13 +442,13 @@ FloatTree::Ptr SlabPipeline::run(BuildReport& report)
 } // namespace
 
 FloatGrid::Ptr buildGrid(io::VolumeSource& source, const BuildOptions& options,
-                         BuildReport* report)
-{
+                         BuildReport* report) {
     const auto start = std::chrono::steady_clock::now();
     const io::VolumeInfo& info = source.info();
     if (info.nx <= 0 || info.ny <= 0 || info.nz <= 0)
         throw Error(source.path(), "volume has no voxels");
-    if (options.halo < 0) throw ParameterError("halo", "halo must not be negative");
+    if (options.halo < 0)
+        throw ParameterError("halo", "halo must not be negative");
     if (!(options.lower <= options.upper))
         throw ParameterError("isoRange", "lower bound is above the upper bound");
     auto transform = options.indexToWorld ? makeTransform(*options.indexToWorld)
@@ -465,7 +474,8 @@ FloatGrid::Ptr buildGrid(io::VolumeSource& source, const BuildOptions& options,
     local.memoryBytes = std::size_t(tree->memUsage());
     local.denseBytes = info.sliceVoxels() * std::size_t(info.nz) * sizeof(float);
     local.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (report) *report = local;
+    if (report)
+        *report = local;
     return grid;
 }
 

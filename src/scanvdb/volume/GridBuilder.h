@@ -67,8 +67,7 @@ struct BuildOptions {
     /// Called after each slab with (slices done, slices in all); for a progress bar.
     std::function<void(int, int)> progress;
 
-    bool keepsEverything() const
-    {
+    bool keepsEverything() const {
         return lower == -std::numeric_limits<float>::infinity() &&
                upper == std::numeric_limits<float>::infinity();
     }
@@ -78,8 +77,8 @@ struct BuildReport {
     openvdb::Index64 activeVoxels = 0;
     openvdb::Index64 leafNodes = 0;
     openvdb::Index64 activeTiles = 0;
-    std::size_t memoryBytes = 0; ///< the tree's memory use
-    std::size_t denseBytes = 0;  ///< a dense float array of the same volume
+    std::size_t memoryBytes = 0;          ///< the tree's memory use
+    std::size_t denseBytes = 0;           ///< a dense float array of the same volume
     float minValue = 0.f, maxValue = 0.f; ///< of every sample read (after mapping)
     float background = 0.f;
     double seconds = 0.0;

@@ -6,15 +6,13 @@
 
 namespace scanvdb::volume {
 
-void stampProvenance(openvdb::GridBase& grid, UpAxis up)
-{
+void stampProvenance(openvdb::GridBase& grid, UpAxis up) {
     grid.insertMeta("scanvdb_version", openvdb::StringMetadata(kVersion));
     grid.insertMeta("up_axis", openvdb::StringMetadata(kUpAxisNames.name(up)));
 }
 
 void stampBuildMetadata(openvdb::GridBase& grid, const io::VolumeSource& source,
-                        const BuildOptions& build, UpAxis up)
-{
+                        const BuildOptions& build, UpAxis up) {
     const io::VolumeInfo& info = source.info();
     grid.insertMeta("scanvdb_version", openvdb::StringMetadata(kVersion));
     grid.insertMeta("source", openvdb::StringMetadata(source.path()));
@@ -35,7 +33,8 @@ void stampBuildMetadata(openvdb::GridBase& grid, const io::VolumeSource& source,
         const io::Affine& m = *build.indexToWorld;
         openvdb::Mat4d mat;
         for (int r = 0; r < 4; ++r)
-            for (int c = 0; c < 4; ++c) mat(r, c) = m[std::size_t(r * 4 + c)];
+            for (int c = 0; c < 4; ++c)
+                mat(r, c) = m[std::size_t(r * 4 + c)];
         grid.insertMeta("world_frame",
                         openvdb::StringMetadata(io::kWorldFrameNames.name(build.worldFrame)));
         grid.insertMeta("index_to_world", openvdb::Mat4DMetadata(mat));
@@ -47,9 +46,9 @@ void stampBuildMetadata(openvdb::GridBase& grid, const io::VolumeSource& source,
     }
 }
 
-void applyUpAxis(openvdb::GridBase& grid, UpAxis up)
-{
-    if (up == UpAxis::Z) return;
+void applyUpAxis(openvdb::GridBase& grid, UpAxis up) {
+    if (up == UpAxis::Z)
+        return;
     openvdb::math::Transform::Ptr xform = grid.transform().copy();
     xform->postRotate(-M_PI / 2.0, openvdb::math::X_AXIS);
     grid.setTransform(xform);

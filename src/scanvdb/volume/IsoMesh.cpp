@@ -11,12 +11,10 @@
 
 namespace scanvdb::volume {
 
-IsoMesh
-extractIsoMesh(const openvdb::FloatGrid& density, float iso, double adaptivity)
-{
+IsoMesh extractIsoMesh(const openvdb::FloatGrid& density, float iso, double adaptivity) {
     if (!density.transform().isLinear())
-        throw Error(density.getName(), "cannot mesh a grid with a " +
-                                           density.transform().mapType() + " transform");
+        throw Error(density.getName(),
+                    "cannot mesh a grid with a " + density.transform().mapType() + " transform");
     if (!(adaptivity >= 0.0 && adaptivity <= 1.0))
         throw ParameterError("adaptivity", "must lie in [0, 1]");
     IsoMesh mesh;
@@ -26,8 +24,10 @@ extractIsoMesh(const openvdb::FloatGrid& density, float iso, double adaptivity)
     } catch (const std::exception& e) {
         throw Error(density.getName(), std::string("meshing failed: ") + e.what());
     }
-    for (auto& q : mesh.quads) std::swap(q[1], q[3]);
-    for (auto& t : mesh.triangles) std::swap(t[1], t[2]);
+    for (auto& q : mesh.quads)
+        std::swap(q[1], q[3]);
+    for (auto& t : mesh.triangles)
+        std::swap(t[1], t[2]);
     return mesh;
 }
 

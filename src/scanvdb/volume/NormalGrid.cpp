@@ -12,9 +12,8 @@
 
 namespace scanvdb::volume {
 
-openvdb::Vec3SGrid::Ptr
-buildNormalGrid(const openvdb::FloatGrid& density, const std::string& name)
-{
+openvdb::Vec3SGrid::Ptr buildNormalGrid(const openvdb::FloatGrid& density,
+                                        const std::string& name) {
     if (!density.transform().isLinear())
         throw Error(density.getName(), "cannot take gradients through a " +
                                            density.transform().mapType() + " transform");
@@ -24,11 +23,13 @@ buildNormalGrid(const openvdb::FloatGrid& density, const std::string& name)
         return len > 0.f && std::isfinite(len) ? -g / len : openvdb::Vec3s(0.f);
     };
     openvdb::tree::LeafManager<openvdb::Vec3STree> leaves(normals->tree());
-    leaves.foreach([&](openvdb::Vec3STree::LeafNodeType& leaf, size_t) {
-        for (auto it = leaf.beginValueOn(); it; ++it) it.setValue(unit(*it));
+    leaves.foreach ([&](openvdb::Vec3STree::LeafNodeType& leaf, size_t) {
+        for (auto it = leaf.beginValueOn(); it; ++it)
+            it.setValue(unit(*it));
     });
     for (auto it = normals->tree().beginValueOn(); it; ++it) {
-        if (!it.isVoxelValue()) it.setValue(unit(*it));
+        if (!it.isVoxelValue())
+            it.setValue(unit(*it));
     }
     normals->setTransform(density.transform().copy());
     normals->setName(name);
