@@ -8,26 +8,8 @@ exe=$1
 here=$(cd "$(dirname "$0")/../.." && pwd)
 py=/usr/bin/python3
 seg=/usr/share/doc/insighttoolkit5-examples/examples/Data/KmeansTest_T1KmeansPrelimSegmentation.nii.gz
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
+. "$here/tests/cli/lib/checks.sh"
 [ -f "$seg" ] || { echo "FAIL: $seg missing (scripts/setup.sh installs insighttoolkit5-examples)"; exit 1; }
-check() { # check NAME COMMAND...
-  local name=$1; shift
-  if "$@" >"$tmp/check.log" 2>&1; then echo "ok: $name"; else echo "FAIL: $name"; cat "$tmp/check.log"; fail=1; fi
-}
-expect_error() { # expect_error NAME NEEDLE -- ARGS...: rc != 0, one stderr line with NEEDLE, no output
-  local name=$1 needle=$2; shift 3
-  "$exe" "$@" >"$tmp/stdout" 2>"$tmp/stderr"
-  local rc=$? lines
-  lines=$(wc -l <"$tmp/stderr")
-  if [ $rc -ne 0 ] && [ "$lines" -eq 1 ] && grep -qF -- "$needle" "$tmp/stderr" && [ -z "$(ls -A "$tmp/out")" ]; then
-    echo "ok: $name"
-  else
-    echo "FAIL: $name (rc=$rc, $lines stderr lines)"; cat "$tmp/stderr"; ls -A "$tmp/out"; fail=1
-  fi
-}
-mkdir -p "$tmp/out"
 printf 'value,name\n2,grey matter\n3,white_matter\n' >"$tmp/lut.csv"
 printf '# ITK-SnAP Label Description File\n    0     0    0    0        0  0  0    "Clear Label"\n    4   255    0    0        1  1  1    "CSF"\n' >"$tmp/itksnap.txt"
 printf '#No. Label Name: R G B A\n5  Left-Cortex  220 20 10 0\n6  Right-Cortex 220 20 100 0\n' >"$tmp/fs.txt"

@@ -10,25 +10,7 @@ here=$(cd "$(dirname "$0")/../.." && pwd)
 py=/usr/bin/python3
 check_vdb="$py $here/tests/io/check_scan_vdb.py"
 nib=/usr/lib/python3/dist-packages/nibabel/tests/data
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() { # check NAME COMMAND...
-  local name=$1; shift
-  if "$@" >"$tmp/check.log" 2>&1; then echo "ok: $name"; else echo "FAIL: $name"; cat "$tmp/check.log"; fail=1; fi
-}
-expect_error() { # expect_error NAME NEEDLE -- ARGS...: rc != 0, one stderr line with NEEDLE, no output
-  local name=$1 needle=$2; shift 3
-  "$exe" "$@" >"$tmp/stdout" 2>"$tmp/stderr"
-  local rc=$? lines
-  lines=$(wc -l <"$tmp/stderr")
-  if [ $rc -ne 0 ] && [ "$lines" -eq 1 ] && grep -qF -- "$needle" "$tmp/stderr" && [ -z "$(ls -A "$tmp/out")" ]; then
-    echo "ok: $name"
-  else
-    echo "FAIL: $name (rc=$rc, $lines stderr lines)"; cat "$tmp/stderr"; ls -A "$tmp/out"; fail=1
-  fi
-}
-mkdir -p "$tmp/out"
+. "$here/tests/cli/lib/checks.sh"
 $py "$here/samples/make_scan_samples.py" "$tmp/s" || { echo "FAIL: make_scan_samples.py"; exit 1; }
 s=$tmp/s
 
