@@ -563,8 +563,10 @@ void Walker::dataBlock(std::uint64_t bytes, const char* what) {
     }
     const auto n = get<std::int64_t>(what);
     if (n <= 0) {
-        if (std::uint64_t(-n) != bytes)
-            fail(std::string(what) + ": an uncompressed block of " + std::to_string(-n) +
+        // The magnitude in unsigned arithmetic: -n overflows for the smallest int64.
+        const std::uint64_t stored = std::uint64_t(0) - std::uint64_t(n);
+        if (stored != bytes)
+            fail(std::string(what) + ": an uncompressed block of " + std::to_string(stored) +
                  " bytes where " + std::to_string(bytes) + " belong");
         if (mLayout.boolValues)
             bools(std::size_t(bytes), what);
