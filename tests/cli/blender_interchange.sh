@@ -3,14 +3,14 @@
 # voxels and an offset origin plus every interchange output, is read by python3-openvdb
 # (tests/blender/check_pyopenvdb.py) and imported and rendered by headless Blender
 # (tests/blender/check_interchange.py), whose Cycles coverage must match `scanvdb render`.
-# Skips (exit 0, "skip:" lines) where Blender, python3-openvdb or the MRI sample is absent;
-# scripts/setup.sh installs all three.
+# Fails when Blender, python3-openvdb, nanovdb_validate or the MRI sample is missing:
+# scripts/setup.sh installs them all, and a check that did not run must not pass.
 set -uo pipefail
 exe=$1
 here=$(cd "$(dirname "$0")/.." && pwd)
 den=/usr/share/doc/libvolpack1-dev/examples/brainsmall.den
 py=/usr/bin/python3 # Debian's python: python3-openvdb installs there, not in other pythons
-if [ ! -f "$den" ]; then echo "skip: $den missing (scripts/setup.sh installs libvolpack1-dev)"; exit 0; fi
+if [ ! -f "$den" ]; then echo "FAIL: $den missing (scripts/setup.sh installs libvolpack1-dev)"; exit 1; fi
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fail=0
@@ -26,18 +26,18 @@ if command -v nanovdb_validate >/dev/null; then
   if nanovdb_validate "$tmp/head.nvdb" >"$tmp/validate.log" 2>&1; then echo "ok: nanovdb_validate"
   else cat "$tmp/validate.log"; echo "FAIL: nanovdb_validate"; fail=1; fi
 else
-  echo "skip: nanovdb_validate missing (scripts/setup.sh installs libnanovdb-tools)"
+  echo "FAIL: nanovdb_validate missing (scripts/setup.sh installs libnanovdb-tools)"; fail=1
 fi
 
 if "$py" -c "import pyopenvdb" 2>/dev/null; then
   "$py" "$here/blender/check_pyopenvdb.py" "$tmp/head.vdb" "$tmp/info.json" $iso || fail=1
 else
-  echo "skip: python3-openvdb missing (scripts/setup.sh installs it)"
+  echo "FAIL: python3-openvdb missing (scripts/setup.sh installs it)"; fail=1
 fi
 
 if ! command -v blender >/dev/null; then
-  echo "skip: blender missing: the Blender import and render checks did not run (scripts/setup.sh installs blender)"
-  exit $fail
+  echo "FAIL: blender missing: the Blender import and render checks did not run (scripts/setup.sh installs blender)"
+  exit 1
 fi
 # One oblique orthographic view, the same in scanvdb and in Blender.
 eye=-150,-250,160 lookat=7,5,28 up=0,0,1 frame=170 size=128
