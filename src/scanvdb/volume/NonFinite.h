@@ -23,7 +23,7 @@ struct NonFiniteReport {
 };
 
 /// Counts the non-finite values of a float, double, vec3s or vec3d grid (other types hold
-/// none: the report is empty).
+/// none: the returned NonFiniteReport is empty).
 /// @warning Runs in parallel over the leaves; the grid must not change meanwhile.
 NonFiniteReport findNonFinite(const openvdb::GridBase& grid);
 
