@@ -417,14 +417,4 @@ void renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSetti
     }
 }
 
-std::vector<Film> renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSettings,
-                                  const RenderSettings& settings, const Sweep& sweep,
-                                  RenderStats* stats, const ProgressFn& progress) {
-    std::vector<Film> frames;
-    renderAnimation(
-        scene, cameraSettings, settings, sweep,
-        [&frames](int, const Film& film) { frames.push_back(film); }, stats, progress);
-    return frames;
-}
-
 } // namespace scanvdb::render

@@ -210,9 +210,4 @@ void renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSetti
                      const RenderSettings& settings, const Sweep& sweep, const FrameSink& sink,
                      RenderStats* stats = nullptr, const ProgressFn& progress = {});
 
-/// The same, every frame kept (for small animations and tests).
-std::vector<Film> renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSettings,
-                                  const RenderSettings& settings, const Sweep& sweep,
-                                  RenderStats* stats = nullptr, const ProgressFn& progress = {});
-
 } // namespace scanvdb::render
