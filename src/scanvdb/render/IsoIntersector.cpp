@@ -88,18 +88,10 @@ std::optional<IsoHit> IsoIntersector::intersect(const Ray& worldRay, int* sample
 
     if (mScene->empty())
         return std::nullopt;
-    const openvdb::Vec3d& eye = worldRay.eye();
-    const openvdb::Vec3d& dir = worldRay.dir();
-    if (!eye.isFinite() || !dir.isFinite() || dir.lengthSqr() == 0.0)
-        return std::nullopt;
-
-    const auto& xform = mScene->grid().transform();
     IndexRay ray;
-    ray.origin = xform.worldToIndex(eye);
-    ray.dir = mMap->applyInverseJacobian(dir);
-    ray.speed = ray.dir.length();
-    if (!ray.origin.isFinite() || !ray.dir.isFinite() || !(ray.speed > 0.0))
+    if (!toIndex(worldRay, ray))
         return std::nullopt;
+    const auto& xform = mScene->grid().transform();
 
     double t0 = worldRay.t0(), t1 = worldRay.t1();
     if (std::isnan(t0) || std::isnan(t1))
@@ -205,6 +197,17 @@ float IsoIntersector::sampleCubic(FilterKind kind, const FloatAccessor& acc,
     return sampleBlock(kind, mCubicBlock, p - fl);
 }
 
+bool IsoIntersector::toIndex(const Ray& worldRay, IndexRay& ray) const {
+    const openvdb::Vec3d& eye = worldRay.eye();
+    const openvdb::Vec3d& dir = worldRay.dir();
+    if (!eye.isFinite() || !dir.isFinite() || dir.lengthSqr() == 0.0)
+        return false;
+    ray.origin = mScene->grid().transform().worldToIndex(eye);
+    ray.dir = mMap->applyInverseJacobian(dir);
+    ray.speed = ray.dir.length();
+    return ray.origin.isFinite() && ray.dir.isFinite() && ray.speed > 0.0;
+}
+
 bool IsoIntersector::clipToBox(const IndexRay& ray, double& t0, double& t1) const {
     const openvdb::CoordBBox box = mScene->indexBounds();
     for (int a = 0; a < 3; ++a) {
@@ -268,6 +271,9 @@ std::optional<double> IsoIntersector::marchRanges(const IndexRay& ray, double tE
             continue;
         const double a = blocks.tEnter(), b = blocks.tExit();
         const VolumeScene::Range* sub = fine ? mScene->subRanges(origin) : nullptr;
+        // The trilinear interpolant stays below iso throughout the block: nothing to walk.
+        if (sub && !(mScene->fineRange(origin)->max >= iso))
+            continue;
         if (!sub) {
             if (auto t = marchSpan(ray, a, b, tEnd, dt))
                 return t;

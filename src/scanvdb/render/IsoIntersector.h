@@ -108,6 +108,8 @@ private:
     /// A cubic filter's value, reusing the 4^3 block of the last cell sampled.
     float sampleCubic(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& indexPos);
     bool clipToBox(const IndexRay& ray, double& t0, double& t1) const;
+    /// @a worldRay in index space (same parameter); false if it is degenerate.
+    bool toIndex(const Ray& worldRay, IndexRay& ray) const;
     void collectSpans(const IndexRay& ray, double t0, double t1);
     /// HddaRange: a DDA over blocks, and inside each candidate block (for the trilinear
     /// march) a DDA over its sub-blocks, marching only where the iso-value can be reached.

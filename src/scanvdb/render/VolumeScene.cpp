@@ -27,6 +27,11 @@ void include(VolumeScene::Range& r, float v);
 VolumeScene::Range rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc,
                                  const openvdb::Coord& origin);
 
+/// Each block's range widened by the ranges of its 26 neighbours (those inside the table), over
+/// a table of @a dim blocks (x slowest, z fastest).
+std::vector<VolumeScene::Range> widenByNeighbours(const std::vector<VolumeScene::Range>& in,
+                                                  const openvdb::Coord& dim);
+
 /// The fine ranges of the block at @a origin (see VolumeScene::subRanges()): a min/max filter
 /// of width 2^SubLog2 + 1 and stride 2^SubLog2 over the block's voxels and the next voxel
 /// above, separably along z, y, x.
@@ -42,29 +47,10 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid) : mGrid(std::move(gr
         throw Error(mGrid->getName(), "the renderer needs an affine transform; this grid has a "
                                       "non-linear (frustum) transform");
     }
-    const openvdb::FloatTree& tree = mGrid->tree();
     // The renderer's one NaN policy (render/Kernels.h): no non-finite value reaches a kernel.
     volume::requireFinite(*mGrid, "");
-    const float background = mGrid->background();
-    mOutside = Range{background, background};
-    mMin = mMax = background;
-    {
-        Range r{mMin, mMax};
-        for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
-            const float* data = leaf->buffer().data();
-            for (openvdb::Index i = 0; i < openvdb::FloatTree::LeafNodeType::SIZE; ++i) {
-                include(r, data[i]);
-            }
-        }
-        auto tile = tree.cbeginValueAll();
-        tile.setMaxDepth(openvdb::FloatTree::ValueAllCIter::LEAF_DEPTH - 1);
-        for (; tile; ++tile)
-            include(r, *tile);
-        mMin = r.min;
-        mMax = r.max;
-    }
-
-    mTopology = std::make_unique<openvdb::BoolTree>(tree, false, openvdb::TopologyCopy());
+    measureValueRange();
+    mTopology = std::make_unique<openvdb::BoolTree>(mGrid->tree(), false, openvdb::TopologyCopy());
     mIndexBounds = mGrid->evalActiveVoxelBoundingBox();
     if (mGrid->empty() || mIndexBounds.empty()) {
         mIndexBounds = openvdb::CoordBBox();
@@ -74,7 +60,30 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid) : mGrid(std::move(gr
     openvdb::tools::dilateActiveValues(*mTopology, filterApron(FilterKind::CatmullRom),
                                        openvdb::tools::NN_FACE_EDGE_VERTEX,
                                        openvdb::tools::IGNORE_TILES);
+    buildBounds();
+    buildBlockRanges();
+    buildSubRanges();
+}
 
+void VolumeScene::measureValueRange() {
+    const openvdb::FloatTree& tree = mGrid->tree();
+    const float background = mGrid->background();
+    mOutside = Range{background, background};
+    Range r{background, background};
+    for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
+        const float* data = leaf->buffer().data();
+        for (openvdb::Index i = 0; i < openvdb::FloatTree::LeafNodeType::SIZE; ++i)
+            include(r, data[i]);
+    }
+    auto tile = tree.cbeginValueAll();
+    tile.setMaxDepth(openvdb::FloatTree::ValueAllCIter::LEAF_DEPTH - 1);
+    for (; tile; ++tile)
+        include(r, *tile);
+    mMin = r.min;
+    mMax = r.max;
+}
+
+void VolumeScene::buildBounds() {
     const openvdb::Vec3d lo = mIndexBounds.min().asVec3d() - openvdb::Vec3d(0.5);
     const openvdb::Vec3d hi = mIndexBounds.max().asVec3d() + openvdb::Vec3d(0.5);
     mWorldBounds = openvdb::BBoxd();
@@ -83,49 +92,36 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid) : mGrid(std::move(gr
                                     c & 1 ? hi.z() : lo.z());
         mWorldBounds.expand(mGrid->transform().indexToWorld(corner));
     }
+}
 
-    // Raw ranges over the blocks touching the active box widened by one block, then each
-    // block widened by its 26 neighbours (the apron of every filter is < one block).
-    const openvdb::Coord bmin((mIndexBounds.min().x() - 8) >> BlockLog2,
-                              (mIndexBounds.min().y() - 8) >> BlockLog2,
-                              (mIndexBounds.min().z() - 8) >> BlockLog2);
-    const openvdb::Coord bmax((mIndexBounds.max().x() + 8) >> BlockLog2,
-                              (mIndexBounds.max().y() + 8) >> BlockLog2,
-                              (mIndexBounds.max().z() + 8) >> BlockLog2);
+void VolumeScene::buildBlockRanges() {
+    // Raw ranges over the blocks touching the active box widened by one block; each block's
+    // Range is its raw range widened by its 26 neighbours (every filter's apron is under one
+    // block).
+    constexpr int Margin = 1 << BlockLog2;
+    const openvdb::Coord bmin((mIndexBounds.min().x() - Margin) >> BlockLog2,
+                              (mIndexBounds.min().y() - Margin) >> BlockLog2,
+                              (mIndexBounds.min().z() - Margin) >> BlockLog2);
+    const openvdb::Coord bmax((mIndexBounds.max().x() + Margin) >> BlockLog2,
+                              (mIndexBounds.max().y() + Margin) >> BlockLog2,
+                              (mIndexBounds.max().z() + Margin) >> BlockLog2);
     mBlockMin = bmin;
     mBlockDim = bmax - bmin + openvdb::Coord(1);
     const int nx = mBlockDim.x(), ny = mBlockDim.y(), nz = mBlockDim.z();
-    auto at = [&](int i, int j, int k) { return (size_t(i) * ny + j) * nz + k; };
     std::vector<Range> raw(size_t(nx) * ny * nz);
-    auto acc = mGrid->getConstAccessor();
-    for (int i = 0; i < nx; ++i) {
-        for (int j = 0; j < ny; ++j) {
-            for (int k = 0; k < nz; ++k) {
-                // Multiplied, not shifted: block coordinates may be negative.
-                const openvdb::Coord origin((bmin.x() + i) * (1 << BlockLog2),
-                                            (bmin.y() + j) * (1 << BlockLog2),
-                                            (bmin.z() + k) * (1 << BlockLog2));
-                raw[at(i, j, k)] = rawBlockRange(acc, origin);
-            }
-        }
-    }
-    mRanges.resize(raw.size());
-    for (int i = 0; i < nx; ++i) {
-        for (int j = 0; j < ny; ++j) {
-            for (int k = 0; k < nz; ++k) {
-                Range r = raw[at(i, j, k)];
-                for (int di = std::max(i - 1, 0); di <= std::min(i + 1, nx - 1); ++di)
-                    for (int dj = std::max(j - 1, 0); dj <= std::min(j + 1, ny - 1); ++dj)
-                        for (int dk = std::max(k - 1, 0); dk <= std::min(k + 1, nz - 1); ++dk) {
-                            const Range& n = raw[at(di, dj, dk)];
-                            r.min = std::min(r.min, n.min);
-                            r.max = std::max(r.max, n.max);
-                        }
-                mRanges[at(i, j, k)] = r;
-            }
-        }
-    }
-    buildSubRanges();
+    tbb::parallel_for(tbb::blocked_range<int>(0, nx), [&](const tbb::blocked_range<int>& r) {
+        auto acc = mGrid->getConstAccessor();
+        for (int i = r.begin(); i != r.end(); ++i)
+            for (int j = 0; j < ny; ++j)
+                for (int k = 0; k < nz; ++k) {
+                    // Multiplied, not shifted: block coordinates may be negative.
+                    const openvdb::Coord origin((bmin.x() + i) * (1 << BlockLog2),
+                                                (bmin.y() + j) * (1 << BlockLog2),
+                                                (bmin.z() + k) * (1 << BlockLog2));
+                    raw[(size_t(i) * ny + j) * nz + k] = rawBlockRange(acc, origin);
+                }
+    });
+    mRanges = widenByNeighbours(raw, mBlockDim);
 }
 
 void VolumeScene::buildSubRanges() {
@@ -137,6 +133,7 @@ void VolumeScene::buildSubRanges() {
             mSubSlot[b] = slots++;
     }
     mSubRanges.resize(size_t(slots) * SubCount);
+    mFineRanges.resize(size_t(slots));
     const int ny = mBlockDim.y(), nz = mBlockDim.z();
     tbb::parallel_for(tbb::blocked_range<size_t>(0, mRanges.size(), 64),
                       [&](const tbb::blocked_range<size_t>& r) {
@@ -148,8 +145,15 @@ void VolumeScene::buildSubRanges() {
                                   (mBlockMin.x() + int(b / (size_t(ny) * nz))) * (1 << BlockLog2),
                                   (mBlockMin.y() + int((b / nz) % ny)) * (1 << BlockLog2),
                                   (mBlockMin.z() + int(b % nz)) * (1 << BlockLog2));
-                              subBlockRanges(acc, origin,
-                                             &mSubRanges[size_t(mSubSlot[b]) * SubCount]);
+                              const size_t slot = size_t(mSubSlot[b]);
+                              Range* sub = &mSubRanges[slot * SubCount];
+                              subBlockRanges(acc, origin, sub);
+                              Range all = sub[0];
+                              for (int i = 1; i < SubCount; ++i) {
+                                  all.min = std::min(all.min, sub[i].min);
+                                  all.max = std::max(all.max, sub[i].max);
+                              }
+                              mFineRanges[slot] = all;
                           }
                       });
 }
@@ -166,6 +170,29 @@ namespace {
 void include(VolumeScene::Range& r, float v) {
     r.min = std::min(r.min, v);
     r.max = std::max(r.max, v);
+}
+
+std::vector<VolumeScene::Range> widenByNeighbours(const std::vector<VolumeScene::Range>& in,
+                                                  const openvdb::Coord& dim) {
+    const int nx = dim.x(), ny = dim.y(), nz = dim.z();
+    auto at = [&](int i, int j, int k) { return (size_t(i) * ny + j) * nz + k; };
+    std::vector<VolumeScene::Range> out(in.size());
+    tbb::parallel_for(tbb::blocked_range<int>(0, nx), [&](const tbb::blocked_range<int>& r) {
+        for (int i = r.begin(); i != r.end(); ++i)
+            for (int j = 0; j < ny; ++j)
+                for (int k = 0; k < nz; ++k) {
+                    VolumeScene::Range w = in[at(i, j, k)];
+                    for (int di = std::max(i - 1, 0); di <= std::min(i + 1, nx - 1); ++di)
+                        for (int dj = std::max(j - 1, 0); dj <= std::min(j + 1, ny - 1); ++dj)
+                            for (int dk = std::max(k - 1, 0); dk <= std::min(k + 1, nz - 1); ++dk) {
+                                const VolumeScene::Range& n = in[at(di, dj, dk)];
+                                w.min = std::min(w.min, n.min);
+                                w.max = std::max(w.max, n.max);
+                            }
+                    out[at(i, j, k)] = w;
+                }
+    });
+    return out;
 }
 
 VolumeScene::Range rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc,

@@ -9,9 +9,11 @@
 
 #include <openvdb/openvdb.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <vector>
 
 namespace scanvdb::render {
@@ -57,14 +59,8 @@ public:
     /// the background's range (there are only background and tiles there, and tiles outside
     /// the active box are inactive: the clip to the box never visits them).
     Range blockRange(const openvdb::Coord& ijk) const {
-        const int bx = (ijk.x() >> BlockLog2) - mBlockMin.x();
-        const int by = (ijk.y() >> BlockLog2) - mBlockMin.y();
-        const int bz = (ijk.z() >> BlockLog2) - mBlockMin.z();
-        if (bx < 0 || by < 0 || bz < 0 || bx >= mBlockDim.x() || by >= mBlockDim.y() ||
-            bz >= mBlockDim.z()) {
-            return mOutside;
-        }
-        return mRanges[(size_t(bx) * mBlockDim.y() + by) * mBlockDim.z() + bz];
+        const std::ptrdiff_t b = blockIndex(ijk);
+        return b < 0 ? mOutside : mRanges[size_t(b)];
     }
 
     /// Voxels per edge of a fine range sub-block (2^SubLog2), and sub-blocks per block edge.
@@ -82,15 +78,21 @@ public:
     /// per-cell ranges at an eighth of their memory (512 bytes per leaf). nullptr for blocks
     /// whose (widened) range is a single value, which no iso-value can straddle.
     const Range* subRanges(const openvdb::Coord& ijk) const {
-        const int bx = (ijk.x() >> BlockLog2) - mBlockMin.x();
-        const int by = (ijk.y() >> BlockLog2) - mBlockMin.y();
-        const int bz = (ijk.z() >> BlockLog2) - mBlockMin.z();
-        if (bx < 0 || by < 0 || bz < 0 || bx >= mBlockDim.x() || by >= mBlockDim.y() ||
-            bz >= mBlockDim.z()) {
+        const std::ptrdiff_t b = blockIndex(ijk);
+        if (b < 0)
             return nullptr;
-        }
-        const std::int32_t slot = mSubSlot[(size_t(bx) * mBlockDim.y() + by) * mBlockDim.z() + bz];
+        const std::int32_t slot = mSubSlot[size_t(b)];
         return slot < 0 ? nullptr : &mSubRanges[size_t(slot) * SubCount];
+    }
+
+    /// Range of the trilinear interpolant over the whole block holding voxel @a ijk (the union
+    /// of its subRanges()): a trilinear march skips a block whose range is wholly below the
+    /// iso-value without walking its sub-blocks. nullopt where subRanges() is null.
+    std::optional<Range> fineRange(const openvdb::Coord& ijk) const {
+        const std::ptrdiff_t b = blockIndex(ijk);
+        if (b < 0 || mSubSlot[size_t(b)] < 0)
+            return std::nullopt;
+        return mFineRanges[size_t(mSubSlot[size_t(b)])];
     }
 
     /// Topology of the active voxels dilated by the widest filter apron (2 voxels), for the
@@ -105,6 +107,20 @@ public:
     const openvdb::Vec3SGrid& gradientGrid() const;
 
 private:
+    /// Position of the block holding voxel @a ijk in the block tables, or -1 outside them.
+    std::ptrdiff_t blockIndex(const openvdb::Coord& ijk) const {
+        const int bx = (ijk.x() >> BlockLog2) - mBlockMin.x();
+        const int by = (ijk.y() >> BlockLog2) - mBlockMin.y();
+        const int bz = (ijk.z() >> BlockLog2) - mBlockMin.z();
+        if (bx < 0 || by < 0 || bz < 0 || bx >= mBlockDim.x() || by >= mBlockDim.y() ||
+            bz >= mBlockDim.z()) {
+            return -1;
+        }
+        return (std::ptrdiff_t(bx) * mBlockDim.y() + by) * mBlockDim.z() + bz;
+    }
+    void measureValueRange();
+    void buildBounds();
+    void buildBlockRanges();
     void buildSubRanges();
 
     openvdb::FloatGrid::ConstPtr mGrid;
@@ -116,6 +132,8 @@ private:
     /// Per block: index of its SubCount fine ranges in mSubRanges, or -1.
     std::vector<std::int32_t> mSubSlot;
     std::vector<Range> mSubRanges;
+    /// Per slot: the union of its SubCount fine ranges.
+    std::vector<Range> mFineRanges;
     Range mOutside{0.f, 0.f};
     std::unique_ptr<openvdb::BoolTree> mTopology;
     mutable std::once_flag mBSplineOnce, mGradientOnce;
