@@ -163,12 +163,25 @@ float IsoIntersector::sampleLinear(const openvdb::Vec3d& p) {
     float b[8];
     const openvdb::Coord origin = leafOrigin(c);
     if (origin != mLeafOrigin) {
-        const auto* leaf = mAcc.probeConstLeaf(c);
         mLeafOrigin = origin;
+        mBrick = mScene->marchBrick(c);
+        const auto* leaf = mBrick ? nullptr : mAcc.probeConstLeaf(c);
         mLeafData = leaf ? leaf->buffer().data() : nullptr;
     }
+    constexpr int N = VolumeScene::BrickDim;
     const int last = kLeafDim - 1;
-    if (mLeafData && inLeaf(c.x()) < last && inLeaf(c.y()) < last && inLeaf(c.z()) < last) {
+    if (mBrick) {
+        // The block's brick holds the far faces too: every cell reads it directly.
+        const float* q = mBrick + (inLeaf(c.x()) * N + inLeaf(c.y())) * N + inLeaf(c.z());
+        b[0] = q[0];
+        b[1] = q[1];
+        b[2] = q[N];
+        b[3] = q[N + 1];
+        b[4] = q[N * N];
+        b[5] = q[N * N + 1];
+        b[6] = q[N * N + N];
+        b[7] = q[N * N + N + 1];
+    } else if (mLeafData && inLeaf(c.x()) < last && inLeaf(c.y()) < last && inLeaf(c.z()) < last) {
         // The 2^3 corners lie in the cached leaf: read them straight from its buffer.
         const float* q = mLeafData + leafOffset(c);
         b[0] = q[0];

@@ -135,8 +135,10 @@ private:
     openvdb::tree::ValueAccessor<const openvdb::BoolTree> mTopoAcc;
     std::vector<Ray::TimeSpan> mSpans;
     int mCount = 0;
-    /// The leaf of the last trilinear sample (null: none, or a tile there).
+    /// The block of the last trilinear sample: its march brick, or else its leaf buffer (both
+    /// null: a tile or the background there).
     openvdb::Coord mLeafOrigin{std::numeric_limits<int>::max()};
+    const float* mBrick = nullptr;
     const float* mLeafData = nullptr;
     /// The 4^3 block of the last cubic sample's cell, and which filter's data it holds.
     openvdb::Coord mCubicCell{std::numeric_limits<int>::max()};

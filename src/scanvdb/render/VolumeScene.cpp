@@ -35,8 +35,7 @@ std::vector<VolumeScene::Range> widenByNeighbours(const std::vector<VolumeScene:
 /// The fine ranges of the block at @a origin (see VolumeScene::subRanges()): a min/max filter
 /// of width 2^SubLog2 + 1 and stride 2^SubLog2 over the block's voxels and the next voxel
 /// above, separably along z, y, x.
-void subBlockRanges(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb::Coord& origin,
-                    VolumeScene::Range* out);
+void subBlockRanges(const float* brick, VolumeScene::Range* out);
 
 } // namespace
 
@@ -134,6 +133,7 @@ void VolumeScene::buildSubRanges() {
     }
     mSubRanges.resize(size_t(slots) * SubCount);
     mFineRanges.resize(size_t(slots));
+    mBricks.resize(size_t(slots) * BrickDim * BrickDim * BrickDim);
     const int ny = mBlockDim.y(), nz = mBlockDim.z();
     tbb::parallel_for(tbb::blocked_range<size_t>(0, mRanges.size(), 64),
                       [&](const tbb::blocked_range<size_t>& r) {
@@ -147,7 +147,9 @@ void VolumeScene::buildSubRanges() {
                                   (mBlockMin.z() + int(b % nz)) * (1 << BlockLog2));
                               const size_t slot = size_t(mSubSlot[b]);
                               Range* sub = &mSubRanges[slot * SubCount];
-                              subBlockRanges(acc, origin, sub);
+                              float* brick = &mBricks[slot * BrickDim * BrickDim * BrickDim];
+                              loadBlock(acc, origin, BrickDim, brick);
+                              subBlockRanges(brick, sub);
                               Range all = sub[0];
                               for (int i = 1; i < SubCount; ++i) {
                                   all.min = std::min(all.min, sub[i].min);
@@ -214,13 +216,10 @@ VolumeScene::Range rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc,
     return r;
 }
 
-void subBlockRanges(const openvdb::FloatGrid::ConstAccessor& acc, const openvdb::Coord& origin,
-                    VolumeScene::Range* out) {
+void subBlockRanges(const float* v, VolumeScene::Range* out) {
     constexpr int S = 1 << VolumeScene::SubLog2, M = VolumeScene::SubPerBlock;
-    constexpr int W = S + 1;                             // window: [s, s + S]
-    constexpr int N = (1 << VolumeScene::BlockLog2) + 1; // voxels [o, o + 8]
-    float v[N * N * N];
-    loadBlock(acc, origin, N, v);
+    constexpr int W = S + 1;                 // window: [s, s + S]
+    constexpr int N = VolumeScene::BrickDim; // voxels [o, o + 8]
     VolumeScene::Range z[N * N * M], y[N * M * M];
     for (int i = 0; i < N; ++i)
         for (int j = 0; j < N; ++j)

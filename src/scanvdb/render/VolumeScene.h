@@ -95,6 +95,20 @@ public:
         return mFineRanges[size_t(mSubSlot[size_t(b)])];
     }
 
+    /// Voxels per edge of a march brick: a block and the next voxel above on each axis.
+    static constexpr int BrickDim = (1 << BlockLog2) + 1;
+    /// The voxel values [o, o + BrickDim) of the block holding voxel @a ijk (o its origin; x
+    /// slowest, z fastest), for every block that has subRanges(), else nullptr. Every
+    /// trilinear cell of the block reads its 2^3 corners from here: no tree lookups, and no
+    /// slow path at the block's far faces (where a third of the cells cross into the next
+    /// leaf). These are the voxels the fine ranges are computed from, kept.
+    const float* marchBrick(const openvdb::Coord& ijk) const {
+        const std::ptrdiff_t b = blockIndex(ijk);
+        if (b < 0 || mSubSlot[size_t(b)] < 0)
+            return nullptr;
+        return &mBricks[size_t(mSubSlot[size_t(b)]) * BrickDim * BrickDim * BrickDim];
+    }
+
     /// Topology of the active voxels dilated by the widest filter apron (2 voxels), for the
     /// plain HDDA march (March::Hdda) over active nodes.
     const openvdb::BoolTree& dilatedTopology() const { return *mTopology; }
@@ -132,8 +146,9 @@ private:
     /// Per block: index of its SubCount fine ranges in mSubRanges, or -1.
     std::vector<std::int32_t> mSubSlot;
     std::vector<Range> mSubRanges;
-    /// Per slot: the union of its SubCount fine ranges.
+    /// Per slot: the union of its SubCount fine ranges, and its march brick.
     std::vector<Range> mFineRanges;
+    std::vector<float> mBricks;
     Range mOutside{0.f, 0.f};
     std::unique_ptr<openvdb::BoolTree> mTopology;
     mutable std::once_flag mBSplineOnce, mGradientOnce;
