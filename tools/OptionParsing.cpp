@@ -63,6 +63,7 @@ std::array<double, N> parseNumbers(const std::string& text, const std::string& o
 
 template std::array<double, 2> parseNumbers<2>(const std::string&, const std::string&);
 template std::array<double, 3> parseNumbers<3>(const std::string&, const std::string&);
+template std::array<double, 4> parseNumbers<4>(const std::string&, const std::string&);
 
 namespace {
 

@@ -68,6 +68,23 @@ render::Color3 color(const std::string& text, const std::string& option) {
     return render::Color3(float(a[0]), float(a[1]), float(a[2]));
 }
 
+/// R,G,B or R,G,B,A: colour components >= 0, alpha in [0, 1] (1 when not given).
+std::array<float, 4> backgroundColour(const std::string& text, const std::string& option) {
+    const bool withAlpha = std::count(text.begin(), text.end(), ',') == 3;
+    std::array<float, 4> rgba{0.f, 0.f, 0.f, 1.f};
+    if (withAlpha) {
+        const auto a = parseNumbers<4>(text, option);
+        if (!(a[3] >= 0.0 && a[3] <= 1.0))
+            throw Error(option, "alpha must lie in [0, 1]");
+        rgba[3] = float(a[3]);
+    }
+    const render::Color3 c = color(withAlpha ? text.substr(0, text.rfind(',')) : text, option);
+    rgba[0] = c.x();
+    rgba[1] = c.y();
+    rgba[2] = c.z();
+    return rgba;
+}
+
 render::CameraSettings cameraSettings(const RenderOptions& o) {
     render::CameraSettings c;
     c.projection = o.camera;
@@ -106,8 +123,7 @@ render::RenderSettings renderSettings(const RenderOptions& o) {
     s.phong.specular = color(o.specular, "--specular");
     s.phong.shininess = float(o.shininess);
     s.phong.ambient = float(o.ambient);
-    const render::Color3 bg = color(o.background, "--background");
-    s.background = {bg.x(), bg.y(), bg.z(), 1.f};
+    s.background = backgroundColour(o.background, "--background");
     s.slice.axis = o.axis;
     if (!o.window.empty()) {
         if (s.mode != render::Mode::Slice && s.mode != render::Mode::XRay &&
@@ -311,8 +327,10 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--ambient", o.ambient, "Ambient fraction of the diffuse colour")
         ->check(numberIn(0.0, 1.0))
         ->capture_default_str();
-    cmd->add_option("--background", o.background, "Background colour R,G,B")
-        ->check(kVec3)
+    cmd->add_option("--background", o.background,
+                    "Colour of the pixels whose ray misses, R,G,B or R,G,B,A (alpha 0: "
+                    "transparent in .png, .exr and .tif)")
+        ->type_name("R,G,B[,A]")
         ->capture_default_str();
 
     addEnumOption(cmd, "--camera", o.camera, render::kProjectionNames, "Projection");

@@ -100,6 +100,25 @@ assert j["rays"] == 32 * 32 and 0 < j["hits"] < j["rays"], j
 PY
 [ -s "$T/aov.exr" ] || fail "no AOV file"
 
+# --background R,G,B,A: misses take that colour and alpha (sRGB-encoded), hits are opaque;
+# the stats' hit count is the number of opaque pixels.
+"$SCANVDB" render "$T/vol.vdb" -o "$T/bg.png" --iso 0.5 --size 32x32 --stats \
+    --background 0.2,0.4,0.6,0 2> "$T/bgstats.txt"
+python3 - "$T" <<PY || fail "--background alpha"
+import json, sys; sys.path.insert(0, '$T'); from png import read_png
+w, h, ch, rows = read_png('$T/bg.png')
+assert ch == 4, ch
+hits = json.loads(open('$T/bgstats.txt').read().splitlines()[0])["hits"]
+srgb = lambda v: round(255 * (12.92 * v if v <= 0.0031308 else 1.055 * v ** (1 / 2.4) - 0.055))
+miss = [r[4 * x:4 * x + 4] for r in rows for x in range(w) if r[4 * x + 3] == 0]
+opaque = sum(1 for r in rows for x in range(w) if r[4 * x + 3] == 255)
+assert opaque == hits and len(miss) == w * h - hits, (opaque, len(miss), hits)
+assert all(list(m) == [srgb(0.2), srgb(0.4), srgb(0.6), 0] for m in miss), miss[:3]
+PY
+"$SCANVDB" render "$T/vol.vdb" -o "$T/bg.png" --force --background 0.2,0.4,0.6,1.5 2> "$T/err.txt" \
+    && fail "alpha 1.5 accepted"
+grep -q "alpha must lie in \[0, 1\]" "$T/err.txt" || fail "alpha error: $(cat "$T/err.txt")"
+
 # The same bytes for any thread count.
 # (PNG: an EXR carries its creation time.)
 for mode in phong xray; do

@@ -116,6 +116,38 @@ TEST(ImageWriter, AovExrHasTheChannels) {
     EXPECT_FLOAT_EQ(px[p + channel("P.Z")], 1.f);
     EXPECT_FLOAT_EQ(px[p + channel("N.Z")], 1.f);
     EXPECT_FLOAT_EQ(px[p + channel("N.X")], 0.f);
+    // A is coverage and the colour is the surface's alone: the film's colour where the ray
+    // hit, 0 where it missed, whatever background colour and alpha the film holds there.
+    for (int y = 0; y < film.height(); ++y) {
+        for (int x = 0; x < film.width(); ++x) {
+            const float* q = &px[std::size_t(y * film.width() + x) * 11];
+            const bool hit = film.hit(x, y);
+            EXPECT_EQ(q[channel("A")], hit ? 1.f : 0.f) << x << "," << y;
+            for (const char* c : {"R", "G", "B"}) {
+                const int i = std::string("RGB").find(c[0]);
+                EXPECT_EQ(q[channel(c)], hit ? film.rgba(x, y)[i] : 0.f) << c << x << "," << y;
+            }
+        }
+    }
+}
+
+TEST(ImageWriter, AovCoverageIgnoresAnOpaqueBackground) {
+    test::ScratchDir dir("imagewriter");
+    render::Film film(2, 1);
+    render::PixelSample miss; // a miss shaded with an opaque grey background
+    miss.rgba = {0.5f, 0.5f, 0.5f, 1.f};
+    render::PixelSample hit = miss;
+    hit.hit = true;
+    hit.rgba = {0.1f, 0.2f, 0.3f, 1.f};
+    film.set(0, 0, miss);
+    film.set(1, 0, hit);
+    output::writeAovExr(dir / "aov.exr", film, output::CameraMatrices{}, false);
+    OIIO::ImageSpec spec;
+    const auto px = readFloats(dir / "aov.exr", spec);
+    ASSERT_EQ(px.size(), 22u);
+    const int a = spec.alpha_channel;
+    EXPECT_EQ(px[std::size_t(a)], 0.f);
+    EXPECT_EQ(px[11 + std::size_t(a)], 1.f);
 }
 
 TEST(ImageWriter, AnimatedGifAndNumberedFrames) {

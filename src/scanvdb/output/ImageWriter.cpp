@@ -187,7 +187,14 @@ void writeAovExr(core::PendingOutput& pending, const render::Film& film,
     std::vector<float> data(n * kChannels);
     for (std::size_t i = 0; i < n; ++i) {
         float* d = &data[i * kChannels];
-        std::copy_n(film.rgba() + 4 * i, 4, d);
+        // Coverage alpha over the surface alone (associated, as EXR expects): the pixel's
+        // colour and A = 1 where the ray hit, 0 (and no background) where it missed.
+        if (film.hit(int(i % std::size_t(film.width())), int(i / std::size_t(film.width())))) {
+            std::copy_n(film.rgba() + 4 * i, 3, d);
+            d[3] = 1.f;
+        } else {
+            std::fill_n(d, 4, 0.f);
+        }
         d[4] = film.z()[i];
         std::copy_n(film.p() + 3 * i, 3, d + 5);
         std::copy_n(film.n() + 3 * i, 3, d + 8);

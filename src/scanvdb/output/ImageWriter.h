@@ -56,7 +56,9 @@ void writeImage(core::PendingOutput& out, const render::Film& film,
 void writeImage(const std::filesystem::path& path, const render::Film& film, bool overwrite,
                 const CameraMatrices* matrices = nullptr);
 
-/// Writes an EXR with float channels R,G,B,A,Z,P.X,P.Y,P.Z,N.X,N.Y,N.Z: Z is the ray depth
+/// Writes an EXR with float channels R,G,B,A,Z,P.X,P.Y,P.Z,N.X,N.Y,N.Z: A is coverage (1 where
+/// the ray hit, 0 where it missed) and R,G,B the hit's colour associated with it (0 on a miss,
+/// whatever the background: the surface alone, to composite over anything), Z the ray depth
 /// of the hit in world units (+inf where nothing was hit), P the world hit point, N the world
 /// outward unit normal (0 where nothing was hit), plus the camera matrices.
 void writeAovExr(core::PendingOutput& out, const render::Film& film,
