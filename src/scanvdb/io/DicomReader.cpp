@@ -1,11 +1,9 @@
 #include <scanvdb/io/DicomReader.h>
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/io/DicomFrames.h>
 #include <scanvdb/io/DicomStructure.h>
 
-#include <gdcmImage.h>
-#include <gdcmImageReader.h>
-#include <gdcmReader.h>
 #include <gdcmScanner.h>
 #include <gdcmTrace.h>
 
@@ -16,6 +14,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <mutex>
 
 namespace fs = std::filesystem;
@@ -53,25 +52,7 @@ std::string trim(const char* text) {
 
 /// A DICOM decimal/integer string with backslash-separated values; empty on any bad value.
 std::vector<double> parseNumbers(const char* text) {
-    std::vector<double> out;
-    const std::string s = trim(text);
-    std::size_t begin = 0;
-    while (begin <= s.size() && !s.empty()) {
-        std::size_t end = s.find('\\', begin);
-        if (end == std::string::npos)
-            end = s.size();
-        std::string item = trim(s.substr(begin, end - begin).c_str());
-        if (!item.empty() && item[0] == '+')
-            item.erase(0, 1);
-        double v = 0.0;
-        const auto r = std::from_chars(item.data(), item.data() + item.size(), v);
-        if (item.empty() || r.ec != std::errc() || r.ptr != item.data() + item.size() ||
-            !std::isfinite(v))
-            return {};
-        out.push_back(v);
-        begin = end + 1;
-    }
-    return out;
+    return text ? parseDicomNumbers(text) : std::vector<double>{};
 }
 
 double numberOr(const char* text, double fallback) {
@@ -79,9 +60,10 @@ double numberOr(const char* text, double fallback) {
     return v.size() == 1 ? v[0] : fallback;
 }
 
-/// What the scanner learnt of one file.
+/// What the scanner learnt of one file, or of one frame of a multi-frame file.
 struct FileEntry {
     std::string file, uid, modality, description;
+    int frame = -1; ///< the frame of a multi-frame file (in storage order); -1: the whole file
     int rows = 0, columns = 0, frames = 1, samples = 1, bits = 16, representation = 0;
     bool hasPosition = false, hasOrientation = false, hasSpacing = false;
     std::array<double, 3> position{};
@@ -97,7 +79,39 @@ struct FileEntry {
     double along(const std::array<double, 3>& n) const {
         return n[0] * position[0] + n[1] * position[1] + n[2] * position[2];
     }
+    /// The file, and the frame (counted from 1, as DICOM does) of a multi-frame file.
+    std::string where() const {
+        return frame < 0 ? file : file + " (frame " + std::to_string(frame + 1) + ")";
+    }
 };
+
+/// One entry per frame of the multi-frame file @a e, with each frame's geometry and rescale.
+void addFrames(const FileEntry& e, std::vector<FileEntry>& out) {
+    if (e.samples != 1)
+        throw Error(e.file, "holds " + std::to_string(e.samples) +
+                                " samples per pixel; only grey-scale images are volumes");
+    if (e.bits != 8 && e.bits != 16 && e.bits != 32)
+        throw Error(e.file, "has " + std::to_string(e.bits) + " bits per sample");
+    const std::size_t frameBytes =
+        std::size_t(e.rows) * std::size_t(e.columns) * std::size_t(e.bits / 8);
+    const auto frames = readDicomFrames(e.file, e.frames, frameBytes);
+    for (std::size_t f = 0; f < frames.size(); ++f) {
+        const DicomFrameGeometry& g = frames[f];
+        FileEntry x = e;
+        x.frame = int(f);
+        x.hasPosition = g.hasPosition;
+        x.hasOrientation = g.hasOrientation;
+        x.hasSpacing = g.hasSpacing;
+        x.position = g.position;
+        x.orientation = g.orientation;
+        x.pixelSpacing = g.pixelSpacing;
+        x.slope = g.slope;
+        x.intercept = g.intercept;
+        x.thickness = g.thickness;
+        x.sliceSpacing = g.sliceSpacing;
+        out.push_back(std::move(x));
+    }
+}
 
 struct Scan {
     std::map<std::string, std::vector<FileEntry>> series; ///< by UID
@@ -190,7 +204,12 @@ Scan scanPath(const std::string& path) {
         e.intercept = numberOr(value(kIntercept), 0.0);
         e.thickness = numberOr(value(kThickness), 0.0);
         e.sliceSpacing = numberOr(value(kSliceSpacing), 0.0);
-        scan.series[e.uid].push_back(std::move(e));
+        if (e.frames < 1)
+            throw Error(f, "has " + std::to_string(e.frames) + " frames");
+        if (e.frames > 1)
+            addFrames(e, scan.series[e.uid]);
+        else
+            scan.series[e.uid].push_back(std::move(e));
     }
     if (scan.series.empty())
         throw Error(path, "holds no DICOM image");
@@ -211,6 +230,21 @@ std::string fmt(double v) {
     char buf[32];
     std::snprintf(buf, sizeof(buf), "%g", v);
     return buf;
+}
+
+/// "N files", or for multi-frame files "N frames in M file(s)".
+std::string countFiles(const std::vector<FileEntry>& entries) {
+    std::vector<std::string> files;
+    bool frames = false;
+    for (const FileEntry& e : entries) {
+        files.push_back(e.file);
+        frames = frames || e.frame >= 0;
+    }
+    std::sort(files.begin(), files.end());
+    const std::size_t n = std::size_t(std::unique(files.begin(), files.end()) - files.begin());
+    return frames ? std::to_string(entries.size()) + " frames in " + std::to_string(n) + " file" +
+                        (n == 1 ? "" : "s")
+                  : std::to_string(n) + " files";
 }
 
 /// Files in order along the slice normal (only files with orientation and position).
@@ -256,7 +290,7 @@ DicomSeriesList listDicomSeries(const std::string& path) {
         s.description = f.description;
         s.columns = f.columns;
         s.rows = f.rows;
-        s.slices = int(files->size());
+        s.slices = int(files->size()); // a multi-frame file counts its frames
         s.spacing = {f.pixelSpacing[1], f.pixelSpacing[0], f.thickness};
         const bool geometry = std::all_of(files->begin(), files->end(), [](const FileEntry& e) {
             return e.hasPosition && e.hasOrientation;
@@ -312,26 +346,24 @@ DicomReader::DicomReader(const std::string& path, const DicomOptions& options) :
 
     // Every slice must agree with the first on what makes a regular volume.
     for (const FileEntry& f : *chosen) {
-        if (f.frames > 1)
-            throw Error(f.file, "multi-frame DICOM images are not supported");
         if (f.samples != 1)
-            throw Error(f.file, "holds " + std::to_string(f.samples) +
-                                    " samples per pixel; only "
-                                    "grey-scale images are volumes");
+            throw Error(f.where(), "holds " + std::to_string(f.samples) +
+                                       " samples per pixel; only "
+                                       "grey-scale images are volumes");
         if (!f.hasPosition || !f.hasOrientation)
-            throw Error(f.file, "has no image position or orientation (patient geometry)");
+            throw Error(f.where(), "has no image position or orientation (patient geometry)");
         if (f.rows != first.rows || f.columns != first.columns)
-            throw Error(f.file, "is " + std::to_string(f.columns) + "x" + std::to_string(f.rows) +
-                                    ", other slices of the series are " +
-                                    std::to_string(first.columns) + "x" +
-                                    std::to_string(first.rows));
+            throw Error(f.where(),
+                        "is " + std::to_string(f.columns) + "x" + std::to_string(f.rows) +
+                            ", other slices of the series are " + std::to_string(first.columns) +
+                            "x" + std::to_string(first.rows));
         for (int a = 0; a < 6; ++a)
             if (std::abs(f.orientation[std::size_t(a)] - first.orientation[std::size_t(a)]) > 1e-4)
-                throw Error(f.file, "has another orientation than " + first.file);
+                throw Error(f.where(), "has another orientation than " + first.where());
         for (int a = 0; a < 2; ++a)
             if (std::abs(f.pixelSpacing[std::size_t(a)] - first.pixelSpacing[std::size_t(a)]) >
                 1e-4 * first.pixelSpacing[std::size_t(a)])
-                throw Error(f.file, "has another pixel spacing than " + first.file);
+                throw Error(f.where(), "has another pixel spacing than " + first.where());
     }
     if (!(first.pixelSpacing[0] > 0.0 && first.pixelSpacing[1] > 0.0))
         throw Error(first.file, "pixel spacing must be positive");
@@ -347,7 +379,8 @@ DicomReader::DicomReader(const std::string& path, const DicomOptions& options) :
     for (std::size_t s = 1; s < sorted.size(); ++s) {
         const double d = sorted[s].along(n) - sorted[s - 1].along(n);
         if (d < 1e-2 * minPixel)
-            throw Error(sorted[s].file, "repeats the slice position of " + sorted[s - 1].file);
+            throw Error(sorted[s].where(),
+                        "repeats the slice position of " + sorted[s - 1].where());
         steps.push_back(d);
     }
     // The spacing is the smallest step; every step must be a whole multiple of it (within 1%),
@@ -359,17 +392,17 @@ DicomReader::DicomReader(const std::string& path, const DicomOptions& options) :
         const double ratio = steps[s - 1] / spacing;
         const double whole = std::round(ratio);
         if (std::abs(ratio - whole) > 0.01)
-            throw Error(sorted[s].file, "uneven slice spacing: " + fmt(steps[s - 1]) +
-                                            " mm after " + sorted[s - 1].file + ", " +
-                                            fmt(spacing) + " mm elsewhere");
+            throw Error(sorted[s].where(), "uneven slice spacing: " + fmt(steps[s - 1]) +
+                                               " mm after " + sorted[s - 1].where() + ", " +
+                                               fmt(spacing) + " mm elsewhere");
         if (whole > 1.0) {
             if (!options.allowGaps)
-                throw Error(sorted[s].file,
+                throw Error(sorted[s].where(),
                             "a gap of " + fmt(whole - 1) + " missing slice(s) before it (" +
-                                fmt(steps[s - 1]) + " mm after " + sorted[s - 1].file + ", " +
+                                fmt(steps[s - 1]) + " mm after " + sorted[s - 1].where() + ", " +
                                 fmt(spacing) + " mm elsewhere)");
             if (whole > 1e5)
-                throw Error(sorted[s].file, "a gap of " + fmt(whole - 1) + " slices");
+                throw Error(sorted[s].where(), "a gap of " + fmt(whole - 1) + " slices");
             filled += int(whole) - 1;
         }
         place3d[s] = place3d[s - 1] + int(whole);
@@ -377,8 +410,12 @@ DicomReader::DicomReader(const std::string& path, const DicomOptions& options) :
     const int nz = place3d.back() + 1;
     mSlices.assign(std::size_t(nz), Slice{});
     for (std::size_t s = 0; s < sorted.size(); ++s) {
+        int& last = mLastSliceOfFile[sorted[s].file];
+        last = std::max(last, place3d[s]);
         Slice& sl = mSlices[std::size_t(place3d[s])];
         sl.file = sorted[s].file;
+        sl.frame = sorted[s].frame;
+        sl.frames = sorted[s].frames;
         sl.slope = sorted[s].slope;
         sl.intercept = sorted[s].intercept;
     }
@@ -400,7 +437,7 @@ DicomReader::DicomReader(const std::string& path, const DicomOptions& options) :
                 err = std::max(err, std::abs(sorted[s].position[std::size_t(a)] - expect));
             }
             if (err > 0.01 * spacing + 1e-3)
-                throw Error(sorted[s].file,
+                throw Error(sorted[s].where(),
                             "slice position is off the line through the other slices by " +
                                 fmt(err) + " mm");
         }
@@ -443,7 +480,7 @@ DicomReader::DicomReader(const std::string& path, const DicomOptions& options) :
     mInfo.rescaleSlope = first.slope;
     mInfo.rescaleIntercept = first.intercept;
     mInfo.description = (first.modality.empty() ? std::string("DICOM") : first.modality) +
-                        " series " + mUid + ", " + std::to_string(sorted.size()) + " files" +
+                        " series " + mUid + ", " + countFiles(sorted) +
                         (first.description.empty() ? "" : " '" + first.description + "'");
 
     if (filled > 0) {
@@ -475,66 +512,25 @@ void DicomReader::readOne(int k, float* out) const {
         std::fill(out, out + n, mFill);
         return;
     }
-    gdcm::ImageReader reader;
-    reader.SetFileName(s.file.c_str());
-    if (!reader.Read()) {
-        gdcm::Reader plain;
-        plain.SetFileName(s.file.c_str());
-        if (plain.Read() && !plain.GetFile().GetDataSet().FindDataElement(kPixelData))
-            throw Error(s.file, "holds no pixel data");
-        throw Error(s.file, "pixel data cannot be read (truncated or damaged file)");
+    if (s.frame < 0) {
+        const DecodedPixels pixels = decodeDicomPixels(s.file, mInfo.nx, mInfo.ny, 1);
+        convertFrame(pixels, s.file, n, 0, s.slope, s.intercept, out);
+        return;
     }
-    const gdcm::Image& image = reader.GetImage();
-    if (image.GetDimension(0) != unsigned(mInfo.nx) ||
-        image.GetDimension(1) != unsigned(mInfo.ny) ||
-        (image.GetNumberOfDimensions() > 2 && image.GetDimension(2) > 1))
-        throw Error(s.file, "image size differs from its header");
-    const gdcm::PixelFormat& pf = image.GetPixelFormat();
-    if (pf.GetSamplesPerPixel() != 1)
-        throw Error(s.file, "is not a grey-scale image");
-    const std::size_t length = image.GetBufferLength();
-    if (length != n * pf.GetPixelSize())
-        throw Error(s.file, "pixel data holds " + std::to_string(length) +
-                                " bytes, the image needs " + std::to_string(n * pf.GetPixelSize()));
-    std::vector<char> raw(length);
-    if (!image.GetBuffer(raw.data()))
-        throw Error(s.file,
-                    "pixel data cannot be decoded (truncated, damaged or unsupported compression)");
-    const double slope = s.slope, intercept = s.intercept;
-    auto convert = [&](auto tag) {
-        using T = decltype(tag);
-        const T* p = reinterpret_cast<const T*>(raw.data());
-        for (std::size_t q = 0; q < n; ++q)
-            out[q] = float(double(p[q]) * slope + intercept);
-    };
-    switch (pf.GetScalarType()) {
-    case gdcm::PixelFormat::UINT8:
-        convert(uint8_t{});
-        break;
-    case gdcm::PixelFormat::INT8:
-        convert(int8_t{});
-        break;
-    case gdcm::PixelFormat::UINT16:
-        convert(uint16_t{});
-        break;
-    case gdcm::PixelFormat::INT16:
-        convert(int16_t{});
-        break;
-    case gdcm::PixelFormat::UINT32:
-        convert(uint32_t{});
-        break;
-    case gdcm::PixelFormat::INT32:
-        convert(int32_t{});
-        break;
-    case gdcm::PixelFormat::FLOAT32:
-        convert(float{});
-        break;
-    case gdcm::PixelFormat::FLOAT64:
-        convert(double{});
-        break;
-    default:
-        throw Error(s.file, std::string("unsupported pixel format ") + pf.GetScalarTypeAsString());
+    // A multi-frame file decodes once; it is let go after its last slice (slices come in
+    // increasing order), and decoded again should an earlier one be asked for later.
+    std::shared_ptr<const DecodedPixels> pixels;
+    {
+        std::lock_guard<std::mutex> lock(mDecodedMutex);
+        auto& cached = mDecoded[s.file];
+        if (!cached)
+            cached = std::make_shared<const DecodedPixels>(
+                decodeDicomPixels(s.file, mInfo.nx, mInfo.ny, s.frames));
+        pixels = cached;
+        if (k == mLastSliceOfFile.at(s.file))
+            mDecoded.erase(s.file);
     }
+    convertFrame(*pixels, s.file, n, s.frame, s.slope, s.intercept, out);
 }
 
 void DicomReader::readSlices(int k0, int count, float* out) {

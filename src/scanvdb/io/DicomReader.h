@@ -16,10 +16,18 @@
 /// (allowGaps), which the grid then holds as background. Values are the
 /// stored samples with each file's rescale slope and intercept applied (Hounsfield units for
 /// CT). Compressed transfer syntaxes (RLE, JPEG, JPEG-LS, JPEG 2000) decode through GDCM.
+///
+/// A multi-frame (enhanced) image holds many slices in one file: each frame becomes one slice
+/// entry with the position, orientation, spacing and rescale of its functional groups
+/// (DicomFrames.h), and frames are ordered and checked exactly as the files of a series are.
 
+#include <scanvdb/io/DicomFrames.h>
 #include <scanvdb/io/VolumeSource.h>
 
 #include <array>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -77,6 +85,8 @@ public:
 private:
     struct Slice {
         std::string file; ///< empty: a missing slice, filled
+        int frame = -1;   ///< the frame of a multi-frame file; -1: a single-frame file
+        int frames = 1;   ///< the frames of the file
         double slope = 1.0, intercept = 0.0;
     };
     void readOne(int k, float* out) const;
@@ -86,6 +96,11 @@ private:
     std::vector<Slice> mSlices;
     std::vector<std::string> mNotes;
     float mFill = 0.f; ///< value of filled slices
+    /// Multi-frame files: the decoded pixel data of those being read, and the last slice
+    /// each file holds.
+    mutable std::mutex mDecodedMutex;
+    mutable std::map<std::string, std::shared_ptr<const DecodedPixels>> mDecoded;
+    std::map<std::string, int> mLastSliceOfFile;
 };
 
 } // namespace scanvdb::io
