@@ -7,6 +7,7 @@
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/io/SourceFactory.h>
+#include <scanvdb/render/Window.h>
 #include <scanvdb/store/VdbFile.h>
 #include <scanvdb/view/Server.h>
 #include <scanvdb/view/ViewSession.h>
@@ -33,6 +34,7 @@ namespace {
 
 struct ViewOptions : ScanInputOptions {
     std::string grid;
+    std::string window;
     std::string host = "127.0.0.1";
     int port = 0;
     bool open = false;
@@ -91,6 +93,8 @@ std::vector<std::string> renderArguments(const view::FrameRequest& r, const view
     std::vector<std::string> a{"--mode", render::kModeNames.name(r.mode)};
     const render::CameraSettings& c = f.camera;
     a.insert(a.end(), {"--size", std::to_string(c.width) + "x" + std::to_string(c.height)});
+    if (f.settings.window)
+        a.insert(a.end(), {"--window", r.windowText});
     if (r.mode == render::Mode::Slice) {
         const char* axes[] = {"x", "y", "z"};
         a.insert(a.end(), {"--axis", axes[r.axis]});
@@ -173,13 +177,15 @@ void runView(const ViewOptions& o) {
     pthread_sigmask(SIG_BLOCK, &stopSignals, nullptr);
     std::signal(SIGPIPE, SIG_IGN); // a browser that goes away mid-frame is not an error
 
+    if (!o.window.empty())
+        render::parseWindow(o.window); // a bad window fails before the scan is read
     openvdb::FloatGrid::Ptr grid = loadGrid(o);
     const std::string source = o.inputs[0];
     if (grid->empty() || grid->activeVoxelCount() == 0)
         throw Error(source, "grid '" + grid->getName() + "' is empty: nothing to view");
     std::unique_ptr<view::ViewSession> session;
     try {
-        session = std::make_unique<view::ViewSession>(grid);
+        session = std::make_unique<view::ViewSession>(grid, 2, o.window);
     } catch (const Error& e) {
         throw Error(source, e.what());
     }
@@ -229,6 +235,9 @@ void addViewCommand(CLI::App& app) {
                     "Float grid of a .vdb (default: density, else the first "
                     "float grid)");
     addScanInputOptions(*cmd, *opt);
+    cmd->add_option("--window", opt->window,
+                    "Window of the slice, xray and mip modes: LEVEL,WIDTH in the data's units, "
+                    "or bone, soft, lung, brain (the page can change it)");
     cmd->add_option("--host", opt->host, "Address to listen on (other than 127.0.0.1: a warning)")
         ->capture_default_str();
     cmd->add_option("--port", opt->port, "Port (default: a free one, printed)")
@@ -237,6 +246,7 @@ void addViewCommand(CLI::App& app) {
     cmd->footer("Prints the page's URL (with its access token) and serves until Ctrl-C.\n"
                 "Examples:\n"
                 "  scanvdb view head.vdb\n"
+                "  scanvdb view ct-series/ --window bone\n"
                 "  scanvdb view skull.png --tile 256x256 --slices 100\n"
                 "  ssh -L 8080:127.0.0.1:8080 HOST scanvdb view head.vdb --port 8080");
     cmd->callback([opt] { runView(*opt); });

@@ -53,6 +53,16 @@ TEST_F(WindowTest, LevelWidthAndPresets) {
     EXPECT_FLOAT_EQ(windowGrey(w, 900.f), 1.f);
 }
 
+TEST_F(WindowTest, ParsedFromPresetOrLevelWidth) {
+    EXPECT_EQ(parseWindow("bone"), windowFromLevelWidth(400.0, 1800.0));
+    const auto w = parseWindow("-600,1500");
+    EXPECT_FLOAT_EQ(w[0], -1350.f);
+    EXPECT_FLOAT_EQ(w[1], 150.f);
+    for (const char* bad : {"", "bones", "40", "40,", ",400", "40,400,1", "40,-4", "a,b", "40, 400",
+                            "nan,400", "40,inf"})
+        EXPECT_THROW(parseWindow(bad), scanvdb::ParameterError) << bad;
+}
+
 TEST_F(WindowTest, SliceAndMipGreyIsTheWindowedValue) {
     const Coord dims(6, 5, 4);
     auto grid = randomGrid(dims, {1.0, 1.0, 1.0});

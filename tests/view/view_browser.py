@@ -7,6 +7,7 @@ installs them. Everything runs on 127.0.0.1; every wait is bounded.
 Usage: view_browser.py SCANVDB MOSAIC WORKDIR [SCREENSHOT.png]
 """
 
+import json
 import os
 import re
 import shutil
@@ -214,6 +215,25 @@ try:
     if st != 200 or read_png(open(saved, "rb").read()) != read_png(served):
         fail("the saved PNG is not the full-size frame of the view")
     print("saved", saved)
+
+    # The window box: a window typed and confirmed changes the slice, shows in the status line
+    # and in the command box.
+    st, h, body = v.get("/api/info")
+    vinfo = json.loads(body)
+    lo_v, hi_v = vinfo["min"], vinfo["max"]
+    typed = "%g,%g" % ((lo_v + hi_v) / 2, (hi_v - lo_v) / 4)
+    before = driver.execute_script(DIGEST_JS)
+    box = driver.find_element(By.ID, "window")
+    box.clear()
+    box.send_keys(typed + Keys.ENTER)
+    seq = settled_after(driver, seq)["seq"]
+    if "window %s" % typed not in status(driver):
+        fail("window box: status %r" % status(driver))
+    if driver.execute_script(DIGEST_JS) == before:
+        fail("window box: the slice picture did not change")
+    wait(driver, lambda: "--window %s" % typed in
+         driver.find_element(By.ID, "command").get_attribute("value"), "the window in the command box")
+    print("window box ok:", typed)
     print("drag: %d frames in %.2f s (%.1f frames/s, as the browser received them)" %
           (drag_frames, drag_s, drag_frames / max(drag_s, 1e-6)))
 

@@ -17,12 +17,11 @@ namespace scanvdb::io {
 
 namespace {
 
-const gdcm::Tag kPerFrame(0x5200, 0x9230), kShared(0x5200, 0x9229),
-    kPlanePosition(0x0020, 0x9113), kPlaneOrientation(0x0020, 0x9116),
-    kPixelMeasures(0x0028, 0x9110), kValueTransformation(0x0028, 0x9145),
-    kPosition(0x0020, 0x0032), kOrientation(0x0020, 0x0037), kPixelSpacing(0x0028, 0x0030),
-    kThickness(0x0018, 0x0050), kSliceSpacing(0x0018, 0x0088), kSlope(0x0028, 0x1053),
-    kIntercept(0x0028, 0x1052), kPixelData(0x7fe0, 0x0010);
+const gdcm::Tag kPerFrame(0x5200, 0x9230), kShared(0x5200, 0x9229), kPlanePosition(0x0020, 0x9113),
+    kPlaneOrientation(0x0020, 0x9116), kPixelMeasures(0x0028, 0x9110),
+    kValueTransformation(0x0028, 0x9145), kPosition(0x0020, 0x0032), kOrientation(0x0020, 0x0037),
+    kPixelSpacing(0x0028, 0x0030), kThickness(0x0018, 0x0050), kSliceSpacing(0x0018, 0x0088),
+    kSlope(0x0028, 0x1053), kIntercept(0x0028, 0x1052), kPixelData(0x7fe0, 0x0010);
 
 std::string trimmed(std::string s) {
     const auto notSpace = [](unsigned char c) { return c != ' ' && c != '\0'; };
@@ -33,8 +32,9 @@ std::string trimmed(std::string s) {
 
 /// The items of the sequence @a tag of @a ds (null when absent); the sequences stay alive in
 /// @a keep, since GDCM may build them on request.
-const gdcm::SequenceOfItems* sequence(const gdcm::DataSet& ds, const gdcm::Tag& tag,
-                                      std::vector<gdcm::SmartPointer<gdcm::SequenceOfItems>>& keep) {
+const gdcm::SequenceOfItems*
+sequence(const gdcm::DataSet& ds, const gdcm::Tag& tag,
+         std::vector<gdcm::SmartPointer<gdcm::SequenceOfItems>>& keep) {
     if (!ds.FindDataElement(tag))
         return nullptr;
     gdcm::SmartPointer<gdcm::SequenceOfItems> sq = ds.GetDataElement(tag).GetValueAsSQ();
@@ -95,10 +95,9 @@ void checkPixelData(const std::string& file, const gdcm::DataSet& ds, int frames
                                   std::to_string(need));
     } else if (const gdcm::SequenceOfFragments* sf = px.GetSequenceOfFragments()) {
         if (sf->GetNumberOfFragments() < std::size_t(frames))
-            throw Error(file, "compressed pixel data holds " +
-                                  std::to_string(sf->GetNumberOfFragments()) +
-                                  " fragments, fewer than its " + std::to_string(frames) +
-                                  " frames");
+            throw Error(
+                file, "compressed pixel data holds " + std::to_string(sf->GetNumberOfFragments()) +
+                          " fragments, fewer than its " + std::to_string(frames) + " frames");
     }
 }
 
@@ -234,8 +233,8 @@ void convertFrame(const DecodedPixels& pixels, const std::string& file, std::siz
         return convert(double{});
     default:
         throw Error(file, "unsupported pixel format " +
-                              std::string(gdcm::PixelFormat(gdcm::PixelFormat::ScalarType(
-                                                                pixels.scalarType))
+                              std::string(gdcm::PixelFormat(
+                                              gdcm::PixelFormat::ScalarType(pixels.scalarType))
                                               .GetScalarTypeAsString()));
     }
 }

@@ -2,6 +2,7 @@
 
 #include <scanvdb/core/Error.h>
 
+#include <charconv>
 #include <cmath>
 
 namespace scanvdb::render {
@@ -27,6 +28,24 @@ std::array<float, 2> windowPreset(const std::string& name) {
             return windowFromLevelWidth(p.level, p.width);
     throw ParameterError("window",
                          "unknown window '" + name + "' (bone, soft, lung, brain, or LEVEL,WIDTH)");
+}
+
+std::array<float, 2> parseWindow(const std::string& text) {
+    const std::size_t comma = text.find(',');
+    if (comma == std::string::npos)
+        return windowPreset(text);
+    double lw[2] = {0.0, 0.0};
+    const std::string parts[2] = {text.substr(0, comma), text.substr(comma + 1)};
+    for (int n = 0; n < 2; ++n) {
+        const std::string& p = parts[n];
+        const char* end = p.data() + p.size();
+        const auto r = std::from_chars(p.data(), end, lw[n]);
+        if (p.empty() || r.ec != std::errc() || r.ptr != end)
+            throw ParameterError("window", "'" + text +
+                                               "' is neither a preset (bone, soft, "
+                                               "lung, brain) nor LEVEL,WIDTH");
+    }
+    return windowFromLevelWidth(lw[0], lw[1]);
 }
 
 } // namespace scanvdb::render

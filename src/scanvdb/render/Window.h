@@ -20,6 +20,10 @@ std::array<float, 2> windowFromLevelWidth(double level, double width);
 /// another name.
 std::array<float, 2> windowPreset(const std::string& name);
 
+/// A window as a person writes it: a preset name, or LEVEL,WIDTH (two finite numbers). Throws
+/// ParameterError("window", ...) for anything else.
+std::array<float, 2> parseWindow(const std::string& text);
+
 /// Grey in [0, 1] of @a v in @a window (clamped).
 inline float windowGrey(const std::array<float, 2>& window, float v) {
     const float g = (v - window[0]) / (window[1] - window[0]);

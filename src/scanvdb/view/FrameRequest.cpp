@@ -1,6 +1,7 @@
 #include <scanvdb/view/FrameRequest.h>
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/render/Window.h>
 
 #include <algorithm>
 #include <cctype>
@@ -15,8 +16,8 @@ namespace {
 
 /// Every field a request may carry (token is the server's, checked before parsing).
 const std::set<std::string> kFields{
-    "mode", "iso",  "w",     "h",      "proj",     "az",     "el",     "zoom", "fov",  "panx",
-    "pany", "axis", "slice", "filter", "gradient", "format", "client", "seq",  "token"};
+    "mode", "iso",  "w",     "h",      "proj",     "az",     "el",     "zoom", "fov",   "panx",
+    "pany", "axis", "slice", "filter", "gradient", "format", "client", "seq",  "token", "window"};
 
 /// A bound as a person writes it (0.01, not 0.010000).
 std::string shown(double v) {
@@ -59,7 +60,7 @@ double defaultIso(const render::VolumeScene& scene) {
 }
 
 FrameRequest parseFrameRequest(const std::multimap<std::string, std::string>& fields,
-                               const render::VolumeScene& scene) {
+                               const render::VolumeScene& scene, const std::string& defaultWindow) {
     std::map<std::string, std::string> f;
     for (const auto& [key, value] : fields) {
         if (!kFields.count(key))
@@ -128,6 +129,9 @@ FrameRequest parseFrameRequest(const std::multimap<std::string, std::string>& fi
         r.filter = render::kFilterNames.parse(*s);
     if (const auto* s = get("gradient"))
         r.gradient = render::kGradientNames.parse(*s);
+    r.windowText = get("window") ? *get("window") : defaultWindow;
+    if (!r.windowText.empty())
+        r.window = render::parseWindow(r.windowText);
     if (const auto* s = get("format")) {
         if (*s == "png")
             r.format = FrameRequest::Format::Png;
@@ -185,6 +189,8 @@ FrameSetup frameSetup(const FrameRequest& r, const render::VolumeScene& scene) {
     s.slice.axis = r.axis;
     s.slice.index = r.slice;
     s.slice.pixelPerVoxel = false;
+    if (!render::isIsoMode(r.mode))
+        s.window = r.window;
     if (scene.grid().getGridClass() == openvdb::GRID_LEVEL_SET && render::isIsoMode(r.mode))
         s.levelSet = true;
     return out;

@@ -11,6 +11,7 @@
 
 #include <scanvdb/render/Renderer.h>
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <optional>
@@ -35,6 +36,11 @@ struct FrameRequest {
     std::optional<int> slice;
     render::FilterKind filter = render::FilterKind::BSpline;
     render::GradientKind gradient = render::GradientKind::CD2;
+    /// Values shown black to white by slice, xray and mip (RenderSettings::window); unset:
+    /// the volume's value range. The iso modes ignore it.
+    std::optional<std::array<float, 2>> window;
+    /// The window as spelled (a preset or LEVEL,WIDTH), for the command line; empty: none.
+    std::string windowText;
     enum class Format { Png, Jpeg };
     Format format = Format::Png;
     /// Latest wins: a request with a sequence number is dropped once a newer one from the
@@ -49,10 +55,13 @@ double defaultIso(const render::VolumeScene& scene);
 
 /// Parses and checks @a fields against @a scene: unknown or repeated fields, numbers that
 /// are not finite, iso-values outside the scene's value range, sizes above kMaxFrameEdge,
-/// unknown modes, filters or operators, slice indices outside the active box. Throws
-/// scanvdb::ParameterError naming the field.
+/// unknown modes, filters or operators, slice indices outside the active box, windows that
+/// are neither a preset nor LEVEL,WIDTH. Throws scanvdb::ParameterError naming the field.
+/// A request without a `window` field gets @a defaultWindow (a preset or LEVEL,WIDTH; empty:
+/// none); `window=` (empty) asks for none.
 FrameRequest parseFrameRequest(const std::multimap<std::string, std::string>& fields,
-                               const render::VolumeScene& scene);
+                               const render::VolumeScene& scene,
+                               const std::string& defaultWindow = {});
 
 /// What renderImage() needs for a request: the camera settings (with an explicit eye, look-at
 /// point and frame where the view is panned, so that `scanvdb render` can be given the same

@@ -177,7 +177,8 @@ void Server::Impl::routes() {
 
 void Server::Impl::frame(const httplib::Request& req, httplib::Response& res) {
     try {
-        const FrameRequest request = parseFrameRequest(req.params, session.scene());
+        const FrameRequest request =
+            parseFrameRequest(req.params, session.scene(), session.defaultWindow());
         const FrameResult f = session.renderFrame(request);
         res.set_content(reinterpret_cast<const char*>(f.bytes.data()), f.bytes.size(),
                         f.mimeType.c_str());
@@ -205,7 +206,8 @@ void Server::Impl::frame(const httplib::Request& req, httplib::Response& res) {
 
 void Server::Impl::command(const httplib::Request& req, httplib::Response& res) {
     try {
-        const FrameRequest request = parseFrameRequest(req.params, session.scene());
+        const FrameRequest request =
+            parseFrameRequest(req.params, session.scene(), session.defaultWindow());
         const FrameSetup setup = frameSetup(request, session.scene());
         const std::string line = commandLine ? commandLine(request, setup) : std::string();
         if (line.empty())

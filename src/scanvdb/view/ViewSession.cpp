@@ -2,6 +2,7 @@
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/output/ImageWriter.h>
+#include <scanvdb/render/Window.h>
 
 #include <nlohmann/json.hpp>
 
@@ -53,9 +54,12 @@ private:
     ViewSession& mSession;
 };
 
-ViewSession::ViewSession(openvdb::FloatGrid::ConstPtr grid, int maxConcurrent)
+ViewSession::ViewSession(openvdb::FloatGrid::ConstPtr grid, int maxConcurrent,
+                         std::string defaultWindow)
     : mScene(std::make_unique<render::VolumeScene>(grid)),
-      mMaxConcurrent(std::max(1, maxConcurrent)) {
+      mMaxConcurrent(std::max(1, maxConcurrent)), mDefaultWindow(std::move(defaultWindow)) {
+    if (!mDefaultWindow.empty())
+        render::parseWindow(mDefaultWindow);
     // The default filter's coefficients are built lazily; build them now, not in frame one.
     if (!mScene->empty())
         mScene->bsplineCoefficients();
@@ -72,6 +76,7 @@ std::string ViewSession::info() const {
     j["min"] = s.minValue();
     j["max"] = s.maxValue();
     j["iso"] = defaultIso(s);
+    j["window"] = mDefaultWindow;
     j["empty"] = s.empty();
     j["indexBox"] = box(s.indexBounds());
     j["worldBox"] = {{w.min().x(), w.min().y(), w.min().z()},

@@ -49,13 +49,17 @@ public:
     /// Builds the scene (and the filter data the default settings use, so the first frame
     /// does not pay for it). Throws scanvdb::Error for a grid the renderer cannot take.
     /// @param maxConcurrent frames rendered at once (>= 1)
-    explicit ViewSession(openvdb::FloatGrid::ConstPtr grid, int maxConcurrent = 2);
+    /// @param defaultWindow the window of requests that give none (a preset or LEVEL,WIDTH;
+    ///        empty: none); throws ParameterError("window", ...) for another text
+    explicit ViewSession(openvdb::FloatGrid::ConstPtr grid, int maxConcurrent = 2,
+                         std::string defaultWindow = {});
     ~ViewSession();
 
     const render::VolumeScene& scene() const { return *mScene; }
+    const std::string& defaultWindow() const { return mDefaultWindow; }
 
     /// One JSON object describing the volume for the page: grid name and class, value range,
-    /// index and world boxes, the default iso-value and the largest frame edge.
+    /// index and world boxes, the default iso-value and window, and the largest frame edge.
     std::string info() const;
 
     /// Renders and encodes one frame. Throws FrameDropped, FrameBusy, or scanvdb::Error /
@@ -72,6 +76,7 @@ private:
 
     std::unique_ptr<render::VolumeScene> mScene;
     const int mMaxConcurrent;
+    const std::string mDefaultWindow;
     std::mutex mMutex;
     std::condition_variable mFree;
     int mActive = 0;

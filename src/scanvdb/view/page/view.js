@@ -19,6 +19,7 @@
   const state = {
     mode: 'phong', iso: 0.5, step: 0.02, axis: 'z', slice: 0, proj: 'ortho',
     az: 0, el: 0, zoom: 1, panx: 0, pany: 0, filter: 'bspline', gradient: 'cd2', size: 512,
+    window: '',
   };
   // What the tests and the status line read.
   const view = { state, frames: 0, reduced: 0, dropped: 0, errors: 0, last: null, ready: false };
@@ -50,6 +51,7 @@
       proj: state.proj, az: String(state.az), el: String(state.el), zoom: String(state.zoom),
       panx: String(state.panx), pany: String(state.pany), axis: state.axis,
       slice: String(state.slice), filter: state.filter, gradient: state.gradient,
+      window: state.window,
     });
     for (const [k, v] of Object.entries(extra || {})) q.set(k, v);
     return q;
@@ -80,11 +82,13 @@
       `az ${fmt(state.az)} el ${fmt(state.el)} zoom ${fmt(state.zoom)}`,
     ];
     if (state.mode === 'slice') parts.push(`slice ${state.axis}=${state.slice}`);
+    if (['slice', 'xray', 'mip'].includes(state.mode)) parts.push(`window ${state.window || 'range'}`);
     return parts.join(' | ');
   }
 
   function syncControls() {
     $('mode').value = state.mode;
+    if (document.activeElement !== $('window')) $('window').value = state.window;
     $('iso').value = String(state.iso);
     $('iso-out').textContent = fmt(state.iso);
     $('step-out').textContent = fmt(state.step);
@@ -267,6 +271,7 @@
   function installControls() {
     $('mode').addEventListener('change', (e) => { state.mode = e.target.value; changed(false); });
     $('iso').addEventListener('input', (e) => { setIso(Number(e.target.value)); changed(true); });
+    $('window').addEventListener('change', (e) => { state.window = e.target.value.trim(); changed(false); });
     $('axis').addEventListener('change', (e) => {
       state.axis = e.target.value;
       setSlice((sliceRange()[0] + sliceRange()[1]) / 2);
@@ -293,6 +298,7 @@
     state.step = niceStep(info.max - info.min || 1);
     isoInput.step = String(state.step / 10);
     state.iso = info.iso;
+    state.window = info.window || '';
     // A URL hash may set the starting view: #mode=mip&iso=0.3&az=30&el=20&zoom=1.5
     const h = new URLSearchParams(location.hash.slice(1));
     if (MODES.includes(h.get('mode'))) state.mode = h.get('mode');
