@@ -27,6 +27,7 @@ d = max(abs(p - q) for x in pts for p, q in zip(a.indexToWorld(x), b.indexToWorl
 print('largest difference', d); sys.exit(d > 1e-6)" "$tmp/enhanced.vdb" "$tmp/classic.vdb"
 check "info lists the frames as slices" bash -c "'$exe' info '$m/enhanced.dcm' | grep -q '12x10, 7 slices, spacing 0.6 x 0.8 x 1.5 mm'"
 check "the frame folder holds the frames too" bash -c "mkdir '$tmp/folder' && cp '$m/enhanced.dcm' '$tmp/folder/' && '$exe' convert '$tmp/folder' -o '$tmp/folder.vdb' && $gen check '$tmp/folder.vdb'"
+check "the rotated grid renders a world-plane slice with a window" "$exe" render "$tmp/enhanced.vdb" --mode slice --axis z --window -100,200 -o "$tmp/slice.png"
 # The checker must see a wrong grid: RAS instead of LPS.
 check "RAS grid converts" "$exe" convert "$m/enhanced.dcm" --world ras -o "$tmp/ras.vdb"
 check "checker refuses the RAS grid" bash -c "! $gen check '$tmp/ras.vdb'"

@@ -91,6 +91,53 @@ int sliceIndex(const VolumeScene& scene, const SliceSettings& ss, int axis) {
     return lo + (hi - lo) / 2;
 }
 
+/// True when every index axis runs along the world axis of the same number (mirrored or not):
+/// index slices are then world planes.
+bool axisAligned(const openvdb::math::Transform& xform) {
+    const openvdb::Vec3d o = xform.indexToWorld(openvdb::Vec3d(0.0));
+    for (int a = 0; a < 3; ++a) {
+        openvdb::Vec3d e(0.0);
+        e[a] = 1.0;
+        const openvdb::Vec3d d = xform.indexToWorld(e) - o;
+        for (int b = 0; b < 3; ++b)
+            if (b != a && std::abs(d[b]) > 1e-9 * d.length())
+                return false;
+    }
+    return true;
+}
+
+/// The world plane of an oblique grid (SliceSettings): which plane, and the world-aligned
+/// raster over the world box of the active voxels.
+void worldPlaneRaster(const VolumeScene& scene, const SliceSettings& ss,
+                      PixelContext::SliceRaster& r) {
+    const openvdb::BBoxd wb = scene.worldBounds();
+    const openvdb::CoordBBox box = scene.indexBounds();
+    const int w = r.axisW, u = r.axisU, v = r.axisV;
+    r.world = true;
+    if (ss.index) {
+        r.slice = sliceIndex(scene, ss, w);
+        const int lo = box.min()[w], n = box.max()[w] - lo + 1;
+        r.plane = wb.min()[w] + (r.slice - lo + 0.5) * (wb.max()[w] - wb.min()[w]) / n;
+    } else if (ss.at) {
+        if (!(*ss.at >= wb.min()[w] && *ss.at <= wb.max()[w])) {
+            std::ostringstream os;
+            os << "world coordinate " << *ss.at << " is outside the grid along this axis";
+            throw ParameterError("at", os.str());
+        }
+        r.plane = *ss.at;
+    } else {
+        r.slice = sliceIndex(scene, ss, w);
+        r.plane = wb.getCenter()[w];
+    }
+    const openvdb::Vec3d vs = scene.grid().transform().voxelSize();
+    r.cell = std::min({vs[0], vs[1], vs[2]});
+    const double eu = wb.max()[u] - wb.min()[u], ev = wb.max()[v] - wb.min()[v];
+    r.countU = std::max(1, int(std::ceil(eu / r.cell - 1e-9)));
+    r.countV = std::max(1, int(std::ceil(ev / r.cell - 1e-9)));
+    r.cornerU = wb.getCenter()[u] - 0.5 * r.countU * r.cell;
+    r.cornerV = wb.getCenter()[v] + 0.5 * r.countV * r.cell;
+}
+
 /// The raster of the slice @a ss through @a scene; sets the image size and pixel aspect: one
 /// pixel per voxel, or the slice fitted into @a width x @a height.
 PixelContext::SliceRaster makeSliceRaster(const VolumeScene& scene, const SliceSettings& ss,
@@ -105,6 +152,20 @@ PixelContext::SliceRaster makeSliceRaster(const VolumeScene& scene, const SliceS
     r.axisW = ss.axis;
     r.axisU = ss.axis == 0 ? 1 : 0;
     r.axisV = ss.axis == 2 ? 1 : 2;
+    if (!axisAligned(xform)) {
+        worldPlaneRaster(scene, ss, r);
+        const double s = std::min(width / double(r.countU), height / double(r.countV));
+        if (ss.pixelPerVoxel) {
+            width = r.countU;
+            height = r.countV;
+            pixelAspect = 1.0;
+        } else {
+            r.scaleU = r.scaleV = s;
+            r.offsetX = 0.5 * (width - r.countU * s);
+            r.offsetY = 0.5 * (height - r.countV * s);
+        }
+        return r;
+    }
     r.slice = sliceIndex(scene, ss, r.axisW);
     r.loU = box.min()[r.axisU];
     r.loV = box.min()[r.axisV];
@@ -155,10 +216,38 @@ PixelContext::PixelContext(const VolumeScene& scene, const Camera& camera,
 
 namespace {
 
+/// An oblique grid's world plane at a raster position: the trilinear value at its world point.
+PixelSample shadeWorldPlane(const VolumeScene& scene, const openvdb::FloatGrid::ConstAccessor& acc,
+                            const RenderSettings& settings, const PixelContext::SliceRaster& r,
+                            double px, double py) {
+    const double fu = (px - r.offsetX) / r.scaleU, fv = (py - r.offsetY) / r.scaleV;
+    if (!(fu >= 0.0 && fu < r.countU && fv >= 0.0 && fv < r.countV))
+        return background(settings);
+    openvdb::Vec3d w;
+    w[r.axisU] = r.cornerU + fu * r.cell;
+    w[r.axisV] = r.cornerV - fv * r.cell; // raster rows run down, world V up
+    w[r.axisW] = r.plane;
+    const openvdb::Vec3d p = scene.grid().transform().worldToIndex(w);
+    const openvdb::CoordBBox ib = scene.indexBounds();
+    for (int a = 0; a < 3; ++a)
+        if (!(p[a] >= ib.min()[a] && p[a] <= ib.max()[a])) // interpolated, never extrapolated
+            return background(settings);
+    const float v = sampleValue(FilterKind::Linear, acc, p);
+    PixelSample s;
+    s.hit = true;
+    s.value = v;
+    setGrey(s, greyOf(scene, settings, v));
+    s.p = {float(w.x()), float(w.y()), float(w.z())};
+    s.z = 0.f;
+    return s;
+}
+
 /// The slice voxel under a raster position.
 PixelSample shadeSlice(const VolumeScene& scene, const openvdb::FloatGrid::ConstAccessor& acc,
                        const RenderSettings& settings, const PixelContext::SliceRaster& r,
                        double px, double py) {
+    if (r.world)
+        return shadeWorldPlane(scene, acc, settings, r, px, py);
     const double fu = std::floor((px - r.offsetX) / r.scaleU);
     const double fv = std::floor((py - r.offsetY) / r.scaleV);
     if (!(fu >= 0.0 && fu < r.countU && fv >= 0.0 && fv < r.countV))

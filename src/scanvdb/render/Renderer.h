@@ -46,12 +46,21 @@ inline constexpr core::NameTable<Mode, 6> kModeNames{"mode",
 /// True for the modes that trace an iso-surface (iso, normals, phong).
 bool isIsoMode(Mode mode);
 
-/// One axis-aligned slice through the grid.
+/// One axis-aligned slice through the grid: a plane of constant world x, y or z.
 /// Orientation (each the view of the matching camera, with the image axes along world axes):
 /// - z: world +x right, world +y up (seen from +z);
 /// - y: world +x right, world +z up (seen from -y, the default camera's front view);
 /// - x: world +y right, world +z up (seen from +x, azimuth 90).
-/// Index axes whose world direction is negative are flipped so that these stay true.
+/// On a grid whose index axes run along the world axes (a diagonal index-to-world map, mirrored
+/// axes included) the slice is an index slice, its pixels the voxels (index axes whose world
+/// direction is negative are flipped so that the orientation above stays true). On an oblique
+/// grid (rotated, sheared or with permuted axes: a scan acquired at an angle) it is still the
+/// world plane, sampled trilinearly at each pixel centre on a world-aligned raster of square
+/// cells as large as the smallest voxel edge, over the world box of the active voxels' cells;
+/// pixels whose point lies outside the box of the active voxel centres (where the value would
+/// be extrapolated) are background. There, `index` N of the
+/// index range lo..hi along the axis names the plane through the middle of the N-th of the
+/// hi - lo + 1 equal layers of that world box, and `at` the plane at exactly that coordinate.
 struct SliceSettings {
     int axis = 2; ///< 0 = x, 1 = y, 2 = z
     /// Index-space slice; unset: from @a at, else the middle of the active box.
@@ -138,6 +147,11 @@ public:
         /// Pixels per voxel and the raster offset of the slice's corner (1 and 0 for one pixel
         /// per voxel).
         double scaleU = 1.0, scaleV = 1.0, offsetX = 0.0, offsetY = 0.0;
+        /// An oblique grid's world plane (SliceSettings): axes are world axes, the plane is
+        /// world axisW = plane, raster cells have edge @a cell and the raster's top-left corner
+        /// lies at world (cornerU, cornerV); countU x countV cells.
+        bool world = false;
+        double plane = 0.0, cell = 1.0, cornerU = 0.0, cornerV = 0.0;
     };
     const SliceRaster& sliceRaster() const { return mSlice; }
 
