@@ -5,7 +5,6 @@
 #include <gdcmImage.h>
 #include <gdcmImageReader.h>
 #include <gdcmReader.h>
-#include <gdcmSequenceOfFragments.h>
 #include <gdcmSequenceOfItems.h>
 
 #include <algorithm>
@@ -82,23 +81,24 @@ private:
     std::vector<gdcm::SmartPointer<gdcm::SequenceOfItems>> mKeep;
 };
 
-void checkPixelData(const std::string& file, const gdcm::DataSet& ds, int frames,
+void checkPixelData(const std::string& file, const DicomStructure& structure, int frames,
                     std::size_t frameBytes) {
-    if (!ds.FindDataElement(kPixelData))
+    if (!structure.hasPixelData)
         throw Error(file, "holds no pixel data");
-    const gdcm::DataElement& px = ds.GetDataElement(kPixelData);
-    const std::size_t need = frameBytes * std::size_t(frames);
-    if (const gdcm::ByteValue* bv = px.GetByteValue()) {
-        if (bv->GetLength() < need)
-            throw Error(file, "pixel data holds " + std::to_string(bv->GetLength()) +
-                                  " bytes; its " + std::to_string(frames) + " frames need " +
-                                  std::to_string(need));
-    } else if (const gdcm::SequenceOfFragments* sf = px.GetSequenceOfFragments()) {
-        if (sf->GetNumberOfFragments() < std::size_t(frames))
-            throw Error(
-                file, "compressed pixel data holds " + std::to_string(sf->GetNumberOfFragments()) +
-                          " fragments, fewer than its " + std::to_string(frames) + " frames");
+    if (structure.encapsulated) {
+        // The first item is the basic offset table; every frame needs a fragment of its own.
+        const int fragments = std::max(0, structure.pixelItems - 1);
+        if (fragments < frames)
+            throw Error(file, "compressed pixel data holds " + std::to_string(fragments) +
+                                  " fragments, fewer than its " + std::to_string(frames) +
+                                  " frames");
+        return;
     }
+    const std::uint64_t need = std::uint64_t(frameBytes) * std::uint64_t(frames);
+    if (structure.pixelBytes < need)
+        throw Error(file, "pixel data holds " + std::to_string(structure.pixelBytes) +
+                              " bytes; its " + std::to_string(frames) + " frames need " +
+                              std::to_string(need));
 }
 
 } // namespace
@@ -126,10 +126,12 @@ std::vector<double> parseDicomNumbers(const std::string& text) {
 }
 
 std::vector<DicomFrameGeometry> readDicomFrames(const std::string& file, int frames,
-                                                std::size_t frameBytes) {
+                                                std::size_t frameBytes,
+                                                const DicomStructure& structure) {
+    checkPixelData(file, structure, frames, frameBytes);
     gdcm::Reader reader;
     reader.SetFileName(file.c_str());
-    if (!reader.Read())
+    if (!reader.ReadUpToTag(kPixelData))
         throw Error(file, "is marked as DICOM but cannot be read (truncated or damaged)");
     const gdcm::DataSet& ds = reader.GetFile().GetDataSet();
     std::vector<gdcm::SmartPointer<gdcm::SequenceOfItems>> keep;
@@ -141,7 +143,6 @@ std::vector<DicomFrameGeometry> readDicomFrames(const std::string& file, int fra
         throw Error(file, "has " + std::to_string(frames) + " frames but " +
                               std::to_string(perFrame->GetNumberOfItems()) +
                               " per-frame functional group items");
-    checkPixelData(file, ds, frames, frameBytes);
     const gdcm::SequenceOfItems* shared = sequence(ds, kShared, keep);
     const gdcm::DataSet* sharedItem =
         shared && shared->GetNumberOfItems() > 0 ? &shared->GetItem(1).GetNestedDataSet() : nullptr;

@@ -13,6 +13,8 @@
 /// (0028,9110) and Pixel Value Transformation (0028,9145); a frame takes each from its own
 /// item, else from the shared item, else from the top level of the file.
 
+#include <scanvdb/io/DicomStructure.h>
+
 #include <array>
 #include <cstddef>
 #include <string>
@@ -30,13 +32,15 @@ struct DicomFrameGeometry {
 };
 
 /// The functional groups of @a file, a multi-frame image of @a frames frames (its Number of
-/// Frames) of @a frameBytes bytes each when uncompressed, in the order the frames are stored.
-/// Throws scanvdb::Error naming the file when the Per-frame Functional Groups Sequence is
-/// missing or holds another number of items than @a frames, or when the pixel data holds
-/// fewer frames than @a frames. A frame without a position or orientation comes back with
-/// hasPosition / hasOrientation false.
+/// Frames) of @a frameBytes bytes each when uncompressed, in the order the frames are stored;
+/// @a structure is the file's checkDicomStructure(). Only the header is read, not the pixel
+/// data. Throws scanvdb::Error naming the file when the Per-frame Functional Groups Sequence
+/// is missing or holds another number of items than @a frames, or when the pixel data holds
+/// fewer frames than @a frames (fewer bytes, or fewer compressed fragments). A frame without
+/// a position or orientation comes back with hasPosition / hasOrientation false.
 std::vector<DicomFrameGeometry> readDicomFrames(const std::string& file, int frames,
-                                                std::size_t frameBytes);
+                                                std::size_t frameBytes,
+                                                const DicomStructure& structure);
 
 /// The backslash-separated numbers of a DICOM decimal or integer string; empty when any of
 /// them is not a finite number.

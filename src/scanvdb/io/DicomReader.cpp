@@ -86,7 +86,7 @@ struct FileEntry {
 };
 
 /// One entry per frame of the multi-frame file @a e, with each frame's geometry and rescale.
-void addFrames(const FileEntry& e, std::vector<FileEntry>& out) {
+void addFrames(const FileEntry& e, const DicomStructure& structure, std::vector<FileEntry>& out) {
     if (e.samples != 1)
         throw Error(e.file, "holds " + std::to_string(e.samples) +
                                 " samples per pixel; only grey-scale images are volumes");
@@ -94,7 +94,7 @@ void addFrames(const FileEntry& e, std::vector<FileEntry>& out) {
         throw Error(e.file, "has " + std::to_string(e.bits) + " bits per sample");
     const std::size_t frameBytes =
         std::size_t(e.rows) * std::size_t(e.columns) * std::size_t(e.bits / 8);
-    const auto frames = readDicomFrames(e.file, e.frames, frameBytes);
+    const auto frames = readDicomFrames(e.file, e.frames, frameBytes, structure);
     for (std::size_t f = 0; f < frames.size(); ++f) {
         const DicomFrameGeometry& g = frames[f];
         FileEntry x = e;
@@ -151,9 +151,11 @@ Scan scanPath(const std::string& path) {
 
     // GDCM aborts on some damaged headers: every file is bounds-checked first.
     std::vector<std::string> images;
+    std::map<std::string, DicomStructure> structures;
     for (const std::string& f : files) {
-        if (checkDicomStructure(f).hasPixelData)
-            images.push_back(f);
+        DicomStructure structure = checkDicomStructure(f);
+        if (structure.hasPixelData)
+            images.push_back(f), structures[f] = std::move(structure);
         else if (files.size() == 1)
             throw Error(f, "holds no pixel data");
         else
@@ -207,7 +209,7 @@ Scan scanPath(const std::string& path) {
         if (e.frames < 1)
             throw Error(f, "has " + std::to_string(e.frames) + " frames");
         if (e.frames > 1)
-            addFrames(e, scan.series[e.uid]);
+            addFrames(e, structures.at(f), scan.series[e.uid]);
         else
             scan.series[e.uid].push_back(std::move(e));
     }

@@ -45,6 +45,9 @@ public:
         mExplicit = ts != "1.2.840.10008.1.2";
         mBig = ts == "1.2.840.10008.1.2.2";
         out.hasPixelData = dataset(pos, mSize, false, 0);
+        out.pixelBytes = mPixelBytes;
+        out.pixelItems = mPixelItems;
+        out.encapsulated = mEncapsulated;
         return out;
     }
 
@@ -131,11 +134,18 @@ private:
             }
             uint64_t valuePos = 0;
             const uint32_t len = header(pos, mExplicit, mBig, valuePos);
-            if (group == 0x7fe0 && element == 0x0010 && depth == 0)
-                pixels = true;
+            const bool pixelData = group == 0x7fe0 && element == 0x0010 && depth == 0;
+            pixels = pixels || pixelData;
             if (len == kUndefined) {
+                const int before = mItems;
                 pos = items(valuePos, depth + 1);
+                if (pixelData) {
+                    mEncapsulated = true;
+                    mPixelItems = mItems - before;
+                }
             } else {
+                if (pixelData)
+                    mPixelBytes = len;
                 need(valuePos, len, group, element);
                 pos = valuePos + len;
             }
@@ -158,6 +168,7 @@ private:
                 return pos + 8;
             if (element != 0xe000)
                 fail(pos, "is not an item of its sequence");
+            ++mItems;
             if (len == kUndefined) {
                 dataset(pos + 8, mSize, true, depth);
                 pos = mPos;
@@ -173,6 +184,10 @@ private:
     uint64_t mSize;
     bool mExplicit = true, mBig = false;
     uint64_t mPos = 0;
+    int mItems = 0; ///< items seen so far, at any depth
+    uint64_t mPixelBytes = 0;
+    int mPixelItems = 0;
+    bool mEncapsulated = false;
 };
 
 } // namespace

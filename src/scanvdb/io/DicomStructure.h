@@ -9,12 +9,18 @@
 /// lengths, sequences and encapsulated fragments) and checks that every element lies within
 /// the file, so that a truncated or damaged file becomes one clear error instead.
 
+#include <cstdint>
 #include <string>
 
 namespace scanvdb::io {
 
 struct DicomStructure {
     bool hasPixelData = false; ///< a top-level (7FE0,0010) element
+    /// Its length in bytes when it is stored uncompressed (defined length), else 0.
+    std::uint64_t pixelBytes = 0;
+    /// Encapsulated (compressed) pixel data: its items, the basic offset table included.
+    int pixelItems = 0;
+    bool encapsulated = false;
     std::string transferSyntax;
 };
 
