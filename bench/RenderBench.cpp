@@ -18,6 +18,7 @@
 #include <scanvdb/store/VdbFile.h>
 #include <scanvdb/volume/GridBuilder.h>
 
+#include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 
 #include <sys/resource.h>
@@ -140,6 +141,163 @@ double peerTraceSeconds(const std::string& output) {
     return std::stod(m[1].str());
 }
 
+/// vdb_render on @a camera's view of the level set @a ls (its -fov is horizontal: the views
+/// here are square, where it equals scanvdb's vertical one).
+std::string peerCommand(const render::Camera& camera, const render::CameraSettings& cs,
+                        const fs::path& ls, const fs::path& out) {
+    std::ostringstream cmd;
+    cmd << "vdb_render " << ls.string() << " " << out.string() << " -res " << cs.width << "x"
+        << cs.height << " -translate " << vec(camera.eye()) << " -lookat "
+        << vec(camera.eye() + camera.forward()) << " -up " << vec(camera.up())
+        << std::setprecision(17);
+    if (camera.projection() == render::Projection::Orthographic)
+        cmd << " -camera ortho -frame " << camera.frameWidth();
+    else
+        cmd << " -camera persp -fov " << cs.fovDeg;
+    cmd << " -shader diffuse -v -cpus ";
+    return cmd.str();
+}
+
+/// Median trace seconds of @a command (from peerCommand()) at @a threads, or -1 with the
+/// failure in @a note.
+double peerTrace(const std::string& command, int threads, int repeats, std::string& note) {
+    std::vector<double> times;
+    for (int i = 0; i < std::max(1, repeats); ++i) {
+        const CommandResult rr = runCommand(command + std::to_string(threads));
+        const double t = rr.rc == 0 ? peerTraceSeconds(rr.output) : -1.0;
+        if (t <= 0.0) {
+            note = "vdb_render failed: " + rr.output.substr(0, 300);
+            return -1.0;
+        }
+        times.push_back(t);
+    }
+    return median(times);
+}
+
+/// One camera of the views table.
+struct View {
+    const char* name;
+    double azimuth, elevation;
+    render::Projection projection;
+    int size;
+};
+
+/// The head from three directions, orthographic and perspective, at two sizes: scanvdb at 1
+/// and 2 threads against vdb_render on the same camera (when @a ls is given).
+void reportViews(const render::VolumeScene& scene, const render::RenderSettings& settings,
+                 const RenderBenchOptions& o, const fs::path* ls) {
+    std::vector<View> views;
+    for (int size : {512, 1024})
+        for (render::Projection p :
+             {render::Projection::Orthographic, render::Projection::Perspective})
+            for (const View& v : {View{"face", 0.0, 0.0, p, size}, View{"side", 90.0, 0.0, p, size},
+                                  View{"oblique", 35.0, 25.0, p, size}})
+                views.push_back(v);
+    std::cout << "\n### Views (phong, iso " << o.iso << ", median of " << o.repeats
+              << ")\n\n| view | camera | size | hits | scanvdb Mrays/s 1 thread | 2 threads | "
+                 "2 / 1 | vdb_render 1 thread | 2 threads | scanvdb / peer 1 thread | "
+                 "2 threads |\n|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const View& v : views) {
+        render::CameraSettings cs;
+        cs.width = cs.height = v.size;
+        cs.azimuthDeg = v.azimuth;
+        cs.elevationDeg = v.elevation;
+        cs.projection = v.projection;
+        const render::Camera camera(cs, scene.worldBounds());
+        const double rays = double(cs.width) * double(cs.height);
+        const Run r1 = renderRepeated(scene, camera, settings, 1, o.repeats);
+        const Run r2 = renderRepeated(scene, camera, settings, 2, o.repeats);
+        const double m1 = rays / r1.traceSeconds * 1e-6, m2 = rays / r2.traceSeconds * 1e-6;
+        double p1 = -1.0, p2 = -1.0;
+        std::string note;
+        if (ls) {
+            const std::string cmd =
+                peerCommand(camera, cs, *ls, fs::path(o.workDir) / "peer-view.png");
+            p1 = peerTrace(cmd, 1, o.repeats, note);
+            p2 = peerTrace(cmd, 2, o.repeats, note);
+        }
+        auto rate = [&](double t) { return t > 0.0 ? fmt(rays / t * 1e-6, 2) : std::string("-"); };
+        auto ratio = [&](double t, double ours) {
+            return t > 0.0 ? fmt(t / ours, 1) + "x" : std::string("-");
+        };
+        std::cout << "| " << v.name << " | " << render::kProjectionNames.name(v.projection) << " | "
+                  << v.size << " | " << r1.stats.hits << " | " << fmt(m1, 2) << " | " << fmt(m2, 2)
+                  << " | " << fmt(m2 / m1, 2) << " | " << rate(p1) << " | " << rate(p2) << " | "
+                  << ratio(p1, r1.traceSeconds) << " | " << ratio(p2, r2.traceSeconds) << " |\n";
+        if (!note.empty())
+            std::cout << "\nPeer: " << note << "\n";
+    }
+}
+
+/// X-ray and MIP of the face view: samples per second (they sample every voxel cell the ray
+/// crosses in the active box, at the march step).
+void reportMarchModes(const render::VolumeScene& scene, const render::RenderSettings& settings,
+                      const RenderBenchOptions& o) {
+    render::CameraSettings cs;
+    cs.width = o.width;
+    cs.height = o.height;
+    const render::Camera camera(cs, scene.worldBounds());
+    std::cout
+        << "\n### X-ray and MIP (" << o.width << "x" << o.height << ", face, step "
+        << settings.iso.step
+        << " voxel)\n\n| mode | threads | trace s | "
+           "Msamples/s | Msamples/s per core | samples/ray |\n|---|---:|---:|---:|---:|---:|\n";
+    for (render::Mode mode : {render::Mode::XRay, render::Mode::Mip}) {
+        render::RenderSettings rs = settings;
+        rs.mode = mode;
+        for (int threads : o.threads) {
+            const Run r = renderRepeated(scene, camera, rs, threads, o.repeats);
+            const double ms = double(r.stats.samples) / r.traceSeconds * 1e-6;
+            std::cout << "| " << render::kModeNames.name(mode) << " | " << threads << " | "
+                      << fmt(r.traceSeconds, 4) << " | " << fmt(ms, 1) << " | "
+                      << fmt(ms / threads, 1) << " | " << fmt(r.stats.samplesPerRay(), 1) << " |\n";
+        }
+    }
+}
+
+/// `scanvdb render` as a user runs it, process start to PNG written, with its parts from
+/// --stats; the start (loading the shared libraries) is the wall time outside the run.
+void reportEndToEnd(const fs::path& vdbPath, const RenderBenchOptions& o,
+                    double peerPerIsoSeconds) {
+    const fs::path exe = fs::read_symlink("/proc/self/exe").parent_path() / "scanvdb";
+    std::ostringstream cmd;
+    cmd << exe.string() << " render " << vdbPath.string() << " -o "
+        << (fs::path(o.workDir) / "e2e.png").string() << " --iso " << o.iso << " --size " << o.width
+        << "x" << o.height << " --force --stats";
+    std::vector<double> wall, read, scene, trace, write, run;
+    for (int i = 0; i < std::max(3, o.repeats); ++i) {
+        const CommandResult r = runCommand(cmd.str());
+        const auto line = r.output.rfind('{');
+        if (r.rc != 0 || line == std::string::npos) {
+            std::cout << "\nEnd to end: scanvdb render failed: " << r.output.substr(0, 300) << "\n";
+            return;
+        }
+        const nlohmann::json j = nlohmann::json::parse(r.output.substr(line));
+        wall.push_back(r.wallSeconds);
+        read.push_back(j["read_s"]);
+        scene.push_back(j["scene_s"]);
+        trace.push_back(j["trace_s"]);
+        write.push_back(j["write_s"]);
+        run.push_back(j["run_s"]);
+    }
+    std::vector<double> start(wall.size());
+    for (size_t i = 0; i < wall.size(); ++i)
+        start[i] = wall[i] - run[i];
+    std::cout << "\n### End to end (" << wall.size() << " runs, median)\n\n    " << cmd.str()
+              << "\n\n| part | seconds |\n|---|---:|\n"
+              << "| process start and exit (shared libraries) | " << fmt(median(start), 3) << " |\n"
+              << "| read the .vdb | " << fmt(median(read), 3) << " |\n"
+              << "| scene build | " << fmt(median(scene), 3) << " |\n"
+              << "| trace | " << fmt(median(trace), 3) << " |\n"
+              << "| encode and write the PNG | " << fmt(median(write), 3) << " |\n"
+              << "| **total (wall)** | **" << fmt(median(wall), 3) << "** |\n";
+    if (peerPerIsoSeconds > 0.0) {
+        std::cout << "\nA new iso-value: the peer's `vdb_tool -iso2ls` plus `vdb_render` take "
+                  << fmt(peerPerIsoSeconds, 3) << " s wall, "
+                  << fmt(peerPerIsoSeconds / median(wall), 1) << "x scanvdb's whole run.\n";
+    }
+}
+
 openvdb::FloatGrid::Ptr loadHead(const RenderBenchOptions& o, fs::path& vdbPath) {
     if (!o.vdb.empty()) {
         vdbPath = o.vdb;
@@ -214,7 +372,7 @@ int runRenderBench(const RenderBenchOptions& o) {
 
     // The peer: a level set per iso-value, then its renderer on the same camera.
     std::vector<std::pair<int, double>> peer;
-    double iso2lsSeconds = -1.0;
+    double iso2lsSeconds = -1.0, peerPerIso = -1.0;
     std::string peerNote;
     const fs::path ls = fs::path(o.workDir) / "head_ls.vdb";
     if (o.peer) {
@@ -226,27 +384,18 @@ int runRenderBench(const RenderBenchOptions& o) {
             peerNote = "vdb_tool failed: " + ri.output.substr(0, 300);
         } else {
             iso2lsSeconds = ri.wallSeconds;
-            std::ostringstream cmd;
-            cmd << "vdb_render " << ls.string() << " "
-                << (fs::path(o.workDir) / "peer.png").string() << " -res " << o.width << "x"
-                << o.height << " -camera ortho -translate " << vec(camera.eye()) << " -lookat "
-                << vec(camera.eye() + camera.forward()) << " -up " << vec(camera.up()) << " -frame "
-                << std::setprecision(17) << camera.frameWidth() << " -shader diffuse -v -cpus ";
-            std::cout << "\nPeer commands:\n\n    " << iso.str() << "\n    " << cmd.str() << "N\n";
+            const std::string cmd = peerCommand(camera, cs, ls, fs::path(o.workDir) / "peer.png");
+            std::cout << "\nPeer commands:\n\n    " << iso.str() << "\n    " << cmd << "N\n";
             for (int threads : o.threads) {
-                std::vector<double> times;
-                for (int i = 0; i < std::max(1, o.repeats); ++i) {
-                    const CommandResult rr = runCommand(cmd.str() + std::to_string(threads));
-                    const double t = rr.rc == 0 ? peerTraceSeconds(rr.output) : -1.0;
-                    if (t <= 0.0) {
-                        peerNote = "vdb_render failed: " + rr.output.substr(0, 300);
-                        break;
-                    }
-                    times.push_back(t);
-                }
-                if (!times.empty())
-                    peer.emplace_back(threads, median(times));
+                const double t = peerTrace(cmd, threads, o.repeats, peerNote);
+                if (t > 0.0)
+                    peer.emplace_back(threads, t);
             }
+            // The peer's whole cost of a new iso-value: rebuild, then render (one thread each
+            // way as it runs by default: all cores).
+            const CommandResult rr = runCommand(cmd + "0");
+            if (rr.rc == 0)
+                peerPerIso = iso2lsSeconds + rr.wallSeconds;
         }
     }
 
@@ -286,6 +435,9 @@ int runRenderBench(const RenderBenchOptions& o) {
               << "| re-render, iso " << newIso.iso.iso << " | " << fmt(isoRun.traceSeconds, 4)
               << " |\n"
               << "| re-render, azimuth 30 elevation 15 | " << fmt(camRun.traceSeconds, 4) << " |\n";
+    reportViews(scene, settings, o, iso2lsSeconds >= 0.0 ? &ls : nullptr);
+    reportMarchModes(scene, settings, o);
+    reportEndToEnd(vdbPath, o, peerPerIso);
     std::cout << "\nPictures for 1 and 2 threads identical: " << (identical ? "yes" : "NO")
               << "; images in " << o.workDir << " (scanvdb.png, peer.png).\n";
     return identical ? 0 : 1;

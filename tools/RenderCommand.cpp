@@ -196,11 +196,20 @@ void run(const RenderOptions& o) {
             aovOut = &outputs.add(o.aov);
     }
 
+    // Wall time of each part, for --stats (the process start before this is the caller's to
+    // measure: scanvdb_bench render reports it).
+    using Clock = std::chrono::steady_clock;
+    const Clock::time_point runStart = Clock::now();
+    auto since = [](Clock::time_point t) {
+        return std::chrono::duration<double>(Clock::now() - t).count();
+    };
     const openvdb::GridPtrVec grids = store::readVdb(o.input);
     openvdb::FloatGrid::Ptr grid = store::findFloatGrid(grids, o.grid, o.input);
     if (grid->empty() || grid->activeVoxelCount() == 0)
         throw Error(o.input, "grid '" + grid->getName() + "' is empty: nothing to render");
     // The scene names the grid in its errors (e.g. a frustum transform); say which file, too.
+    const double readSeconds = since(runStart);
+    const Clock::time_point sceneStart = Clock::now();
     std::unique_ptr<render::VolumeScene> scenePtr;
     try {
         scenePtr = std::make_unique<render::VolumeScene>(grid);
@@ -208,6 +217,7 @@ void run(const RenderOptions& o) {
         throw Error(o.input, e.what());
     }
     const render::VolumeScene& scene = *scenePtr;
+    const double sceneSeconds = since(sceneStart);
     render::routeLevelSet(settings, scene, o.iso.has_value());
 
     if (render::isIsoMode(settings.mode)) {
@@ -242,6 +252,7 @@ void run(const RenderOptions& o) {
     };
 
     render::RenderStats stats;
+    Clock::time_point writeStart = Clock::now(); // an animation writes as it renders
     if (sweep) {
         render::renderAnimation(
             scene, cam, settings, *sweep,
@@ -251,6 +262,7 @@ void run(const RenderOptions& o) {
     } else {
         const render::Camera camera(cam, scene.worldBounds());
         const render::Film film = render::renderImage(scene, camera, settings, &stats, progress);
+        writeStart = Clock::now();
         const output::CameraMatrices m = matrices(camera);
         const bool slice = settings.mode == render::Mode::Slice;
         output::writeImage(*imageOut, film, slice ? nullptr : &m);
@@ -258,13 +270,18 @@ void run(const RenderOptions& o) {
             output::writeAovExr(*aovOut, film, m);
     }
     outputs.commit();
+    const double writeSeconds = since(writeStart), runSeconds = since(runStart);
     if (o.stats) {
         const nlohmann::json j = {{"rays", stats.rays},
                                   {"hits", stats.hits},
                                   {"entered_inside", stats.enteredInside},
                                   {"samples", stats.samples},
                                   {"zero_gradients", stats.zeroGradients},
+                                  {"read_s", readSeconds},
+                                  {"scene_s", sceneSeconds},
                                   {"trace_s", stats.traceSeconds},
+                                  {"write_s", writeSeconds},
+                                  {"run_s", runSeconds},
                                   {"mrays_per_s", stats.mraysPerSecond()},
                                   {"samples_per_ray", stats.samplesPerRay()},
                                   {"mode", render::kModeNames.name(o.mode)},
