@@ -264,7 +264,7 @@ void reportEndToEnd(const fs::path& vdbPath, const RenderBenchOptions& o,
     cmd << exe.string() << " render " << vdbPath.string() << " -o "
         << (fs::path(o.workDir) / "e2e.png").string() << " --iso " << o.iso << " --size " << o.width
         << "x" << o.height << " --force --stats";
-    std::vector<double> wall, read, scene, trace, write, run;
+    std::vector<double> wall, read, scene, setup, trace, write, run;
     for (int i = 0; i < std::max(3, o.repeats); ++i) {
         const CommandResult r = runCommand(cmd.str());
         const auto line = r.output.rfind('{');
@@ -276,6 +276,7 @@ void reportEndToEnd(const fs::path& vdbPath, const RenderBenchOptions& o,
         wall.push_back(r.wallSeconds);
         read.push_back(j["read_s"]);
         scene.push_back(j["scene_s"]);
+        setup.push_back(j["setup_s"]);
         trace.push_back(j["trace_s"]);
         write.push_back(j["write_s"]);
         run.push_back(j["run_s"]);
@@ -285,9 +286,12 @@ void reportEndToEnd(const fs::path& vdbPath, const RenderBenchOptions& o,
         start[i] = wall[i] - run[i];
     std::cout << "\n### End to end (" << wall.size() << " runs, median)\n\n    " << cmd.str()
               << "\n\n| part | seconds |\n|---|---:|\n"
-              << "| process start and exit (shared libraries) | " << fmt(median(start), 3) << " |\n"
+              << "| process start and exit (shared libraries, options) | " << fmt(median(start), 3)
+              << " |\n"
               << "| read the .vdb | " << fmt(median(read), 3) << " |\n"
-              << "| scene build | " << fmt(median(scene), 3) << " |\n"
+              << "| scene build (bounds, ranges, bricks) | " << fmt(median(scene), 3) << " |\n"
+              << "| render set-up (B-spline coefficients, contexts) | " << fmt(median(setup), 3)
+              << " |\n"
               << "| trace | " << fmt(median(trace), 3) << " |\n"
               << "| encode and write the PNG | " << fmt(median(write), 3) << " |\n"
               << "| **total (wall)** | **" << fmt(median(wall), 3) << "** |\n";

@@ -279,6 +279,7 @@ void run(const RenderOptions& o) {
                                   {"zero_gradients", stats.zeroGradients},
                                   {"read_s", readSeconds},
                                   {"scene_s", sceneSeconds},
+                                  {"setup_s", stats.setupSeconds},
                                   {"trace_s", stats.traceSeconds},
                                   {"write_s", writeSeconds},
                                   {"run_s", runSeconds},

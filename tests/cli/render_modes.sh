@@ -97,7 +97,7 @@ j = json.loads(lines[0])
 for key in ("rays", "hits", "trace_s", "mrays_per_s", "samples_per_ray", "zero_gradients"):
     assert key in j, key
 # The parts of the run are wall times inside it: each non-negative, together at most the run.
-parts = [j[k] for k in ("read_s", "scene_s", "trace_s", "write_s")]
+parts = [j[k] for k in ("read_s", "scene_s", "setup_s", "trace_s", "write_s")]
 assert all(p >= 0 for p in parts) and sum(parts) <= j["run_s"] * 1.0001 + 1e-6, j
 assert j["rays"] == 32 * 32 and 0 < j["hits"] < j["rays"], j
 PY

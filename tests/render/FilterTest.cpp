@@ -146,3 +146,100 @@ TEST_F(FilterTest, EmptyGridPrefiltersToEmpty) {
     EXPECT_NEAR(sampleValue(FilterKind::BSpline, coeff->getConstAccessor(), Vec3d(3.3, 1, 2)),
                 0.25f, 1e-7);
 }
+
+namespace {
+
+/// The B-spline coefficients of one line by the other method: the interpolation condition
+/// (c[k-1] + 4 c[k] + c[k+1]) / 6 = s[k] solved as a tridiagonal system (Thomas), zero
+/// beyond the ends, in double.
+void solveLine(std::vector<double>& s) {
+    const size_t n = s.size();
+    std::vector<double> cp(n);
+    double prev = 0.0;
+    for (size_t k = 0; k < n; ++k) {
+        const double m = 4.0 / 6.0 - (k ? (1.0 / 6.0) * cp[k - 1] : 0.0);
+        cp[k] = (1.0 / 6.0) / m;
+        s[k] = (s[k] - (k ? (1.0 / 6.0) * prev : 0.0)) / m;
+        prev = s[k];
+    }
+    for (size_t k = n - 1; k-- > 0;)
+        s[k] -= cp[k] * s[k + 1];
+}
+
+/// Dense reference coefficients over @a box (which must hold the signal with a wide margin).
+std::vector<double> denseCoefficients(const openvdb::FloatGrid& grid,
+                                      const openvdb::CoordBBox& box) {
+    const Coord d = box.dim();
+    const size_t nx = size_t(d.x()), ny = size_t(d.y()), nz = size_t(d.z());
+    std::vector<double> c(nx * ny * nz);
+    auto at = [&](size_t i, size_t j, size_t k) { return (i * ny + j) * nz + k; };
+    auto acc = grid.getConstAccessor();
+    for (size_t i = 0; i < nx; ++i)
+        for (size_t j = 0; j < ny; ++j)
+            for (size_t k = 0; k < nz; ++k)
+                c[at(i, j, k)] = double(acc.getValue(box.min().offsetBy(int(i), int(j), int(k)))) -
+                                 grid.background();
+    std::vector<double> line;
+    for (int axis = 0; axis < 3; ++axis) {
+        const size_t n = axis == 0 ? nx : axis == 1 ? ny : nz;
+        for (size_t a = 0; a < (axis == 0 ? ny : nx); ++a)
+            for (size_t b = 0; b < (axis == 2 ? ny : nz); ++b) {
+                line.resize(n);
+                auto idx = [&](size_t t) {
+                    return axis == 0 ? at(t, a, b) : axis == 1 ? at(a, t, b) : at(a, b, t);
+                };
+                for (size_t t = 0; t < n; ++t)
+                    line[t] = c[idx(t)];
+                solveLine(line);
+                for (size_t t = 0; t < n; ++t)
+                    c[idx(t)] = line[t];
+            }
+    }
+    for (double& v : c)
+        v += grid.background();
+    return c;
+}
+
+} // namespace
+
+TEST_F(FilterTest, SparsePrefilterMatchesADenseTridiagonalSolve) {
+    // Scattered clusters of random voxels, a background of 0.1, gaps of empty leaves between
+    // them: the sparse prefilter must equal the dense solve of the interpolation condition.
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> dist(-1.f, 2.f);
+    auto grid = openvdb::FloatGrid::create(0.1f);
+    auto acc = grid->getAccessor();
+    for (const Coord c : {Coord(0, 0, 0), Coord(21, -5, 3), Coord(-9, 30, 17), Coord(40, 40, -20)})
+        for (int i = 0; i < 6; ++i)
+            for (int j = 0; j < 5; ++j)
+                for (int k = 0; k < 7; ++k)
+                    acc.setValueOn(c.offsetBy(i, j, k), dist(rng));
+    const auto coeff = prefilterBSpline(*grid);
+    openvdb::CoordBBox box = grid->evalActiveVoxelBoundingBox();
+    box.expand(40);
+    const std::vector<double> ref = denseCoefficients(*grid, box);
+    auto c = coeff->getConstAccessor();
+    double worst = 0.0;
+    size_t n = 0;
+    for (auto it = box.begin(); it; ++it, ++n)
+        worst = std::max(worst, std::abs(double(c.getValue(*it)) - ref[n]));
+    std::printf("sparse prefilter against the dense solve: max |difference| %.3g\n", worst);
+    EXPECT_LT(worst, 4e-6); // float rounding of coefficients of order 5 over three passes
+}
+
+TEST_F(FilterTest, PrefilterCostFollowsTheLeavesNotTheBox) {
+    // Two voxels 800 apart: the coefficients hold two neighbourhoods of 5^3 leaves, and the
+    // far one equals the near one shifted (the filter is translation invariant).
+    auto grid = openvdb::FloatGrid::create(0.f);
+    grid->tree().setValueOn(Coord(0), 1.f);
+    grid->tree().setValueOn(Coord(800), 1.f);
+    const auto coeff = prefilterBSpline(*grid);
+    EXPECT_EQ(coeff->tree().leafCount(), 2u * 125u);
+    auto c = coeff->getConstAccessor();
+    for (int d = -12; d <= 12; ++d) {
+        EXPECT_EQ(c.getValue(Coord(d, 1, -2)), c.getValue(Coord(800 + d, 801, 798))) << d;
+    }
+    // The one-voxel impulse's coefficient: sqrt(3)^3 at the voxel (Unser: c[0] = sqrt(3) per
+    // axis for a unit impulse on an infinite line).
+    EXPECT_NEAR(c.getValue(Coord(0)), std::pow(std::sqrt(3.0), 3), 1e-5);
+}

@@ -52,12 +52,12 @@ void loadBlock(const FloatAccessor& acc, const openvdb::Coord& base, int n, floa
 float sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t);
 
 /// Cubic B-spline coefficients whose B-spline interpolates @a grid at every voxel (Unser's
-/// recursive prefilter along x, y, z over the active bounding box plus the apron).
-/// Values outside the active bounding box are taken as the background (what the grid reads
-/// there), so the coefficients are computed densely over that box plus a margin of 12 voxels
-/// (the prefilter's response decays as 0.268^k: 1.4e-7 at 12) and equal the background beyond.
-/// Memory: one dense float array of the padded box while building. Built once per grid;
-/// iso-independent.
+/// recursive prefilter along x, y, z). Sparse: the signal (value minus background) lives in
+/// the grid's leaves and in its tiles of another value (within the active box), so the
+/// coefficients are computed on those leaves dilated by two leaves (the prefilter's response
+/// decays as 0.268^k: 4e-10 at 16 voxels) and equal the background beyond. Time and memory
+/// follow the leaves, not the bounding box: two voxels far apart cost two neighbourhoods.
+/// Built once per grid; iso-independent.
 openvdb::FloatGrid::Ptr prefilterBSpline(const openvdb::FloatGrid& grid);
 
 } // namespace scanvdb::render

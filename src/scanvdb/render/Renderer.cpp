@@ -61,6 +61,7 @@ void RenderStats::add(const RenderStats& o) {
     samples += o.samples;
     zeroGradients += o.zeroGradients;
     traceSeconds += o.traceSeconds;
+    setupSeconds += o.setupSeconds;
 }
 
 namespace {
@@ -417,6 +418,7 @@ Film renderImage(const VolumeScene& scene, const Camera& camera, const RenderSet
     // The first context checks the settings on this thread (errors surface here, not in a
     // worker), gives the image size, and is copied once per worker thread: copies share what
     // is expensive to build (the level set) and own their accessors.
+    const auto setupStart = std::chrono::steady_clock::now();
     const PixelContext probe(scene, camera, settings);
     const int width = probe.width(), height = probe.height();
     Film film(width, height);
@@ -460,6 +462,7 @@ Film renderImage(const VolumeScene& scene, const Camera& camera, const RenderSet
         for (const RenderStats& s : localStats)
             sum.add(s);
         sum.traceSeconds = seconds;
+        sum.setupSeconds = std::chrono::duration<double>(start - setupStart).count();
         stats->add(sum);
     }
     return film;

@@ -103,6 +103,9 @@ struct RenderStats {
     std::uint64_t zeroGradients = 0;
     /// Wall time of the tracing loop alone (no I/O, no scene set-up).
     double traceSeconds = 0.0;
+    /// Wall time of renderImage() before the loop: the per-thread contexts and what the
+    /// scene builds on first use (the B-spline coefficients, a gradient grid, a level set).
+    double setupSeconds = 0.0;
 
     void add(const RenderStats& other);
     /// Rays per second of the tracing loop, in millions (0 before any ray).
