@@ -11,6 +11,8 @@
 namespace scanvdb::cli {
 
 void addConvertCommand(CLI::App& app);
+void addGifCommand(CLI::App& app);
+void addMergeCommand(CLI::App& app);
 void addInfoCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addViewCommand(CLI::App& app);

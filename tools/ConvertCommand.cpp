@@ -22,6 +22,7 @@
 #include <scanvdb/volume/LabelGrids.h>
 #include <scanvdb/volume/LevelSetBuilder.h>
 #include <scanvdb/volume/NormalGrid.h>
+#include <scanvdb/volume/Slab.h>
 
 #include <cmath>
 #include <cstdio>
@@ -49,7 +50,22 @@ struct ConvertOptions : ScanInputOptions {
     volume::UpAxis up = volume::UpAxis::Z;
     bool labelsGiven = false;
     std::string labels; ///< lookup table of label names; empty: label_N
+    std::string slab;   ///< K/N: slab K (from 0) of N, for `scanvdb merge`
 };
+
+/// --slab K/N.
+volume::SlabSpec slabSpec(const std::string& text) {
+    const std::size_t slash = text.find('/');
+    auto number = [&](const std::string& part) {
+        if (part.empty() || part.find_first_not_of("0123456789") != std::string::npos ||
+            part.size() > 9)
+            throw Error("--slab", "'" + text + "' is not K/N (slab K of N, K from 0)");
+        return std::stoi(part);
+    };
+    if (slash == std::string::npos)
+        number("");
+    return {number(text.substr(0, slash)), number(text.substr(slash + 1))};
+}
 
 std::string mebibytes(std::size_t bytes) {
     char buf[32];
@@ -219,6 +235,15 @@ void runConvert(const ConvertOptions& o) {
                     "only applies to a DICOM series");
     }
     volume::BuildOptions build = buildOptions(o, source->info());
+    std::optional<volume::SlabSpec> slab;
+    if (!o.slab.empty()) {
+        if (o.labelsGiven || o.levelSetIso || !o.mesh.empty() || o.normals || !o.nanovdb.empty())
+            throw Error("--slab", "converts a part of the density grid; --labels, --levelset, "
+                                  "--mesh, --normals and --nanovdb need the whole (convert it "
+                                  "whole, or derive them from the merged grid)");
+        slab = slabSpec(o.slab);
+        build.slices = volume::slabSlices(*slab, source->info().nz);
+    }
     if (o.labelsGiven)
         return runLabels(o, srcOpt, *source, build);
     core::OutputSet outputs(o.force);
@@ -228,8 +253,12 @@ void runConvert(const ConvertOptions& o) {
     build.progress = [&bar](int done, int total) { bar.update(done, total); };
     volume::BuildReport report;
     openvdb::FloatGrid::Ptr grid = volume::buildGrid(*source, build, &report);
-    grid->setSaveFloatAsHalf(o.half);
+    // A slab is saved in full float (its unfinished values must survive); the merge applies
+    // --half to the whole.
+    grid->setSaveFloatAsHalf(o.half && !slab);
     volume::stampBuildMetadata(*grid, *source, build, o.up);
+    if (slab)
+        volume::stampSlabMetadata(*grid, *slab, *build.slices, report, o.half);
     volume::applyUpAxis(*grid, o.up);
 
     openvdb::GridPtrVec grids{grid};
@@ -253,6 +282,10 @@ void runConvert(const ConvertOptions& o) {
     outputs.commit();
 
     printSummary(o, *source, build, report);
+    if (slab)
+        std::printf("slab %d of %d: slices %d-%d (merge all %d with `scanvdb merge`)\n",
+                    slab->index, slab->count, build.slices->begin, build.slices->end - 1,
+                    slab->count);
     std::fputs(extra.c_str(), stdout);
 }
 
@@ -277,6 +310,9 @@ void addConvertCommand(CLI::App& app) {
         cmd, "--compression", opt->compression, store::kCompressionNames,
         "VDB compression (zip: refused, OpenVDB drops it for fog volumes and level sets)");
     cmd->add_flag("--half", opt->half, "Save values as half float (half the file)");
+    cmd->add_option("--slab", opt->slab,
+                    "Convert only slab K of N (K from 0; z-ranges of whole 8-slice layers) into "
+                    "a partial .vdb for `scanvdb merge` (docs/SCALE.md)");
     cmd->add_flag("-f,--force", opt->force, "Overwrite existing outputs");
     auto* interchange =
         cmd->add_option_group("interchange", "Grids and files for Blender, Houdini "
@@ -307,6 +343,7 @@ void addConvertCommand(CLI::App& app) {
                 "  scanvdb convert ct.raw --raw 512,512,300 --type i16 --raw-values "
                 "--threshold -500 -o ct.vdb\n"
                 "  scanvdb convert brainsmall.den -o head.vdb\n"
+                "  scanvdb convert slices/ --slab 0/2 -o part0.vdb   (then 1/2, then merge)\n"
                 "  scanvdb convert brainsmall.den --levelset 0.3 --mesh head.obj --nanovdb "
                 "head.nvdb --normals -o head.vdb");
     cmd->callback([opt, labelsOpt] {

@@ -26,6 +26,8 @@ constexpr std::pair<const char*, const char*> kFlags[] = {
     {"index", "--index"},
     {"at", "--at"},
     {"frames", "--frames"},
+    {"frameRange", "--only"},
+    {"slab", "--slab"},
     {"sweep", "--sweep"},
     {"adaptivity", "--adaptivity"},
     {"spacing", "--spacing"},

@@ -9,6 +9,7 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/OutputSet.h>
 #include <scanvdb/output/ImageWriter.h>
+#include <scanvdb/render/FrameRange.h>
 #include <scanvdb/render/Renderer.h>
 #include <scanvdb/render/Window.h>
 #include <scanvdb/store/VdbFile.h>
@@ -49,6 +50,7 @@ struct RenderOptions {
     std::optional<double> at;
     bool stats = false;
     int frames = 1, fps = 10;
+    std::string only; ///< A-B: frames A..B (from 0) of the animation
     std::vector<std::string> sweep;
     int threads = 0;
     bool force = false;
@@ -139,10 +141,26 @@ output::CameraMatrices matrices(const render::Camera& camera) {
             toArray(camera.worldToNDC())};
 }
 
+/// --only A-B (or A): frames A..B of the animation, numbered from 0 like its files.
+render::FrameRange frameRange(const std::string& text) {
+    const std::size_t dash = text.find('-');
+    auto number = [&](const std::string& part) {
+        if (part.empty() || part.find_first_not_of("0123456789") != std::string::npos ||
+            part.size() > 9)
+            throw Error("--only", "'" + text + "' is not a frame range A-B (frames from 0)");
+        return std::stoi(part);
+    };
+    render::FrameRange r;
+    r.first = number(text.substr(0, dash));
+    r.last = dash == std::string::npos ? r.first : number(text.substr(dash + 1));
+    return r;
+}
+
 void run(const RenderOptions& o) {
     const render::CameraSettings cam = cameraSettings(o);
     render::RenderSettings settings = renderSettings(o);
     std::optional<render::Sweep> sweep;
+    std::optional<render::FrameRange> range;
     if (!o.sweep.empty()) {
         if (o.frames < 2)
             throw Error("--sweep", "needs --frames N with N >= 2 (a sweep of one frame is a "
@@ -160,6 +178,15 @@ void run(const RenderOptions& o) {
     }
     if (sweep && !o.aov.empty())
         throw Error("--aov", "AOVs are written for single pictures only");
+    if (!o.only.empty()) {
+        if (!sweep)
+            throw Error("--only", "renders a part of an animation: give --frames N and --sweep");
+        range = frameRange(o.only);
+        render::checkFrameRange(*range, *sweep);
+        if (!output::isFramePattern(o.output))
+            throw Error(o.output, "a part of an animation is written as numbered frames: use a "
+                                  "name with '#' (frame_####.png), then `scanvdb gif`");
+    }
     if (sweep && !output::isFramePattern(o.output) &&
         std::filesystem::path(o.output).extension() != ".gif")
         throw Error(o.output, "an animation needs a .gif file or a name with '#' (frame_###.png)");
@@ -169,8 +196,10 @@ void run(const RenderOptions& o) {
     core::PendingOutput* imageOut = nullptr;
     core::PendingOutput* aovOut = nullptr;
     if (sweep) {
-        animation =
-            std::make_unique<output::AnimationWriter>(outputs, o.output, sweep->frames, o.fps);
+        if (!range)
+            range = render::allFrames(*sweep);
+        animation = std::make_unique<output::AnimationWriter>(outputs, o.output, range->count(),
+                                                              o.fps, range->first);
     } else {
         output::requireImageFormat(o.output);
         if (!o.aov.empty())
@@ -227,8 +256,8 @@ void run(const RenderOptions& o) {
 
     render::RenderStats stats;
     if (sweep) {
-        render::renderAnimation(
-            scene, cam, settings, *sweep,
+        render::renderFrames(
+            scene, cam, settings, *sweep, *range,
             [&animation](int, const render::Film& film) { animation->add(film); }, &stats,
             progress);
         animation->finish();
@@ -252,7 +281,7 @@ void run(const RenderOptions& o) {
                                   {"mrays_per_s", stats.mraysPerSecond()},
                                   {"samples_per_ray", stats.samplesPerRay()},
                                   {"mode", render::kModeNames.name(o.mode)},
-                                  {"frames", sweep ? sweep->frames : 1}};
+                                  {"frames", range ? range->count() : 1}};
         std::cerr << j.dump() << "\n";
     }
 }
@@ -264,10 +293,12 @@ void addRenderCommand(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand(
         "render", "Render a density grid: slice, x-ray, MIP or an iso-surface (white, normals, "
                   "Phong with a headlight)");
-    cmd->footer("Example:\n  scanvdb render head.vdb -o head.png --iso 0.3 --azimuth 30 "
-                "--elevation 15 --size 800x800\n  scanvdb render head.vdb -o spin.gif "
-                "--frames 36 --sweep azimuth 0,350\n  scanvdb render head.vdb -o slice.png "
-                "--mode slice --axis z --index 40");
+    cmd->footer(
+        "Example:\n  scanvdb render head.vdb -o head.png --iso 0.3 --azimuth 30 "
+        "--elevation 15 --size 800x800\n  scanvdb render head.vdb -o spin.gif "
+        "--frames 36 --sweep azimuth 0,350\n  scanvdb render head.vdb -o spin_####.png "
+        "--frames 36 --sweep azimuth 0,350 --only 0-17\n  scanvdb render head.vdb -o slice.png "
+        "--mode slice --axis z --index 40");
     RenderOptions& o = *opts;
 
     cmd->add_option("input", o.input, "Input .vdb file")->required();
@@ -359,6 +390,10 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--frames", o.frames, "Frames of an animation")
         ->check(CLI::Range(1, 10000))
         ->capture_default_str();
+    cmd->add_option("--only", o.only,
+                    "Render only frames A-B (from 0, as the files are numbered) of the "
+                    "--frames N animation, to numbered files: each as in a whole run, so "
+                    "parts rendered apart make one sequence (docs/SCALE.md)");
     cmd->add_option("--sweep", o.sweep, "Animate: 'iso A,B' or 'azimuth A,B'")->expected(2);
     cmd->add_option("--fps", o.fps, "Frames per second of an animated GIF")
         ->check(CLI::Range(1, 100))

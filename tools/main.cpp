@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
     scanvdb::cli::addConvertCommand(app);
     scanvdb::cli::addInfoCommand(app);
     scanvdb::cli::addRenderCommand(app);
+    scanvdb::cli::addGifCommand(app);
+    scanvdb::cli::addMergeCommand(app);
     scanvdb::cli::addViewCommand(app);
 
     // Temporaries go when the run is interrupted; a file-size limit fails a write instead of

@@ -2,90 +2,16 @@
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/OutputSet.h>
+#include <scanvdb/core/StderrCapture.h>
 
 #include <OpenImageIO/imageio.h>
 
 #include <cstdint>
-#include <cstdio>
-#include <mutex>
-#include <unistd.h>
 #include <vector>
 
 namespace scanvdb::io {
 
 namespace {
-
-/// While alive, file descriptor 2 points at a scratch file. libpng (through OIIO 2.4's PNG
-/// reader, which installs no error handler on its read callback) prints its own lines to
-/// stderr on a truncated file; we report the failure as one scanvdb::Error instead. What a
-/// successful read prints (warnings) is passed on when the last capture ends. Captures nest
-/// across threads (stacks decode slices in parallel): the first redirects, the last restores.
-class StderrCapture {
-public:
-    StderrCapture() {
-        std::lock_guard<std::mutex> lock(mutex());
-        State& s = state();
-        if (s.depth++ > 0)
-            return;
-        std::fflush(stderr);
-        s.scratch = std::tmpfile();
-        s.saved = s.scratch ? ::dup(2) : -1;
-        if (s.saved >= 0)
-            ::dup2(::fileno(s.scratch), 2);
-    }
-    ~StderrCapture() {
-        std::lock_guard<std::mutex> lock(mutex());
-        State& s = state();
-        if (mFailed)
-            s.failed = true;
-        if (--s.depth > 0)
-            return;
-        std::fflush(stderr);
-        if (s.saved >= 0) {
-            ::dup2(s.saved, 2);
-            ::close(s.saved);
-        }
-        if (s.scratch) {
-            if (!s.failed) {
-                std::rewind(s.scratch);
-                char buf[4096];
-                std::size_t n;
-                while ((n = std::fread(buf, 1, sizeof(buf), s.scratch)) > 0)
-                    std::fwrite(buf, 1, n, stderr);
-            }
-            std::fclose(s.scratch);
-        }
-        s = State{};
-    }
-    StderrCapture(const StderrCapture&) = delete;
-    StderrCapture& operator=(const StderrCapture&) = delete;
-
-    /// The read failed: what the libraries printed is replaced by the exception's message.
-    void failed() { mFailed = true; }
-
-private:
-    struct State {
-        int depth = 0;
-        int saved = -1;
-        std::FILE* scratch = nullptr;
-        bool failed = false;
-    };
-    static std::mutex& mutex() {
-        static std::mutex m;
-        return m;
-    }
-    static State& state() {
-        static State s;
-        return s;
-    }
-    bool mFailed = false;
-};
-
-/// OIIO joins the errors of one call with newlines; the first names the cause.
-std::string firstLine(const std::string& text) {
-    const std::string line = text.substr(0, text.find('\n'));
-    return line.empty() ? "unknown error" : line;
-}
 
 SampleType sampleTypeOf(const OIIO::TypeDesc& format) {
     switch (format.basetype) {
@@ -148,15 +74,15 @@ struct ImageFile::Impl {
 ImageFile::ImageFile(const std::string& path, ChannelChoice channel)
     : mImpl(std::make_unique<Impl>()), mPath(path) {
     core::requireReadable(path);
-    StderrCapture capture;
+    core::StderrCapture capture;
     mImpl->input = OIIO::ImageInput::open(path);
     if (!mImpl->input) {
         capture.failed();
-        throw Error(path, "cannot read as an image: " + firstLine(OIIO::geterror()));
+        throw Error(path, "cannot read as an image: " + core::firstLine(OIIO::geterror()));
     }
     if (mImpl->input->has_error()) {
         capture.failed();
-        const std::string why = firstLine(mImpl->input->geterror());
+        const std::string why = core::firstLine(mImpl->input->geterror());
         throw Error(path, "cannot read as an image: " + why);
     }
     const OIIO::ImageSpec& spec = mImpl->input->spec();
@@ -218,14 +144,14 @@ void ImageFile::readRows(int y0, int rows, float* out) {
     thread_local std::vector<unsigned char> scratch;
     scratch.resize(pixels * chCount * format.size());
     const OIIO::ImageSpec& spec = mImpl->input->spec();
-    StderrCapture capture;
+    core::StderrCapture capture;
     const bool ok = mImpl->input->read_scanlines(0, 0, spec.y + y0, spec.y + y0 + rows, 0, chBegin,
                                                  chBegin + chCount, format, scratch.data());
     // A truncated TIFF or JPEG decodes "successfully" with the missing rows zero: OIIO says
     // so only through its error state, so a read that left an error pending failed too.
     if (!ok || mImpl->input->has_error()) {
         capture.failed();
-        const std::string why = firstLine(mImpl->input->geterror());
+        const std::string why = core::firstLine(mImpl->input->geterror());
         // Close now and drop what closing a broken file reports: an ImageInput destroyed
         // with errors pending prints them to stderr, and one line is all the user gets.
         mImpl->input->close();

@@ -53,6 +53,7 @@ struct NrrdReader::Impl {
     int type = 0;
     std::size_t bytes = 0; ///< per sample
     std::vector<unsigned char> buffer;
+    int next = 0; ///< the slice the stream is at
 
     ~Impl() {
         if (gz)
@@ -178,14 +179,24 @@ void NrrdReader::readSlices(int k0, int count, float* out) {
     const std::size_t n = mInfo.sliceVoxels();
     const std::size_t sliceBytes = n * im.bytes;
     im.buffer.resize(sliceBytes);
-    (void)k0; // slices come in increasing order, each once: the stream is always at k0
-    for (int k = 0; k < count; ++k) {
+    // Slices come in increasing order, each once; a slab of a split conversion starts past
+    // slice 0: the stream (often gzip, which cannot seek) reads its way there.
+    if (k0 < im.next)
+        throw Error(mPath, "slice " + std::to_string(k0) + " requested after slice " +
+                               std::to_string(im.next - 1) + " (slices are read in order)");
+    auto readOne = [&](int k) {
         const bool ok =
             im.gz ? gzread(im.gz, im.buffer.data(), unsigned(sliceBytes)) == int(sliceBytes)
                   : std::fread(im.buffer.data(), 1, sliceBytes, im.raw) == sliceBytes;
         if (!ok)
-            throw Error(mPath, "truncated or damaged: slice " + std::to_string(k0 + k) +
-                                   " cannot be read");
+            throw Error(mPath,
+                        "truncated or damaged: slice " + std::to_string(k) + " cannot be read");
+        im.next = k + 1;
+    };
+    while (im.next < k0)
+        readOne(im.next);
+    for (int k = 0; k < count; ++k) {
+        readOne(k0 + k);
         if (im.swap)
             for (std::size_t p = 0; p < sliceBytes; p += im.bytes)
                 std::reverse(&im.buffer[p], &im.buffer[p + im.bytes]);

@@ -142,6 +142,10 @@ void writeOne(core::PendingOutput& pending, const render::Film& film,
 
 } // namespace
 
+std::uint8_t displayByte(float linear) {
+    return toByte(render::linearToSrgb(linear));
+}
+
 void requireImageFormat(const fs::path& path) {
     formatFor(path);
 }
@@ -236,13 +240,15 @@ struct AnimationWriter::Gif {
 };
 
 AnimationWriter::AnimationWriter(core::OutputSet& outputs, const std::string& path, int frames,
-                                 int fps)
+                                 int fps, int firstFrame)
     : mPath(path), mFrames(frames), mFps(fps) {
     if (frames < 1)
         throw Error(path, "no frames to write");
+    if (firstFrame < 0)
+        throw Error(path, "frame numbers start at 0");
     if (isFramePattern(path)) {
         // Claim every target first: a refused name must not leave a partial sequence.
-        for (int i = 0; i < frames; ++i) {
+        for (int i = firstFrame; i < firstFrame + frames; ++i) {
             const fs::path name = frameFileName(path, i);
             formatFor(name);
             mSequence.push_back(&outputs.add(name));
@@ -252,6 +258,9 @@ AnimationWriter::AnimationWriter(core::OutputSet& outputs, const std::string& pa
     if (core::lowerExtension(path) != ".gif")
         throw Error(path, "an animation needs a .gif file or a name with '#' for the frame "
                           "number (e.g. frame_###.png)");
+    if (firstFrame != 0)
+        throw Error(path, "a part of an animation is written as numbered frames (a name with "
+                          "'#'); assemble the GIF from all of them");
     if (fps < 1 || fps > 100)
         throw Error(path, "frames per second must lie in 1..100");
     mGif = std::make_unique<Gif>();
@@ -261,19 +270,34 @@ AnimationWriter::AnimationWriter(core::OutputSet& outputs, const std::string& pa
 AnimationWriter::~AnimationWriter() = default;
 
 void AnimationWriter::add(const render::Film& film) {
-    if (mWritten >= mFrames)
-        throw Error(mPath, "more frames than announced");
-    if (mWritten > 0 && (film.width() != mWidth || film.height() != mHeight))
-        throw Error(mPath, "animation frames differ in size");
-    mWidth = film.width();
-    mHeight = film.height();
-    const int i = mWritten++;
     if (!mGif) {
-        writeOne(*mSequence[std::size_t(i)], film, nullptr);
+        if (mWritten >= mFrames)
+            throw Error(mPath, "more frames than announced");
+        if (mWritten > 0 && (film.width() != mWidth || film.height() != mHeight))
+            throw Error(mPath, "animation frames differ in size");
+        mWidth = film.width();
+        mHeight = film.height();
+        writeOne(*mSequence[std::size_t(mWritten++)], film, nullptr);
         return;
     }
+    const std::vector<std::uint8_t> bytes = encodeBytes(film, 3);
+    addRgb(bytes.data(), film.width(), film.height());
+}
+
+void AnimationWriter::addRgb(const std::uint8_t* rgb, int width, int height) {
+    if (!mGif)
+        throw Error(mPath, "8-bit frames are added to GIFs only");
+    if (mWritten >= mFrames)
+        throw Error(mPath, "more frames than announced");
+    if (width < 1 || height < 1)
+        throw Error(mPath, "empty frame");
+    if (mWritten > 0 && (width != mWidth || height != mHeight))
+        throw Error(mPath, "animation frames differ in size");
+    mWidth = width;
+    mHeight = height;
+    const int i = mWritten++;
     const fs::path& target = mGif->pending->target();
-    OIIO::ImageSpec spec(film.width(), film.height(), 3, OIIO::TypeDesc::UINT8);
+    OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
     const int rate[2] = {mFps, 1};
     spec.attribute("FramesPerSecond", OIIO::TypeRational, rate);
     spec.attribute("oiio:Movie", 1);
@@ -291,8 +315,7 @@ void AnimationWriter::add(const render::Film& film) {
     } else if (!mGif->out->open(target.string(), spec, OIIO::ImageOutput::AppendSubimage)) {
         fail(target, *mGif->out, "cannot append frame " + std::to_string(i), mGif->file);
     }
-    const std::vector<std::uint8_t> bytes = encodeBytes(film, 3);
-    if (!mGif->out->write_image(OIIO::TypeDesc::UINT8, bytes.data()))
+    if (!mGif->out->write_image(OIIO::TypeDesc::UINT8, rgb))
         fail(target, *mGif->out, "cannot write frame " + std::to_string(i), mGif->file);
 }
 

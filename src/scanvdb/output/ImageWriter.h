@@ -20,6 +20,7 @@
 #include <scanvdb/render/Film.h>
 
 #include <array>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -43,6 +44,9 @@ struct CameraMatrices {
     Matrix44 worldToScreen{};
     Matrix44 worldToNDC{};
 };
+
+/// A linear value as an 8-bit file stores it: clamped to [0, 1], sRGB encoded, rounded.
+std::uint8_t displayByte(float linear);
 
 /// Throws scanvdb::Error naming @a path unless its extension is a picture format written here.
 void requireImageFormat(const std::filesystem::path& path);
@@ -73,18 +77,25 @@ std::string frameFileName(const std::string& pattern, int frame);
 
 /// An animation written frame by frame as it is rendered, so that memory holds one frame: a
 /// .gif path gets one animated GIF (OIIO subimages appended one at a time, @a fps frames per
-/// second, looping forever); a path with '#' gets one file per frame, numbered from 0. The
-/// constructor claims every target in @a outputs (so a refused name stops the run before any
-/// rendering); the files appear when @a outputs commits. All frames must have the same size.
+/// second, looping forever); a path with '#' gets one file per frame, numbered from
+/// @a firstFrame (0 for a whole animation; a part of one, FrameRange.h, starts later, so that
+/// parts written apart make one sequence). The constructor claims every target in @a outputs
+/// (so a refused name stops the run before any rendering); the files appear when @a outputs
+/// commits. All frames must have the same size.
 class AnimationWriter {
 public:
-    AnimationWriter(core::OutputSet& outputs, const std::string& path, int frames, int fps);
+    AnimationWriter(core::OutputSet& outputs, const std::string& path, int frames, int fps,
+                    int firstFrame = 0);
     ~AnimationWriter();
     AnimationWriter(const AnimationWriter&) = delete;
     AnimationWriter& operator=(const AnimationWriter&) = delete;
 
     /// Writes the next frame.
     void add(const render::Film& film);
+    /// Writes the next frame of a GIF from 8-bit RGB already display encoded (what add()
+    /// makes of a film, and what an 8-bit frame file holds): assembling a GIF from frame files
+    /// this way gives the very bytes a GIF rendered at once has. GIFs only.
+    void addRgb(const std::uint8_t* rgb, int width, int height);
     /// Completes the files; throws unless every announced frame was added.
     void finish();
 

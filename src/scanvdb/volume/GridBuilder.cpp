@@ -117,8 +117,6 @@ openvdb::math::Transform::Ptr makeTransform(const io::Affine& m) {
 namespace {
 
 constexpr int kLeaf = int(LeafT::DIM); // 8
-/// Marks a dropped voxel above the band until the data maximum is known.
-constexpr float kInsideMark = std::numeric_limits<float>::max();
 
 /// out(i,j) = op over the (2r+1)^2 box around (i,j), clipped to the slice. Separable, and
 /// written as whole-row passes per offset so that the compiler vectorises them.
@@ -387,17 +385,21 @@ FloatTree::Ptr SlabPipeline::run(BuildReport& report) {
     auto tree = std::make_shared<FloatTree>(0.f);
     const int nz = mInfo.nz, h = mOpt.halo;
     const bool all = mOpt.keepsEverything();
-    // Slices slab [k0, k1) needs read: itself, plus the halo and band margin beyond it.
+    const int zBegin = mOpt.slices ? mOpt.slices->begin : 0;
+    const int zEnd = mOpt.slices ? mOpt.slices->end : nz;
+    // Slices slab [k0, k1) needs read: itself, plus the halo and band margin beyond it (on
+    // both sides: a slab of a split conversion has neighbours below it too).
     auto needed = [&](int k1) { return std::min(nz, all ? k1 : k1 + h + 1); };
-    int read = needed(std::min(nz, kLeaf));
-    acquire(0, read);
-    fill(0, read);
-    finish(0, read);
-    for (int k0 = 0; k0 < nz; k0 += kLeaf) {
-        const int k1 = std::min(nz, k0 + kLeaf);
+    const int readFrom = all ? zBegin : std::max(0, zBegin - h - 1);
+    int read = needed(std::min(zEnd, zBegin + kLeaf));
+    acquire(readFrom, read);
+    fill(readFrom, read);
+    finish(readFrom, read);
+    for (int k0 = zBegin; k0 < zEnd; k0 += kLeaf) {
+        const int k1 = std::min(zEnd, k0 + kLeaf);
         // Read ahead what the next slab needs while this one is built; the two touch
         // disjoint slices.
-        const int next = needed(std::min(nz, k1 + kLeaf));
+        const int next = needed(std::min(zEnd, k1 + kLeaf));
         acquire(read, next);
         tbb::task_group ahead;
         ahead.run([this, read, next] { fill(read, next); });
@@ -418,28 +420,43 @@ FloatTree::Ptr SlabPipeline::run(BuildReport& report) {
         for (int k = std::max(0, k0 - h - 1); k < keepFrom; ++k)
             release(k);
         if (mOpt.progress)
-            mOpt.progress(k1, nz);
+            mOpt.progress(k1 - zBegin, zEnd - zBegin);
     }
 
-    const float dataMax = mMax;
-    openvdb::tree::LeafManager<FloatTree> leaves(*tree);
+    report.minValue = mMin;
+    report.maxValue = mMax;
+    if (mOpt.slices) {
+        // Unfinished: the merge finishes the whole. Pruning now only shrinks the part (the
+        // merge prunes again, and the value changes it makes are per value).
+        openvdb::tools::prune(*tree);
+        report.background = 0.f;
+    } else {
+        report.background = finishTree(*tree, mMin, mMax);
+    }
+    return tree;
+}
+
+} // namespace
+
+float finishTree(FloatTree& tree, float dataMin, float dataMax) {
+    openvdb::tree::LeafManager<FloatTree> leaves(tree);
     leaves.foreach ([dataMax](LeafT& leaf, size_t) {
         for (auto it = leaf.beginValueOff(); it; ++it)
             if (*it == kInsideMark)
                 it.setValue(dataMax);
     });
-    const float background = std::min(0.f, mMin);
+    // Tiles too: a pruned slab turns a leaf that is all marks into one marked tile.
+    auto tiles = tree.beginValueOff();
+    tiles.setMaxDepth(FloatTree::ValueOffIter::LEAF_DEPTH - 1);
+    for (; tiles; ++tiles)
+        if (*tiles == kInsideMark)
+            tiles.setValue(dataMax);
+    const float background = std::min(0.f, dataMin);
     if (background != 0.f)
-        openvdb::tools::changeBackground(*tree, background);
-    openvdb::tools::prune(*tree);
-
-    report.minValue = mMin;
-    report.maxValue = mMax;
-    report.background = background;
-    return tree;
+        openvdb::tools::changeBackground(tree, background);
+    openvdb::tools::prune(tree);
+    return background;
 }
-
-} // namespace
 
 FloatGrid::Ptr buildGrid(io::VolumeSource& source, const BuildOptions& options,
                          BuildReport* report) {
@@ -451,6 +468,12 @@ FloatGrid::Ptr buildGrid(io::VolumeSource& source, const BuildOptions& options,
         throw ParameterError("halo", "halo must not be negative");
     if (!(options.lower <= options.upper))
         throw ParameterError("isoRange", "lower bound is above the upper bound");
+    if (const auto& r = options.slices;
+        r && (r->begin < 0 || r->begin >= r->end || r->end > info.nz || r->begin % kLeaf != 0))
+        throw ParameterError("slab", "slices " + std::to_string(r->begin) + "-" +
+                                         std::to_string(r->end - 1) +
+                                         " are not a slab of 8-slice layers of the " +
+                                         std::to_string(info.nz) + " slices");
     auto transform = options.indexToWorld ? makeTransform(*options.indexToWorld)
                                           : makeTransform(options.spacing, options.origin);
     // The pipeline holds a few slices and per-thread scratch slices at once: at least eight.

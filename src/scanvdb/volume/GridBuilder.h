@@ -51,6 +51,12 @@ inline constexpr float kAutomaticThreshold = 0.05f;
 /// have no safe universal cut, so they keep everything (-inf).
 float automaticLowerBound(io::SampleType type, bool defaultMapping);
 
+/// Slices [begin, end) of a volume.
+struct SliceRange {
+    int begin = 0;
+    int end = 0;
+};
+
 struct BuildOptions {
     ValueMapping mapping;
     /// The iso band to keep; the default (-inf, +inf) keeps every voxel active.
@@ -64,6 +70,11 @@ struct BuildOptions {
     /// The world convention of indexToWorld (recorded in the grid's metadata).
     io::WorldFrame worldFrame = io::WorldFrame::LPS;
     std::string gridName = "density";
+    /// When set, only slices [begin, end) become voxels (a slab of a split conversion,
+    /// Slab.h; begin a multiple of 8): the pipeline reads those and the halo and band margin
+    /// beyond them, and leaves the tree unfinished: background 0, dropped voxels above the
+    /// band holding kInsideMark, until finishTree() completes the merged whole.
+    std::optional<SliceRange> slices;
     /// Called after each slab with (slices done, slices in all); for a progress bar.
     std::function<void(int, int)> progress;
 
@@ -80,9 +91,20 @@ struct BuildReport {
     std::size_t memoryBytes = 0;          ///< the tree's memory use
     std::size_t denseBytes = 0;           ///< a dense float array of the same volume
     float minValue = 0.f, maxValue = 0.f; ///< of every sample read (after mapping)
+    /// The tree's background: 0 for an unfinished slab (BuildOptions::slices).
     float background = 0.f;
     double seconds = 0.0;
 };
+
+/// Marks a dropped voxel above the band in an unfinished tree (BuildOptions::slices).
+inline constexpr float kInsideMark = std::numeric_limits<float>::max();
+
+/// Completes a tree the pipeline built, given the value range of every sample of the volume:
+/// voxels marked kInsideMark get @a dataMax, the background becomes min(0, @a dataMin), and
+/// constant regions collapse (tools::prune). Returns the background. buildGrid() calls it on
+/// whole volumes; merging the slabs of a split conversion calls it on their union, so both
+/// give the same tree.
+float finishTree(openvdb::FloatTree& tree, float dataMin, float dataMax);
 
 /// Throws ParameterError(@a parameter) unless @a iso lies in the band @a build keeps: outside
 /// it the surface would follow the edge of the kept region instead of the data.
@@ -100,7 +122,9 @@ openvdb::math::Transform::Ptr makeTransform(const openvdb::Vec3d& spacing,
 /// Throws ParameterError("indexToWorld", ...) for a non-finite or singular map.
 openvdb::math::Transform::Ptr makeTransform(const io::Affine& indexToWorld);
 
-/// Builds the grid (class fog volume, named options.gridName). Throws scanvdb::Error naming
+/// Builds the grid (class fog volume, named options.gridName); with options.slices, the
+/// unfinished part of those slices (the report's value range then covers the slices read,
+/// halo included). Throws scanvdb::Error naming
 /// the source and slice on a read failure or a NaN/Inf sample (non-finite samples are
 /// refused: a NaN would otherwise reach every filter and gradient that touches it).
 openvdb::FloatGrid::Ptr buildGrid(io::VolumeSource& source, const BuildOptions& options,
