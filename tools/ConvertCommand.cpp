@@ -258,7 +258,10 @@ void runConvert(const ConvertOptions& o) {
     grid->setSaveFloatAsHalf(o.half && !slab);
     volume::stampBuildMetadata(*grid, *source, build, o.up);
     if (slab)
-        volume::stampSlabMetadata(*grid, *slab, *build.slices, report, o.half);
+        volume::stampSlabMetadata(
+            *grid, *slab, *build.slices,
+            openvdb::Vec3i(source->info().nx, source->info().ny, source->info().nz), report,
+            o.half);
     volume::applyUpAxis(*grid, o.up);
 
     openvdb::GridPtrVec grids{grid};

@@ -47,9 +47,8 @@ void run(const MergeOptions& o) {
     fileMeta.insertMeta("creator", openvdb::StringMetadata(std::string("scanvdb ") + kVersion));
     store::writeVdb(out, {grid}, fileMeta, o.compression);
     outputs.commit();
-    std::printf("%zu slabs -> %s: grid '%s', %llu active voxels\n", parts.size(),
-                o.output.c_str(), grid->getName().c_str(),
-                (unsigned long long)grid->activeVoxelCount());
+    std::printf("%zu slabs -> %s: grid '%s', %llu active voxels\n", parts.size(), o.output.c_str(),
+                grid->getName().c_str(), (unsigned long long)grid->activeVoxelCount());
 }
 
 } // namespace

@@ -26,7 +26,8 @@ namespace {
 /// them exactly).
 render::Film frameFilm(int f, int w = 16, int h = 12) {
     render::Film film(w, h);
-    const float levels[4][3] = {{1.f, 0.f, 0.f}, {0.f, 1.f, 0.f}, {0.f, 0.f, 1.f}, {1.f, 1.f, 0.2f}};
+    const float levels[4][3] = {
+        {1.f, 0.f, 0.f}, {0.f, 1.f, 0.f}, {0.f, 0.f, 1.f}, {1.f, 1.f, 0.2f}};
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             render::PixelSample s;

@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <set>
 
 namespace fs = std::filesystem;
@@ -79,6 +80,71 @@ std::set<std::string> imageExtensions() {
     return exts;
 }
 
+/// A file name split around its last run of digits: "s_0042.png" -> ("s_", 42, 4, ".png").
+struct Numbered {
+    std::string prefix, suffix;
+    long long number = 0;
+    std::size_t digits = 0;
+};
+
+std::optional<Numbered> splitNumber(const std::string& name) {
+    const std::size_t end = name.find_last_of("0123456789");
+    if (end == std::string::npos)
+        return std::nullopt;
+    std::size_t begin = end;
+    while (begin > 0 && std::isdigit(static_cast<unsigned char>(name[begin - 1])))
+        --begin;
+    if (end + 1 - begin > 15)
+        return std::nullopt;
+    Numbered n;
+    n.prefix = name.substr(0, begin);
+    n.suffix = name.substr(end + 1);
+    n.digits = end + 1 - begin;
+    n.number = std::stoll(name.substr(begin, n.digits));
+    return n;
+}
+
+/// Throws naming the first missing file when @a files (sorted) are numbered at a regular step
+/// with one name pattern, except where the numbering jumps: a slice missing from the middle
+/// of a stack would otherwise shift every slice above it down by one.
+void requireNoGap(const std::vector<std::string>& files) {
+    if (files.size() < 3)
+        return;
+    std::vector<Numbered> numbers;
+    for (const std::string& f : files) {
+        std::optional<Numbered> n = splitNumber(fs::path(f).filename().string());
+        if (!n || (!numbers.empty() &&
+                   (n->prefix != numbers[0].prefix || n->suffix != numbers[0].suffix)))
+            return; // no one numbering: nothing to check
+        numbers.push_back(*n);
+    }
+    // The numbering's step is its smallest; a jump by a multiple of it is a hole.
+    long long step = 0;
+    for (std::size_t k = 0; k + 1 < numbers.size(); ++k) {
+        const long long d = numbers[k + 1].number - numbers[k].number;
+        if (d <= 0)
+            return; // numbers repeat (s1, s01): no one numbering
+        step = step == 0 ? d : std::min(step, d);
+    }
+    for (std::size_t k = 0; k + 1 < numbers.size(); ++k) {
+        const long long d = numbers[k + 1].number - numbers[k].number;
+        if (d % step != 0)
+            return; // an irregular numbering, not a hole
+    }
+    for (std::size_t k = 0; k + 1 < numbers.size(); ++k) {
+        if (numbers[k + 1].number - numbers[k].number == step)
+            continue;
+        std::string missing = std::to_string(numbers[k].number + step);
+        if (missing.size() < numbers[k].digits)
+            missing.insert(0, numbers[k].digits - missing.size(), '0');
+        const fs::path dir = fs::path(files[k]).parent_path();
+        throw Error((dir / (numbers[k].prefix + missing + numbers[k].suffix)).string(),
+                    "missing from the stack: slice " + std::to_string(k) + " is " +
+                        fs::path(files[k]).filename().string() + ", the next file is " +
+                        fs::path(files[k + 1]).filename().string());
+    }
+}
+
 } // namespace
 
 std::vector<std::string> listStackFiles(const std::vector<std::string>& inputs) {
@@ -112,6 +178,7 @@ StackReader::StackReader(const std::vector<std::string>& files, ChannelChoice ch
     : mFiles(files), mChannel(channel) {
     if (mFiles.empty())
         throw Error("", "no input slices given");
+    requireNoGap(mFiles);
     mPath = fs::path(mFiles[0]).parent_path().string();
     if (mPath.empty())
         mPath = ".";

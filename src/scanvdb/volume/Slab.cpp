@@ -11,9 +11,9 @@ namespace {
 
 constexpr int kLayer = int(openvdb::FloatTree::LeafNodeType::DIM);
 
-const char* const kSlabKeys[] = {"slab_index",      "slab_count",      "slab_z_begin",
-                                 "slab_z_end",      "slab_sample_min", "slab_sample_max",
-                                 "slab_half"};
+const char* const kSlabKeys[] = {"slab_index",      "slab_count",       "slab_z_begin",
+                                 "slab_z_end",      "slab_volume_dims", "slab_sample_min",
+                                 "slab_sample_max", "slab_half"};
 
 bool isSlabKey(const std::string& key) {
     return std::find(std::begin(kSlabKeys), std::end(kSlabKeys), key) != std::end(kSlabKeys);
@@ -34,17 +34,17 @@ struct PartInfo {
     const SlabPart* part = nullptr;
     SlabSpec slab;
     SliceRange slices;
+    openvdb::Vec3i dims{0, 0, 0};
     int nz = 0;
     float min = 0.f, max = 0.f;
     bool half = false;
 };
 
-template <typename MetaT>
-auto required(const SlabPart& p, const std::string& key) {
+template <typename MetaT> auto required(const SlabPart& p, const std::string& key) {
     const auto meta = p.grid->getMetadata<MetaT>(key);
     if (!meta)
-        throw Error(p.path, "is not a slab of a split conversion (grid '" +
-                                p.grid->getName() + "' has no '" + key + "')");
+        throw Error(p.path, "is not a slab of a split conversion (grid '" + p.grid->getName() +
+                                "' has no '" + key + "')");
     return meta->value();
 }
 
@@ -58,7 +58,8 @@ PartInfo readPart(const SlabPart& p) {
     info.min = required<openvdb::FloatMetadata>(p, "slab_sample_min");
     info.max = required<openvdb::FloatMetadata>(p, "slab_sample_max");
     info.half = required<openvdb::BoolMetadata>(p, "slab_half");
-    info.nz = required<openvdb::Vec3IMetadata>(p, "source_dims").z();
+    info.dims = required<openvdb::Vec3IMetadata>(p, "slab_volume_dims");
+    info.nz = info.dims.z();
     return info;
 }
 
@@ -72,6 +73,10 @@ void requireSameConversion(const PartInfo& a, const PartInfo& b) {
         throw Error(path, "is slab " + std::to_string(b.slab.index) + " of " +
                               std::to_string(b.slab.count) + ", but " + a.part->path +
                               " is of a split into " + std::to_string(a.slab.count));
+    if (b.dims != a.dims)
+        throw Error(path, "is a slab of a volume of " + std::to_string(b.dims.x()) + "x" +
+                              std::to_string(b.dims.y()) + "x" + std::to_string(b.dims.z()) +
+                              ", another" + other);
     if (gb.getName() != ga.getName())
         throw Error(path, "holds grid '" + gb.getName() + "', another" + other);
     if (gb.getGridClass() != ga.getGridClass() || gb.background() != ga.background())
@@ -83,8 +88,8 @@ void requireSameConversion(const PartInfo& a, const PartInfo& b) {
             continue;
         const auto mine = ga[it->first];
         if (!mine || mine->str() != it->second->str() || mine->typeName() != it->second->typeName())
-            throw Error(path, "has another '" + it->first + "' (" + it->second->str() + ")" +
-                                  other);
+            throw Error(path,
+                        "has another '" + it->first + "' (" + it->second->str() + ")" + other);
     }
     for (auto it = ga.beginMeta(); it != ga.endMeta(); ++it)
         if (!isPartKey(it->first) && !gb[it->first])
@@ -123,7 +128,8 @@ SliceRange slabSlices(const SlabSpec& slab, int nz) {
 }
 
 void stampSlabMetadata(openvdb::GridBase& grid, const SlabSpec& slab, const SliceRange& slices,
-                       const BuildReport& report, bool saveHalf) {
+                       const openvdb::Vec3i& volumeDims, const BuildReport& report, bool saveHalf) {
+    grid.insertMeta("slab_volume_dims", openvdb::Vec3IMetadata(volumeDims));
     grid.insertMeta("slab_index", openvdb::Int32Metadata(slab.index));
     grid.insertMeta("slab_count", openvdb::Int32Metadata(slab.count));
     grid.insertMeta("slab_z_begin", openvdb::Int32Metadata(slices.begin));

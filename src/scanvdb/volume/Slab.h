@@ -33,10 +33,11 @@ struct SlabSpec {
 SliceRange slabSlices(const SlabSpec& slab, int nz);
 
 /// Records on a slab's grid what mergeSlabs() needs: `slab_index`, `slab_count`,
-/// `slab_z_begin`, `slab_z_end`, `slab_sample_min`, `slab_sample_max` (of the samples the slab
-/// read) and `slab_half` (the whole grid is to be saved as half float).
+/// `slab_z_begin`, `slab_z_end`, `slab_volume_dims` (the whole volume's nx, ny, nz),
+/// `slab_sample_min`, `slab_sample_max` (of the samples the slab read) and `slab_half` (the
+/// whole grid is to be saved as half float).
 void stampSlabMetadata(openvdb::GridBase& grid, const SlabSpec& slab, const SliceRange& slices,
-                       const BuildReport& report, bool saveHalf);
+                       const openvdb::Vec3i& volumeDims, const BuildReport& report, bool saveHalf);
 
 /// One slab's grid and the file it came from (named in errors).
 struct SlabPart {

@@ -2,7 +2,7 @@
 
 Usage: same_grid.py A.vdb B.vdb [GRID]. Compares, with pyopenvdb (an implementation apart
 from scanvdb's), every voxel of the union of both active bounding boxes grown by one leaf:
-the value (exactly) and the active state; then the background, the transform, the grid class
+the value (exactly) and the active state (inactive values marked); then the background, the transform, the grid class
 and every metadata entry but OpenVDB's per-file statistics. Prints the first difference.
 """
 import sys
@@ -38,7 +38,6 @@ lo = np.minimum(lo_a, lo_b) - 8
 hi = np.maximum(hi_a, hi_b) + 8
 shape = tuple(int(x) for x in hi - lo + 1)
 va, vb = np.zeros(shape, np.float32), np.zeros(shape, np.float32)
-# copyToArray fills values only: compare them with a background that no voxel holds...
 a.copyToArray(va, ijk=tuple(int(x) for x in lo))
 b.copyToArray(vb, ijk=tuple(int(x) for x in lo))
 if not np.array_equal(va, vb):
@@ -46,15 +45,14 @@ if not np.array_equal(va, vb):
     fail(f"value at index {tuple(int(x) for x in lo + i)}: {va[i]} vs {vb[i]}")
 
 
-def active(grid):
-    out = np.zeros(shape, bool)
-    for item in grid.citerOnValues():
-        s = np.maximum(np.array(item["min"]) - lo, 0)
-        e = np.minimum(np.array(item["max"]) - lo, np.array(shape) - 1) + 1
-        out[s[0]:e[0], s[1]:e[1], s[2]:e[2]] = True
-    return out
-
-
-if not np.array_equal(active(a), active(b)):
-    fail("active states")
+# Active states: every inactive value (tiles and voxels) becomes a value no voxel holds.
+mark = -3.0e38
+for g, v in ((a, va), (b, vb)):
+    m = g.deepCopy()
+    m.mapOff(lambda x: mark)
+    v[...] = 0
+    m.copyToArray(v, ijk=tuple(int(x) for x in lo))
+if not np.array_equal(va == mark, vb == mark):
+    i = tuple(int(x) for x in np.argwhere((va == mark) != (vb == mark))[0])
+    fail(f"active state at index {tuple(int(x) for x in lo + i)}")
 print(f"same grid '{name}': {a.activeVoxelCount()} active voxels")
