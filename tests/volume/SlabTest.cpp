@@ -145,8 +145,8 @@ TEST_F(SlabTest, MergedSlabsEqualTheWholeRun) {
         ASSERT_LT(whole->background(), 0.f); // the negative floor: a background to settle
         for (int n : {1, 2, 3, 4, 5}) {
             const std::string what = "band [" + std::to_string(c.lower) + ", " +
-                                     std::to_string(c.upper) + "] halo " +
-                                     std::to_string(c.halo) + ", " + std::to_string(n) + " slabs";
+                                     std::to_string(c.upper) + "] halo " + std::to_string(c.halo) +
+                                     ", " + std::to_string(n) + " slabs";
             auto parts = buildSlabs(n, o, dims);
             std::reverse(parts.begin(), parts.end()); // any order
             const auto merged = volume::mergeSlabs(parts);
