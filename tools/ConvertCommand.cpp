@@ -16,6 +16,7 @@
 #include <scanvdb/output/MeshWriter.h>
 #include <scanvdb/store/NanoVdbWriter.h>
 #include <scanvdb/store/VdbFile.h>
+#include <scanvdb/volume/ColorGrid.h>
 #include <scanvdb/volume/GridBuilder.h>
 #include <scanvdb/volume/GridMetadata.h>
 #include <scanvdb/volume/IsoMesh.h>
@@ -51,6 +52,7 @@ struct ConvertOptions : ScanInputOptions {
     bool labelsGiven = false;
     std::string labels; ///< lookup table of label names; empty: label_N
     std::string slab;   ///< K/N: slab K (from 0) of N, for `scanvdb merge`
+    bool rgb = false;   ///< add the Vec3 grid 'color'
 };
 
 /// --slab K/N.
@@ -127,6 +129,30 @@ std::string addLevelSet(const ConvertOptions& o, const openvdb::FloatGrid& densi
                   "%g voxels\n",
                   ls.iso, (unsigned long long)surface->activeVoxelCount(), surface->voxelSize()[0],
                   ls.halfWidth);
+    return buf;
+}
+
+/// The Vec3 grid 'color' of --rgb (half float), added to @a grids; returns its summary line.
+std::string addColor(const ConvertOptions& o, const io::SourceOptions& srcOpt, io::SampleType type,
+                     const volume::BuildOptions& build, const openvdb::FloatGrid& density,
+                     openvdb::GridPtrVec& grids) {
+    const auto open = [&srcOpt](io::ChannelChoice c) {
+        io::SourceOptions channel = srcOpt;
+        channel.channel = c;
+        return io::openSource(channel);
+    };
+    // Integer images mapped to [0, 1] are sRGB encoded; float images hold linear values.
+    const volume::ValueMapping d = volume::defaultMapping(type);
+    const bool srgb = io::isIntegerType(type) && build.mapping.scale == d.scale &&
+                      build.mapping.offset == d.offset;
+    openvdb::Vec3SGrid::Ptr color = volume::buildColorGrid(density, open, build.mapping, srgb);
+    color->setSaveFloatAsHalf(true);
+    volume::stampProvenance(*color, o.up);
+    grids.push_back(color);
+    char buf[120];
+    std::snprintf(buf, sizeof(buf), "grid 'color': RGB%s, %llu active voxels (half float)\n",
+                  srgb ? " (linear, from sRGB)" : "",
+                  (unsigned long long)color->activeVoxelCount());
     return buf;
 }
 
@@ -244,6 +270,13 @@ void runConvert(const ConvertOptions& o) {
         slab = slabSpec(o.slab);
         build.slices = volume::slabSlices(*slab, source->info().nz);
     }
+    if (o.rgb && (o.labelsGiven || slab))
+        throw Error("--rgb", "adds the colour of a whole colour scan; it excludes --labels and "
+                             "--slab");
+    if (o.rgb && source->info().format != "stack" && source->info().format != "mosaic")
+        throw Error(source->path(), "is a " + source->info().format +
+                                        " volume, which holds no colour (--rgb needs a slice "
+                                        "stack or mosaic of RGB images)");
     if (o.labelsGiven)
         return runLabels(o, srcOpt, *source, build);
     core::OutputSet outputs(o.force);
@@ -267,6 +300,8 @@ void runConvert(const ConvertOptions& o) {
     openvdb::GridPtrVec grids{grid};
     std::vector<openvdb::FloatGrid::ConstPtr> nanoGrids{grid};
     std::string extra;
+    if (o.rgb)
+        extra += addColor(o, srcOpt, source->info().type, build, *grid, grids);
     if (o.levelSetIso)
         extra += addLevelSet(o, *grid, grids, nanoGrids);
     if (o.normals)
@@ -313,6 +348,9 @@ void addConvertCommand(CLI::App& app) {
         cmd, "--compression", opt->compression, store::kCompressionNames,
         "VDB compression (zip: refused, OpenVDB drops it for fog volumes and level sets)");
     cmd->add_flag("--half", opt->half, "Save values as half float (half the file)");
+    cmd->add_flag("--rgb", opt->rgb,
+                  "Colour scans (RGB stacks, mosaics): add the Vec3 grid 'color' (linear RGB, "
+                  "half float) active where 'density' (luma, or --channel) is");
     cmd->add_option("--slab", opt->slab,
                     "Convert only slab K of N (K from 0; z-ranges of whole 8-slice layers) into "
                     "a partial .vdb for `scanvdb merge` (docs/SCALE.md)");

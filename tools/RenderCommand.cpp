@@ -156,6 +156,19 @@ render::FrameRange frameRange(const std::string& text) {
     return r;
 }
 
+/// --only: the frames of the part, checked against the animation and the output name.
+render::FrameRange partOfAnimation(const RenderOptions& o,
+                                   const std::optional<render::Sweep>& sweep) {
+    if (!sweep)
+        throw Error("--only", "renders a part of an animation: give --frames N and --sweep");
+    const render::FrameRange range = frameRange(o.only);
+    render::checkFrameRange(range, *sweep);
+    if (!output::isFramePattern(o.output))
+        throw Error(o.output, "a part of an animation is written as numbered frames: use a "
+                              "name with '#' (frame_####.png), then `scanvdb gif`");
+    return range;
+}
+
 void run(const RenderOptions& o) {
     const render::CameraSettings cam = cameraSettings(o);
     render::RenderSettings settings = renderSettings(o);
@@ -178,15 +191,8 @@ void run(const RenderOptions& o) {
     }
     if (sweep && !o.aov.empty())
         throw Error("--aov", "AOVs are written for single pictures only");
-    if (!o.only.empty()) {
-        if (!sweep)
-            throw Error("--only", "renders a part of an animation: give --frames N and --sweep");
-        range = frameRange(o.only);
-        render::checkFrameRange(*range, *sweep);
-        if (!output::isFramePattern(o.output))
-            throw Error(o.output, "a part of an animation is written as numbered frames: use a "
-                                  "name with '#' (frame_####.png), then `scanvdb gif`");
-    }
+    if (!o.only.empty())
+        range = partOfAnimation(o, sweep);
     if (sweep && !output::isFramePattern(o.output) &&
         std::filesystem::path(o.output).extension() != ".gif")
         throw Error(o.output, "an animation needs a .gif file or a name with '#' (frame_###.png)");

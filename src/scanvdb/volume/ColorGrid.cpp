@@ -1,0 +1,74 @@
+#include <scanvdb/volume/ColorGrid.h>
+
+#include <scanvdb/core/Error.h>
+
+#include <openvdb/tools/Prune.h>
+
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <map>
+#include <vector>
+
+namespace scanvdb::volume {
+
+using openvdb::Vec3SGrid;
+using Vec3Leaf = openvdb::Vec3STree::LeafNodeType;
+
+float srgbDecode(float v) {
+    if (!(v > 0.f))
+        return 0.f;
+    return v <= 0.04045f ? v / 12.92f : float(std::pow((double(v) + 0.055) / 1.055, 2.4));
+}
+
+Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density, const ChannelSourceFactory& open,
+                              const ValueMapping& mapping, bool srgb) {
+    std::unique_ptr<io::VolumeSource> channels[3] = {
+        open(io::ChannelChoice::R), open(io::ChannelChoice::G), open(io::ChannelChoice::B)};
+    const io::VolumeInfo& info = channels[0]->info();
+    auto grid = Vec3SGrid::create(openvdb::Vec3s(0.f));
+    grid->setName("color");
+    grid->setTransform(density.constTransformPtr()->copy());
+    openvdb::Vec3STree& tree = grid->tree();
+    tree.topologyUnion(density.tree());
+    tree.voxelizeActiveTiles(); // every active voxel gets a colour of its own
+
+    // Leaves by the 8-slice layer they lie in.
+    std::map<int, std::vector<Vec3Leaf*>> layers;
+    for (auto leaf = tree.beginLeaf(); leaf; ++leaf)
+        layers[leaf->origin().z()].push_back(&*leaf);
+    const std::size_t n = info.sliceVoxels();
+    constexpr int kLayer = int(Vec3Leaf::DIM);
+    std::vector<float> slab[3];
+    for (const auto& [z0, leaves] : layers) {
+        if (z0 < 0 || z0 >= info.nz)
+            continue; // active voxels come from the slices only
+        const int count = std::min(kLayer, info.nz - z0);
+        for (int c = 0; c < 3; ++c) {
+            slab[c].resize(n * std::size_t(count));
+            channels[c]->readSlices(z0, count, slab[c].data());
+        }
+        tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t l) {
+            Vec3Leaf& leaf = *leaves[l];
+            for (auto it = leaf.beginValueOn(); it; ++it) {
+                const openvdb::Coord ijk = it.getCoord();
+                if (ijk.x() < 0 || ijk.y() < 0 || ijk.x() >= info.nx || ijk.y() >= info.ny ||
+                    ijk.z() >= z0 + count)
+                    continue;
+                const std::size_t p = std::size_t(ijk.z() - z0) * n +
+                                      std::size_t(ijk.y()) * std::size_t(info.nx) +
+                                      std::size_t(ijk.x());
+                openvdb::Vec3s rgb;
+                for (int c = 0; c < 3; ++c) {
+                    rgb[c] = float(double(slab[c][p]) * mapping.scale + mapping.offset);
+                    if (srgb)
+                        rgb[c] = srgbDecode(rgb[c]);
+                }
+                it.setValue(rgb);
+            }
+        });
+    }
+    return grid;
+}
+
+} // namespace scanvdb::volume
