@@ -21,9 +21,10 @@ using ChannelSourceFactory = std::function<std::unique_ptr<io::VolumeSource>(io:
 
 /// The grid `color` (Vec3 of R, G, B: each stored value mapped by @a mapping, e.g. 8-bit to
 /// [0, 1], then, when @a srgb, decoded from the sRGB curve to the linear values renderers
-/// shade with) active exactly where @a density is active, with the same transform. Its inactive voxels are (0, 0, 0). Slices are read once more, channel by
-/// channel, one leaf layer at a time (three slabs in memory). Throws scanvdb::Error naming the
-/// file when the scan has no R, G and B channels or a slice cannot be read.
+/// shade with) active exactly where @a density is active, with the same transform. Its
+/// inactive voxels are (0, 0, 0). Slices are read once more, channel by channel, one leaf
+/// layer at a time (three slabs in memory). Throws scanvdb::Error naming the file when the
+/// scan has no R, G and B channels or a slice cannot be read.
 openvdb::Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density,
                                        const ChannelSourceFactory& open,
                                        const ValueMapping& mapping, bool srgb);
