@@ -16,12 +16,14 @@
 #include <scanvdb/output/MeshWriter.h>
 #include <scanvdb/store/NanoVdbWriter.h>
 #include <scanvdb/store/VdbFile.h>
+#include <scanvdb/volume/ColorGrid.h>
 #include <scanvdb/volume/GridBuilder.h>
 #include <scanvdb/volume/GridMetadata.h>
 #include <scanvdb/volume/IsoMesh.h>
 #include <scanvdb/volume/LabelGrids.h>
 #include <scanvdb/volume/LevelSetBuilder.h>
 #include <scanvdb/volume/NormalGrid.h>
+#include <scanvdb/volume/Slab.h>
 
 #include <cmath>
 #include <cstdio>
@@ -49,7 +51,23 @@ struct ConvertOptions : ScanInputOptions {
     volume::UpAxis up = volume::UpAxis::Z;
     bool labelsGiven = false;
     std::string labels; ///< lookup table of label names; empty: label_N
+    std::string slab;   ///< K/N: slab K (from 0) of N, for `scanvdb merge`
+    bool rgb = false;   ///< add the Vec3 grid 'color'
 };
+
+/// --slab K/N.
+volume::SlabSpec slabSpec(const std::string& text) {
+    const std::size_t slash = text.find('/');
+    auto number = [&](const std::string& part) {
+        if (part.empty() || part.find_first_not_of("0123456789") != std::string::npos ||
+            part.size() > 9)
+            throw Error("--slab", "'" + text + "' is not K/N (slab K of N, K from 0)");
+        return std::stoi(part);
+    };
+    if (slash == std::string::npos)
+        number("");
+    return {number(text.substr(0, slash)), number(text.substr(slash + 1))};
+}
 
 std::string mebibytes(std::size_t bytes) {
     char buf[32];
@@ -111,6 +129,30 @@ std::string addLevelSet(const ConvertOptions& o, const openvdb::FloatGrid& densi
                   "%g voxels\n",
                   ls.iso, (unsigned long long)surface->activeVoxelCount(), surface->voxelSize()[0],
                   ls.halfWidth);
+    return buf;
+}
+
+/// The Vec3 grid 'color' of --rgb (half float), added to @a grids; returns its summary line.
+std::string addColor(const ConvertOptions& o, const io::SourceOptions& srcOpt, io::SampleType type,
+                     const volume::BuildOptions& build, const openvdb::FloatGrid& density,
+                     openvdb::GridPtrVec& grids) {
+    const auto open = [&srcOpt](io::ChannelChoice c) {
+        io::SourceOptions channel = srcOpt;
+        channel.channel = c;
+        return io::openSource(channel);
+    };
+    // Integer images mapped to [0, 1] are sRGB encoded; float images hold linear values.
+    const volume::ValueMapping d = volume::defaultMapping(type);
+    const bool srgb = io::isIntegerType(type) && build.mapping.scale == d.scale &&
+                      build.mapping.offset == d.offset;
+    openvdb::Vec3SGrid::Ptr color = volume::buildColorGrid(density, open, build.mapping, srgb);
+    color->setSaveFloatAsHalf(true);
+    volume::stampProvenance(*color, o.up);
+    grids.push_back(color);
+    char buf[120];
+    std::snprintf(buf, sizeof(buf), "grid 'color': RGB%s, %llu active voxels (half float)\n",
+                  srgb ? " (linear, from sRGB)" : "",
+                  (unsigned long long)color->activeVoxelCount());
     return buf;
 }
 
@@ -219,6 +261,22 @@ void runConvert(const ConvertOptions& o) {
                     "only applies to a DICOM series");
     }
     volume::BuildOptions build = buildOptions(o, source->info());
+    std::optional<volume::SlabSpec> slab;
+    if (!o.slab.empty()) {
+        if (o.labelsGiven || o.levelSetIso || !o.mesh.empty() || o.normals || !o.nanovdb.empty())
+            throw Error("--slab", "converts a part of the density grid; --labels, --levelset, "
+                                  "--mesh, --normals and --nanovdb need the whole (convert it "
+                                  "whole, or derive them from the merged grid)");
+        slab = slabSpec(o.slab);
+        build.slices = volume::slabSlices(*slab, source->info().nz);
+    }
+    if (o.rgb && (o.labelsGiven || slab))
+        throw Error("--rgb", "adds the colour of a whole colour scan; it excludes --labels and "
+                             "--slab");
+    if (o.rgb && source->info().format != "stack" && source->info().format != "mosaic")
+        throw Error(source->path(), "is a " + source->info().format +
+                                        " volume, which holds no colour (--rgb needs a slice "
+                                        "stack or mosaic of RGB images)");
     if (o.labelsGiven)
         return runLabels(o, srcOpt, *source, build);
     core::OutputSet outputs(o.force);
@@ -228,13 +286,22 @@ void runConvert(const ConvertOptions& o) {
     build.progress = [&bar](int done, int total) { bar.update(done, total); };
     volume::BuildReport report;
     openvdb::FloatGrid::Ptr grid = volume::buildGrid(*source, build, &report);
-    grid->setSaveFloatAsHalf(o.half);
+    // A slab is saved in full float (its unfinished values must survive); the merge applies
+    // --half to the whole.
+    grid->setSaveFloatAsHalf(o.half && !slab);
     volume::stampBuildMetadata(*grid, *source, build, o.up);
+    if (slab)
+        volume::stampSlabMetadata(
+            *grid, *slab, *build.slices,
+            openvdb::Vec3i(source->info().nx, source->info().ny, source->info().nz), report,
+            o.half);
     volume::applyUpAxis(*grid, o.up);
 
     openvdb::GridPtrVec grids{grid};
     std::vector<openvdb::FloatGrid::ConstPtr> nanoGrids{grid};
     std::string extra;
+    if (o.rgb)
+        extra += addColor(o, srcOpt, source->info().type, build, *grid, grids);
     if (o.levelSetIso)
         extra += addLevelSet(o, *grid, grids, nanoGrids);
     if (o.normals)
@@ -253,6 +320,10 @@ void runConvert(const ConvertOptions& o) {
     outputs.commit();
 
     printSummary(o, *source, build, report);
+    if (slab)
+        std::printf("slab %d of %d: slices %d-%d (merge all %d with `scanvdb merge`)\n",
+                    slab->index, slab->count, build.slices->begin, build.slices->end - 1,
+                    slab->count);
     std::fputs(extra.c_str(), stdout);
 }
 
@@ -277,6 +348,12 @@ void addConvertCommand(CLI::App& app) {
         cmd, "--compression", opt->compression, store::kCompressionNames,
         "VDB compression (zip: refused, OpenVDB drops it for fog volumes and level sets)");
     cmd->add_flag("--half", opt->half, "Save values as half float (half the file)");
+    cmd->add_flag("--rgb", opt->rgb,
+                  "Colour scans (RGB stacks, mosaics): add the Vec3 grid 'color' (linear RGB, "
+                  "half float) active where 'density' (luma, or --channel) is");
+    cmd->add_option("--slab", opt->slab,
+                    "Convert only slab K of N (K from 0; z-ranges of whole 8-slice layers) into "
+                    "a partial .vdb for `scanvdb merge` (docs/SCALE.md)");
     cmd->add_flag("-f,--force", opt->force, "Overwrite existing outputs");
     auto* interchange =
         cmd->add_option_group("interchange", "Grids and files for Blender, Houdini "
@@ -307,6 +384,7 @@ void addConvertCommand(CLI::App& app) {
                 "  scanvdb convert ct.raw --raw 512,512,300 --type i16 --raw-values "
                 "--threshold -500 -o ct.vdb\n"
                 "  scanvdb convert brainsmall.den -o head.vdb\n"
+                "  scanvdb convert slices/ --slab 0/2 -o part0.vdb   (then 1/2, then merge)\n"
                 "  scanvdb convert brainsmall.den --levelset 0.3 --mesh head.obj --nanovdb "
                 "head.nvdb --normals -o head.vdb");
     cmd->callback([opt, labelsOpt] {
