@@ -1,3 +1,4 @@
+#include <scanvdb/render/FrameRange.h>
 #include <scanvdb/render/Renderer.h>
 #include <scanvdb/render/Window.h>
 
@@ -490,23 +491,9 @@ void routeLevelSet(RenderSettings& settings, const VolumeScene& scene, bool isoG
 void renderAnimation(const VolumeScene& scene, const CameraSettings& cameraSettings,
                      const RenderSettings& settings, const Sweep& sweep, const FrameSink& sink,
                      RenderStats* stats, const ProgressFn& progress) {
+    // The whole animation is the part that holds every frame: one mechanism for both.
     checkSweep(sweep, settings.mode);
-    for (int f = 0; f < sweep.frames; ++f) {
-        const double a = sweep.frames > 1 ? double(f) / double(sweep.frames - 1) : 0.0;
-        const double value = sweep.from + a * (sweep.to - sweep.from);
-        CameraSettings cs = cameraSettings;
-        RenderSettings rs = settings;
-        if (sweep.parameter == Sweep::Parameter::Azimuth)
-            cs.azimuthDeg = value;
-        else
-            rs.iso.iso = float(value);
-        const Camera camera(cs, scene.worldBounds());
-        ProgressFn frameProgress;
-        if (progress) {
-            frameProgress = [&progress, f, n = sweep.frames](double x) { progress((f + x) / n); };
-        }
-        sink(f, renderImage(scene, camera, rs, stats, frameProgress));
-    }
+    renderFrames(scene, cameraSettings, settings, sweep, allFrames(sweep), sink, stats, progress);
 }
 
 } // namespace scanvdb::render
