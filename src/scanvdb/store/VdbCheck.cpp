@@ -626,21 +626,25 @@ void Walker::verifyChecksum() {
 /// A read-only mapping of a whole file.
 class MappedFile {
 public:
-    explicit MappedFile(const std::filesystem::path& path, bool writable = false) {
+    explicit MappedFile(const std::filesystem::path& path) {
         const std::string name = path.string();
-        mFd = ::open(name.c_str(), writable ? O_RDWR : O_RDONLY);
+        mFd = ::open(name.c_str(), O_RDONLY);
         if (mFd < 0)
             throw Error(name, std::string("cannot open: ") + std::strerror(errno));
         struct stat st {};
-        if (::fstat(mFd, &st) != 0 || !S_ISREG(st.st_mode))
+        if (::fstat(mFd, &st) != 0 || !S_ISREG(st.st_mode)) {
+            ::close(mFd); // the destructor does not run for a throwing constructor
             throw Error(name, "is not a regular file");
+        }
         mSize = std::size_t(st.st_size);
         if (mSize == 0)
             return;
-        void* p = ::mmap(nullptr, mSize, writable ? PROT_READ | PROT_WRITE : PROT_READ, MAP_SHARED,
-                         mFd, 0);
-        if (p == MAP_FAILED)
-            throw Error(name, std::string("cannot map: ") + std::strerror(errno));
+        void* p = ::mmap(nullptr, mSize, PROT_READ, MAP_SHARED, mFd, 0);
+        if (p == MAP_FAILED) {
+            const int error = errno;
+            ::close(mFd);
+            throw Error(name, std::string("cannot map: ") + std::strerror(error));
+        }
         mData = static_cast<unsigned char*>(p);
     }
     ~MappedFile() {
@@ -653,8 +657,6 @@ public:
     MappedFile& operator=(const MappedFile&) = delete;
     unsigned char* data() const { return mData; }
     std::size_t size() const { return mSize; }
-    /// Writes the mapping back; false on failure.
-    bool sync() const { return !mData || ::msync(mData, mSize, MS_SYNC) == 0; }
 
 private:
     int mFd = -1;
@@ -679,8 +681,9 @@ std::string checksumPlaceholder() {
     return std::string(kChecksumChars, '0');
 }
 
-void stampVdbChecksum(const std::filesystem::path& path, const std::string& reportName) {
-    MappedFile file(path, /*writable=*/true);
+VdbChecksumStamp vdbChecksumStamp(const std::filesystem::path& path,
+                                  const std::string& reportName) {
+    MappedFile file(path);
     VdbCheckSummary summary;
     try {
         summary = checkVdbBytes(file.data(), file.size(), reportName);
@@ -692,12 +695,12 @@ void stampVdbChecksum(const std::filesystem::path& path, const std::string& repo
     if (summary.checksumLength != placeholder.size() ||
         std::memcmp(file.data() + summary.checksumOffset, placeholder.data(), placeholder.size()))
         throw Error(reportName, "the VDB file has no checksum placeholder");
-    const std::string value =
+    VdbChecksumStamp stamp;
+    stamp.offset = summary.checksumOffset;
+    stamp.value =
         summary.uuid + ":" +
         hex8(crcOf(file.data(), file.size(), summary.checksumOffset, summary.checksumLength));
-    std::memcpy(file.data() + summary.checksumOffset, value.data(), value.size());
-    if (!file.sync())
-        throw Error(reportName, std::string("cannot write: ") + std::strerror(errno));
+    return stamp;
 }
 
 } // namespace scanvdb::store

@@ -11,7 +11,7 @@
 /// and every compressed block) and throws on the first thing OpenVDB would misread, so that
 /// OpenVDB only ever sees a file whose structure is consistent and whose memory use is bounded
 /// by the file's size. Voxel values themselves cannot be checked this way; files scanvdb writes
-/// carry a CRC-32 of their bytes for that (see docs/FILE_CHECKS.md).
+/// carry a CRC-32 of their bytes for that (see docs/FUZZING.md, "Checksums").
 
 #include <cstddef>
 #include <cstdint>
@@ -47,13 +47,21 @@ VdbCheckSummary checkVdbFile(const std::filesystem::path& path);
 /// Name of the file-level metadata holding scanvdb's checksum.
 extern const char* const kChecksumMetaName;
 
-/// The placeholder value writeVdb() stores under kChecksumMetaName; stampVdbChecksum()
-/// overwrites it in place, once the file is complete, with "UUID:CRC" of the file's bytes.
+/// The placeholder value writeVdb() stores under kChecksumMetaName; the file's checksum
+/// replaces it, once every other byte is written, with "UUID:CRC" of the file's bytes.
 std::string checksumPlaceholder();
 
-/// Replaces the checksum placeholder of the complete file at @a path (a temporary output) by
-/// the file's checksum. Throws scanvdb::Error(@a reportName, ...) when the file does not pass
-/// checkVdbFile() or has no placeholder.
-void stampVdbChecksum(const std::filesystem::path& path, const std::string& reportName);
+/// Where a file's checksum goes and what it is: the value that replaces the placeholder at
+/// byte @a offset.
+struct VdbChecksumStamp {
+    std::size_t offset = 0;
+    std::string value;
+};
+
+/// The checksum of the complete file at @a path (a temporary output whose bytes are all
+/// written; they need not be on disk yet), computed over its placeholder. Throws
+/// scanvdb::Error(@a reportName, ...) when the file does not pass checkVdbFile() or has no
+/// placeholder. Writing the stamp (and syncing the file once) is the caller's.
+VdbChecksumStamp vdbChecksumStamp(const std::filesystem::path& path, const std::string& reportName);
 
 } // namespace scanvdb::store

@@ -84,12 +84,15 @@ void writeVdb(core::PendingOutput& out, const openvdb::GridPtrVec& grids,
         if (compression == Compression::Zip)
             codec |= openvdb::io::COMPRESS_ZIP;
         archive.setCompression(codec);
-        // The checksum covers the finished file, so a placeholder is written and the sum
-        // stamped in place once the file is complete (stampVdbChecksum()).
+        // The checksum covers the whole file, so a placeholder is written, the sum computed
+        // over the written bytes and stamped in place; then the file is synced, once.
         openvdb::MetaMap meta(fileMeta);
         meta.removeMeta(kChecksumMetaName);
         meta.insertMeta(kChecksumMetaName, openvdb::StringMetadata(checksumPlaceholder()));
         archive.writeTo(file.stream(), grids, meta);
+        file.stream().flush(); // every byte in the file (not yet on disk) for the sum
+        const VdbChecksumStamp stamp = vdbChecksumStamp(out.tempPath(), name);
+        file.pwrite(stamp.value.data(), stamp.value.size(), std::int64_t(stamp.offset));
     } catch (const Error&) {
         throw; // the checked file's own message: the failed write
     } catch (const std::exception& e) {
@@ -98,7 +101,6 @@ void writeVdb(core::PendingOutput& out, const openvdb::GridPtrVec& grids,
         throw Error(name, std::string("cannot write VDB: ") + e.what());
     }
     out.finish();
-    stampVdbChecksum(out.tempPath(), name);
 }
 
 void writeVdb(const std::filesystem::path& path, const openvdb::GridPtrVec& grids,
