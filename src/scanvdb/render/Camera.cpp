@@ -25,10 +25,8 @@ void corners(const openvdb::math::BBox<Vec3d>& box, Vec3d out[8]) {
         out[c] = Vec3d((c & 1) ? b.x() : a.x(), (c & 2) ? b.y() : a.y(), (c & 4) ? b.z() : a.z());
 }
 
-} // namespace
-
-Camera::Camera(const CameraSettings& s, const openvdb::math::BBox<Vec3d>& bounds)
-    : mProjection(s.projection), mWidth(s.width), mHeight(s.height) {
+/// Throws for settings no camera can honour, whatever the box (see Camera's constructor).
+void validate(const CameraSettings& s) {
     if (s.width < 1 || s.height < 1 || s.width > kMaxSize || s.height > kMaxSize)
         throw ParameterError("width", "image size " + std::to_string(s.width) + "x" +
                                           std::to_string(s.height) + " is outside 1.." +
@@ -45,27 +43,48 @@ Camera::Camera(const CameraSettings& s, const openvdb::math::BBox<Vec3d>& bounds
         throw ParameterError("frame", "frame width must be a positive finite number");
     if ((s.eye && !finite(*s.eye)) || (s.lookAt && !finite(*s.lookAt)) || (s.up && !finite(*s.up)))
         throw Error("camera", "eye, lookat and up must be finite");
+}
 
+/// The unit viewing direction: towards @a lookAt from the explicit eye, else from the orbit
+/// angles.
+Vec3d viewDirection(const CameraSettings& s, const Vec3d& lookAt) {
+    if (s.eye) {
+        Vec3d forward = lookAt - *s.eye;
+        if (forward.length() <= 1e-12 * std::max(1.0, lookAt.length()))
+            throw ParameterError("eye", "eye and lookat coincide");
+        forward.normalize();
+        return forward;
+    }
+    if (std::abs(s.elevationDeg) >= 90.0)
+        throw ParameterError("elevationDeg",
+                             "elevation must lie strictly between -90 and 90 degrees");
+    const double az = (s.azimuthDeg - s.rotateDeg) * kDegToRad;
+    const double el = s.elevationDeg * kDegToRad;
+    return Vec3d(-std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), -std::sin(el));
+}
+
+} // namespace
+
+Camera::Camera(const CameraSettings& s, const openvdb::math::BBox<Vec3d>& bounds)
+    : mProjection(s.projection), mWidth(s.width), mHeight(s.height) {
+    validate(s);
     const bool haveBox = !bounds.empty() && finite(bounds.min()) && finite(bounds.max());
     if (!haveBox && !(s.eye && s.lookAt && (s.frame || s.projection == Projection::Perspective)))
         throw Error("camera", "nothing to frame: the scene's bounding box is empty");
-    const Vec3d centre = haveBox ? bounds.getCenter() : *s.lookAt;
-    const double radius = haveBox ? 0.5 * (bounds.max() - bounds.min()).length() : 0.0;
-    const Vec3d lookAt = s.lookAt ? *s.lookAt : centre;
+    Framing f;
+    f.centre = haveBox ? bounds.getCenter() : *s.lookAt;
+    f.radius = haveBox ? 0.5 * (bounds.max() - bounds.min()).length() : 0.0;
+    f.lookAt = s.lookAt ? *s.lookAt : f.centre;
+    orient(s, f.lookAt);
+    if (mProjection == Projection::Orthographic)
+        frameOrthographic(s, bounds, f);
+    else
+        framePerspective(s, f);
+    bracketDepth(bounds, haveBox);
+}
 
-    if (s.eye) {
-        mForward = lookAt - *s.eye;
-        if (mForward.length() <= 1e-12 * std::max(1.0, lookAt.length()))
-            throw ParameterError("eye", "eye and lookat coincide");
-        mForward.normalize();
-    } else {
-        if (std::abs(s.elevationDeg) >= 90.0)
-            throw ParameterError("elevationDeg",
-                                 "elevation must lie strictly between -90 and 90 degrees");
-        const double az = (s.azimuthDeg - s.rotateDeg) * kDegToRad;
-        const double el = s.elevationDeg * kDegToRad;
-        mForward = Vec3d(-std::sin(az) * std::cos(el), std::cos(az) * std::cos(el), -std::sin(el));
-    }
+void Camera::orient(const CameraSettings& s, const Vec3d& lookAt) {
+    mForward = viewDirection(s, lookAt);
     const Vec3d upHint = s.up ? *s.up : Vec3d(0, 0, 1);
     if (upHint.length() <= 0.0)
         throw ParameterError("up", "up vector is zero");
@@ -75,38 +94,44 @@ Camera::Camera(const CameraSettings& s, const openvdb::math::BBox<Vec3d>& bounds
     mRight.normalize();
     mUp = mRight.cross(mForward);
     mUp.normalize();
+}
 
+void Camera::frameOrthographic(const CameraSettings& s, const openvdb::math::BBox<Vec3d>& bounds,
+                               const Framing& f) {
     const double aspect = double(mWidth) / double(mHeight);
-    const double offCentre = (lookAt - centre).length();
-    if (mProjection == Projection::Orthographic) {
-        if (s.frame) {
-            mHalfW = 0.5 * *s.frame / s.zoom;
-        } else {
-            Vec3d c[8];
-            corners(bounds, c);
-            double hx = 0.0, hy = 0.0;
-            for (const Vec3d& p : c) {
-                hx = std::max(hx, std::abs((p - lookAt).dot(mRight)));
-                hy = std::max(hy, std::abs((p - lookAt).dot(mUp)));
-            }
-            mHalfW = std::max(hx, hy * aspect) * (1.0 + 2.0 * s.margin) / s.zoom;
-        }
-        if (!(mHalfW > 0.0) || !std::isfinite(mHalfW))
-            throw Error("camera", "the orthographic frame is empty (zero-size box?)");
-        mHalfH = mHalfW / aspect;
-        // Rays start on a plane outside the box so that nothing in it is behind them.
-        mEye = s.eye ? *s.eye : lookAt - mForward * (2.0 * radius + offCentre + 1.0);
+    if (s.frame) {
+        mHalfW = 0.5 * *s.frame / s.zoom;
     } else {
-        const double t0 = std::tan(0.5 * s.fovDeg * kDegToRad);
-        const double tMin = std::min(t0, t0 * aspect);
-        // The bounding sphere fits the narrower half angle, with the margin.
-        const double dist = (radius * (1.0 + 2.0 * s.margin)) / std::sin(std::atan(tMin));
-        mEye = s.eye ? *s.eye : lookAt - mForward * (dist + offCentre);
-        mHalfH = t0 / s.zoom;
-        mHalfW = mHalfH * aspect;
+        Vec3d c[8];
+        corners(bounds, c);
+        double hx = 0.0, hy = 0.0;
+        for (const Vec3d& p : c) {
+            hx = std::max(hx, std::abs((p - f.lookAt).dot(mRight)));
+            hy = std::max(hy, std::abs((p - f.lookAt).dot(mUp)));
+        }
+        mHalfW = std::max(hx, hy * aspect) * (1.0 + 2.0 * s.margin) / s.zoom;
     }
+    if (!(mHalfW > 0.0) || !std::isfinite(mHalfW))
+        throw Error("camera", "the orthographic frame is empty (zero-size box?)");
+    mHalfH = mHalfW / aspect;
+    // Rays start on a plane outside the box so that nothing in it is behind them.
+    const double offCentre = (f.lookAt - f.centre).length();
+    mEye = s.eye ? *s.eye : f.lookAt - mForward * (2.0 * f.radius + offCentre + 1.0);
+}
 
-    // Near and far planes bracket the box (for the screen matrix's z only).
+void Camera::framePerspective(const CameraSettings& s, const Framing& f) {
+    const double aspect = double(mWidth) / double(mHeight);
+    const double t0 = std::tan(0.5 * s.fovDeg * kDegToRad);
+    const double tMin = std::min(t0, t0 * aspect);
+    // The bounding sphere fits the narrower half angle, with the margin.
+    const double dist = (f.radius * (1.0 + 2.0 * s.margin)) / std::sin(std::atan(tMin));
+    const double offCentre = (f.lookAt - f.centre).length();
+    mEye = s.eye ? *s.eye : f.lookAt - mForward * (dist + offCentre);
+    mHalfH = t0 / s.zoom;
+    mHalfW = mHalfH * aspect;
+}
+
+void Camera::bracketDepth(const openvdb::math::BBox<Vec3d>& bounds, bool haveBox) {
     double dmin = 0.0, dmax = 1.0;
     if (haveBox) {
         Vec3d c[8];

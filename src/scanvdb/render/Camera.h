@@ -106,6 +106,19 @@ public:
     openvdb::math::Mat4d worldToNDC() const;
 
 private:
+    /// What the constructor derives from the box before it places the camera.
+    struct Framing {
+        Vec3d centre, lookAt;
+        double radius = 0.0; ///< of the box's bounding sphere
+    };
+    /// The steps of the constructor: the orthonormal basis, the frame and eye of each
+    /// projection, and the near and far planes that bracket the box.
+    void orient(const CameraSettings& s, const Vec3d& lookAt);
+    void frameOrthographic(const CameraSettings& s, const openvdb::math::BBox<Vec3d>& bounds,
+                           const Framing& f);
+    void framePerspective(const CameraSettings& s, const Framing& f);
+    void bracketDepth(const openvdb::math::BBox<Vec3d>& bounds, bool haveBox);
+
     Projection mProjection;
     int mWidth, mHeight;
     Vec3d mEye, mForward, mRight, mUp;
