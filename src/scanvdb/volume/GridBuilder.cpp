@@ -158,6 +158,15 @@ struct SliceData {
     float lo = 0.f, hi = 0.f;
 };
 
+/// One 8x8 column of a layer: a leaf whose 512 voxels are all kept with one value becomes an
+/// active tile at once (a solid interior would otherwise hold every leaf until a final
+/// prune); one with nothing kept and nothing inside is not made.
+struct LayerColumn {
+    std::unique_ptr<LeafT> leaf;
+    bool tile = false;
+    float tileValue = 0.f;
+};
+
 class SlabPipeline {
 public:
     SlabPipeline(io::VolumeSource& source, const BuildOptions& options)
@@ -173,8 +182,14 @@ private:
     void fill(int k0, int k1);
     void finish(int k0, int k1);
     SliceData& slice(int k) { return *mSlices[std::size_t(k)]; }
+    const SliceData& slice(int k) const { return *mSlices[std::size_t(k)]; }
     void computeBand(int kBegin, int kEnd);
+    /// Adds the leaves and tiles of slab [k0, k1) to @a tree: markKept(), then each column.
     void buildLayer(int k0, int k1, FloatTree& tree);
+    /// Fills mKept for the slab: the band dilated by the halo along z too.
+    void markKept(int k0, int k1);
+    /// The leaf (or tile, or nothing) of the column at (x0, y0) of slab [k0, k1).
+    LayerColumn buildColumn(int k0, int k1, int x0, int y0) const;
     void release(int k);
 
     io::VolumeSource& mSource;
@@ -292,87 +307,86 @@ void SlabPipeline::computeBand(int kBegin, int kEnd) {
     });
 }
 
-void SlabPipeline::buildLayer(int k0, int k1, FloatTree& tree) {
-    const int nx = mInfo.nx, ny = mInfo.ny, h = mOpt.halo;
+void SlabPipeline::markKept(int k0, int k1) {
+    const int h = mOpt.halo;
     const std::size_t n = mInfo.sliceVoxels();
-    const bool all = mOpt.keepsEverything();
-
-    // mKept[k - k0][p]: the voxel is active (band within the halo along z too).
     mKept.resize(std::size_t(k1 - k0));
-    if (!all) {
-        tbb::parallel_for(k0, k1, [&](int k) {
-            std::vector<uint8_t>& out = mKept[std::size_t(k - k0)];
-            out.assign(slice(k).bandXY.begin(), slice(k).bandXY.end());
-            for (int z = std::max(0, k - h); z <= std::min(mInfo.nz - 1, k + h); ++z) {
-                if (z == k)
-                    continue;
-                const uint8_t* b = slice(z).bandXY.data();
-                uint8_t* o = out.data();
-                for (std::size_t p = 0; p < n; ++p)
-                    o[p] |= b[p];
-            }
-        });
-    }
-
-    // One leaf per 8x8 column of the layer: a leaf whose 512 voxels are all kept with one
-    // value becomes an active tile at once (a solid interior would otherwise hold every
-    // leaf until a final prune), one with nothing kept and nothing inside is not made.
-    struct Column {
-        std::unique_ptr<LeafT> leaf;
-        bool tile = false;
-        float tileValue = 0.f;
-    };
-    const int bx = (nx + kLeaf - 1) / kLeaf, by = (ny + kLeaf - 1) / kLeaf;
-    std::vector<Column> columns(std::size_t(bx) * by);
-    const float upper = mOpt.upper;
-    const bool fullDepth = k1 - k0 == kLeaf;
-    tbb::parallel_for(0, bx * by, [&](int c) {
-        const int x0 = (c % bx) * kLeaf, y0 = (c / bx) * kLeaf;
-        const int x1 = std::min(nx, x0 + kLeaf), y1 = std::min(ny, y0 + kLeaf);
-        const bool fullColumn = fullDepth && x1 - x0 == kLeaf && y1 - y0 == kLeaf;
-        // Calls f(ijk, value, kept) for every voxel of the column inside the volume.
-        auto visit = [&](auto&& f) {
-            for (int k = k0; k < k1; ++k) {
-                const float* v = slice(k).values.data();
-                const uint8_t* kept = all ? nullptr : mKept[std::size_t(k - k0)].data();
-                for (int j = y0; j < y1; ++j)
-                    for (int i = x0; i < x1; ++i) {
-                        const std::size_t p = std::size_t(j) * nx + i;
-                        f(Coord(i, j, k), v[p], all || kept[p]);
-                    }
-            }
-        };
-        int keptCount = 0, insideCount = 0;
-        bool constant = true;
-        const float first = slice(k0).values[std::size_t(y0) * nx + x0];
-        visit([&](const Coord&, float v, bool on) {
-            keptCount += on;
-            insideCount += !on && v > upper;
-            constant &= v == first;
-        });
-        Column& col = columns[std::size_t(c)];
-        if (keptCount == 0 && insideCount == 0)
-            return;
-        if (fullColumn && constant && keptCount == kLeaf * kLeaf * kLeaf) {
-            col.tile = true;
-            col.tileValue = first;
-            return;
+    if (mOpt.keepsEverything())
+        return;
+    tbb::parallel_for(k0, k1, [&](int k) {
+        std::vector<uint8_t>& out = mKept[std::size_t(k - k0)];
+        out.assign(slice(k).bandXY.begin(), slice(k).bandXY.end());
+        for (int z = std::max(0, k - h); z <= std::min(mInfo.nz - 1, k + h); ++z) {
+            if (z == k)
+                continue;
+            const uint8_t* b = slice(z).bandXY.data();
+            uint8_t* o = out.data();
+            for (std::size_t p = 0; p < n; ++p)
+                o[p] |= b[p];
         }
-        col.leaf = std::make_unique<LeafT>(Coord(x0, y0, k0), 0.f, false);
-        float* data = col.leaf->buffer().data();
-        auto& mask = col.leaf->getValueMask();
-        visit([&](const Coord& ijk, float v, bool on) {
-            const openvdb::Index offset = LeafT::coordToOffset(ijk);
-            if (on) {
-                data[offset] = v;
-                mask.setOn(offset);
-            } else if (v > upper) {
-                data[offset] = kInsideMark;
-            }
-        });
+    });
+}
+
+LayerColumn SlabPipeline::buildColumn(int k0, int k1, int x0, int y0) const {
+    const int nx = mInfo.nx, ny = mInfo.ny;
+    const bool all = mOpt.keepsEverything();
+    const float upper = mOpt.upper;
+    const int x1 = std::min(nx, x0 + kLeaf), y1 = std::min(ny, y0 + kLeaf);
+    const bool fullColumn = k1 - k0 == kLeaf && x1 - x0 == kLeaf && y1 - y0 == kLeaf;
+    // Calls f(ijk, value, kept) for every voxel of the column inside the volume.
+    auto visit = [&](auto&& f) {
+        for (int k = k0; k < k1; ++k) {
+            const float* v = slice(k).values.data();
+            const uint8_t* kept = all ? nullptr : mKept[std::size_t(k - k0)].data();
+            for (int j = y0; j < y1; ++j)
+                for (int i = x0; i < x1; ++i) {
+                    const std::size_t p = std::size_t(j) * nx + i;
+                    f(Coord(i, j, k), v[p], all || kept[p]);
+                }
+        }
+    };
+    int keptCount = 0, insideCount = 0;
+    bool constant = true;
+    const float first = slice(k0).values[std::size_t(y0) * nx + x0];
+    visit([&](const Coord&, float v, bool on) {
+        keptCount += on;
+        insideCount += !on && v > upper;
+        constant &= v == first;
+    });
+    LayerColumn col;
+    if (keptCount == 0 && insideCount == 0)
+        return col;
+    if (fullColumn && constant && keptCount == kLeaf * kLeaf * kLeaf) {
+        col.tile = true;
+        col.tileValue = first;
+        return col;
+    }
+    col.leaf = std::make_unique<LeafT>(Coord(x0, y0, k0), 0.f, false);
+    float* data = col.leaf->buffer().data();
+    auto& mask = col.leaf->getValueMask();
+    visit([&](const Coord& ijk, float v, bool on) {
+        const openvdb::Index offset = LeafT::coordToOffset(ijk);
+        if (on) {
+            data[offset] = v;
+            mask.setOn(offset);
+        } else if (v > upper) {
+            data[offset] = kInsideMark;
+        }
+    });
+    return col;
+}
+
+void SlabPipeline::buildLayer(int k0, int k1, FloatTree& tree) {
+    // mKept[k - k0][p]: the voxel is active (band within the halo along z too).
+    markKept(k0, k1);
+    // One leaf per 8x8 column of the layer, built in parallel, then added in order.
+    const int bx = (mInfo.nx + kLeaf - 1) / kLeaf, by = (mInfo.ny + kLeaf - 1) / kLeaf;
+    std::vector<LayerColumn> columns(std::size_t(bx) * by);
+    tbb::parallel_for(0, bx * by, [&](int c) {
+        columns[std::size_t(c)] = buildColumn(k0, k1, (c % bx) * kLeaf, (c / bx) * kLeaf);
     });
     for (std::size_t c = 0; c < columns.size(); ++c) {
-        Column& col = columns[c];
+        LayerColumn& col = columns[c];
         if (col.leaf) {
             tree.addLeaf(col.leaf.release());
         } else if (col.tile) {
