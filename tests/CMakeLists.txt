@@ -19,6 +19,11 @@ foreach(src ${SCANVDB_TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
 
+# The CLI's option parsers are part of the executable (tools/): their test compiles them in.
+target_sources(OptionParsingTest PRIVATE ${PROJECT_SOURCE_DIR}/tools/OptionParsing.cpp)
+target_include_directories(OptionParsingTest PRIVATE ${PROJECT_SOURCE_DIR}/tools)
+target_link_libraries(OptionParsingTest PRIVATE CLI11::CLI11)
+
 # The structure stays as docs/BUILDING.md draws it: includes follow the layers, and the
 # tree is formatted as .clang-format says.
 add_test(NAME structure.layers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layers.sh)

@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <system_error>
 
 namespace scanvdb::cli {
@@ -14,17 +15,25 @@ bool parseDouble(const std::string& s, double& out) {
     if (s.empty())
         return false;
     const char* first = s.data();
-    if (*first == '+')
-        ++first;
+    if (*first == '+' && ++first != s.data() + s.size() && *first == '-')
+        return false; // "+-1"
     const auto [ptr, ec] = std::from_chars(first, s.data() + s.size(), out);
     return ec == std::errc() && ptr == s.data() + s.size() && std::isfinite(out);
 }
 
-bool parseInt(const std::string& s, int& out) {
+/// A whole integer of type @a Int (a leading '-' is allowed, a '+' is not).
+template <typename Int> bool parseInt(const std::string& s, Int& out) {
     if (s.empty())
         return false;
     const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), out);
     return ec == std::errc() && ptr == s.data() + s.size();
+}
+
+/// @a v as printf's %g writes it.
+std::string shortNumber(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%g", v);
+    return buf;
 }
 
 } // namespace
@@ -90,5 +99,29 @@ const CLI::Validator kPair =
     strictValidator([](const std::string& s) { parseNumbers<2>(s, "value"); }, "A,B");
 const CLI::Validator kSize =
     strictValidator([](const std::string& s) { parseSize(s, "value"); }, "WxH");
+
+CLI::Validator wholeNumberIn(long lo, long hi) {
+    return CLI::Validator(
+        [lo, hi](std::string& text) -> std::string {
+            long v = 0;
+            if (parseInt(text, v) && v >= lo && v <= hi)
+                return {};
+            return "must be a whole number from " + std::to_string(lo) + " to " +
+                   std::to_string(hi) + ", got '" + text + "'";
+        },
+        std::to_string(lo) + ".." + std::to_string(hi));
+}
+
+CLI::Validator numberIn(double lo, double hi) {
+    const std::string rule = "must be a number from " + shortNumber(lo) + " to " + shortNumber(hi);
+    return CLI::Validator(
+        [lo, hi, rule](std::string& text) -> std::string {
+            double v = 0;
+            if (parseDouble(text, v) && v >= lo && v <= hi)
+                return {};
+            return rule + ", got '" + text + "'";
+        },
+        shortNumber(lo) + ".." + shortNumber(hi));
+}
 
 } // namespace scanvdb::cli

@@ -1,11 +1,14 @@
 #pragma once
 
 /// @file OptionParsing.h
-/// @brief Strict parsers for the CLI's compound values ("256x256", "1,1,2.5"), the CLI11
-/// validators built on them, and enum options read through the library's name tables.
+/// @brief Strict parsers for the CLI's numbers and compound values ("256x256", "1,1,2.5"), the
+/// CLI11 validators built on them, and enum options read through the library's name tables.
 ///
 /// Every number is parsed whole with std::from_chars: trailing garbage, empty fields, NaN and
-/// Inf are errors, never a silent 0 (the atof fault of older tools).
+/// Inf are errors, never a silent 0 (the atof fault of older tools). Range checks state the
+/// rule in plain numbers (CLI11's own NonNegativeNumber and floating-point Range print their
+/// bounds with std::to_string: "Value -1 not in range 0.000000 to 1797693134862...", a
+/// 309-digit number).
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/NameTable.h>
@@ -35,6 +38,13 @@ extern const CLI::Validator kFinite;
 extern const CLI::Validator kVec3;
 extern const CLI::Validator kPair;
 extern const CLI::Validator kSize;
+
+/// Accepts whole numbers in [lo, hi]: "must be a whole number from LO to HI, got 'X'".
+CLI::Validator wholeNumberIn(long lo, long hi);
+
+/// Accepts finite numbers in [lo, hi]: "must be a number from LO to HI, got 'X'" (bounds
+/// printed with %g).
+CLI::Validator numberIn(double lo, double hi);
 
 /// The value of @a table named @a name in any case (`--world lps` is LPS); throws the table's
 /// ParameterError, listing the names, for anything else.

@@ -4,7 +4,6 @@
 #include "Commands.h"
 #include "OptionParsing.h"
 #include "Progress.h"
-#include "Validators.h"
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/OutputSet.h>

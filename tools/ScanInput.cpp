@@ -3,7 +3,6 @@
 
 #include "ScanInput.h"
 #include "OptionParsing.h"
-#include "Validators.h"
 
 #include <scanvdb/core/Error.h>
 
