@@ -10,6 +10,7 @@
 /// trilinear reproduces every linear function, and along a line through voxel centres it is
 /// the linear interpolation of the samples on that line.
 
+#include "support/TestGrids.h"
 #include <scanvdb/render/IsoIntersector.h>
 #include <scanvdb/render/Renderer.h>
 
@@ -123,26 +124,18 @@ TEST_F(ExactHitsTest, SingleVoxelAlongEachAxis) {
 TEST_F(ExactHitsTest, OneVoxelSheetAlongItsNormal) {
     // A sheet of 1s at y = 8 in zeros over 16^3: in the sheet's interior (2 voxels from its
     // edges) both filters are constant across it, so the hit is the 1D crossing along y.
-    auto sheet = openvdb::FloatGrid::create(0.f);
-    sheet->denseFill(openvdb::CoordBBox(Coord(0), Coord(15)), 0.f, true);
-    auto acc = sheet->getAccessor();
-    for (int i = 0; i < 16; ++i)
-        for (int k = 0; k < 16; ++k)
-            acc.setValueOn(Coord(i, 8, k), 1.f);
-    const VolumeScene scene(sheet);
+    const VolumeScene scene(scanvdb::test::oneVoxelSheet(16, 8));
     const float iso = 0.5f;
     const double dLinear = 1.0 - iso, dCubic = crossing(catmullRom, iso);
-    for (const auto& [kind, d] : {std::pair{FilterKind::Linear, dLinear},
-                                  std::pair{FilterKind::CatmullRom, dCubic}}) {
+    for (const auto& [kind, d] :
+         {std::pair{FilterKind::Linear, dLinear}, std::pair{FilterKind::CatmullRom, dCubic}}) {
         for (const IsoSettings& s : exactSettings(iso, kind)) {
             SCOPED_TRACE(nameOf(s));
             IsoIntersector isect(scene, s);
             for (double x : {2.0, 5.25, 7.5, 13.0})
                 for (double z : {2.0, 8.75, 13.0}) {
-                    expectHitAt(isect, Vec3d(x, -20, z), Vec3d(0, 1, 0), Vec3d(x, 8 - d, z),
-                                1e-5);
-                    expectHitAt(isect, Vec3d(x, 40, z), Vec3d(0, -1, 0), Vec3d(x, 8 + d, z),
-                                1e-5);
+                    expectHitAt(isect, Vec3d(x, -20, z), Vec3d(0, 1, 0), Vec3d(x, 8 - d, z), 1e-5);
+                    expectHitAt(isect, Vec3d(x, 40, z), Vec3d(0, -1, 0), Vec3d(x, 8 + d, z), 1e-5);
                 }
         }
     }

@@ -8,6 +8,7 @@
 
 #include "scanvdb/render/Filter.h"
 #include "scanvdb/render/Renderer.h"
+#include "support/TestGrids.h"
 #include <scanvdb/analysis/AnalyticScene.h>
 
 #include <gtest/gtest.h>
@@ -296,13 +297,7 @@ TEST_F(HardCasesTest, FarOffsetsAndExtremeVoxelSizesKeepTheSphere) {
 
 TEST_F(HardCasesTest, ExactModeFindsASheetNarrowerThanTheStep) {
     // One voxel sheet of 1s at y = 8 in zeros, iso 0.9: the linear iso band is 0.2 voxel thick.
-    auto sheet = openvdb::FloatGrid::create(0.f);
-    sheet->denseFill(openvdb::CoordBBox(Coord(0), Coord(15)), 0.f, true);
-    auto acc = sheet->getAccessor();
-    for (int i = 0; i < 16; ++i)
-        for (int k = 0; k < 16; ++k)
-            acc.setValueOn(Coord(i, 8, k), 1.f);
-    const VolumeScene scene(sheet);
+    const VolumeScene scene(scanvdb::test::oneVoxelSheet());
     // Oblique rays that all cross the sheet well inside its x/z extent.
     CameraSettings cs;
     cs.width = cs.height = 16;

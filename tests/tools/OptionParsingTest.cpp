@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <initializer_list>
 #include <limits>
 #include <optional>
 #include <string>
@@ -20,8 +21,7 @@ using namespace scanvdb::cli;
 namespace {
 
 /// The message a parser throws for @a text ("" when it accepts it).
-template <typename Parse>
-std::string errorOf(Parse parse, const std::string& text) {
+template <typename Parse> std::string errorOf(Parse parse, const std::string& text) {
     try {
         parse(text);
     } catch (const Error& e) {
@@ -33,6 +33,15 @@ std::string errorOf(Parse parse, const std::string& text) {
 /// What @a validator says about @a text ("" when it accepts it).
 std::string check(const CLI::Validator& validator, std::string text) {
     return validator(text);
+}
+
+/// @a validator accepts each of @a good and refuses each of @a bad with "RULE, got 'X'".
+void expectRule(const CLI::Validator& validator, std::initializer_list<std::string> good,
+                std::initializer_list<std::string> bad, const std::string& rule) {
+    for (const std::string& text : good)
+        EXPECT_EQ(check(validator, text), "") << text;
+    for (const std::string& text : bad)
+        EXPECT_EQ(check(validator, text), rule + ", got '" + text + "'");
 }
 
 } // namespace
@@ -55,8 +64,7 @@ TEST(OptionParsing, NumberParsesFiniteDecimalsExactly) {
     EXPECT_EQ(parseNumber("+2.5", "--iso"), 2.5);
     EXPECT_EQ(parseNumber("-0.125", "--iso"), -0.125);
     EXPECT_EQ(parseNumber("1e-30", "--iso"), 1e-30);
-    EXPECT_EQ(parseNumber("1.7976931348623157e308", "--iso"),
-              std::numeric_limits<double>::max());
+    EXPECT_EQ(parseNumber("1.7976931348623157e308", "--iso"), std::numeric_limits<double>::max());
 }
 
 TEST(OptionParsing, NumberRefusesGarbageAndNonFinite) {
@@ -74,8 +82,8 @@ TEST(OptionParsing, NumbersTakeExactlyTheirCount) {
     const auto p = parseNumbers<2>("0.25,0.75", "--window");
     EXPECT_EQ(p[0], 0.25);
     EXPECT_EQ(p[1], 0.75);
-    for (const std::string bad : {"", "1,2", "1,2,3,4", "1,,3", ",2,3", "1,2,", "1,2,nan", "1;2;3",
-                                  "1,2,3 ", "1,inf,3"})
+    for (const std::string bad :
+         {"", "1,2", "1,2,3,4", "1,,3", ",2,3", "1,2,", "1,2,nan", "1;2;3", "1,2,3 ", "1,inf,3"})
         EXPECT_EQ(errorOf([](const std::string& s) { parseNumbers<3>(s, "--spacing"); }, bad),
                   "--spacing: expected 3 comma-separated finite numbers, got '" + bad + "'");
     EXPECT_EQ(errorOf([](const std::string& s) { parseNumbers<2>(s, "--window"); }, "1,2,3"),
@@ -94,31 +102,21 @@ TEST(OptionParsing, StrictValidatorsCarryTheParsersMessages) {
 }
 
 TEST(OptionParsing, WholeNumberInHoldsItsBoundsInclusive) {
-    const CLI::Validator v = wholeNumberIn(1, 1000000);
-    EXPECT_EQ(check(v, "1"), "");
-    EXPECT_EQ(check(v, "1000000"), "");
-    EXPECT_EQ(check(v, "0"), "must be a whole number from 1 to 1000000, got '0'");
-    EXPECT_EQ(check(v, "1000001"), "must be a whole number from 1 to 1000000, got '1000001'");
-    for (const std::string bad : {"", "-1", "+5", "2.0", "1e3", "12a", "18446744073709551615"})
-        EXPECT_EQ(check(v, bad), "must be a whole number from 1 to 1000000, got '" + bad + "'");
-    const CLI::Validator signedRange = wholeNumberIn(-3, 3);
-    EXPECT_EQ(check(signedRange, "-3"), "");
-    EXPECT_EQ(check(signedRange, "-4"), "must be a whole number from -3 to 3, got '-4'");
+    expectRule(wholeNumberIn(1, 1000000), {"1", "1000000", "500"},
+               {"0", "1000001", "", "-1", "+5", "2.0", "1e3", "12a", "18446744073709551615"},
+               "must be a whole number from 1 to 1000000");
+    expectRule(wholeNumberIn(-3, 3), {"-3", "0", "3"}, {"-4", "4"},
+               "must be a whole number from -3 to 3");
 }
 
 TEST(OptionParsing, NumberInHoldsItsBoundsInclusiveAndPrintsThemShort) {
-    const CLI::Validator v = numberIn(0.01, 16.0);
-    EXPECT_EQ(check(v, "0.01"), "");
-    EXPECT_EQ(check(v, "16"), "");
-    EXPECT_EQ(check(v, "+3.5"), "");
-    EXPECT_EQ(check(v, "0.00999"), "must be a number from 0.01 to 16, got '0.00999'");
-    EXPECT_EQ(check(v, "16.0001"), "must be a number from 0.01 to 16, got '16.0001'");
-    for (const std::string bad : {"", "nan", "inf", "abc", "1,2", "3 "})
-        EXPECT_EQ(check(v, bad), "must be a number from 0.01 to 16, got '" + bad + "'");
+    expectRule(numberIn(0.01, 16.0), {"0.01", "16", "+3.5", "1e1"},
+               {"0.00999", "16.0001", "", "nan", "inf", "abc", "1,2", "3 ", "+-1"},
+               "must be a number from 0.01 to 16");
     // %g bounds: no 309-digit number for a wide range.
-    EXPECT_EQ(check(numberIn(0.0, 1e300), "-1"), "must be a number from 0 to 1e+300, got '-1'");
-    EXPECT_EQ(check(numberIn(-89.99, 89.99), "90"),
-              "must be a number from -89.99 to 89.99, got '90'");
+    expectRule(numberIn(0.0, 1e300), {"0", "1e300"}, {"-1"}, "must be a number from 0 to 1e+300");
+    expectRule(numberIn(-89.99, 89.99), {"-89.99", "89.99"}, {"90", "-90"},
+               "must be a number from -89.99 to 89.99");
 }
 
 TEST(OptionParsing, EnumNamesParseInAnyCaseAndRefuseOthersWithTheChoices) {
