@@ -97,8 +97,7 @@ struct ReportTables {
     std::vector<std::string> csvExtra;
 
     /// One filter's reconstruction floor on @a scene, from @a points true surface points.
-    void addFloor(const std::string& scene, const analysis::FloorResult& floor,
-                  std::size_t points);
+    void addFloor(const std::string& scene, const analysis::FloorResult& floor, std::size_t points);
     /// One normal operator on @a scene: at the true surface points and at the default's hits.
     void addNormals(const std::string& scene, const std::string& op,
                     const analysis::NormalScore& atSurface, const analysis::NormalScore& atHits);

@@ -27,11 +27,10 @@ ReportTables::ReportTables() {
     floors
         << "| scene | filter | floor dist mean (vox) | p95 | max | floor normal deg mean | p95 | "
            "max | lost points |\n|---|---|---|---|---|---|---|---|---|\n";
-    summary
-        << "| scene | default dist mean (vox) | best floor dist mean | default / best floor | "
-           "peer dist mean | default normal deg | best floor normal deg | peer normal deg | "
-           "default Mrays/s (render) | peer Mrays/s | peer iso2ls s | goals |\n"
-           "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    summary << "| scene | default dist mean (vox) | best floor dist mean | default / best floor | "
+               "peer dist mean | default normal deg | best floor normal deg | peer normal deg | "
+               "default Mrays/s (render) | peer Mrays/s | peer iso2ls s | goals |\n"
+               "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
 }
 
 void ReportTables::addFloor(const std::string& scene, const analysis::FloorResult& fr,
@@ -56,8 +55,8 @@ void ReportTables::addNormals(const std::string& scene, const std::string& op,
                               const analysis::NormalScore& atHits) {
     normals << "| " << scene << " | " << op << " | " << fmt(atSurface.degrees.mean()) << " | "
             << fmt(atSurface.degrees.p95()) << " | " << fmt(atSurface.degrees.max()) << " | "
-            << fmt(atHits.degrees.mean()) << " | " << fmt(atSurface.secondsPerNormal * 1e9)
-            << " | " << atSurface.none << " |\n";
+            << fmt(atHits.degrees.mean()) << " | " << fmt(atSurface.secondsPerNormal * 1e9) << " | "
+            << atSurface.none << " |\n";
     Row nr;
     nr.scene = scene;
     nr.kind = "normal";
@@ -73,8 +72,8 @@ namespace {
 
 /// The goals column: the default within 1.5x of the best floor; against the peer, a tenth of
 /// its error (where the floor allows it), not worse, and faster.
-std::string goals(const Case& c, const Row& def, const std::optional<Row>& peer,
-                  double bestFloorD, double renderMrays) {
+std::string goals(const Case& c, const Row& def, const std::optional<Row>& peer, double bestFloorD,
+                  double renderMrays) {
     std::ostringstream goals;
     if (c.analytic) {
         const double ratio = def.dist.mean() / bestFloorD;
@@ -105,8 +104,8 @@ void ReportTables::addSummary(const Case& c, const Row& def, const std::optional
             << (peer ? fmt(peer->dist.mean()) : "-") << " | " << fmt(def.normal.mean()) << " | "
             << (c.analytic ? fmt(bestFloorN) : "n/a") << " | "
             << (peer ? fmt(peer->normal.mean()) : "-") << " | " << fmt(renderMrays) << " | "
-            << (peer ? fmt(peer->mrays()) : "-") << " | " << (peer ? fmt(isoSeconds) : "-")
-            << " | " << goals(c, def, peer, bestFloorD, renderMrays) << " |\n";
+            << (peer ? fmt(peer->mrays()) : "-") << " | " << (peer ? fmt(isoSeconds) : "-") << " | "
+            << goals(c, def, peer, bestFloorD, renderMrays) << " |\n";
 }
 
 void markPareto(std::vector<Row>& rows) {
