@@ -246,8 +246,10 @@ TEST(GridBuilder, ThresholdHaloKeepsTrilinearAndGradientsExact) {
     const openvdb::Index64 total = openvdb::Index64(dense.nx) * dense.ny * dense.nz;
     EXPECT_LT(report.activeVoxels, total / 2) << "the noise floor must not stay active";
 
+    // GridSampler keeps a reference to its accessor: the accessor must outlive it.
+    const openvdb::FloatGrid::ConstAccessor acc = grid->getConstAccessor();
     openvdb::tools::GridSampler<openvdb::FloatGrid::ConstAccessor, openvdb::tools::BoxSampler>
-        sampler(grid->getConstAccessor(), grid->transform());
+        sampler(acc, grid->transform());
     std::mt19937 rng(11);
     std::uniform_real_distribution<double> ux(2, dense.nx - 3), uy(2, dense.ny - 3),
         uz(2, dense.nz - 3);
