@@ -101,12 +101,19 @@ fi
 
 # --- 7. Sizes beyond the machine's memory are refused before allocating (here a 4 GiB
 # address-space limit stands for a small machine), never a bare exception name.
+# AddressSanitizer reserves terabytes of shadow memory at start, so a sanitized executable
+# cannot start under any address-space or data limit: there these three run in the Release
+# suite only (scripts/test.sh runs both), and this says so.
 limit() { bash -c "ulimit -v 4194304; exec \"\$@\"" limit "$@"; }
-refuse "--size 12000x12000 under a 4 GiB limit" "--size: an image of 12000x12000 needs" -- \
-  limit "$exe" render "$tmp/head.vdb" --size 12000x12000 -o "$tmp/out/big.png"
-refuse "a PNG claiming 100000x100000 with --tile 100000x10000" "huge.png: a row of 100000x10000 pixels of tiles needs" -- \
-  limit "$exe" convert "$tmp/mosaic/huge.png" --tile 100000x10000 -o "$out"
-refuse "the same PNG as a stack slice" "slices of 100000x100000 voxels needs" -- \
-  limit "$exe" convert "$tmp/mosaic/huge.png" "$tmp/mosaic/huge.png" -o "$out"
+if ldd "$exe" | grep -q libasan; then
+  echo "note: section 7 (sizes under a 4 GiB limit) runs in the Release suite, not under AddressSanitizer"
+else
+  refuse "--size 12000x12000 under a 4 GiB limit" "--size: an image of 12000x12000 needs" -- \
+    limit "$exe" render "$tmp/head.vdb" --size 12000x12000 -o "$tmp/out/big.png"
+  refuse "a PNG claiming 100000x100000 with --tile 100000x10000" "huge.png: a row of 100000x10000 pixels of tiles needs" -- \
+    limit "$exe" convert "$tmp/mosaic/huge.png" --tile 100000x10000 -o "$out"
+  refuse "the same PNG as a stack slice" "slices of 100000x100000 voxels needs" -- \
+    limit "$exe" convert "$tmp/mosaic/huge.png" "$tmp/mosaic/huge.png" -o "$out"
+fi
 
 exit $fail

@@ -153,7 +153,9 @@ expect_clean_failure "an existing second output stops the run before any work" "
 # --- 6. Animations stream: memory does not grow with the number of frames.
 anim=$tmp/anim; mkdir "$anim"
 peak() { # peak FRAMES: the run's maximum resident set in KiB
-  "$py" - "$exe" "$vdb" "$anim/f_###.png" "$1" <<'PY'
+  # Under AddressSanitizer, freed blocks wait in its quarantine (256 MiB by default) instead of
+  # being reused: without it the resident set measures what the run keeps, as in Release.
+  ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}quarantine_size_mb=0" "$py" - "$exe" "$vdb" "$anim/f_###.png" "$1" <<'PY'
 import resource, subprocess, sys
 exe, vdb, out, frames = sys.argv[1:5]
 r = subprocess.run([exe, "render", vdb, "-o", out, "--force", "--mode", "mip", "--step", "2",
