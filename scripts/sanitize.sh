@@ -20,11 +20,5 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$PWD/scrip
 # Left out, each with its reason (docs/BUILDING.md, "Sanitizer build"):
 # - cli.view_browser: under ASan a 512x512 Phong frame takes ~4.6 s, longer than the browser
 #   test's waits for a picture that follows the view; the Release suite runs it.
-# - the render tests that abort in March::Hdda: OpenVDB's VolumeHDDA asserts t0 > 0 && t1 > 0
-#   in math::Ray::setTimes (an assertion Release builds compile out) on rays that
-#   IsoIntersector::collectSpans hands it; they come back when that march passes it.
-excluded='^cli\.view_browser$|^ExactHitsTest\.(SingleVoxelAlongEachAxis|OneVoxelSheetAlongItsNormal|AxisRaysOntoASampledPlane|AxisRaysOntoASampledSphere)$'
-excluded+='|^HardCasesTest\.(IntegerDataAtAnIntegerIsoAndAPlateauAtIso|GrazingRaysAtTheSilhouetteCoverTheDisc|ExactModeFindsASheetNarrowerThanTheStep)$'
-excluded+='|^IsoIntersectorTest\.(HitsLieOnTheBlobSphereAtEachFilterFloor|RangeSkippingSavesSamplesAndAgrees|HardCasesTerminateWithoutNaN)$'
-excluded+='|^MarchBruteForceTest\.'
+excluded='^cli\.view_browser$'
 ctest --test-dir build-asan --output-on-failure -j"${JOBS:-2}" -E "$excluded"

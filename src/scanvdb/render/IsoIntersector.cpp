@@ -243,12 +243,15 @@ void IsoIntersector::collectSpans(const IndexRay& ray, double t0, double t1) {
     mSpans.clear();
     if (mSettings.march == March::Hdda) {
         using Hdda = openvdb::math::VolumeHDDA<openvdb::BoolTree, Ray, 2>;
-        Ray iray(ray.origin, ray.dir, t0, t1);
+        // OpenVDB's Ray::setTimes asserts positive times, and the march starts at the box
+        // entry, t = 0: hand it the same line parameterised from one step earlier.
+        constexpr double Shift = 1.0;
+        Ray iray(ray.origin - Shift * ray.dir, ray.dir, t0 + Shift, t1 + Shift);
         Hdda hdda;
         hdda.hits(iray, mTopoAcc, mSpans);
         for (auto& span : mSpans) {
-            span.t0 = std::max(span.t0, t0);
-            span.t1 = std::min(span.t1, t1);
+            span.t0 = std::max(span.t0 - Shift, t0);
+            span.t1 = std::min(span.t1 - Shift, t1);
         }
         return;
     }
