@@ -6,6 +6,7 @@
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/store/VdbCheck.h>
+#include <scanvdb/store/VdbChecksum.h>
 #include <scanvdb/store/VdbFile.h>
 
 #include "support/TestSupport.h"

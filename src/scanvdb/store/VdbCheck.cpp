@@ -1,12 +1,13 @@
 #include <scanvdb/store/VdbCheck.h>
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/core/MappedFile.h>
+#include <scanvdb/store/VdbChecksum.h>
 
 #include <openvdb/Metadata.h>
 #include <openvdb/version.h>
 
 #include <blosc.h>
-#include <zlib.h>
 
 #include <cmath>
 #include <cstring>
@@ -14,19 +15,9 @@
 #include <tuple>
 #include <vector>
 
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 namespace scanvdb::store {
 
-const char* const kChecksumMetaName = "scanvdb_checksum";
-
 namespace {
-
-constexpr std::size_t kUuidChars = 36;
-constexpr std::size_t kChecksumChars = kUuidChars + 1 + 8; // "UUID:crc32hex"
 
 // The per-grid compression flags and the per-block metadata byte of io/Compression.h.
 constexpr std::uint32_t kZip = 0x1, kActiveMask = 0x2, kBlosc = 0x4;
@@ -579,30 +570,6 @@ void Walker::dataBlock(std::uint64_t bytes, const char* what) {
     }
 }
 
-std::uint32_t crcOf(const unsigned char* data, std::size_t size, std::size_t holeOffset,
-                    std::size_t holeLength) {
-    uLong crc = crc32(0L, Z_NULL, 0);
-    auto add = [&](const unsigned char* p, std::size_t n) {
-        while (n > 0) {
-            const uInt chunk = uInt(std::min<std::size_t>(n, 1u << 30));
-            crc = crc32(crc, p, chunk);
-            p += chunk;
-            n -= chunk;
-        }
-    };
-    add(data, holeOffset);
-    add(data + holeOffset + holeLength, size - holeOffset - holeLength);
-    return std::uint32_t(crc);
-}
-
-std::string hex8(std::uint32_t v) {
-    static const char digits[] = "0123456789abcdef";
-    std::string s(8, '0');
-    for (int i = 7; i >= 0; --i, v >>= 4)
-        s[std::size_t(i)] = digits[v & 15];
-    return s;
-}
-
 void Walker::verifyChecksum() {
     if (mChecksumValue.size() != kChecksumChars)
         return;
@@ -616,53 +583,12 @@ void Walker::verifyChecksum() {
     if (mChecksumValue.compare(0, kUuidChars, mUuid) != 0)
         return;
     const std::string stored = mChecksumValue.substr(kUuidChars + 1);
-    const std::string actual = hex8(crcOf(mData, mSize, mChecksumOffset, kChecksumChars));
+    const std::string actual = crcHex(mData, mSize, mChecksumOffset, kChecksumChars);
     if (stored != actual)
         throw Error(mName, "checksum mismatch (stored " + stored + ", computed " + actual +
                                "): the file was damaged after scanvdb wrote it");
     mSummary.checksummed = true;
 }
-
-/// A read-only mapping of a whole file.
-class MappedFile {
-public:
-    explicit MappedFile(const std::filesystem::path& path) {
-        const std::string name = path.string();
-        mFd = ::open(name.c_str(), O_RDONLY);
-        if (mFd < 0)
-            throw Error(name, std::string("cannot open: ") + std::strerror(errno));
-        struct stat st {};
-        if (::fstat(mFd, &st) != 0 || !S_ISREG(st.st_mode)) {
-            ::close(mFd); // the destructor does not run for a throwing constructor
-            throw Error(name, "is not a regular file");
-        }
-        mSize = std::size_t(st.st_size);
-        if (mSize == 0)
-            return;
-        void* p = ::mmap(nullptr, mSize, PROT_READ, MAP_SHARED, mFd, 0);
-        if (p == MAP_FAILED) {
-            const int error = errno;
-            ::close(mFd);
-            throw Error(name, std::string("cannot map: ") + std::strerror(error));
-        }
-        mData = static_cast<unsigned char*>(p);
-    }
-    ~MappedFile() {
-        if (mData)
-            ::munmap(mData, mSize);
-        if (mFd >= 0)
-            ::close(mFd);
-    }
-    MappedFile(const MappedFile&) = delete;
-    MappedFile& operator=(const MappedFile&) = delete;
-    unsigned char* data() const { return mData; }
-    std::size_t size() const { return mSize; }
-
-private:
-    int mFd = -1;
-    unsigned char* mData = nullptr;
-    std::size_t mSize = 0;
-};
 
 } // namespace
 
@@ -673,34 +599,8 @@ VdbCheckSummary checkVdbBytes(const unsigned char* data, std::size_t size,
 }
 
 VdbCheckSummary checkVdbFile(const std::filesystem::path& path) {
-    MappedFile file(path);
+    core::MappedFile file(path);
     return checkVdbBytes(file.data(), file.size(), path.string());
-}
-
-std::string checksumPlaceholder() {
-    return std::string(kChecksumChars, '0');
-}
-
-VdbChecksumStamp vdbChecksumStamp(const std::filesystem::path& path,
-                                  const std::string& reportName) {
-    MappedFile file(path);
-    VdbCheckSummary summary;
-    try {
-        summary = checkVdbBytes(file.data(), file.size(), reportName);
-    } catch (const Error& e) {
-        throw Error(reportName,
-                    std::string("wrote a VDB file that fails its own check: ") + e.what());
-    }
-    const std::string placeholder = checksumPlaceholder();
-    if (summary.checksumLength != placeholder.size() ||
-        std::memcmp(file.data() + summary.checksumOffset, placeholder.data(), placeholder.size()))
-        throw Error(reportName, "the VDB file has no checksum placeholder");
-    VdbChecksumStamp stamp;
-    stamp.offset = summary.checksumOffset;
-    stamp.value =
-        summary.uuid + ":" +
-        hex8(crcOf(file.data(), file.size(), summary.checksumOffset, summary.checksumLength));
-    return stamp;
 }
 
 } // namespace scanvdb::store

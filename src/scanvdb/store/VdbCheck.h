@@ -44,24 +44,4 @@ VdbCheckSummary checkVdbBytes(const unsigned char* data, std::size_t size, const
 /// Maps @a path read-only and runs checkVdbBytes() on it.
 VdbCheckSummary checkVdbFile(const std::filesystem::path& path);
 
-/// Name of the file-level metadata holding scanvdb's checksum.
-extern const char* const kChecksumMetaName;
-
-/// The placeholder value writeVdb() stores under kChecksumMetaName; the file's checksum
-/// replaces it, once every other byte is written, with "UUID:CRC" of the file's bytes.
-std::string checksumPlaceholder();
-
-/// Where a file's checksum goes and what it is: the value that replaces the placeholder at
-/// byte @a offset.
-struct VdbChecksumStamp {
-    std::size_t offset = 0;
-    std::string value;
-};
-
-/// The checksum of the complete file at @a path (a temporary output whose bytes are all
-/// written; they need not be on disk yet), computed over its placeholder. Throws
-/// scanvdb::Error(@a reportName, ...) when the file does not pass checkVdbFile() or has no
-/// placeholder. Writing the stamp (and syncing the file once) is the caller's.
-VdbChecksumStamp vdbChecksumStamp(const std::filesystem::path& path, const std::string& reportName);
-
 } // namespace scanvdb::store

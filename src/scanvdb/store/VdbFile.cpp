@@ -3,6 +3,7 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/OutputSet.h>
 #include <scanvdb/store/VdbCheck.h>
+#include <scanvdb/store/VdbChecksum.h>
 
 #include <openvdb/io/File.h>
 #include <openvdb/io/Stream.h>

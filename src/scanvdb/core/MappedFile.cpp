@@ -1,0 +1,45 @@
+#include <scanvdb/core/MappedFile.h>
+
+#include <scanvdb/core/Error.h>
+
+#include <cerrno>
+#include <cstring>
+#include <string>
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+namespace scanvdb::core {
+
+MappedFile::MappedFile(const std::filesystem::path& path) {
+    const std::string name = path.string();
+    mFd = ::open(name.c_str(), O_RDONLY);
+    if (mFd < 0)
+        throw Error(name, std::string("cannot open: ") + std::strerror(errno));
+    struct stat st {};
+    if (::fstat(mFd, &st) != 0 || !S_ISREG(st.st_mode)) {
+        ::close(mFd); // the destructor does not run for a throwing constructor
+        throw Error(name, "is not a regular file");
+    }
+    mSize = std::size_t(st.st_size);
+    if (mSize == 0)
+        return;
+    void* p = ::mmap(nullptr, mSize, PROT_READ, MAP_SHARED, mFd, 0);
+    if (p == MAP_FAILED) {
+        const int error = errno;
+        ::close(mFd);
+        throw Error(name, std::string("cannot map: ") + std::strerror(error));
+    }
+    mData = static_cast<unsigned char*>(p);
+}
+
+MappedFile::~MappedFile() {
+    if (mData)
+        ::munmap(mData, mSize);
+    if (mFd >= 0)
+        ::close(mFd);
+}
+
+} // namespace scanvdb::core

@@ -1,0 +1,31 @@
+#pragma once
+
+/// @file MappedFile.h
+/// @brief A whole regular file mapped read-only: the bytes that the .vdb checks walk and the
+/// checksum covers, read once without copying.
+
+#include <cstddef>
+#include <filesystem>
+
+namespace scanvdb::core {
+
+/// @warning The mapping reflects later writes to the file (MAP_SHARED): map a file nobody else
+/// writes while it is held.
+class MappedFile {
+public:
+    /// Throws scanvdb::Error(path, ...) when the file cannot be opened, is not a regular file
+    /// or cannot be mapped. An empty file maps to no bytes (data() is null).
+    explicit MappedFile(const std::filesystem::path& path);
+    ~MappedFile();
+    MappedFile(const MappedFile&) = delete;
+    MappedFile& operator=(const MappedFile&) = delete;
+    unsigned char* data() const { return mData; }
+    std::size_t size() const { return mSize; }
+
+private:
+    int mFd = -1;
+    unsigned char* mData = nullptr;
+    std::size_t mSize = 0;
+};
+
+} // namespace scanvdb::core
