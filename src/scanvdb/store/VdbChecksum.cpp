@@ -17,7 +17,7 @@ const char* const kChecksumMetaName = "scanvdb_checksum";
 namespace {
 
 std::uint32_t crc32Of(const unsigned char* data, std::size_t size, std::size_t holeOffset,
-                    std::size_t holeLength) {
+                      std::size_t holeLength) {
     uLong crc = crc32(0L, Z_NULL, 0);
     auto add = [&](const unsigned char* p, std::size_t n) {
         while (n > 0) {
@@ -67,9 +67,8 @@ VdbChecksumStamp vdbChecksumStamp(const std::filesystem::path& path,
         throw Error(reportName, "the VDB file has no checksum placeholder");
     VdbChecksumStamp stamp;
     stamp.offset = summary.checksumOffset;
-    stamp.value =
-        summary.uuid + ":" +
-        crcHex(file.data(), file.size(), summary.checksumOffset, summary.checksumLength);
+    stamp.value = summary.uuid + ":" +
+                  crcHex(file.data(), file.size(), summary.checksumOffset, summary.checksumLength);
     return stamp;
 }
 
