@@ -22,7 +22,9 @@ trap 'rm -rf "$tmp"' EXIT
 
 # Limits: address space under a normal build; under AddressSanitizer (which reserves terabytes
 # of address space) its own RSS and allocation limits instead.
-if ldd "$exe" | grep -q libasan; then
+# (grep reads all of ldd's output: with -q it may exit first, and pipefail would see
+# ldd's SIGPIPE as a failed pipeline.)
+if ldd "$exe" | grep libasan >/dev/null; then
   export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}hard_rss_limit_mb=3000:max_allocation_size_mb=2000:allocator_may_return_null=1"
   limit_kb=unlimited
   secs=60
