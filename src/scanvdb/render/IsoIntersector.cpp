@@ -169,6 +169,8 @@ float IsoIntersector::sampleLinear(const openvdb::Vec3d& p) {
         mLeafData = leaf ? leaf->buffer().data() : nullptr;
     }
     constexpr int N = VolumeScene::BrickDim;
+    // One cache serves both: a block is a leaf, so the leaf origin names the block's brick.
+    static_assert(VolumeScene::BlockLog2 == int(Leaf::LOG2DIM), "a range block is one leaf");
     const int last = kLeafDim - 1;
     if (mBrick) {
         // The block's brick holds the far faces too: every cell reads it directly.
