@@ -290,7 +290,7 @@ std::optional<double> IsoIntersector::marchRanges(const IndexRay& ray, double tE
         const double a = blocks.tEnter(), b = blocks.tExit();
         const VolumeScene::Range* sub = fine ? mScene->subRanges(origin) : nullptr;
         // The trilinear interpolant stays below iso throughout the block: nothing to walk.
-        if (sub && !(mScene->fineRange(origin)->max >= iso))
+        if (sub && !(sub[VolumeScene::SubCount].max >= iso))
             continue;
         if (!sub) {
             if (auto t = marchSpan(ray, a, b, tEnd, dt))

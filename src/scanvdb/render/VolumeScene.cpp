@@ -131,8 +131,7 @@ void VolumeScene::buildSubRanges() {
         if (mRanges[b].min < mRanges[b].max)
             mSubSlot[b] = slots++;
     }
-    mSubRanges.resize(size_t(slots) * SubCount);
-    mFineRanges.resize(size_t(slots));
+    mSubRanges.resize(size_t(slots) * (SubCount + 1));
     mBricks.resize(size_t(slots) * BrickDim * BrickDim * BrickDim);
     const int ny = mBlockDim.y(), nz = mBlockDim.z();
     tbb::parallel_for(tbb::blocked_range<size_t>(0, mRanges.size(), 64),
@@ -146,7 +145,7 @@ void VolumeScene::buildSubRanges() {
                                   (mBlockMin.y() + int((b / nz) % ny)) * (1 << BlockLog2),
                                   (mBlockMin.z() + int(b % nz)) * (1 << BlockLog2));
                               const size_t slot = size_t(mSubSlot[b]);
-                              Range* sub = &mSubRanges[slot * SubCount];
+                              Range* sub = &mSubRanges[slot * (SubCount + 1)];
                               float* brick = &mBricks[slot * BrickDim * BrickDim * BrickDim];
                               loadBlock(acc, origin, BrickDim, brick);
                               subBlockRanges(brick, sub);
@@ -155,7 +154,7 @@ void VolumeScene::buildSubRanges() {
                                   all.min = std::min(all.min, sub[i].min);
                                   all.max = std::max(all.max, sub[i].max);
                               }
-                              mFineRanges[slot] = all;
+                              sub[SubCount] = all;
                           }
                       });
 }

@@ -77,22 +77,15 @@ public:
     /// sub-blocks halve the samples per ray of a one-voxel slack and come within 1.4x of
     /// per-cell ranges at an eighth of their memory (512 bytes per leaf). nullptr for blocks
     /// whose (widened) range is a single value, which no iso-value can straddle.
+    /// They are followed by their union, at [SubCount]: the range of the trilinear interpolant
+    /// over the whole block, so that a trilinear march skips a block wholly below the iso-value
+    /// without walking its sub-blocks (and with no second lookup).
     const Range* subRanges(const openvdb::Coord& ijk) const {
         const std::ptrdiff_t b = blockIndex(ijk);
         if (b < 0)
             return nullptr;
         const std::int32_t slot = mSubSlot[size_t(b)];
-        return slot < 0 ? nullptr : &mSubRanges[size_t(slot) * SubCount];
-    }
-
-    /// Range of the trilinear interpolant over the whole block holding voxel @a ijk (the union
-    /// of its subRanges()): a trilinear march skips a block whose range is wholly below the
-    /// iso-value without walking its sub-blocks. nullopt where subRanges() is null.
-    std::optional<Range> fineRange(const openvdb::Coord& ijk) const {
-        const std::ptrdiff_t b = blockIndex(ijk);
-        if (b < 0 || mSubSlot[size_t(b)] < 0)
-            return std::nullopt;
-        return mFineRanges[size_t(mSubSlot[size_t(b)])];
+        return slot < 0 ? nullptr : &mSubRanges[size_t(slot) * (SubCount + 1)];
     }
 
     /// Voxels per edge of a march brick: a block and the next voxel above on each axis.
@@ -143,11 +136,10 @@ private:
     float mMin = 0.f, mMax = 0.f;
     openvdb::Coord mBlockMin, mBlockDim;
     std::vector<Range> mRanges;
-    /// Per block: index of its SubCount fine ranges in mSubRanges, or -1.
+    /// Per block: its slot (SubCount fine ranges and their union in mSubRanges, a march brick
+    /// in mBricks), or -1.
     std::vector<std::int32_t> mSubSlot;
     std::vector<Range> mSubRanges;
-    /// Per slot: the union of its SubCount fine ranges, and its march brick.
-    std::vector<Range> mFineRanges;
     std::vector<float> mBricks;
     Range mOutside{0.f, 0.f};
     std::unique_ptr<openvdb::BoolTree> mTopology;
