@@ -87,7 +87,7 @@ CommandResult runCommand(const std::string& cmd);
 Row runPeer(const Case& c, const std::filesystem::path& work, std::string* isoNote,
             double* isoSeconds);
 
-// The report (AccuracyReport.cpp).
+// Writing the results: tables, CSV and prose (AccuracyReport.cpp).
 
 /// The markdown tables that grow scene by scene, and the CSV lines of the floor and normal
 /// rows (written after the sorted run rows).

@@ -333,7 +333,7 @@ void normalsStudy(const Case& c, const std::vector<Vec3d>& pts, ReportTables& ta
     }
 }
 
-/// The peer's row on @a c, its notes added to the report; @a isoSeconds receives the time of
+/// The peer's row on @a c, its notes added to @a tables; @a isoSeconds receives the time of
 /// its level-set rebuild.
 Row peerRow(const Case& c, const fs::path& work, ReportTables& tables, double* isoSeconds) {
     std::string isoNote;

@@ -123,7 +123,7 @@ openvdb::math::Transform::Ptr makeTransform(const openvdb::Vec3d& spacing,
 openvdb::math::Transform::Ptr makeTransform(const io::Affine& indexToWorld);
 
 /// Builds the grid (class fog volume, named options.gridName); with options.slices, the
-/// unfinished part of those slices (the report's value range then covers the slices read,
+/// unfinished part of those slices (@a report's value range then covers the slices read,
 /// halo included). Throws scanvdb::Error naming
 /// the source and slice on a read failure or a NaN/Inf sample (non-finite samples are
 /// refused: a NaN would otherwise reach every filter and gradient that touches it).
