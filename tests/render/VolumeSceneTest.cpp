@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 using namespace scanvdb::render;
@@ -79,4 +80,85 @@ TEST_F(VolumeSceneTest, EmptyGridHasEmptyBounds) {
     const VolumeScene scene(openvdb::FloatGrid::create(0.f));
     EXPECT_TRUE(scene.empty());
     EXPECT_TRUE(scene.indexBounds().empty());
+}
+
+namespace {
+/// Range of one block computed directly: its leaf's values, or the value covering it.
+VolumeScene::Range rawRange(const openvdb::FloatGrid& grid, const Coord& origin) {
+    if (const auto* leaf = grid.tree().probeConstLeaf(origin)) {
+        VolumeScene::Range r{leaf->getValue(0), leaf->getValue(0)};
+        for (openvdb::Index i = 0; i < openvdb::FloatTree::LeafNodeType::SIZE; ++i) {
+            r.min = std::min(r.min, leaf->getValue(i));
+            r.max = std::max(r.max, leaf->getValue(i));
+        }
+        return r;
+    }
+    const float v = grid.tree().getValue(origin);
+    return {v, v};
+}
+} // namespace
+
+TEST_F(VolumeSceneTest, SparseTableEqualsTheNeighbourhoodOfEveryBlock) {
+    // Leaves far apart, a 128^3 tile and an 8^3 tile of other values: every block of the
+    // table (the active box widened by one block) must read the range of the 27 blocks around
+    // it that lie in the table, computed here block by block with no table at all.
+    auto grid = openvdb::FloatGrid::create(0.f);
+    grid->tree().setValueOn(Coord(3, 5, 7), 2.f);
+    grid->tree().setValueOn(Coord(300, 41, 9), -1.f);
+    grid->tree().setValueOn(Coord(-20, 100, 60), 0.5f);
+    grid->tree().setValueOn(Coord(10, 300, 290), 0.25f);
+    grid->tree().addTile(2, Coord(128, 0, 0), 4.f, false);
+    grid->tree().addTile(1, Coord(64, 64, 64), -3.f, false);
+    const VolumeScene scene(grid);
+    const openvdb::CoordBBox box = scene.indexBounds();
+    const Coord lo = box.min().offsetBy(-8) >> 3, hi = box.max().offsetBy(8) >> 3;
+    auto inTable = [&](const Coord& b) { return openvdb::CoordBBox(lo, hi).isInside(b); };
+    size_t checked = 0, varying = 0;
+    for (int x = lo.x(); x <= hi.x(); ++x)
+        for (int y = lo.y(); y <= hi.y(); ++y)
+            for (int z = lo.z(); z <= hi.z(); ++z) {
+                VolumeScene::Range want{1e30f, -1e30f};
+                for (int i = -1; i <= 1; ++i)
+                    for (int j = -1; j <= 1; ++j)
+                        for (int k = -1; k <= 1; ++k) {
+                            const Coord b(x + i, y + j, z + k);
+                            if (!inTable(b))
+                                continue;
+                            const auto r = rawRange(*grid, Coord(b.x() * 8, b.y() * 8, b.z() * 8));
+                            want.min = std::min(want.min, r.min);
+                            want.max = std::max(want.max, r.max);
+                        }
+                const Coord origin(x * 8, y * 8, z * 8);
+                const VolumeScene::Range got = scene.blockRange(origin);
+                ASSERT_EQ(got.min, want.min) << origin;
+                ASSERT_EQ(got.max, want.max) << origin;
+                // Fine ranges exist exactly where an iso-value could straddle the block.
+                ASSERT_EQ(scene.subRanges(origin) != nullptr, want.min < want.max) << origin;
+                ++checked;
+                varying += want.min < want.max;
+            }
+    const Coord dim = hi - lo + Coord(1);
+    EXPECT_EQ(checked, size_t(dim.x()) * dim.y() * dim.z());
+    EXPECT_GT(checked, 50000u); // several super-blocks per axis
+    EXPECT_GT(varying, 1000u);
+}
+
+TEST_F(VolumeSceneTest, TablesFollowTheDataNotTheBox) {
+    // Three voxels 800 apart: an active box of 1601^3 voxels, 8.1 million blocks. A dense
+    // block table would hold at least 12 bytes per block (a range and a slot): 97 MB. The
+    // sparse one holds the super-blocks near the three leaves, each with its blocks (12 bytes)
+    // and the candidate blocks' fine ranges and bricks, plus 12 bytes per super-block.
+    auto grid = openvdb::FloatGrid::create(0.f);
+    for (int c : {0, 800, 1600})
+        grid->tree().setValueOn(Coord(c), 1.f);
+    const VolumeScene scene(grid);
+    const double blocks = std::pow(1616.0 / 8, 3);
+    const double supers = std::pow(1616.0 / 128 + 1, 3);
+    const size_t perSuper = 4096 * 12,
+                 perCandidate = (VolumeScene::SubCount + 1) * 8 + 9 * 9 * 9 * 4;
+    // Each voxel sits at a super-block corner: its leaf's neighbour blocks reach 8 super-blocks
+    // (fewer at the table's edge); each leaf makes 27 candidate blocks.
+    const double bound = supers * 12 + 3 * 8 * perSuper + 3 * 27 * perCandidate;
+    EXPECT_LE(double(scene.tableBytes()), bound);
+    EXPECT_LT(double(scene.tableBytes()), blocks * 12 / 50);
 }

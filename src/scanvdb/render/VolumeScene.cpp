@@ -23,14 +23,14 @@ namespace {
 /// Widens @a r by @a v.
 void include(VolumeScene::Range& r, float v);
 
+/// @a c times 2^@a log2 per axis: multiplied, not shifted, since coordinates may be negative.
+openvdb::Coord timesPow2(const openvdb::Coord& c, int log2) {
+    return openvdb::Coord(c.x() * (1 << log2), c.y() * (1 << log2), c.z() * (1 << log2));
+}
+
 /// Range of one 8^3 block: its leaf's 512 values, or the tile/background value covering it.
 VolumeScene::Range rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc,
                                  const openvdb::Coord& origin);
-
-/// Each block's range widened by the ranges of its 26 neighbours (those inside the table), over
-/// a table of @a dim blocks (x slowest, z fastest).
-std::vector<VolumeScene::Range> widenByNeighbours(const std::vector<VolumeScene::Range>& in,
-                                                  const openvdb::Coord& dim);
 
 /// The fine ranges of the block at @a origin (see VolumeScene::subRanges()): a min/max filter
 /// of width 2^SubLog2 + 1 and stride 2^SubLog2 over the block's voxels and the next voxel
@@ -94,9 +94,11 @@ void VolumeScene::buildBounds() {
 }
 
 void VolumeScene::buildBlockRanges() {
-    // Raw ranges over the blocks touching the active box widened by one block; each block's
-    // Range is its raw range widened by its 26 neighbours (every filter's apron is under one
-    // block).
+    // The table covers the blocks touching the active box widened by one block. Each block's
+    // Range is its raw range widened by its 26 neighbours inside the table (every filter's
+    // apron is under one block). It has two levels so that its memory follows the data: a
+    // super-block with no leaf and no tile boundary within a block of it holds one value, and
+    // stores one Range; only the others store their blocks.
     constexpr int Margin = 1 << BlockLog2;
     const openvdb::Coord bmin((mIndexBounds.min().x() - Margin) >> BlockLog2,
                               (mIndexBounds.min().y() - Margin) >> BlockLog2,
@@ -105,49 +107,140 @@ void VolumeScene::buildBlockRanges() {
                               (mIndexBounds.max().y() + Margin) >> BlockLog2,
                               (mIndexBounds.max().z() + Margin) >> BlockLog2);
     mBlockMin = bmin;
-    mBlockDim = bmax - bmin + openvdb::Coord(1);
-    const int nx = mBlockDim.x(), ny = mBlockDim.y(), nz = mBlockDim.z();
-    std::vector<Range> raw(size_t(nx) * ny * nz);
-    tbb::parallel_for(tbb::blocked_range<int>(0, nx), [&](const tbb::blocked_range<int>& r) {
-        auto acc = mGrid->getConstAccessor();
-        for (int i = r.begin(); i != r.end(); ++i)
-            for (int j = 0; j < ny; ++j)
-                for (int k = 0; k < nz; ++k) {
-                    // Multiplied, not shifted: block coordinates may be negative.
-                    const openvdb::Coord origin((bmin.x() + i) * (1 << BlockLog2),
-                                                (bmin.y() + j) * (1 << BlockLog2),
-                                                (bmin.z() + k) * (1 << BlockLog2));
-                    raw[(size_t(i) * ny + j) * nz + k] = rawBlockRange(acc, origin);
-                }
-    });
-    mRanges = widenByNeighbours(raw, mBlockDim);
+    mBlockEnd = bmax + openvdb::Coord(1);
+    mSuperMin = openvdb::Coord(bmin.x() >> SuperLog2, bmin.y() >> SuperLog2, bmin.z() >> SuperLog2);
+    mSuperDim =
+        openvdb::Coord(bmax.x() >> SuperLog2, bmax.y() >> SuperLog2, bmax.z() >> SuperLog2) -
+        mSuperMin + openvdb::Coord(1);
+    const std::vector<char> busy = markBusySupers();
+    mSupers.assign(busy.size(), Super{-1, mOutside});
+    std::vector<openvdb::Coord> busyOrigins;
+    auto acc = mGrid->getConstAccessor();
+    const int sy = mSuperDim.y(), sz = mSuperDim.z();
+    for (size_t s = 0; s < busy.size(); ++s) {
+        const openvdb::Coord origin = timesPow2(
+            mSuperMin + openvdb::Coord(int(s / (size_t(sy) * sz)), int((s / sz) % sy), int(s % sz)),
+            SuperLog2 + BlockLog2);
+        if (busy[s]) {
+            mSupers[s].first = std::int32_t(busyOrigins.size()) * SuperBlocks;
+            busyOrigins.push_back(origin);
+        } else {
+            const float v = acc.getValue(origin);
+            mSupers[s].constant = Range{v, v};
+        }
+    }
+    mRanges.resize(busyOrigins.size() * SuperBlocks);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, busyOrigins.size()),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                          for (size_t i = r.begin(); i != r.end(); ++i)
+                              buildSuperRanges(busyOrigins[i], &mRanges[i * SuperBlocks]);
+                      });
+}
+
+std::vector<char> VolumeScene::markBusySupers() const {
+    std::vector<char> busy(size_t(mSuperDim.x()) * mSuperDim.y() * mSuperDim.z(), 0);
+    // Marks the super-blocks holding a table block of @a blocks that is not in @a interior.
+    const openvdb::CoordBBox table(mBlockMin, mBlockEnd - openvdb::Coord(1));
+    auto mark = [&](openvdb::CoordBBox blocks, const openvdb::CoordBBox& interior) {
+        blocks.intersect(table);
+        if (blocks.empty())
+            return;
+        const openvdb::CoordBBox supers = blocks >> size_t(SuperLog2);
+        for (auto it = supers.begin(); it; ++it) {
+            const openvdb::Coord s0 = timesPow2(*it, SuperLog2);
+            if (interior.isInside(openvdb::CoordBBox(s0, s0.offsetBy((1 << SuperLog2) - 1))))
+                continue;
+            const openvdb::Coord s = *it - mSuperMin;
+            busy[(size_t(s.x()) * mSuperDim.y() + s.y()) * mSuperDim.z() + s.z()] = 1;
+        }
+    };
+    // A leaf changes the ranges of the blocks within one block of it.
+    for (auto leaf = mGrid->tree().cbeginLeaf(); leaf; ++leaf) {
+        const openvdb::Coord b = leaf->origin() >> size_t(BlockLog2);
+        mark(openvdb::CoordBBox(b.offsetBy(-1), b.offsetBy(1)), openvdb::CoordBBox());
+    }
+    // A tile of another value than the background changes the ranges along its boundary: the
+    // blocks within one block of its faces, inside or out. Deeper inside, it is constant.
+    const float background = mGrid->background();
+    auto tile = mGrid->tree().cbeginValueAll();
+    tile.setMaxDepth(openvdb::FloatTree::ValueAllCIter::LEAF_DEPTH - 1);
+    for (; tile; ++tile) {
+        if (*tile == background)
+            continue;
+        openvdb::CoordBBox box;
+        tile.getBoundingBox(box);
+        box >>= size_t(BlockLog2);
+        mark(openvdb::CoordBBox(box.min().offsetBy(-1), box.max().offsetBy(1)),
+             openvdb::CoordBBox(box.min().offsetBy(1), box.max().offsetBy(-1)));
+    }
+    return busy;
+}
+
+void VolumeScene::buildSuperRanges(const openvdb::Coord& superOrigin, Range* out) const {
+    // Raw ranges of the super-block's blocks and the ring of blocks around it; blocks outside
+    // the table are left out of the widening (as an empty range).
+    constexpr int S = 1 << SuperLog2, R = S + 2;
+    std::vector<Range> raw(size_t(R) * R * R, Range{FLT_MAX, -FLT_MAX});
+    const openvdb::Coord b0 = superOrigin >> size_t(BlockLog2);
+    auto inTable = [&](const openvdb::Coord& b) {
+        return b.x() >= mBlockMin.x() && b.y() >= mBlockMin.y() && b.z() >= mBlockMin.z() &&
+               b.x() < mBlockEnd.x() && b.y() < mBlockEnd.y() && b.z() < mBlockEnd.z();
+    };
+    auto acc = mGrid->getConstAccessor();
+    for (int i = 0; i < R; ++i)
+        for (int j = 0; j < R; ++j)
+            for (int k = 0; k < R; ++k) {
+                const openvdb::Coord b = b0 + openvdb::Coord(i - 1, j - 1, k - 1);
+                if (inTable(b))
+                    raw[(size_t(i) * R + j) * R + k] = rawBlockRange(acc, timesPow2(b, BlockLog2));
+            }
+    for (int i = 0; i < S; ++i)
+        for (int j = 0; j < S; ++j)
+            for (int k = 0; k < S; ++k) {
+                Range w{FLT_MAX, -FLT_MAX};
+                for (int di = 0; di < 3; ++di)
+                    for (int dj = 0; dj < 3; ++dj)
+                        for (int dk = 0; dk < 3; ++dk) {
+                            const Range& n = raw[(size_t(i + di) * R + j + dj) * R + k + dk];
+                            w.min = std::min(w.min, n.min);
+                            w.max = std::max(w.max, n.max);
+                        }
+                // Blocks outside the table are never read; keep their entry well-formed.
+                if (!inTable(b0 + openvdb::Coord(i, j, k)))
+                    w = mOutside;
+                out[(size_t(i) << (2 * SuperLog2)) | (size_t(j) << SuperLog2) | size_t(k)] = w;
+            }
 }
 
 void VolumeScene::buildSubRanges() {
     // Only blocks some iso-value could straddle get fine ranges (the others are skipped whole).
     mSubSlot.assign(mRanges.size(), -1);
-    std::int32_t slots = 0;
-    for (size_t b = 0; b < mRanges.size(); ++b) {
-        if (mRanges[b].min < mRanges[b].max)
-            mSubSlot[b] = slots++;
+    std::vector<openvdb::Coord> origins; // of the slots' blocks, in slot order
+    const int sy = mSuperDim.y(), sz = mSuperDim.z();
+    constexpr int Mask = (1 << SuperLog2) - 1;
+    for (size_t s = 0; s < mSupers.size(); ++s) {
+        if (mSupers[s].first < 0)
+            continue;
+        const openvdb::Coord super =
+            mSuperMin + openvdb::Coord(int(s / (size_t(sy) * sz)), int((s / sz) % sy), int(s % sz));
+        for (int b = 0; b < SuperBlocks; ++b) {
+            const size_t at = size_t(mSupers[s].first) + size_t(b);
+            if (!(mRanges[at].min < mRanges[at].max))
+                continue;
+            mSubSlot[at] = std::int32_t(origins.size());
+            const openvdb::Coord local(b >> (2 * SuperLog2), (b >> SuperLog2) & Mask, b & Mask);
+            origins.push_back(timesPow2(timesPow2(super, SuperLog2) + local, BlockLog2));
+        }
     }
-    mSubRanges.resize(size_t(slots) * (SubCount + 1));
-    mBricks.resize(size_t(slots) * BrickDim * BrickDim * BrickDim);
-    const int ny = mBlockDim.y(), nz = mBlockDim.z();
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, mRanges.size(), 64),
+    mSubRanges.resize(origins.size() * (SubCount + 1));
+    mBricks.resize(origins.size() * BrickDim * BrickDim * BrickDim);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, origins.size(), 64),
                       [&](const tbb::blocked_range<size_t>& r) {
                           auto acc = mGrid->getConstAccessor();
-                          for (size_t b = r.begin(); b != r.end(); ++b) {
-                              if (mSubSlot[b] < 0)
-                                  continue;
-                              const openvdb::Coord origin(
-                                  (mBlockMin.x() + int(b / (size_t(ny) * nz))) * (1 << BlockLog2),
-                                  (mBlockMin.y() + int((b / nz) % ny)) * (1 << BlockLog2),
-                                  (mBlockMin.z() + int(b % nz)) * (1 << BlockLog2));
-                              const size_t slot = size_t(mSubSlot[b]);
+                          for (size_t slot = r.begin(); slot != r.end(); ++slot) {
                               Range* sub = &mSubRanges[slot * (SubCount + 1)];
                               float* brick = &mBricks[slot * BrickDim * BrickDim * BrickDim];
-                              loadBlock(acc, origin, BrickDim, brick);
+                              loadBlock(acc, origins[slot], BrickDim, brick);
                               subBlockRanges(brick, sub);
                               Range all = sub[0];
                               for (int i = 1; i < SubCount; ++i) {
@@ -157,6 +250,12 @@ void VolumeScene::buildSubRanges() {
                               sub[SubCount] = all;
                           }
                       });
+}
+
+std::size_t VolumeScene::tableBytes() const {
+    return mSupers.size() * sizeof(Super) + mRanges.size() * sizeof(Range) +
+           mSubSlot.size() * sizeof(std::int32_t) + mSubRanges.size() * sizeof(Range) +
+           mBricks.size() * sizeof(float);
 }
 
 VolumeScene::~VolumeScene() = default;
@@ -171,29 +270,6 @@ namespace {
 void include(VolumeScene::Range& r, float v) {
     r.min = std::min(r.min, v);
     r.max = std::max(r.max, v);
-}
-
-std::vector<VolumeScene::Range> widenByNeighbours(const std::vector<VolumeScene::Range>& in,
-                                                  const openvdb::Coord& dim) {
-    const int nx = dim.x(), ny = dim.y(), nz = dim.z();
-    auto at = [&](int i, int j, int k) { return (size_t(i) * ny + j) * nz + k; };
-    std::vector<VolumeScene::Range> out(in.size());
-    tbb::parallel_for(tbb::blocked_range<int>(0, nx), [&](const tbb::blocked_range<int>& r) {
-        for (int i = r.begin(); i != r.end(); ++i)
-            for (int j = 0; j < ny; ++j)
-                for (int k = 0; k < nz; ++k) {
-                    VolumeScene::Range w = in[at(i, j, k)];
-                    for (int di = std::max(i - 1, 0); di <= std::min(i + 1, nx - 1); ++di)
-                        for (int dj = std::max(j - 1, 0); dj <= std::min(j + 1, ny - 1); ++dj)
-                            for (int dk = std::max(k - 1, 0); dk <= std::min(k + 1, nz - 1); ++dk) {
-                                const VolumeScene::Range& n = in[at(di, dj, dk)];
-                                w.min = std::min(w.min, n.min);
-                                w.max = std::max(w.max, n.max);
-                            }
-                    out[at(i, j, k)] = w;
-                }
-    });
-    return out;
 }
 
 VolumeScene::Range rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc,

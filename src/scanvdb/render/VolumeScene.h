@@ -59,8 +59,10 @@ public:
     /// the background's range (there are only background and tiles there, and tiles outside
     /// the active box are inactive: the clip to the box never visits them).
     Range blockRange(const openvdb::Coord& ijk) const {
-        const std::ptrdiff_t b = blockIndex(ijk);
-        return b < 0 ? mOutside : mRanges[size_t(b)];
+        const Super* s = superOf(ijk);
+        if (!s)
+            return mOutside;
+        return s->first < 0 ? s->constant : mRanges[size_t(s->first) + localIndex(ijk)];
     }
 
     /// Voxels per edge of a fine range sub-block (2^SubLog2), and sub-blocks per block edge.
@@ -81,10 +83,7 @@ public:
     /// over the whole block, so that a trilinear march skips a block wholly below the iso-value
     /// without walking its sub-blocks (and with no second lookup).
     const Range* subRanges(const openvdb::Coord& ijk) const {
-        const std::ptrdiff_t b = blockIndex(ijk);
-        if (b < 0)
-            return nullptr;
-        const std::int32_t slot = mSubSlot[size_t(b)];
+        const std::int32_t slot = slotOf(ijk);
         return slot < 0 ? nullptr : &mSubRanges[size_t(slot) * (SubCount + 1)];
     }
 
@@ -96,10 +95,8 @@ public:
     /// slow path at the block's far faces (where a third of the cells cross into the next
     /// leaf). These are the voxels the fine ranges are computed from, kept.
     const float* marchBrick(const openvdb::Coord& ijk) const {
-        const std::ptrdiff_t b = blockIndex(ijk);
-        if (b < 0 || mSubSlot[size_t(b)] < 0)
-            return nullptr;
-        return &mBricks[size_t(mSubSlot[size_t(b)]) * BrickDim * BrickDim * BrickDim];
+        const std::int32_t slot = slotOf(ijk);
+        return slot < 0 ? nullptr : &mBricks[size_t(slot) * BrickDim * BrickDim * BrickDim];
     }
 
     /// Topology of the active voxels dilated by the widest filter apron (2 voxels), for the
@@ -113,31 +110,64 @@ public:
     /// the transform) at the active voxels, built once on first use (see VolumeSceneGradient.cpp).
     const openvdb::Vec3SGrid& gradientGrid() const;
 
+    /// Bytes held by the block tables, fine ranges and march bricks (not the grid, nor the
+    /// lazily built companions): they follow the leaves and the tile boundaries, not the box.
+    std::size_t tableBytes() const;
+
+    /// Blocks per edge of a super-block (2^SuperLog2): the unit of the two-level block table,
+    /// the 128^3 voxels of an OpenVDB level-1 internal node.
+    static constexpr int SuperLog2 = 4;
+
 private:
-    /// Position of the block holding voxel @a ijk in the block tables, or -1 outside them.
-    std::ptrdiff_t blockIndex(const openvdb::Coord& ijk) const {
-        const int bx = (ijk.x() >> BlockLog2) - mBlockMin.x();
-        const int by = (ijk.y() >> BlockLog2) - mBlockMin.y();
-        const int bz = (ijk.z() >> BlockLog2) - mBlockMin.z();
-        if (bx < 0 || by < 0 || bz < 0 || bx >= mBlockDim.x() || by >= mBlockDim.y() ||
-            bz >= mBlockDim.z()) {
-            return -1;
+    static constexpr int SuperBlocks = 1 << (3 * SuperLog2);
+    /// A super-block of the table: a constant range (no leaf and no tile boundary within a
+    /// block of it, so all its blocks share one value), or its blocks' ranges at
+    /// mRanges[first + localIndex()] and their fine-range slots at mSubSlot[first + ...].
+    struct Super {
+        std::int32_t first;
+        Range constant;
+    };
+    /// The super-block holding voxel @a ijk, or nullptr outside the block table.
+    const Super* superOf(const openvdb::Coord& ijk) const {
+        const int bx = ijk.x() >> BlockLog2, by = ijk.y() >> BlockLog2, bz = ijk.z() >> BlockLog2;
+        if (bx < mBlockMin.x() || by < mBlockMin.y() || bz < mBlockMin.z() || bx >= mBlockEnd.x() ||
+            by >= mBlockEnd.y() || bz >= mBlockEnd.z()) {
+            return nullptr;
         }
-        return (std::ptrdiff_t(bx) * mBlockDim.y() + by) * mBlockDim.z() + bz;
+        const int sx = (bx >> SuperLog2) - mSuperMin.x(), sy = (by >> SuperLog2) - mSuperMin.y(),
+                  sz = (bz >> SuperLog2) - mSuperMin.z();
+        return &mSupers[(size_t(sx) * mSuperDim.y() + sy) * mSuperDim.z() + sz];
+    }
+    /// Position of voxel @a ijk's block within its super-block (x slowest, z fastest).
+    static size_t localIndex(const openvdb::Coord& ijk) {
+        constexpr int Mask = (1 << SuperLog2) - 1;
+        const int lx = (ijk.x() >> BlockLog2) & Mask, ly = (ijk.y() >> BlockLog2) & Mask,
+                  lz = (ijk.z() >> BlockLog2) & Mask;
+        return (size_t(lx) << (2 * SuperLog2)) | (size_t(ly) << SuperLog2) | size_t(lz);
+    }
+    /// Fine-range slot of voxel @a ijk's block, or -1 (outside the table, in a constant
+    /// super-block, or a block no iso-value can straddle).
+    std::int32_t slotOf(const openvdb::Coord& ijk) const {
+        const Super* s = superOf(ijk);
+        return !s || s->first < 0 ? -1 : mSubSlot[size_t(s->first) + localIndex(ijk)];
     }
     void measureValueRange();
     void buildBounds();
     void buildBlockRanges();
+    std::vector<char> markBusySupers() const;
+    void buildSuperRanges(const openvdb::Coord& super, Range* out) const;
     void buildSubRanges();
 
     openvdb::FloatGrid::ConstPtr mGrid;
     openvdb::CoordBBox mIndexBounds;
     openvdb::BBoxd mWorldBounds;
     float mMin = 0.f, mMax = 0.f;
-    openvdb::Coord mBlockMin, mBlockDim;
+    /// The block table covers blocks [mBlockMin, mBlockEnd) in super-blocks from mSuperMin.
+    openvdb::Coord mBlockMin, mBlockEnd, mSuperMin, mSuperDim;
+    std::vector<Super> mSupers;
+    /// Per block of the non-constant super-blocks: its range, and its slot (SubCount fine
+    /// ranges and their union in mSubRanges, a march brick in mBricks) or -1.
     std::vector<Range> mRanges;
-    /// Per block: its slot (SubCount fine ranges and their union in mSubRanges, a march brick
-    /// in mBricks), or -1.
     std::vector<std::int32_t> mSubSlot;
     std::vector<Range> mSubRanges;
     std::vector<float> mBricks;
