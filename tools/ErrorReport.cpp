@@ -52,6 +52,7 @@ constexpr std::pair<const char*, const char*> kFlags[] = {
     {"port", "--port"},
     {"series", "--series"},
     {"window", "--window"},
+    {"level", "--lod"},
     {"volume", "--volume T"},
     {"worldFrame", "--world"},
     {"indexToWorld", "the input's geometry"},

@@ -12,6 +12,7 @@
 #include <scanvdb/render/Renderer.h>
 #include <scanvdb/render/Window.h>
 #include <scanvdb/store/VdbFile.h>
+#include <scanvdb/volume/CoarseLevel.h>
 
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
@@ -52,6 +53,7 @@ struct RenderOptions {
     std::string only; ///< A-B: frames A..B (from 0) of the animation
     std::vector<std::string> sweep;
     int threads = 0;
+    int lod = 0; ///< coarse level of a preview (volume::coarseLevel)
     bool force = false;
 };
 
@@ -244,9 +246,15 @@ void run(const RenderOptions& o) {
     // The scene names the grid in its errors (e.g. a frustum transform); say which file, too.
     const double readSeconds = since(runStart);
     const Clock::time_point sceneStart = Clock::now();
+    // A preview frames the volume as the full-resolution picture does.
+    std::optional<openvdb::BBoxd> framing;
+    if (o.lod > 0) {
+        framing = render::voxelWorldBounds(grid->transform(), grid->evalActiveVoxelBoundingBox());
+        grid = volume::coarseLevel(grid, o.lod); // takes the full-resolution tree
+    }
     std::unique_ptr<render::VolumeScene> scenePtr;
     try {
-        scenePtr = std::make_unique<render::VolumeScene>(grid);
+        scenePtr = std::make_unique<render::VolumeScene>(grid, framing);
     } catch (const Error& e) {
         throw Error(o.input, e.what());
     }
@@ -294,7 +302,7 @@ void run(const RenderOptions& o) {
             progress);
         animation->finish();
     } else {
-        const render::Camera camera(cam, scene.worldBounds());
+        const render::Camera camera(cam, scene.framingBounds());
         const render::Film film = render::renderImage(scene, camera, settings, &stats, progress);
         writeStart = Clock::now();
         const output::CameraMatrices m = matrices(camera);
@@ -438,6 +446,11 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--sweep", o.sweep, "Animate: 'iso A,B' or 'azimuth A,B'")->expected(2);
     cmd->add_option("--fps", o.fps, "Frames per second of an animated GIF")
         ->check(CLI::Range(1, 100))
+        ->capture_default_str();
+    cmd->add_option("--lod", o.lod,
+                    "Preview: render the coarse level N of the grid (voxels 2^N as large, an "
+                    "8^N-th of them; OpenVDB's MultiResGrid)")
+        ->check(CLI::Range(0, volume::kMaxCoarseLevel))
         ->capture_default_str();
     cmd->add_option("--threads", o.threads, "Worker threads (default: all cores)")
         ->check(CLI::Range(1, 1024));

@@ -138,6 +138,23 @@ done
 "$SCANVDB" render "$T/vol.vdb" -o "$T/iso_###.png" --size 32x32 --frames 3 --sweep iso 0.3,0.7
 for f in iso_000.png iso_001.png iso_002.png; do [ -s "$T/$f" ] || fail "missing $f"; done
 
+# A preview from the coarse level: the same ball, in the same frame within a coarse voxel,
+# from an eighth of the voxels; a level beyond the coarsest is refused naming the option.
+for lod in 0 1; do
+    "$SCANVDB" render "$T/vol.vdb" -o "$T/lod$lod.png" --iso 0.4 --size 64x64 --lod $lod --stats \
+        2> "$T/lod$lod.txt"
+done
+python3 - "$T/lod0.txt" "$T/lod1.txt" <<'PY' || fail "--lod 1 hits"
+import json, sys
+h0, h1 = (json.loads(open(p).read().strip().splitlines()[-1])["hits"] for p in sys.argv[1:])
+assert h0 > 300 and abs(h1 - h0) < 0.2 * h0, (h0, h1)
+print("lod hits:", h0, h1)
+PY
+cmp -s "$T/lod0.png" "$T/lod1.png" && fail "--lod 1 drew the full-resolution picture"
+"$SCANVDB" render "$T/vol.vdb" -o "$T/lod5.png" --lod 5 2> "$T/err.txt" && fail "--lod 5 accepted"
+[ "$(wc -l < "$T/err.txt")" = 1 ] && grep -q -- "--lod" "$T/err.txt" || fail "--lod 5: $(cat "$T/err.txt")"
+[ -e "$T/lod5.png" ] && fail "--lod 5 left a picture"
+
 # An iso-value outside the data: a warning, an empty picture, success.
 "$SCANVDB" render "$T/vol.vdb" -o "$T/empty.png" --iso 5 --size 16x16 2> "$T/warn.txt"
 grep -q "warning" "$T/warn.txt" || fail "no warning for an iso-value outside the data"

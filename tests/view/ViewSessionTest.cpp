@@ -101,6 +101,28 @@ TEST(FrameRequest, EveryFieldIsChecked) {
     EXPECT_EQ(refusedField(fields({{"zoom", "2"}, {"zoom", "3"}}), scene), "zoom");
     EXPECT_EQ(refusedField(fields({{"seq", "1"}}), scene), "seq"); // needs a client
     EXPECT_EQ(refusedField(fields({{"client", "a/b"}, {"seq", "1"}}), scene), "client");
+    EXPECT_EQ(refusedField(fields({{"lod", "2"}}), scene), "lod");
+    EXPECT_EQ(refusedField(fields({{"lod", "-1"}}), scene), "lod");
+}
+
+TEST(ViewSession, MovingFramesComeFromTheCoarseCopy) {
+    view::ViewSession session(ball());
+    const render::VolumeScene &fine = session.scene(), &coarse = session.previewScene();
+    EXPECT_DOUBLE_EQ(coarse.grid().voxelSize().x(), 2 * fine.grid().voxelSize().x());
+    EXPECT_LT(coarse.grid().activeVoxelCount(), fine.grid().activeVoxelCount() / 4);
+    auto frame = [&](const char* mode, const char* lod) {
+        return session.renderFrame(view::parseFrameRequest(
+            fields({{"mode", mode}, {"iso", "0.3"}, {"w", "64"}, {"h", "64"}, {"lod", lod}}),
+            fine));
+    };
+    // Same camera (the volume's), same ball: the hit pixels, a disc of radius 4.2 voxels in
+    // a frame fitted to the 24-voxel box, agree within a coarse voxel's rim; the pixels do not.
+    const view::FrameResult f0 = frame("phong", "0"), f1 = frame("phong", "1");
+    ASSERT_GT(f0.stats.hits, 200u);
+    EXPECT_NEAR(double(f1.stats.hits), double(f0.stats.hits), 0.15 * double(f0.stats.hits));
+    EXPECT_NE(f0.bytes, f1.bytes);
+    // Slices show the volume's own voxels whatever the level.
+    EXPECT_EQ(frame("slice", "0").bytes, frame("slice", "1").bytes);
 }
 
 TEST(FrameRequest, PanMovesEyeAndTargetAcrossTheView) {

@@ -164,6 +164,11 @@ try:
     if "--azimuth %g" % (AZ0 - 40) not in cmd or "--iso %g" % ISO0 not in cmd:
         fail("command box %r does not follow the view" % cmd)
     print("after the drag:", s3)
+    # Frames taken while the view moved come from the coarse copy (the server renders lod=1).
+    coarse = driver.execute_script("return window.scanvdbView.coarse")
+    if coarse < 1:
+        fail("no coarse-level frame arrived while the view moved")
+    print("coarse-level frames while moving: %d" % coarse)
 
     # m cycles the modes (phong -> slice), x picks the slice axis and centres the slice, the
     # arrows and PageUp/PageDown move it, r resets the camera.

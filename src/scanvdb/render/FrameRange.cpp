@@ -37,7 +37,7 @@ void renderFrames(const VolumeScene& scene, const CameraSettings& cameraSettings
         CameraSettings cs = cameraSettings;
         RenderSettings rs = settings;
         sweepFrame(sweep, f, cs, rs);
-        const Camera camera(cs, scene.worldBounds());
+        const Camera camera(cs, scene.framingBounds());
         ProgressFn frameProgress;
         if (progress) {
             frameProgress = [&progress, i = f - range.first, n](double x) {

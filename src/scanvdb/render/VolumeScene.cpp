@@ -39,7 +39,8 @@ void subBlockRanges(const float* brick, VolumeScene::Range* out);
 
 } // namespace
 
-VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid) : mGrid(std::move(grid)) {
+VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, std::optional<openvdb::BBoxd> framing)
+    : mGrid(std::move(grid)), mFraming(std::move(framing)) {
     if (!mGrid)
         throw Error("volume", "no grid given");
     if (!mGrid->transform().isLinear()) {
@@ -59,7 +60,7 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid) : mGrid(std::move(gr
     openvdb::tools::dilateActiveValues(*mTopology, filterApron(FilterKind::CatmullRom),
                                        openvdb::tools::NN_FACE_EDGE_VERTEX,
                                        openvdb::tools::IGNORE_TILES);
-    buildBounds();
+    mWorldBounds = voxelWorldBounds(mGrid->transform(), mIndexBounds);
     buildBlockRanges();
     buildSubRanges();
 }
@@ -82,15 +83,19 @@ void VolumeScene::measureValueRange() {
     mMax = r.max;
 }
 
-void VolumeScene::buildBounds() {
-    const openvdb::Vec3d lo = mIndexBounds.min().asVec3d() - openvdb::Vec3d(0.5);
-    const openvdb::Vec3d hi = mIndexBounds.max().asVec3d() + openvdb::Vec3d(0.5);
-    mWorldBounds = openvdb::BBoxd();
+openvdb::BBoxd voxelWorldBounds(const openvdb::math::Transform& xform,
+                                const openvdb::CoordBBox& index) {
+    openvdb::BBoxd world;
+    if (index.empty())
+        return world;
+    const openvdb::Vec3d lo = index.min().asVec3d() - openvdb::Vec3d(0.5);
+    const openvdb::Vec3d hi = index.max().asVec3d() + openvdb::Vec3d(0.5);
     for (int c = 0; c < 8; ++c) {
         const openvdb::Vec3d corner(c & 4 ? hi.x() : lo.x(), c & 2 ? hi.y() : lo.y(),
                                     c & 1 ? hi.z() : lo.z());
-        mWorldBounds.expand(mGrid->transform().indexToWorld(corner));
+        world.expand(xform.indexToWorld(corner));
     }
+    return world;
 }
 
 void VolumeScene::buildBlockRanges() {

@@ -20,6 +20,11 @@ namespace scanvdb::render {
 
 /// @warning Construction is not thread-safe; once built, every const method (including the
 /// lazily built companions) may be called from any number of threads.
+/// World AABB of the voxel cells of the index box @a index (widened by half a voxel, through
+/// @a xform); an empty box for an empty one.
+openvdb::BBoxd voxelWorldBounds(const openvdb::math::Transform& xform,
+                                const openvdb::CoordBBox& index);
+
 class VolumeScene {
 public:
     /// Voxels per edge of a range block: an OpenVDB leaf.
@@ -35,7 +40,11 @@ public:
     /// are mapped to index space as straight lines), and for a grid holding a NaN or Inf
     /// anywhere (voxel, tile or background), naming the first voxel: the renderer's one NaN
     /// policy is that no non-finite value reaches its kernels (render/Kernels.h).
-    explicit VolumeScene(openvdb::FloatGrid::ConstPtr grid);
+    /// @param framing the box cameras fit (framingBounds()); unset: worldBounds(). A coarse
+    ///        copy of a grid passes its full-resolution grid's box, so that a preview and the
+    ///        final picture frame the volume alike.
+    explicit VolumeScene(openvdb::FloatGrid::ConstPtr grid,
+                         std::optional<openvdb::BBoxd> framing = std::nullopt);
     ~VolumeScene();
     VolumeScene(const VolumeScene&) = delete;
     VolumeScene& operator=(const VolumeScene&) = delete;
@@ -47,6 +56,8 @@ public:
     /// World AABB of the index box of the active voxels widened by half a voxel (the voxel
     /// cells); an empty box for an empty grid.
     openvdb::BBoxd worldBounds() const { return mWorldBounds; }
+    /// The box a camera fits when it is not placed explicitly (see the constructor).
+    openvdb::BBoxd framingBounds() const { return mFraming ? *mFraming : mWorldBounds; }
     /// Active voxel bounding box (empty for an empty grid).
     openvdb::CoordBBox indexBounds() const { return mIndexBounds; }
 
@@ -152,7 +163,6 @@ private:
         return !s || s->first < 0 ? -1 : mSubSlot[size_t(s->first) + localIndex(ijk)];
     }
     void measureValueRange();
-    void buildBounds();
     void buildBlockRanges();
     std::vector<char> markBusySupers() const;
     void buildSuperRanges(const openvdb::Coord& super, Range* out) const;
@@ -161,6 +171,7 @@ private:
     openvdb::FloatGrid::ConstPtr mGrid;
     openvdb::CoordBBox mIndexBounds;
     openvdb::BBoxd mWorldBounds;
+    std::optional<openvdb::BBoxd> mFraming;
     float mMin = 0.f, mMax = 0.f;
     /// The block table covers blocks [mBlockMin, mBlockEnd) in super-blocks from mSuperMin.
     openvdb::Coord mBlockMin, mBlockEnd, mSuperMin, mSuperDim;

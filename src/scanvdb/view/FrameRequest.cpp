@@ -15,9 +15,10 @@ namespace scanvdb::view {
 namespace {
 
 /// Every field a request may carry (token is the server's, checked before parsing).
-const std::set<std::string> kFields{
-    "mode", "iso",  "w",     "h",      "proj",     "az",     "el",     "zoom", "fov",   "panx",
-    "pany", "axis", "slice", "filter", "gradient", "format", "client", "seq",  "token", "window"};
+const std::set<std::string> kFields{"mode",  "iso",    "w",        "h",      "proj",   "az",
+                                    "el",    "zoom",   "fov",      "panx",   "pany",   "axis",
+                                    "slice", "filter", "gradient", "format", "client", "seq",
+                                    "token", "window", "lod"};
 
 /// A bound as a person writes it (0.01, not 0.010000).
 std::string shown(double v) {
@@ -132,6 +133,9 @@ FrameRequest parseFrameRequest(const std::multimap<std::string, std::string>& fi
     r.windowText = get("window") ? *get("window") : defaultWindow;
     if (!r.windowText.empty())
         r.window = render::parseWindow(r.windowText);
+    if (const auto* s = get("lod")) {
+        r.lod = int(integer("lod", *s, 0, kPreviewLevel));
+    }
     if (const auto* s = get("format")) {
         if (*s == "png")
             r.format = FrameRequest::Format::Png;

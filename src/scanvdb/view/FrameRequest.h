@@ -21,6 +21,9 @@ namespace scanvdb::view {
 
 /// The largest frame edge a request may ask for.
 constexpr int kMaxFrameEdge = 4096;
+/// The coarse level (volume::coarseLevel) the viewer keeps for the frames it shows while the
+/// view moves: an eighth of the voxels, so a frame is cheaper where the march is the cost.
+constexpr int kPreviewLevel = 1;
 
 /// One validated frame request. Angles in degrees; pan in units of the scene's bounding
 /// radius, along the camera's right and up axes.
@@ -41,6 +44,9 @@ struct FrameRequest {
     std::optional<std::array<float, 2>> window;
     /// The window as spelled (a preset or LEVEL,WIDTH), for the command line; empty: none.
     std::string windowText;
+    /// 0: the volume; kPreviewLevel: its coarse copy (the iso modes, x-ray and MIP; slices
+    /// always show the volume's voxels). The camera is the volume's either way.
+    int lod = 0;
     enum class Format { Png, Jpeg };
     Format format = Format::Png;
     /// Latest wins: a request with a sequence number is dropped once a newer one from the

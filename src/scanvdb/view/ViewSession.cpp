@@ -3,6 +3,7 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/output/ImageWriter.h>
 #include <scanvdb/render/Window.h>
+#include <scanvdb/volume/CoarseLevel.h>
 
 #include <nlohmann/json.hpp>
 
@@ -60,9 +61,13 @@ ViewSession::ViewSession(openvdb::FloatGrid::ConstPtr grid, int maxConcurrent,
       mMaxConcurrent(std::max(1, maxConcurrent)), mDefaultWindow(std::move(defaultWindow)) {
     if (!mDefaultWindow.empty())
         render::parseWindow(mDefaultWindow);
+    mPreview = std::make_unique<render::VolumeScene>(
+        volume::coarseLevel(mScene->grid().deepCopy(), kPreviewLevel), mScene->worldBounds());
     // The default filter's coefficients are built lazily; build them now, not in frame one.
     if (!mScene->empty())
         mScene->bsplineCoefficients();
+    if (!mPreview->empty())
+        mPreview->bsplineCoefficients();
 }
 
 ViewSession::~ViewSession() = default;
@@ -82,6 +87,7 @@ std::string ViewSession::info() const {
     j["worldBox"] = {{w.min().x(), w.min().y(), w.min().z()},
                      {w.max().x(), w.max().y(), w.max().z()}};
     j["maxEdge"] = kMaxFrameEdge;
+    j["previewLevel"] = kPreviewLevel;
     return j.dump();
 }
 
@@ -134,7 +140,11 @@ FrameResult ViewSession::renderFrame(const FrameRequest& request) {
                     throw FrameDropped();
             };
         }
-        film = render::renderImage(*mScene, camera, setup.settings, &out.stats, progress);
+        // The camera is the volume's, so the coarse frames of a moving view line up with the
+        // full ones that follow.
+        const bool coarse = request.lod > 0 && request.mode != render::Mode::Slice;
+        film = render::renderImage(coarse ? *mPreview : *mScene, camera, setup.settings, &out.stats,
+                                   progress);
         out.renderMs = msSince(start);
     }
     const auto start = std::chrono::steady_clock::now();

@@ -46,8 +46,9 @@ struct FrameResult {
 /// @warning Thread safe: renderFrame() and info() may be called from any number of threads.
 class ViewSession {
 public:
-    /// Builds the scene (and the filter data the default settings use, so the first frame
-    /// does not pay for it). Throws scanvdb::Error for a grid the renderer cannot take.
+    /// Builds the scene, the scene of its coarse copy (kPreviewLevel, from a copy of the grid)
+    /// and the filter data the default settings use, so that the first frame does not pay for
+    /// them. Throws scanvdb::Error for a grid the renderer cannot take.
     /// @param maxConcurrent frames rendered at once (>= 1)
     /// @param defaultWindow the window of requests that give none (a preset or LEVEL,WIDTH;
     ///        empty: none); throws ParameterError("window", ...) for another text
@@ -56,6 +57,8 @@ public:
     ~ViewSession();
 
     const render::VolumeScene& scene() const { return *mScene; }
+    /// The scene of the coarse copy frames with lod = kPreviewLevel render.
+    const render::VolumeScene& previewScene() const { return *mPreview; }
     const std::string& defaultWindow() const { return mDefaultWindow; }
 
     /// One JSON object describing the volume for the page: grid name and class, value range,
@@ -74,7 +77,7 @@ private:
     bool newerKnownLocked(const FrameRequest& request) const;
     class Slot;
 
-    std::unique_ptr<render::VolumeScene> mScene;
+    std::unique_ptr<render::VolumeScene> mScene, mPreview;
     const int mMaxConcurrent;
     const std::string mDefaultWindow;
     std::mutex mMutex;

@@ -22,7 +22,7 @@
     window: '',
   };
   // What the tests and the status line read.
-  const view = { state, frames: 0, reduced: 0, dropped: 0, errors: 0, last: null, ready: false };
+  const view = { state, frames: 0, reduced: 0, coarse: 0, dropped: 0, errors: 0, last: null, ready: false };
   window.scanvdbView = view;
 
   let seq = 0;
@@ -76,7 +76,7 @@
     const l = view.last;
     const parts = [
       `iso ${fmt(state.iso)}`, `step ${fmt(state.step)}`, `mode ${state.mode}`,
-      l ? `frame ${l.size}${l.full ? '' : ' (reduced)'}` : 'frame -',
+      l ? `frame ${l.size}${l.full ? '' : ` (reduced, level ${l.lod})`}` : 'frame -',
       l ? `${l.ms.toFixed(0)} ms/frame` : '- ms/frame',
       l ? `${l.mrays.toFixed(2)} Mrays/s` : '- Mrays/s',
       `az ${fmt(state.az)} el ${fmt(state.el)} zoom ${fmt(state.zoom)}`,
@@ -128,7 +128,12 @@
     const active = performance.now() - lastInput < SETTLE_MS;
     const scale = active ? chooseScale() : 1;
     const full = scale === 1;
-    const q = query(scale, { client, seq: String(++seq), format: full ? 'png' : 'jpeg' });
+    // While the view moves, frames are smaller and come from the coarse copy of the volume.
+    // (Slices always show the volume's own voxels.)
+    const lod = full || state.mode === 'slice' ? 0 : info.previewLevel || 0;
+    const q = query(scale, {
+      client, seq: String(++seq), format: full ? 'png' : 'jpeg', lod: String(lod),
+    });
     const t0 = performance.now();
     try {
       const res = await fetch('/api/frame?' + q.toString());
@@ -154,8 +159,9 @@
         }
         view.frames++;
         if (!full) view.reduced++;
+        if (lod > 0) view.coarse++;
         view.last = {
-          size, full, ms: performance.now() - t0, renderMs, encodeMs,
+          size, full, lod, ms: performance.now() - t0, renderMs, encodeMs,
           mrays: parseFloat(res.headers.get('X-Mrays')) || 0, seq: Number(q.get('seq')),
         };
         showStatus(statusLine());
