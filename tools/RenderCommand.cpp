@@ -35,7 +35,7 @@ struct RenderOptions {
     render::Refine refine = render::Refine::Exact;
     render::March march = render::March::HddaRange;
     render::FilterKind filter = render::FilterKind::BSpline;
-    render::GradientKind gradient = render::GradientKind::CD2;
+    render::GradientKind gradient = render::GradientKind::Auto;
     int fixedSteps = 256;
     bool normals8 = false, levelSet = false;
     std::string diffuse = "0.82,0.64,0.45", specular = "1,1,1", background = "0,0,0";

@@ -156,3 +156,43 @@ TEST_F(GradientTest, ZeroGradientOrNonFinitePointGivesNoNormal) {
         EXPECT_FALSE(s.normal(Vec3d(std::numeric_limits<double>::quiet_NaN(), 1, 1)));
     }
 }
+
+TEST_F(GradientTest, AutoFollowsTheNoiseOfTheData) {
+    // Auto is the B-spline gradient where the data is clean for the gradient it has, and
+    // CD2-linear where noise is a large part of it: on the clean blob it must equal the
+    // B-spline gradient at every point, and on the same blob plus noise (deviation 0.005, a
+    // tenth of the gradient at the iso-sphere) CD2-linear; with noise 100x weaker it keeps the
+    // B-spline gradient (the noise then costs it ~0.1 degree while CD2-linear's own error on
+    // this sphere is ~0.02-0.06).
+    const double sigma = 12;
+    const Vec3d c(32.3, 31.7, 32.1);
+    const double R = scanvdb::analysis::gaussianBlobRadius(sigma, 0.5f);
+    for (double noise : {0.0, 0.00005, 0.005}) {
+        auto grid = scanvdb::analysis::makeGaussianBlob(sigma, c, Coord(64));
+        std::mt19937 rng(3);
+        std::normal_distribution<double> gauss(0.0, noise > 0 ? noise : 1.0);
+        if (noise > 0)
+            for (auto it = grid->beginValueOn(); it; ++it)
+                it.setValue(float(*it + gauss(rng)));
+        VolumeScene scene(grid);
+        const GradientKind want = noise > 0.001 ? GradientKind::CD2 : GradientKind::Analytic;
+        const GradientSettings wantSettings{want, want == GradientKind::CD2 ? FilterKind::Linear
+                                                                            : FilterKind::BSpline};
+        GradientSampler autoSampler(scene, GradientSettings{}), wanted(scene, wantSettings);
+        EXPECT_EQ(GradientSettings{}.kind, GradientKind::Auto) << "the default";
+        std::mt19937 pick(17);
+        std::normal_distribution<double> dir;
+        int same = 0;
+        for (int n = 0; n < 400; ++n) {
+            const Vec3d u = Vec3d(dir(pick), dir(pick), dir(pick)).unitSafe();
+            const Vec3d p = scene.grid().transform().worldToIndex(c + R * u);
+            same += autoSampler.autoChoice(p) == want;
+            const auto a = autoSampler.normal(p), b = wanted.normal(p);
+            ASSERT_TRUE(a && b);
+            if (autoSampler.autoChoice(p) == want) {
+                EXPECT_EQ(*a, *b);
+            }
+        }
+        EXPECT_GE(same, noise == 0.005 ? 380 : 400) << "noise " << noise;
+    }
+}

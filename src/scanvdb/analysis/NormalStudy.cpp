@@ -21,6 +21,7 @@ std::vector<NormalOperator> standardNormalOperators() {
         op.settings.quantize8 = q8;
         ops.push_back(op);
     };
+    add("auto", GradientKind::Auto, FilterKind::BSpline);
     add("cd2-lin", GradientKind::CD2, FilterKind::Linear);
     add("cd2-cr", GradientKind::CD2, FilterKind::CatmullRom);
     add("cd4-cr", GradientKind::CD4, FilterKind::CatmullRom);

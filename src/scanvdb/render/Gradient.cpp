@@ -34,9 +34,12 @@ openvdb::Vec3d handDifference(const FloatAccessor& acc, const openvdb::Coord& ij
 GradientSampler::GradientSampler(const VolumeScene& scene, const GradientSettings& settings)
     : mScene(&scene), mMap(scene.grid().transform().baseMap()), mSettings(settings),
       mAcc(scene.grid().getConstAccessor()) {
-    if (mSettings.kind == GradientKind::Analytic && mSettings.filter == FilterKind::BSpline) {
+    if ((mSettings.kind == GradientKind::Analytic && mSettings.filter == FilterKind::BSpline) ||
+        mSettings.kind == GradientKind::Auto) {
         mCoeffAcc = std::make_unique<FloatAccessor>(scene.bsplineCoefficients().getConstAccessor());
     }
+    if (mSettings.kind == GradientKind::Auto)
+        mAutoThreshold = kAutoGradientPerNoise * scene.noiseSigma();
     if (mSettings.kind == GradientKind::Precomputed) {
         mGradAcc = std::make_unique<openvdb::Vec3SGrid::ConstAccessor>(
             scene.gradientGrid().getConstAccessor());
@@ -76,45 +79,62 @@ openvdb::Vec3d GradientSampler::gridPointGradient(const openvdb::Coord& ijk) {
     }
 }
 
+openvdb::Vec3d GradientSampler::indexGradient(GradientKind kind, FilterKind filter,
+                                              const openvdb::Vec3d& p) {
+    openvdb::Vec3d g(0);
+    if (kind == GradientKind::Analytic) {
+        const FloatAccessor& acc = mCoeffAcc && filter == FilterKind::BSpline ? *mCoeffAcc : mAcc;
+        return sampleGradient(filter, acc, p);
+    }
+    const openvdb::Vec3d fl(std::floor(p.x()), std::floor(p.y()), std::floor(p.z()));
+    const openvdb::Vec3d t = p - fl;
+    const openvdb::Coord cell(int(fl.x()), int(fl.y()), int(fl.z()));
+    if (filter == FilterKind::Linear) {
+        for (int i = 0; i < 8; ++i) {
+            const int ix = (i >> 2) & 1, iy = (i >> 1) & 1, iz = i & 1;
+            const double w =
+                (ix ? t.x() : 1 - t.x()) * (iy ? t.y() : 1 - t.y()) * (iz ? t.z() : 1 - t.z());
+            if (w != 0.0)
+                g += w * gridPointGradient(cell.offsetBy(ix, iy, iz));
+        }
+        return g;
+    }
+    double wx[4], wy[4], wz[4];
+    kernels::catmullRomWeights(t.x(), wx);
+    kernels::catmullRomWeights(t.y(), wy);
+    kernels::catmullRomWeights(t.z(), wz);
+    if (kind == GradientKind::CD2) {
+        float block[216];
+        loadBlock(mAcc, cell.offsetBy(-2), 6, block);
+        return cd2CatmullRom(block, wx, wy, wz);
+    }
+    for (int i = 0; i < 4; ++i)
+        for (int j = 0; j < 4; ++j)
+            for (int k = 0; k < 4; ++k) {
+                const double w = wx[i] * wy[j] * wz[k];
+                if (w != 0.0)
+                    g += w * gridPointGradient(cell.offsetBy(i - 1, j - 1, k - 1));
+            }
+    return g;
+}
+
+GradientKind GradientSampler::autoChoice(const openvdb::Vec3d& p) {
+    if (mSettings.kind != GradientKind::Auto)
+        return mSettings.kind;
+    const openvdb::Vec3d g = indexGradient(GradientKind::Analytic, FilterKind::BSpline, p);
+    return g.length() >= mAutoThreshold ? GradientKind::Analytic : GradientKind::CD2;
+}
+
 std::optional<openvdb::Vec3d> GradientSampler::normal(const openvdb::Vec3d& p) {
     if (!p.isFinite())
         return std::nullopt;
-    openvdb::Vec3d g(0);
-    if (mSettings.kind == GradientKind::Analytic) {
-        const FloatAccessor& acc = mCoeffAcc ? *mCoeffAcc : mAcc;
-        g = sampleGradient(mSettings.filter, acc, p);
+    openvdb::Vec3d g;
+    if (mSettings.kind == GradientKind::Auto) {
+        g = indexGradient(GradientKind::Analytic, FilterKind::BSpline, p);
+        if (!(g.length() >= mAutoThreshold))
+            g = indexGradient(GradientKind::CD2, FilterKind::Linear, p);
     } else {
-        const openvdb::Vec3d fl(std::floor(p.x()), std::floor(p.y()), std::floor(p.z()));
-        const openvdb::Vec3d t = p - fl;
-        const openvdb::Coord cell(int(fl.x()), int(fl.y()), int(fl.z()));
-        if (mSettings.filter == FilterKind::Linear) {
-            for (int i = 0; i < 8; ++i) {
-                const int ix = (i >> 2) & 1, iy = (i >> 1) & 1, iz = i & 1;
-                const double w =
-                    (ix ? t.x() : 1 - t.x()) * (iy ? t.y() : 1 - t.y()) * (iz ? t.z() : 1 - t.z());
-                if (w != 0.0)
-                    g += w * gridPointGradient(cell.offsetBy(ix, iy, iz));
-            }
-        } else {
-            double wx[4], wy[4], wz[4];
-            kernels::catmullRomWeights(t.x(), wx);
-            kernels::catmullRomWeights(t.y(), wy);
-            kernels::catmullRomWeights(t.z(), wz);
-            const bool fast = mSettings.kind == GradientKind::CD2;
-            if (fast) {
-                float block[216];
-                loadBlock(mAcc, cell.offsetBy(-2), 6, block);
-                g = cd2CatmullRom(block, wx, wy, wz);
-            }
-            for (int i = 0; i < 4 && !fast; ++i)
-                for (int j = 0; j < 4; ++j)
-                    for (int k = 0; k < 4; ++k) {
-                        const double w = wx[i] * wy[j] * wz[k];
-                        if (w != 0.0) {
-                            g += w * gridPointGradient(cell.offsetBy(i - 1, j - 1, k - 1));
-                        }
-                    }
-        }
+        g = indexGradient(mSettings.kind, mSettings.filter, p);
     }
     // Below float resolution of the data's range per voxel the direction is rounding noise
     // (a cubic's derivative weights sum to zero only up to rounding on a plateau).

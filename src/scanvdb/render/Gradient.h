@@ -18,20 +18,30 @@
 
 namespace scanvdb::render {
 
-enum class GradientKind { CD2, CD4, CD6, Analytic, Precomputed, HandFD };
+enum class GradientKind { Auto, CD2, CD4, CD6, Analytic, Precomputed, HandFD };
 
-inline constexpr core::NameTable<GradientKind, 6> kGradientNames{
+inline constexpr core::NameTable<GradientKind, 7> kGradientNames{
     "gradient",
     "gradient",
-    {{{GradientKind::CD2, "cd2"},
+    {{{GradientKind::Auto, "auto"},
+      {GradientKind::CD2, "cd2"},
       {GradientKind::CD4, "cd4"},
       {GradientKind::CD6, "cd6"},
       {GradientKind::Analytic, "analytic"},
       {GradientKind::Precomputed, "grid"},
       {GradientKind::HandFD, "handfd"}}}};
 
+/// GradientKind::Auto's switch: the B-spline's analytic gradient where the gradient is at least
+/// this many times the grid's noise deviation (VolumeScene::noiseSigma(); both per voxel),
+/// CD2 interpolated trilinearly where it is weaker. The B-spline gradient is the most accurate
+/// operator on smooth data and amplifies noise the most; CD2-linear the other way round
+/// (docs/BENCHMARKS.md, normals study, has the measurements this is set from).
+constexpr double kAutoGradientPerNoise = 200.0;
+
 struct GradientSettings {
-    GradientKind kind = GradientKind::CD2;
+    /// Auto: chosen per hit from the noise of the data (kAutoGradientPerNoise); @a filter is
+    /// then unused.
+    GradientKind kind = GradientKind::Auto;
     /// CD*, Precomputed, HandFD: how grid-point gradients are interpolated to the hit (Linear
     /// or CatmullRom; BSpline reads as CatmullRom). Analytic: whose analytic gradient.
     FilterKind filter = FilterKind::CatmullRom;
@@ -57,12 +67,19 @@ public:
     /// (docs/ORIGINS.md)). nullopt when the gradient is zero or non-finite; never NaN.
     std::optional<openvdb::Vec3d> normal(const openvdb::Vec3d& indexPos);
 
+    /// The operator Auto picks at @a indexPos (Analytic or CD2), for tests and the bench;
+    /// the kind itself for the other kinds.
+    GradientKind autoChoice(const openvdb::Vec3d& indexPos);
+
     /// Index-space gradient at grid point @a ijk for the grid-point kinds (CD*, HandFD); for
     /// HandFD it is the course project's unit vector -normal (quantised if asked), not a raw
     /// gradient.
     openvdb::Vec3d gridPointGradient(const openvdb::Coord& ijk);
 
 private:
+    /// Index-space gradient of operator @a kind interpolated by @a filter at @a p.
+    openvdb::Vec3d indexGradient(GradientKind kind, FilterKind filter, const openvdb::Vec3d& p);
+
     const VolumeScene* mScene;
     /// The grid's map, held once (Transform::baseMap() copies a shared pointer per call).
     openvdb::math::MapBase::ConstPtr mMap;
@@ -70,6 +87,8 @@ private:
     FloatAccessor mAcc;
     std::unique_ptr<FloatAccessor> mCoeffAcc;
     std::unique_ptr<openvdb::Vec3SGrid::ConstAccessor> mGradAcc;
+    /// Auto: the gradient magnitude (per voxel) below which CD2-linear is used.
+    double mAutoThreshold = 0.0;
 };
 
 } // namespace scanvdb::render

@@ -5,6 +5,7 @@
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/render/Filter.h>
+#include <scanvdb/volume/NoiseEstimate.h>
 #include <scanvdb/volume/NonFinite.h>
 
 #include <openvdb/tools/Morphology.h>
@@ -264,6 +265,11 @@ std::size_t VolumeScene::tableBytes() const {
 }
 
 VolumeScene::~VolumeScene() = default;
+
+double VolumeScene::noiseSigma() const {
+    std::call_once(mNoiseOnce, [this] { mNoise = volume::estimateNoise(*mGrid); });
+    return mNoise;
+}
 
 const openvdb::FloatGrid& VolumeScene::bsplineCoefficients() const {
     std::call_once(mBSplineOnce, [this] { mBSpline = prefilterBSpline(*mGrid); });

@@ -117,6 +117,10 @@ public:
     /// Cubic B-spline coefficients of the grid (prefilterBSpline()), built once on first use.
     const openvdb::FloatGrid& bsplineCoefficients() const;
 
+    /// Estimated deviation of the noise on the grid's values (volume::estimateNoise()), measured
+    /// once on first use; GradientKind::Auto weighs it against the gradient at each hit.
+    double noiseSigma() const;
+
     /// World-space gradient grid (tools::gradient, second-order central differences through
     /// the transform) at the active voxels, built once on first use (see VolumeSceneGradient.cpp).
     const openvdb::Vec3SGrid& gradientGrid() const;
@@ -184,7 +188,8 @@ private:
     std::vector<float> mBricks;
     Range mOutside{0.f, 0.f};
     std::unique_ptr<openvdb::BoolTree> mTopology;
-    mutable std::once_flag mBSplineOnce, mGradientOnce;
+    mutable std::once_flag mBSplineOnce, mGradientOnce, mNoiseOnce;
+    mutable double mNoise = 0.0;
     mutable openvdb::FloatGrid::Ptr mBSpline;
     mutable openvdb::Vec3SGrid::Ptr mGradient;
 };

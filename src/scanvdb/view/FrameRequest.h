@@ -38,7 +38,7 @@ struct FrameRequest {
     /// Slice index (index space) along @a axis; unset: the middle of the active box.
     std::optional<int> slice;
     render::FilterKind filter = render::FilterKind::BSpline;
-    render::GradientKind gradient = render::GradientKind::CD2;
+    render::GradientKind gradient = render::GradientKind::Auto;
     /// Values shown black to white by slice, xray and mip (RenderSettings::window); unset:
     /// the volume's value range. The iso modes ignore it.
     std::optional<std::array<float, 2>> window;
