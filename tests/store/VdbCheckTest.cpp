@@ -64,6 +64,16 @@ std::string readError(const fs::path& p) {
     return "";
 }
 
+/// The error of an outline read (readVdbOutline), or "" when it succeeds.
+std::string outlineError(const fs::path& p) {
+    try {
+        store::readVdbOutline(p);
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
+}
+
 /// Changes the UUID recorded in the checksum, so that the checksum no longer applies.
 void disableChecksum(std::vector<unsigned char>& bytes) {
     const std::string key = store::kChecksumMetaName;
@@ -111,6 +121,12 @@ TEST(VdbCheck, AcceptsWhatOpenVdbWritesAndCountsItsLeaves) {
         EXPECT_EQ(s.leaves, leaves);
         EXPECT_TRUE(s.checksummed);
         EXPECT_EQ(store::readVdb(p).size(), grids.size());
+        // The structure alone: every grid but the bool one (read whole) has its leaf buffers
+        // stepped over from its delayed-load tables, and they end exactly at the grid's end.
+        const store::VdbCheckSummary q = store::checkVdbFile(p, store::VdbCheckDepth::Structure);
+        EXPECT_EQ(q.leaves, leaves);
+        EXPECT_EQ(q.gridsSeeked, grids.size() - 1);
+        EXPECT_FALSE(q.checksummed);
 
         // A file written by OpenVDB alone (no scanvdb checksum) passes the structural walk.
         const fs::path plain = dir / ("plain-" + p.filename().string());
@@ -118,6 +134,8 @@ TEST(VdbCheck, AcceptsWhatOpenVdbWritesAndCountsItsLeaves) {
         const store::VdbCheckSummary t = store::checkVdbFile(plain);
         EXPECT_EQ(t.leaves, leaves);
         EXPECT_FALSE(t.checksummed);
+        EXPECT_EQ(store::checkVdbFile(plain, store::VdbCheckDepth::Structure).gridsSeeked,
+                  grids.size() - 1);
     }
 }
 
@@ -143,7 +161,7 @@ TEST(VdbCheck, EveryFlippedBitIsRefusedOrReadsSafely) {
     openvdb::initialize();
     test::ScratchDir dir("vdbcheck-flips");
     std::mt19937 rng(12);
-    std::size_t refused = 0, read = 0;
+    std::size_t refused = 0, read = 0, refusedStructure = 0;
     for (auto c : {store::Compression::Blosc, store::Compression::None}) {
         const fs::path p = dir / "fog.vdb", bad = dir / "flipped.vdb";
         store::writeVdb(p, {smallFog()}, openvdb::MetaMap(), {c, true});
@@ -161,12 +179,30 @@ TEST(VdbCheck, EveryFlippedBitIsRefusedOrReadsSafely) {
                     continue;
                 auto flipped = bytes;
                 flipped[at] ^= (1u << bit);
+                // The structure alone (what `info` checks of a large file) and the outline read
+                // that follows it, which decodes no leaf buffer.
+                bool structure = true;
+                try {
+                    store::checkVdbBytes(flipped.data(), flipped.size(), "flipped.vdb",
+                                         store::VdbCheckDepth::Structure);
+                } catch (const Error&) {
+                    ++refusedStructure;
+                    structure = false;
+                }
+                if (structure) {
+                    spit(bad, flipped);
+                    const std::string e = outlineError(bad);
+                    ASSERT_EQ(e.find("bad_alloc"), std::string::npos)
+                        << "byte " << at << " bit " << bit;
+                }
                 try {
                     store::checkVdbBytes(flipped.data(), flipped.size(), "flipped.vdb");
                 } catch (const Error&) {
                     ++refused;
                     continue;
                 }
+                ASSERT_TRUE(structure) << "byte " << at << " bit " << bit
+                                       << ": refused by the structure, accepted whole";
                 spit(bad, flipped);
                 const std::string e = readError(bad);
                 // OpenVDB's own refusals are fine; running out of memory is not.
@@ -180,7 +216,10 @@ TEST(VdbCheck, EveryFlippedBitIsRefusedOrReadsSafely) {
     }
     EXPECT_GT(refused, 0u);
     EXPECT_GT(read, 0u);
-    std::cout << refused << " flips refused by the checks, " << read << " read\n";
+    EXPECT_GT(refusedStructure, 0u);
+    EXPECT_LT(refusedStructure, refused); // the structure reads fewer bytes
+    std::cout << refused << " flips refused by the checks, " << read << " read; "
+              << refusedStructure << " refused by the structure alone\n";
 }
 
 TEST(VdbCheck, TruncatedFilesAreRefusedNamingThem) {
@@ -212,7 +251,9 @@ TEST(VdbCheck, BloscBlockSizesMustMatch) {
     disableChecksum(bytes);
     // The file ends with leaf 1's Blosc block (size 20: header and the float), then leaf 2's
     // mask, tag and block. Store leaf 1's value raw instead (size -4), as OpenVDB does when
-    // Blosc cannot compress, and move the grid's end to match: a valid file.
+    // Blosc cannot compress, and move the grid's end to match: a file that OpenVDB reads
+    // eagerly, but whose delayed-load tables (still sizing the block at 28 bytes) would put
+    // leaf 2 where it is not for a delayed-load read, so it is refused.
     const std::size_t at = bytes.size() - (8 + 20) - (64 + 1) - (8 + 20);
     std::int64_t size = 0;
     std::memcpy(&size, &bytes[at], 8);
@@ -230,8 +271,9 @@ TEST(VdbCheck, BloscBlockSizesMustMatch) {
     ASSERT_NE(end, bytes.end());
     std::memcpy(&*end, &newEnd, 8);
     spit(bad, bytes);
-    ASSERT_EQ(readError(bad), "");
-    EXPECT_EQ(store::readVdb(bad).size(), 1u);
+    const std::string tables = readError(bad);
+    EXPECT_NE(tables.find("as its delayed-load tables size it"), std::string::npos) << tables;
+    EXPECT_NE(outlineError(bad).find("as its delayed-load tables size it"), std::string::npos);
     size = -12; // would read 12 bytes into leaf 1's 4-byte buffer
     std::memcpy(&bytes[at], &size, 8);
     spit(bad, bytes);

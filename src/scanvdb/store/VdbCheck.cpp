@@ -3,11 +3,14 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/MappedFile.h>
 #include <scanvdb/store/VdbChecksum.h>
+#include <scanvdb/store/VdbWalker.h>
 
 #include <openvdb/Metadata.h>
 #include <openvdb/version.h>
 
 #include <blosc.h>
+
+#include <sys/mman.h>
 
 #include <cmath>
 #include <cstring>
@@ -17,27 +20,9 @@
 
 namespace scanvdb::store {
 
+using namespace detail;
+
 namespace {
-
-// The per-grid compression flags and the per-block metadata byte of io/Compression.h.
-constexpr std::uint32_t kZip = 0x1, kActiveMask = 0x2, kBlosc = 0x4;
-enum : std::uint8_t {
-    kNoMaskOrInactiveVals,
-    kNoMaskAndMinusBg,
-    kNoMaskAndOneInactiveVal,
-    kMaskAndNoInactiveVals,
-    kMaskAndOneInactiveVal,
-    kMaskAndTwoInactiveVals,
-    kNoMaskAndAllVals
-};
-
-/// How the values of one tree type are stored.
-struct ValueLayout {
-    std::size_t size = 0;     ///< sizeof(ValueType)
-    std::size_t halfSize = 0; ///< stored size when saved as half; 0: not a real type
-    enum class Leaf { Values, Bool, Mask } leaf = Leaf::Values;
-    bool boolValues = false; ///< values are C++ bools: every stored byte must be 0 or 1
-};
 
 /// The tree types openvdb::initialize() registers whose layout this walk knows (all the
 /// standard 5-4-3 trees but the point grids).
@@ -102,99 +87,9 @@ bool linearMapDoubles(const std::string& type, std::size_t& count) {
     return true;
 }
 
-class Walker {
-public:
-    Walker(const unsigned char* data, std::size_t size, const std::string& name)
-        : mData(data), mSize(size), mName(name) {}
+} // namespace
 
-    VdbCheckSummary run();
-
-private:
-    [[noreturn]] void fail(const std::string& what) const {
-        throw Error(mName, "cannot read VDB (corrupt or truncated?): " + what + " at byte " +
-                               std::to_string(mPos));
-    }
-    void need(std::uint64_t bytes, const char* what) const {
-        if (bytes > mSize - mPos)
-            fail(std::string(what) + " runs past the end of the file");
-    }
-    template <typename T> T get(const char* what) {
-        need(sizeof(T), what);
-        T v;
-        std::memcpy(&v, mData + mPos, sizeof(T));
-        mPos += sizeof(T);
-        return v;
-    }
-    void skip(std::uint64_t bytes, const char* what) {
-        need(bytes, what);
-        mPos += std::size_t(bytes);
-    }
-    std::string string(const char* what) {
-        const std::uint32_t len = get<std::uint32_t>(what);
-        need(len, what);
-        std::string s(reinterpret_cast<const char*>(mData + mPos), len);
-        mPos += len;
-        return s;
-    }
-    /// Bytes that C++ reads as bool must be 0 or 1 (anything else is undefined behaviour).
-    void bools(std::size_t count, const char* what) {
-        need(count, what);
-        for (std::size_t i = 0; i < count; ++i)
-            if (mData[mPos + i] > 1)
-                fail(std::string(what) + " holds a bool that is not 0 or 1");
-        mPos += count;
-    }
-    void finiteDoubles(std::size_t count, const char* what) {
-        for (std::size_t i = 0; i < count; ++i)
-            if (!std::isfinite(get<double>(what)))
-                fail(std::string(what) + " holds a non-finite number");
-    }
-    /// A node mask of @a bits bits; returns its words (bit i of word i/64 is position i).
-    std::vector<std::uint64_t> mask(std::size_t bits, const char* what) {
-        std::vector<std::uint64_t> words(bits / 64);
-        need(words.size() * 8, what);
-        std::memcpy(words.data(), mData + mPos, words.size() * 8);
-        mPos += words.size() * 8;
-        return words;
-    }
-    static std::size_t countOn(const std::vector<std::uint64_t>& words) {
-        std::size_t n = 0;
-        for (std::uint64_t w : words)
-            n += std::size_t(__builtin_popcountll(w));
-        return n;
-    }
-
-    void header();
-    void metaMap(bool fileLevel);
-    void delayedLoadMetadata(std::uint32_t numBytes);
-    void bloscBlock(std::uint64_t compressedBytes, std::uint64_t expectedBytes, bool boolBytes,
-                    const char* what, bool padded = false);
-    void transform();
-    void grid(std::size_t index, const std::string& type, bool instance, std::int64_t blockPos,
-              std::int64_t endPos);
-    void compressedValues(std::size_t count, std::size_t activeCount, const char* what);
-    void dataBlock(std::uint64_t bytes, const char* what);
-    void internalTopology(int log2Dim);
-    void verifyChecksum();
-
-    const unsigned char* mData;
-    std::size_t mSize;
-    const std::string& mName;
-    std::size_t mPos = 0;
-    std::uint32_t mVersion = 0;
-    std::string mUuid;
-    // The grid being walked.
-    std::uint32_t mCompression = 0;
-    bool mHalf = false;
-    ValueLayout mLayout;
-    std::vector<std::vector<std::uint64_t>> mLeafMasks; ///< in file (= buffer) order
-    std::vector<std::tuple<int, int, int>> mLeafOrigins;
-    std::tuple<int, int, int> mOrigin{0, 0, 0}; ///< of the internal node being walked
-    // The checksum found in the file metadata.
-    std::size_t mChecksumOffset = 0;
-    std::string mChecksumValue;
-    VdbCheckSummary mSummary;
-};
+namespace detail {
 
 VdbCheckSummary Walker::run() {
     header();
@@ -228,7 +123,8 @@ VdbCheckSummary Walker::run() {
         fail("its trees would take " + std::to_string(mSummary.treeBytes) + " bytes of memory, " +
              "more than a " + std::to_string(mSize) + "-byte file can hold");
     mSummary.grids = gridCount;
-    verifyChecksum();
+    if (mDepth == VdbCheckDepth::Everything)
+        verifyChecksum();
     return mSummary;
 }
 
@@ -312,18 +208,26 @@ void Walker::delayedLoadMetadata(std::uint32_t numBytes) {
     // One entry per leaf, and every leaf takes more than 64 bytes of the file.
     if (count > mSize / 64)
         fail("delayed-load metadata claims " + std::to_string(count) + " leaves");
-    const auto maskBytes = get<std::uint32_t>("delayed-load metadata");
-    if (maskBytes > 0)
-        bloscBlock(maskBytes, count, false, "delayed-load masks", true);
-    else
-        skip(count, "delayed-load masks");
+    mHasDelayed = true;
+    std::vector<unsigned char> sizes;
+    auto table = [&](std::uint32_t stored, std::uint64_t bytes, std::vector<unsigned char>& out,
+                     const char* what) {
+        if (stored > 0) {
+            out.resize(std::size_t(bytes));
+            bloscTable(stored, out, what);
+        } else {
+            need(bytes, what);
+            out.assign(mData + mPos, mData + mPos + bytes);
+            mPos += std::size_t(bytes);
+        }
+    };
+    table(get<std::uint32_t>("delayed-load metadata"), count, mDelayedMasks, "delayed-load masks");
     const auto sizeBytes = get<std::uint32_t>("delayed-load metadata");
-    if (sizeBytes != 0xffffffffu) {
-        if (sizeBytes > 0)
-            bloscBlock(sizeBytes, std::uint64_t(count) * 8, false, "delayed-load sizes", true);
-        else
-            skip(std::uint64_t(count) * 8, "delayed-load sizes");
-    }
+    if (sizeBytes != 0xffffffffu)
+        table(sizeBytes, std::uint64_t(count) * 8, sizes, "delayed-load sizes");
+    mDelayedSizes.resize(sizes.size() / 8);
+    if (!sizes.empty())
+        std::memcpy(mDelayedSizes.data(), sizes.data(), sizes.size());
     if (mPos > end)
         fail("delayed-load metadata runs past its declared size");
     mPos = end;
@@ -363,6 +267,18 @@ void Walker::bloscBlock(std::uint64_t compressedBytes, std::uint64_t expectedByt
     mPos += std::size_t(compressedBytes);
 }
 
+void Walker::bloscTable(std::uint64_t compressedBytes, std::vector<unsigned char>& out,
+                        const char* what) {
+    const std::size_t at = mPos;
+    bloscBlock(compressedBytes, out.size(), false, what, true);
+    // A table under 128 bytes was padded to 128 before it was compressed.
+    std::vector<unsigned char> decoded(std::max<std::size_t>(out.size(), 128));
+    const int n = blosc_decompress_ctx(mData + at, decoded.data(), decoded.size(), 1);
+    if (n < int(out.size()))
+        fail(std::string(what) + ": Blosc block does not decompress");
+    std::memcpy(out.data(), decoded.data(), out.size());
+}
+
 void Walker::transform() {
     std::string type = string("the transform type");
     if (type == "NonlinearFrustumMap") {
@@ -388,6 +304,9 @@ void Walker::grid(std::size_t index, const std::string& type, bool instance, std
     if (mCompression & ~(kZip | kActiveMask | kBlosc))
         fail(which + " has unknown compression flags " + std::to_string(mCompression));
     mHalf = false;
+    mHasDelayed = false;
+    mDelayedMasks.clear();
+    mDelayedSizes.clear();
     metaMap(/*fileLevel=*/false);
     if (!mLayout.halfSize)
         mHalf = false; // only real types are stored as half
@@ -449,6 +368,9 @@ void Walker::grid(std::size_t index, const std::string& type, bool instance, std
     if (mPos != std::size_t(blockPos))
         fail(which + "'s topology ends at byte " + std::to_string(mPos) + ", not at its buffers (" +
              std::to_string(blockPos) + ")");
+    // At Structure depth the delayed-load tables replace the walk of the buffers.
+    if (mDepth == VdbCheckDepth::Structure && seekBuffers(which, endPos))
+        return;
     // Buffers (LeafNode*.h readBuffers), one per leaf in the same order.
     for (std::size_t l = 0; l < mLeafMasks.size(); ++l) {
         if (mLayout.leaf == ValueLayout::Leaf::Values) {
@@ -471,6 +393,13 @@ void Walker::grid(std::size_t index, const std::string& type, bool instance, std
     if (mPos != std::size_t(endPos))
         fail(which + "'s buffers end at byte " + std::to_string(mPos) + ", not at its end (" +
              std::to_string(endPos) + ")");
+    // The delayed-load tables must fit the buffers too, so that a file that passes every check
+    // passes the structure's, and a delayed-load read of it finds every leaf where it is.
+    if (mDepth == VdbCheckDepth::Everything) {
+        mPos = std::size_t(blockPos);
+        seekBuffers(which, endPos);
+        mPos = std::size_t(endPos);
+    }
 }
 
 /// InternalNode<ChildT, log2Dim>::readTopology; children are InternalNode<.., 4> below 5 and
@@ -590,17 +519,21 @@ void Walker::verifyChecksum() {
     mSummary.checksummed = true;
 }
 
-} // namespace
+} // namespace detail
 
-VdbCheckSummary checkVdbBytes(const unsigned char* data, std::size_t size,
-                              const std::string& name) {
+VdbCheckSummary checkVdbBytes(const unsigned char* data, std::size_t size, const std::string& name,
+                              VdbCheckDepth depth) {
     static const unsigned char empty = 0;
-    return Walker(data ? data : &empty, data ? size : 0, name).run();
+    return Walker(data ? data : &empty, data ? size : 0, name, depth).run();
 }
 
-VdbCheckSummary checkVdbFile(const std::filesystem::path& path) {
+VdbCheckSummary checkVdbFile(const std::filesystem::path& path, VdbCheckDepth depth) {
     core::MappedFile file(path);
-    return checkVdbBytes(file.data(), file.size(), path.string());
+    // The structure is a small part of a large file, found by seeking: without this advice
+    // each page fault reads the device's whole read-ahead window (megabytes) around it.
+    if (depth == VdbCheckDepth::Structure && file.data())
+        ::madvise(file.data(), file.size(), MADV_RANDOM);
+    return checkVdbBytes(file.data(), file.size(), path.string(), depth);
 }
 
 } // namespace scanvdb::store

@@ -20,6 +20,19 @@
 
 namespace scanvdb::store {
 
+/// How much of a file the check reads.
+enum class VdbCheckDepth {
+    /// Every byte that an eager read hands to OpenVDB, and scanvdb's checksum: what a read
+    /// that decodes every leaf needs.
+    Everything,
+    /// All but the leaf buffers and the checksum: the header, metadata, grid table, transforms,
+    /// the whole node topology, the delayed-load tables and, from them, the extent of every leaf
+    /// buffer, as OpenVDB's delayed-load read seeks over them. The bytes read are those of the
+    /// topology, a small part of a large file; what it accepts, a delayed-load read opens
+    /// safely, but decoding a leaf buffer is not covered (readVdbTopology() decodes none).
+    Structure
+};
+
 /// What the walk learnt about a file it accepted.
 struct VdbCheckSummary {
     std::size_t grids = 0;
@@ -32,6 +45,8 @@ struct VdbCheckSummary {
     /// (0 when it has none).
     std::string uuid;
     std::size_t checksumOffset = 0, checksumLength = 0;
+    /// Grids whose leaf buffers were stepped over unread (VdbCheckDepth::Structure).
+    std::size_t gridsSeeked = 0;
 };
 
 /// Checks a whole .vdb file held in memory. Throws scanvdb::Error(@a name, ...) on a file
@@ -39,9 +54,13 @@ struct VdbCheckSummary {
 /// corrupt structure, a checksum that does not match, or a tree that would take more memory
 /// than the file's size can justify.
 /// @warning Reentrant: holds no state between calls.
-VdbCheckSummary checkVdbBytes(const unsigned char* data, std::size_t size, const std::string& name);
+/// With VdbCheckDepth::Structure, the checksum is not verified (checksummed stays false) and
+/// the leaf buffers of grids that carry delayed-load tables are not read.
+VdbCheckSummary checkVdbBytes(const unsigned char* data, std::size_t size, const std::string& name,
+                              VdbCheckDepth depth = VdbCheckDepth::Everything);
 
 /// Maps @a path read-only and runs checkVdbBytes() on it.
-VdbCheckSummary checkVdbFile(const std::filesystem::path& path);
+VdbCheckSummary checkVdbFile(const std::filesystem::path& path,
+                             VdbCheckDepth depth = VdbCheckDepth::Everything);
 
 } // namespace scanvdb::store

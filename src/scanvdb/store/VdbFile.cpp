@@ -11,7 +11,9 @@
 #include <mutex>
 #include <sstream>
 
+#include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <fstream>
 
 namespace scanvdb::store {
@@ -112,10 +114,26 @@ void writeVdb(const std::filesystem::path& path, const openvdb::GridPtrVec& grid
     outputs.commit();
 }
 
-openvdb::GridPtrVec readVdb(const std::filesystem::path& path) {
+namespace {
+
+[[noreturn]] void readFailure(const std::filesystem::path& path, const std::exception& e) {
+    const std::string what = e.what();
+    if (dynamic_cast<const openvdb::Exception*>(&e) &&
+        (what.find("not a VDB file") != std::string::npos ||
+         what.find("magic number") != std::string::npos))
+        throw Error(path.string(), "not a VDB file");
+    throw Error(path.string(), "cannot read VDB (corrupt or truncated?): " + what);
+}
+
+} // namespace
+
+openvdb::GridPtrVec readVdb(const std::filesystem::path& path, VdbCheckSummary* check) {
     openvdb::initialize();
     core::requireReadable(path);
-    checkVdbFile(path); // OpenVDB trusts every size in the file: check them all first
+    // OpenVDB trusts every size in the file: check them all first
+    const VdbCheckSummary summary = checkVdbFile(path);
+    if (check)
+        *check = summary;
     openvdb::GridPtrVec grids;
     try {
         openvdb::io::File file(path.string());
@@ -125,17 +143,48 @@ openvdb::GridPtrVec readVdb(const std::filesystem::path& path) {
         file.close();
         if (all)
             grids = *all;
-    } catch (const openvdb::Exception& e) {
-        std::string what = e.what();
-        if (what.find("not a VDB file") != std::string::npos ||
-            what.find("magic number") != std::string::npos)
-            throw Error(path.string(), "not a VDB file");
-        throw Error(path.string(), "cannot read VDB (corrupt or truncated?): " + what);
+    } catch (const Error&) {
+        throw;
     } catch (const std::exception& e) {
-        throw Error(path.string(),
-                    std::string("cannot read VDB (corrupt or truncated?): ") + e.what());
+        readFailure(path, e);
     }
     return grids;
+}
+
+VdbOutline readVdbOutline(const std::filesystem::path& path) {
+    openvdb::initialize();
+    core::requireReadable(path);
+    VdbOutline out;
+    // Without delayed loading (OpenVDB's switch for it), OpenVDB decodes every leaf as it
+    // opens the file: then every byte is checked first, as for readVdb().
+    const bool delayed = std::getenv("OPENVDB_DISABLE_DELAYED_LOAD") == nullptr;
+    out.check = checkVdbFile(path, delayed ? VdbCheckDepth::Structure : VdbCheckDepth::Everything);
+    try {
+        openvdb::io::File file(path.string());
+        file.setCopyMaxBytes(0); // map the file itself: no private copy of it
+        file.open(/*delayLoad=*/true);
+        openvdb::GridPtrVecPtr all = file.getGrids();
+        file.close();
+        for (const auto& g : all ? *all : openvdb::GridPtrVec()) {
+            if (!g)
+                continue;
+            // The tree's topology is in memory, its leaf buffers are not: these touch only
+            // the topology. The copy keeps no tree, so no later call can decode a buffer.
+            VdbGridOutline o;
+            o.activeVoxels = g->baseTree().activeVoxelCount();
+            o.leaves = g->baseTree().leafCount();
+            o.activeBox = g->evalActiveVoxelBoundingBox();
+            if (const auto mem = g->getMetadata<openvdb::Int64Metadata>("file_mem_bytes"))
+                o.memBytes = std::uint64_t(std::max<std::int64_t>(0, mem->value()));
+            o.grid = g->copyGridWithNewTree();
+            out.grids.push_back(std::move(o));
+        }
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        readFailure(path, e);
+    }
+    return out;
 }
 
 openvdb::FloatGrid::Ptr findFloatGrid(const openvdb::GridPtrVec& grids, const std::string& name,

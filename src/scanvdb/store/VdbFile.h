@@ -5,9 +5,12 @@
 
 #include <openvdb/openvdb.h>
 #include <scanvdb/core/NameTable.h>
+#include <scanvdb/store/VdbCheck.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace scanvdb::core {
 class PendingOutput;
@@ -41,9 +44,34 @@ void writeVdb(core::PendingOutput& out, const openvdb::GridPtrVec& grids,
 void writeVdb(const std::filesystem::path& path, const openvdb::GridPtrVec& grids,
               const openvdb::MetaMap& fileMeta, const VdbWriteOptions& options);
 
-/// Reads every grid of a .vdb file. Throws scanvdb::Error naming the file when it is missing,
-/// not a VDB file, truncated or corrupt.
-openvdb::GridPtrVec readVdb(const std::filesystem::path& path);
+/// Reads every grid of a .vdb file, every voxel in memory, after checkVdbFile() checked every
+/// byte (and scanvdb's checksum; @a check, when given, receives what it found). Throws
+/// scanvdb::Error naming the file when it is missing, not a VDB file, truncated or corrupt.
+openvdb::GridPtrVec readVdb(const std::filesystem::path& path, VdbCheckSummary* check = nullptr);
+
+/// One grid of a file as readVdbOutline() reads it: all but its voxel values.
+struct VdbGridOutline {
+    /// The grid's name, class, transform and metadata, with an empty tree of its type.
+    openvdb::GridBase::Ptr grid;
+    std::uint64_t activeVoxels = 0;
+    std::uint64_t leaves = 0;
+    openvdb::CoordBBox activeBox; ///< of the active voxels and tiles; empty when none
+    /// Bytes the tree takes with every leaf loaded, as the writer recorded them (OpenVDB's
+    /// file_mem_bytes); 0 when the file does not say.
+    std::uint64_t memBytes = 0;
+};
+
+struct VdbOutline {
+    std::vector<VdbGridOutline> grids;
+    VdbCheckSummary check;
+};
+
+/// Reads every grid of a .vdb file without its voxel values, through OpenVDB's delayed-load
+/// read of the memory-mapped file: only the header, the metadata and the node topology are
+/// read (a small part of a large file), after checkVdbFile() checked them at
+/// VdbCheckDepth::Structure. No leaf buffer is decoded, and the checksum is not verified (it
+/// covers every byte). Throws scanvdb::Error as readVdb() does.
+VdbOutline readVdbOutline(const std::filesystem::path& path);
 
 /// The float grid named @a name, or when @a name is empty the grid named "density", else the
 /// first float grid. Throws scanvdb::Error naming the file and the grids it does hold.
