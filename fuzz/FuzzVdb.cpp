@@ -1,6 +1,7 @@
 /// The .vdb checks: whatever checkVdbBytes() accepts, OpenVDB must read without a crash, an
 /// unbounded allocation or an error other than scanvdb::Error; and scanvdb then looks for
-/// non-finite values as `info` and `render` do.
+/// non-finite values as `info` and `render` do. Whatever the structure check alone accepts,
+/// the outline read (delayed loading, no leaf decoded) must read the same way.
 
 #include "FuzzSupport.h"
 
@@ -16,13 +17,26 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     using namespace scanvdb;
+    // The structure alone, and the outline read (`info` of a large file) that relies on it.
+    bool structure = true;
+    try {
+        store::checkVdbBytes(data, size, "fuzz.vdb", store::VdbCheckDepth::Structure);
+    } catch (const Error&) {
+        structure = false;
+    }
+    const std::string path = fuzz::writeScratch("fuzz.vdb", data, size);
+    if (structure) {
+        try {
+            store::readVdbOutline(path);
+        } catch (const Error&) {
+        }
+    }
     try {
         store::checkVdbBytes(data, size, "fuzz.vdb");
     } catch (const Error&) {
         return 0;
     }
     try {
-        const std::string path = fuzz::writeScratch("fuzz.vdb", data, size);
         for (const auto& grid : store::readVdb(path))
             if (grid)
                 volume::findNonFinite(*grid);

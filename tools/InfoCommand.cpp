@@ -23,7 +23,12 @@ namespace {
 struct InfoOptions {
     std::string input;
     bool json = false;
+    bool full = false, quick = false;
 };
+
+/// Files up to this size are read whole by default (every byte checked, the checksum verified,
+/// the values scanned); larger ones get the outline read, which reads only their topology.
+constexpr std::uintmax_t kWholeReadBytes = std::uintmax_t(256) << 20;
 
 /// Value range of scalar grids (active values and tiles), null for other types.
 template <typename GridT> bool scalarRange(const openvdb::GridBase& base, double& lo, double& hi) {
@@ -38,7 +43,9 @@ template <typename GridT> bool scalarRange(const openvdb::GridBase& base, double
     return true;
 }
 
-nlohmann::json describe(const openvdb::GridBase& g) {
+/// @a outline: the grid was read without its values (store::readVdbOutline), which give the
+/// counts and box; the value range and the search for non-finite values need the values.
+nlohmann::json describe(const openvdb::GridBase& g, const store::VdbGridOutline* outline) {
     nlohmann::json j;
     j["name"] = g.getName();
     j["type"] = g.valueType();
@@ -47,10 +54,13 @@ nlohmann::json describe(const openvdb::GridBase& g) {
     j["voxel_size"] = {vs[0], vs[1], vs[2]};
     j["uniform_voxels"] = g.hasUniformVoxels();
     j["transform"] = g.transform().mapType();
-    j["active_voxels"] = g.activeVoxelCount();
-    j["memory_bytes"] = g.memUsage();
+    j["active_voxels"] = outline ? outline->activeVoxels : g.activeVoxelCount();
+    if (!outline)
+        j["memory_bytes"] = g.memUsage();
+    else if (outline->memBytes > 0)
+        j["memory_bytes"] = outline->memBytes; // as the writer recorded it
     j["save_float_as_half"] = g.saveFloatAsHalf();
-    const openvdb::CoordBBox ib = g.evalActiveVoxelBoundingBox();
+    const openvdb::CoordBBox ib = outline ? outline->activeBox : g.evalActiveVoxelBoundingBox();
     if (!ib.empty()) {
         j["index_bbox"] = {{ib.min().x(), ib.min().y(), ib.min().z()},
                            {ib.max().x(), ib.max().y(), ib.max().z()}};
@@ -60,15 +70,18 @@ nlohmann::json describe(const openvdb::GridBase& g) {
         j["world_bbox"] = {{wb.min().x(), wb.min().y(), wb.min().z()},
                            {wb.max().x(), wb.max().y(), wb.max().z()}};
     }
-    double lo = 0, hi = 0;
-    if (scalarRange<openvdb::FloatGrid>(g, lo, hi) || scalarRange<openvdb::DoubleGrid>(g, lo, hi) ||
-        scalarRange<openvdb::Int32Grid>(g, lo, hi))
-        j["value_range"] = {lo, hi};
-    // The range skips NaN: say how many values are not finite, and where the first lies.
-    const volume::NonFiniteReport bad = volume::findNonFinite(g);
-    if (bad.count() > 0 || bad.background) {
-        j["non_finite_values"] = bad.count();
-        j["non_finite"] = volume::describeNonFinite(bad, g.getName());
+    if (!outline) {
+        double lo = 0, hi = 0;
+        if (scalarRange<openvdb::FloatGrid>(g, lo, hi) ||
+            scalarRange<openvdb::DoubleGrid>(g, lo, hi) ||
+            scalarRange<openvdb::Int32Grid>(g, lo, hi))
+            j["value_range"] = {lo, hi};
+        // The range skips NaN: say how many values are not finite, and where the first lies.
+        const volume::NonFiniteReport bad = volume::findNonFinite(g);
+        if (bad.count() > 0 || bad.background) {
+            j["non_finite_values"] = bad.count();
+            j["non_finite"] = volume::describeNonFinite(bad, g.getName());
+        }
     }
     nlohmann::json meta = nlohmann::json::object();
     for (auto it = g.beginMeta(); it != g.endMeta(); ++it) {
@@ -115,18 +128,38 @@ void describeDicom(const InfoOptions& o) {
 void runInfo(const InfoOptions& o) {
     if (std::filesystem::is_directory(o.input) || io::isDicomFile(o.input))
         return describeDicom(o);
-    const openvdb::GridPtrVec grids = store::readVdb(o.input);
+    std::error_code ec;
+    const std::uintmax_t bytes = std::filesystem::file_size(o.input, ec);
+    const bool whole = o.full || (!o.quick && (ec || bytes <= kWholeReadBytes));
     nlohmann::json out;
     out["file"] = o.input;
     out["grids"] = nlohmann::json::array();
-    for (const auto& g : grids)
-        if (g)
-            out["grids"].push_back(describe(*g));
+    std::size_t count = 0;
+    if (whole) {
+        store::VdbCheckSummary check;
+        const openvdb::GridPtrVec grids = store::readVdb(o.input, &check);
+        for (const auto& g : grids)
+            if (g)
+                out["grids"].push_back(describe(*g, nullptr));
+        count = grids.size();
+        out["verified"] = check.checksummed
+                              ? "every byte, and the checksum scanvdb wrote"
+                              : "every byte (the file has no checksum of scanvdb's for it)";
+    } else {
+        const store::VdbOutline outline = store::readVdbOutline(o.input);
+        for (const auto& g : outline.grids)
+            out["grids"].push_back(describe(*g.grid, &g));
+        count = outline.grids.size();
+        out["verified"] = "structure only: header, metadata, topology and every leaf buffer's "
+                          "size and place; voxel values and the checksum not read, so no value "
+                          "range (--full reads them)";
+    }
     if (o.json) {
         std::cout << out.dump(2) << "\n";
         return;
     }
-    std::cout << o.input << ": " << grids.size() << " grid(s)\n";
+    std::cout << o.input << ": " << count << " grid(s)\n";
+    std::cout << "verified: " << out["verified"].get<std::string>() << "\n";
     for (const auto& g : out["grids"]) {
         std::cout << "grid '" << g["name"].get<std::string>() << "'\n";
         for (const auto& [key, value] : g.items()) {
@@ -147,6 +180,13 @@ void addInfoCommand(CLI::App& app) {
                                                "of a DICOM folder");
     cmd->add_option("input", opt->input, "The .vdb file, or a DICOM folder or file")->required();
     cmd->add_flag("--json", opt->json, "Print JSON instead of text");
+    auto* full = cmd->add_flag("--full", opt->full,
+                               "Read every voxel: check every byte and the checksum, print the "
+                               "value range (the default for files up to 256 MiB)");
+    cmd->add_flag("--quick", opt->quick,
+                  "Read only the structure (header, metadata, topology): no value range, no "
+                  "checksum (the default for larger files)")
+        ->excludes(full);
     cmd->footer("Examples:\n  scanvdb info head.vdb --json\n  scanvdb info dicom_folder/");
     cmd->callback([opt] { runInfo(*opt); });
 }

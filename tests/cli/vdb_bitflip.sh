@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Bit-flip test: seeded corruptions of the sample .vdb files (the MRI head as a fog volume and
-# as a level set, Blosc-compressed and uncompressed) go through `scanvdb info` and
-# `scanvdb render` under a memory limit and a timeout. Each file is tried twice: as scanvdb
+# as a level set, Blosc-compressed and uncompressed) go through `scanvdb info`, `info --quick`
+# (the outline read of large files: structure only) and `scanvdb render` under a memory limit and a timeout. Each file is tried twice: as scanvdb
 # wrote it (its checksum catches any flip) and with the checksum disabled (the UUID it names
 # changed), where the structural checks of the file stand alone, as for files other programs
 # wrote. Every run must exit 0 or 1, within the time limit, with at most one stderr line that
@@ -71,8 +71,9 @@ for base in fog fog-none ls ls-none; do
       for ((b = 0; b < 1 + s % 2; b++)); do
         flip "$f" $(((RANDOM << 15 | RANDOM) % span)) $((RANDOM % 8))
       done
-      for cmd in info render; do
+      for cmd in info quick render; do
         args=(info "$f")
+        [ $cmd = quick ] && args=(info --quick "$f") # the structure alone, as for a large file
         [ $cmd = render ] && args=(render "$f" --size 48x48 --force -o "$tmp/r.png")
         (ulimit -v "$limit_kb"; timeout -s KILL "$secs" "$exe" "${args[@]}") >/dev/null 2>"$tmp/err"
         rc=$?

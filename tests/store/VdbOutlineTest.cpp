@@ -78,7 +78,8 @@ TEST(VdbOutline, ReadsTheTopologyOnlyAndFindsWhatAnEagerReadFinds) {
     auto small = openvdb::FloatGrid::create(1.f);
     small->setName("small");
     small->tree().setValueOn(openvdb::Coord(-5, 6, 7), 2.f);
-    store::writeVdb(p, {noiseGrid(24), small}, openvdb::MetaMap(), {store::Compression::Blosc, false});
+    store::writeVdb(p, {noiseGrid(24), small}, openvdb::MetaMap(),
+                    {store::Compression::Blosc, false});
     const std::size_t fileBytes = std::size_t(fs::file_size(p));
     ASSERT_GT(fileBytes, std::size_t(20) << 20);
 
