@@ -48,4 +48,13 @@ struct RenderBenchOptions {
 
 int runRenderBench(const RenderBenchOptions& options);
 
+/// Options of `scanvdb_bench large` (see LargeVdbBench.cpp and docs/BENCHMARKS.md).
+struct LargeVdbBenchOptions {
+    std::string vdb;                            ///< the large .vdb
+    std::string workDir = "/tmp/scanvdb-large"; ///< the rendered picture
+    int size = 512;                             ///< picture edge
+};
+
+int runLargeVdbBench(const LargeVdbBenchOptions& options);
+
 } // namespace scanvdb::bench

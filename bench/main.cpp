@@ -47,6 +47,12 @@ int main(int argc, char** argv) {
     r->add_option("--threads", ren.threads, "Thread counts to measure (the first is the base)");
     r->add_option("--repeats", ren.repeats, "Runs per configuration (median reported)");
     r->add_flag("!--no-peer", ren.peer, "Skip vdb_tool / vdb_render");
+    scanvdb::bench::LargeVdbBenchOptions large;
+    auto* l = app.add_subcommand("large", "info and a first render of a large .vdb: time, peak "
+                                          "memory and bytes read against the file's size");
+    l->add_option("--vdb", large.vdb, "The large .vdb")->required();
+    l->add_option("--work", large.workDir, "Scratch directory for the picture");
+    l->add_option("--size", large.size, "Picture edge");
     try {
         app.parse(argc, argv);
         openvdb::initialize();
@@ -56,6 +62,8 @@ int main(int argc, char** argv) {
             return scanvdb::bench::runAccuracyBench(acc);
         if (*r)
             return scanvdb::bench::runRenderBench(ren);
+        if (*l)
+            return scanvdb::bench::runLargeVdbBench(large);
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
     } catch (const std::exception& e) {
