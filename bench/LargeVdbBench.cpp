@@ -98,8 +98,7 @@ std::string fixed(double v, int digits) {
 int runLargeVdbBench(const LargeVdbBenchOptions& o) {
     const fs::path vdb = o.vdb;
     const double fileBytes = double(fs::file_size(vdb));
-    const std::string exe =
-        (fs::read_symlink("/proc/self/exe").parent_path() / "scanvdb").string();
+    const std::string exe = (fs::read_symlink("/proc/self/exe").parent_path() / "scanvdb").string();
     const std::string png = (fs::path(o.workDir) / "large.png").string();
     fs::create_directories(o.workDir);
     const std::string size = std::to_string(o.size) + "x" + std::to_string(o.size);
@@ -124,9 +123,6 @@ int runLargeVdbBench(const LargeVdbBenchOptions& o) {
         const bool ok = WIFEXITED(cold.status) && WEXITSTATUS(cold.status) == 0 &&
                         WIFEXITED(warm.status) && WEXITSTATUS(warm.status) == 0;
         failures += ok ? 0 : 1;
-        std::string command;
-        for (std::size_t i = 1; i < args.size(); ++i)
-            command += (i > 1 ? " " : "") + args[i];
         std::cout << "| " << name << (ok ? "" : " (FAILED)") << " | " << formatSeconds(cold.seconds)
                   << " | " << formatSeconds(warm.seconds) << " | "
                   << formatMiB(double(warm.peakRssKiB)) << " | "
