@@ -172,7 +172,8 @@ void Walker::metaMap(bool fileLevel) {
             }
             skip(numBytes, "a metadata value");
         } else if (type == "__delayedload") {
-            delayedLoadMetadata(numBytes);
+            // OpenVDB's delayed read uses the tables under this name only (by name, then type).
+            delayedLoadMetadata(numBytes, !fileLevel && name == "file_delayed_load");
         } else if (metadataSize(type, fixed)) {
             if (numBytes != fixed)
                 fail("metadata '" + name + "' of type " + type + " holds " +
@@ -200,37 +201,41 @@ void Walker::metaMap(bool fileLevel) {
 
 /// io::DelayedLoadMetadata::readValue: per-leaf masks and compressed sizes, Blosc-compressed
 /// or raw, sized by a count that it allocates before it checks anything.
-void Walker::delayedLoadMetadata(std::uint32_t numBytes) {
-    if (numBytes == 0)
+void Walker::delayedLoadMetadata(std::uint32_t numBytes, bool tablesOfGrid) {
+    std::vector<unsigned char> masks, sizes;
+    if (numBytes > 0) {
+        const std::size_t end = mPos + numBytes;
+        const auto count = get<std::uint32_t>("delayed-load metadata");
+        // One entry per leaf, and every leaf takes more than 64 bytes of the file.
+        if (count > mSize / 64)
+            fail("delayed-load metadata claims " + std::to_string(count) + " leaves");
+        auto table = [&](std::uint32_t stored, std::uint64_t bytes, std::vector<unsigned char>& out,
+                         const char* what) {
+            if (stored > 0) {
+                out.resize(std::size_t(bytes));
+                bloscTable(stored, out, what);
+            } else {
+                need(bytes, what);
+                out.assign(mData + mPos, mData + mPos + bytes);
+                mPos += std::size_t(bytes);
+            }
+        };
+        table(get<std::uint32_t>("delayed-load metadata"), count, masks, "delayed-load masks");
+        const auto sizeBytes = get<std::uint32_t>("delayed-load metadata");
+        if (sizeBytes != 0xffffffffu)
+            table(sizeBytes, std::uint64_t(count) * 8, sizes, "delayed-load sizes");
+        if (mPos > end)
+            fail("delayed-load metadata runs past its declared size");
+        mPos = end;
+    }
+    if (!tablesOfGrid)
         return;
-    const std::size_t end = mPos + numBytes;
-    const auto count = get<std::uint32_t>("delayed-load metadata");
-    // One entry per leaf, and every leaf takes more than 64 bytes of the file.
-    if (count > mSize / 64)
-        fail("delayed-load metadata claims " + std::to_string(count) + " leaves");
+    // Empty tables are tables too: OpenVDB would index them by leaf all the same.
     mHasDelayed = true;
-    std::vector<unsigned char> sizes;
-    auto table = [&](std::uint32_t stored, std::uint64_t bytes, std::vector<unsigned char>& out,
-                     const char* what) {
-        if (stored > 0) {
-            out.resize(std::size_t(bytes));
-            bloscTable(stored, out, what);
-        } else {
-            need(bytes, what);
-            out.assign(mData + mPos, mData + mPos + bytes);
-            mPos += std::size_t(bytes);
-        }
-    };
-    table(get<std::uint32_t>("delayed-load metadata"), count, mDelayedMasks, "delayed-load masks");
-    const auto sizeBytes = get<std::uint32_t>("delayed-load metadata");
-    if (sizeBytes != 0xffffffffu)
-        table(sizeBytes, std::uint64_t(count) * 8, sizes, "delayed-load sizes");
+    mDelayedMasks = std::move(masks);
     mDelayedSizes.resize(sizes.size() / 8);
     if (!sizes.empty())
-        std::memcpy(mDelayedSizes.data(), sizes.data(), sizes.size());
-    if (mPos > end)
-        fail("delayed-load metadata runs past its declared size");
-    mPos = end;
+        std::memcpy(mDelayedSizes.data(), sizes.data(), mDelayedSizes.size() * 8);
 }
 
 /// One Blosc buffer of @a compressedBytes that must expand to exactly @a expectedBytes. Blosc

@@ -102,7 +102,8 @@ private:
 
     void header();
     void metaMap(bool fileLevel);
-    void delayedLoadMetadata(std::uint32_t numBytes);
+    /// @a tablesOfGrid: these are the grid's own tables, which a delayed-load read uses.
+    void delayedLoadMetadata(std::uint32_t numBytes, bool tablesOfGrid);
     /// Checks a Blosc block as bloscBlock() does, then decodes it into @a out.
     void bloscTable(std::uint64_t compressedBytes, std::vector<unsigned char>& out,
                     const char* what);
