@@ -150,9 +150,14 @@ void runInfo(const InfoOptions& o) {
         for (const auto& g : outline.grids)
             out["grids"].push_back(describe(*g.grid, &g));
         count = outline.grids.size();
-        out["verified"] = "structure only: header, metadata, topology and every leaf buffer's "
-                          "size and place; voxel values and the checksum not read, so no value "
-                          "range (--full reads them)";
+        // (OpenVDB's switch that turns delayed loading off makes the outline check all.)
+        out["verified"] =
+            outline.check.checksummed
+                ? "every byte, and the checksum scanvdb wrote; voxel values not kept, so no "
+                  "value range (--full reads them)"
+                : "structure only: header, metadata, topology and every leaf buffer's size and "
+                  "place; voxel values and the checksum not read, so no value range (--full "
+                  "reads them)";
     }
     if (o.json) {
         std::cout << out.dump(2) << "\n";
