@@ -14,9 +14,14 @@ struct ConvertBenchOptions {
     int stackSize = 1024; ///< edge of the generated stack (0: skip it)
     int repeats = 5;
     int stackRepeats = 1;
+    bool vh = false;          ///< only the Visible-Human-size colour stack (VisibleHumanBench)
+    double vhScale = 1.0;     ///< its size as a fraction of 2048x1216x1871 (1: full size)
+    double vhThreshold = 0.2; ///< the density band's lower bound: drops the gel
+    std::string vhOutput = "/tmp/scanvdb-vh/vh.vdb";
 };
 
 int runConvertBench(const ConvertBenchOptions& options);
+int runVisibleHumanBench(const ConvertBenchOptions& options);
 
 /// Options of `scanvdb_bench accuracy` (see AccuracyBench.cpp and docs/BENCHMARKS.md).
 struct AccuracyBenchOptions {

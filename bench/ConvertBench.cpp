@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -110,6 +111,25 @@ void printRow(const std::string& input, const std::string& method, const Measure
     std::fflush(stdout);
 }
 
+/// The memory target of a streamed conversion: the output grid, two slabs (8 slices of floats
+/// each) and a fixed 100 MiB for the process (its libraries, the thread pool, the decoders);
+/// @a open is the child that only opened the source (the process without the pipeline).
+std::string targetLine(const std::string& input, const Measurement& m, double sliceVoxels,
+                       const Measurement& open) {
+    const double gridKiB = m.result.outputBytes / 1024.0;
+    const double slabsKiB = 2.0 * 8.0 * sliceVoxels * sizeof(float) / 1024.0;
+    const double targetKiB = gridKiB + slabsKiB + 100.0 * 1024.0;
+    char buf[400];
+    std::snprintf(buf, sizeof(buf),
+                  "- %s: scanvdb convert peaks at %s against the target %s (grid %s + two slabs "
+                  "%s + fixed 100 MiB): %s; a child that only opens the source peaks at %s",
+                  input.c_str(), formatMiB(double(m.peakRssKiB)).c_str(),
+                  formatMiB(targetKiB).c_str(), formatMiB(gridKiB).c_str(),
+                  formatMiB(slabsKiB).c_str(), double(m.peakRssKiB) <= targetKiB ? "met" : "missed",
+                  formatMiB(double(open.peakRssKiB)).c_str());
+    return buf;
+}
+
 } // namespace
 
 int runConvertBench(const ConvertBenchOptions& opt) {
@@ -166,6 +186,7 @@ int runConvertBench(const ConvertBenchOptions& opt) {
         cases.push_back(s);
     }
 
+    std::vector<std::string> targets;
     std::printf("| input | method | median time | Mvoxels/s | peak RSS | grid memory | vs baseline "
                 "| active voxels |\n");
     std::printf("|---|---|---|---|---|---|---|---|\n");
@@ -175,7 +196,8 @@ int runConvertBench(const ConvertBenchOptions& opt) {
         const Measurement dims = measureInChild(
             [&] {
                 auto src = io::openSource(c.source);
-                return WorkResult{double(src->info().sliceVoxels()) * src->info().nz, 0.0};
+                return WorkResult{double(src->info().sliceVoxels()) * src->info().nz,
+                                  double(src->info().nz)};
             },
             1);
         const double voxels = dims.result.checksum;
@@ -189,7 +211,11 @@ int runConvertBench(const ConvertBenchOptions& opt) {
         printRow(c.name, "baseline: dense load + copyFromDense", base, voxels, base.medianSeconds);
         printRow(c.name, "scanvdb convert (band + halo 2)", ours, voxels, base.medianSeconds);
         printRow(c.name, "scanvdb convert --threshold none", all, voxels, base.medianSeconds);
+        targets.push_back(targetLine(c.name, ours, voxels / dims.result.outputBytes, dims));
     }
+    std::printf("\n");
+    for (const std::string& line : targets)
+        std::printf("%s\n", line.c_str());
     return 0;
 }
 

@@ -17,11 +17,17 @@ int main(int argc, char** argv) {
     scanvdb::bench::ConvertBenchOptions conv;
     auto* c =
         app.add_subcommand("convert", "Conversion time and peak memory against the dense baseline");
-    c->add_option("--mosaic", conv.mosaic, "Report-size mosaic PNG")->required();
+    c->add_option("--mosaic", conv.mosaic, "Report-size mosaic PNG (required but with --vh)");
     c->add_option("--work", conv.workDir, "Directory for generated inputs")->required();
     c->add_option("--stack", conv.stackSize, "Edge of the generated slice stack (0 skips it)");
     c->add_option("--repeats", conv.repeats, "Runs per method (median reported)");
     c->add_option("--stack-repeats", conv.stackRepeats, "Runs per method on the stack");
+    c->add_flag("--vh", conv.vh,
+                "Only the Visible-Human-size RGB stack (1871 PNG slices of 2048x1216, made "
+                "once in --work), converted with --rgb");
+    c->add_option("--vh-scale", conv.vhScale, "Size of --vh's stack as a fraction of full size");
+    c->add_option("--vh-threshold", conv.vhThreshold, "--vh's --threshold (drops the gel)");
+    c->add_option("--vh-output", conv.vhOutput, "Where --vh writes its .vdb");
     scanvdb::bench::AccuracyBenchOptions acc;
     auto* a = app.add_subcommand("accuracy", "Speed against error: floors, normals, the peer; "
                                              "writes docs/BENCHMARKS.md, accuracy.csv and .png");
@@ -50,6 +56,10 @@ int main(int argc, char** argv) {
     try {
         app.parse(argc, argv);
         openvdb::initialize();
+        if (*c && conv.vh)
+            return scanvdb::bench::runVisibleHumanBench(conv);
+        if (*c && conv.mosaic.empty())
+            throw CLI::RequiredError("--mosaic");
         if (*c)
             return scanvdb::bench::runConvertBench(conv);
         if (*a)

@@ -20,6 +20,7 @@
 
 #include <cmath>
 #include <random>
+#include <tuple>
 
 using namespace scanvdb;
 namespace fs = std::filesystem;
@@ -181,11 +182,11 @@ Dense makeScanLike(int nx, int ny, int nz) {
 /// A VolumeSource over a dense array (f32 raw semantics), to test the builder alone.
 class ArraySource : public io::VolumeSource {
 public:
-    explicit ArraySource(const Dense& d) : mDense(d) {
+    explicit ArraySource(const Dense& d, io::SampleType type = io::SampleType::Float) : mDense(d) {
         mInfo.nx = d.nx;
         mInfo.ny = d.ny;
         mInfo.nz = d.nz;
-        mInfo.type = io::SampleType::Float;
+        mInfo.type = type;
         mInfo.format = "array";
     }
     const io::VolumeInfo& info() const override { return mInfo; }
@@ -322,6 +323,82 @@ TEST(GridBuilder, IsoRangeKeepsCrossingsAndMarksInsideAboveRange) {
     }
     EXPECT_GT(crossing, 1000);
     EXPECT_EQ(report.maxValue, *std::max_element(dense.v.begin(), dense.v.end()));
+}
+
+/// The kept set by its definition, voxel by voxel: band voxels (whose 3x3x3 neighbourhood,
+/// clipped to the volume, holds a value <= upper and one >= lower) dilated by the halo.
+std::vector<uint8_t> denseKept(const Dense& m, float lower, float upper, int halo) {
+    const std::size_t n = m.v.size();
+    std::vector<uint8_t> band(n, 0), kept(n, 0);
+    auto index = [&](int i, int j, int k) { return (std::size_t(k) * m.ny + j) * m.nx + i; };
+    for (int k = 0; k < m.nz; ++k)
+        for (int j = 0; j < m.ny; ++j)
+            for (int i = 0; i < m.nx; ++i) {
+                float lo = 1e30f, hi = -1e30f;
+                for (int c = std::max(0, k - 1); c <= std::min(m.nz - 1, k + 1); ++c)
+                    for (int b = std::max(0, j - 1); b <= std::min(m.ny - 1, j + 1); ++b)
+                        for (int a = std::max(0, i - 1); a <= std::min(m.nx - 1, i + 1); ++a) {
+                            lo = std::min(lo, m.at(a, b, c));
+                            hi = std::max(hi, m.at(a, b, c));
+                        }
+                band[index(i, j, k)] = lo <= upper && hi >= lower;
+            }
+    for (int k = 0; k < m.nz; ++k)
+        for (int j = 0; j < m.ny; ++j)
+            for (int i = 0; i < m.nx; ++i) {
+                if (!band[index(i, j, k)])
+                    continue;
+                for (int c = std::max(0, k - halo); c <= std::min(m.nz - 1, k + halo); ++c)
+                    for (int b = std::max(0, j - halo); b <= std::min(m.ny - 1, j + halo); ++b)
+                        for (int a = std::max(0, i - halo); a <= std::min(m.nx - 1, i + halo); ++a)
+                            kept[index(a, b, c)] = 1;
+            }
+    return kept;
+}
+
+TEST(GridBuilder, IntegerSlicesKeepTheDefinedBandAndValues) {
+    // 8- and 16-bit scans, held in their own type; one slice holds a sample that is no integer
+    // (as luma of RGB is) and is held as floats: every voxel must follow the definition.
+    const Dense field = makeScanLike(45, 38, 29);
+    for (const auto type : {io::SampleType::UInt8, io::SampleType::UInt16}) {
+        const double full = io::typeMaximum(type);
+        Dense stored = field;
+        for (float& v : stored.v)
+            v = float(std::lround(std::clamp(double(v), 0.0, 1.0) * full));
+        stored.v[(std::size_t(11) * stored.ny + 7) * stored.nx + 5] += 0.25f;
+        ArraySource source(stored, type);
+        for (const auto& [lower, upper, halo] :
+             {std::tuple{0.1f, std::numeric_limits<float>::infinity(), 2},
+              std::tuple{0.25f, 0.45f, 1}}) {
+            volume::BuildOptions opt;
+            opt.mapping = volume::defaultMapping(type);
+            opt.lower = lower;
+            opt.upper = upper;
+            opt.halo = halo;
+            auto grid = volume::buildGrid(source, opt);
+            Dense mapped = stored;
+            for (float& v : mapped.v)
+                v = float(double(v) * opt.mapping.scale + opt.mapping.offset);
+            const std::vector<uint8_t> kept = denseKept(mapped, lower, upper, halo);
+            const float top = *std::max_element(mapped.v.begin(), mapped.v.end());
+            auto acc = grid->getConstAccessor();
+            std::size_t on = 0;
+            for (int k = 0; k < mapped.nz; ++k)
+                for (int j = 0; j < mapped.ny; ++j)
+                    for (int i = 0; i < mapped.nx; ++i) {
+                        const openvdb::Coord c(i, j, k);
+                        const std::size_t p = (std::size_t(k) * mapped.ny + j) * mapped.nx + i;
+                        ASSERT_EQ(acc.isValueOn(c), bool(kept[p])) << c;
+                        on += kept[p];
+                        const float want = kept[p]                   ? mapped.v[p]
+                                           : mapped.v[p] > opt.upper ? top
+                                                                     : grid->background();
+                        ASSERT_EQ(acc.getValue(c), want) << c;
+                    }
+            EXPECT_GT(on, mapped.v.size() / 20);
+            EXPECT_LT(on, mapped.v.size() / 2);
+        }
+    }
 }
 
 TEST(GridBuilder, ConstantRegionsBecomeTiles) {

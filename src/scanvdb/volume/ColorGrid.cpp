@@ -37,6 +37,13 @@ Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density, const ChannelSo
     std::map<int, std::vector<Vec3Leaf*>> layers;
     for (auto leaf = tree.beginLeaf(); leaf; ++leaf)
         layers[leaf->origin().z()].push_back(&*leaf);
+    // The colour of each 8-bit sample, computed once (the same arithmetic as for any sample).
+    std::vector<float> table(info.type == io::SampleType::UInt8 ? 256 : 0);
+    for (std::size_t s = 0; s < table.size(); ++s) {
+        table[s] = float(double(float(s)) * mapping.scale + mapping.offset);
+        if (srgb)
+            table[s] = srgbDecode(table[s]);
+    }
     const std::size_t n = info.sliceVoxels();
     constexpr int kLayer = int(Vec3Leaf::DIM);
     std::vector<float> slab[3];
@@ -44,9 +51,17 @@ Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density, const ChannelSo
         if (z0 < 0 || z0 >= info.nz)
             continue; // active voxels come from the slices only
         const int count = std::min(kLayer, info.nz - z0);
-        for (int c = 0; c < 3; ++c) {
+        for (int c = 0; c < 3; ++c)
             slab[c].resize(n * std::size_t(count));
-            channels[c]->readSlices(z0, count, slab[c].data());
+        if (channels[0]->concurrentSlices()) {
+            // One file per slice: the three channels' slices decode in parallel.
+            tbb::parallel_for(0, 3 * count, [&](int t) {
+                const int c = t / count, k = t % count;
+                channels[c]->readSlices(z0 + k, 1, slab[c].data() + std::size_t(k) * n);
+            });
+        } else {
+            for (int c = 0; c < 3; ++c)
+                channels[c]->readSlices(z0, count, slab[c].data());
         }
         tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t l) {
             Vec3Leaf& leaf = *leaves[l];
@@ -60,7 +75,13 @@ Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density, const ChannelSo
                                       std::size_t(ijk.x());
                 openvdb::Vec3s rgb;
                 for (int c = 0; c < 3; ++c) {
-                    rgb[c] = float(double(slab[c][p]) * mapping.scale + mapping.offset);
+                    const float stored = slab[c][p];
+                    if (stored >= 0.f && stored < float(table.size()) &&
+                        stored == std::floor(stored)) {
+                        rgb[c] = table[std::size_t(stored)];
+                        continue;
+                    }
+                    rgb[c] = float(double(stored) * mapping.scale + mapping.offset);
                     if (srgb)
                         rgb[c] = srgbDecode(rgb[c]);
                 }

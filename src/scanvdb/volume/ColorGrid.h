@@ -23,8 +23,9 @@ using ChannelSourceFactory = std::function<std::unique_ptr<io::VolumeSource>(io:
 /// [0, 1], then, when @a srgb, decoded from the sRGB curve to the linear values renderers
 /// shade with) active exactly where @a density is active, with the same transform. Its
 /// inactive voxels are (0, 0, 0). Slices are read once more, channel by channel, one leaf
-/// layer at a time (three slabs in memory). Throws scanvdb::Error naming the file when the
-/// scan has no R, G and B channels or a slice cannot be read.
+/// layer at a time (three slabs in memory; a stack's slices and channels decode in parallel).
+/// Throws scanvdb::Error naming the file when the scan has no R, G and B channels or a slice cannot
+/// be read.
 openvdb::Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density,
                                        const ChannelSourceFactory& open,
                                        const ValueMapping& mapping, bool srgb);

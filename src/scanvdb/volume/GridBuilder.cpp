@@ -150,10 +150,31 @@ void boxReduce2D(const T* in, T* out, int nx, int ny, int r, Op op, std::vector<
 /// Everything the pipeline derives from one slice. Buffers are recycled through a pool:
 /// fresh multi-megabyte allocations per slice cost more in page faults than the work.
 struct SliceData {
-    std::vector<float> values;
+    /// The slice's values: its stored samples (1 or 2 bytes each, mapped through the
+    /// pipeline's table when read) when every sample is an integer of the scan's 8- or 16-bit
+    /// type, else the mapped values as floats (4 bytes each).
+    std::vector<unsigned char> samples;
+    int width = 4;
+    /// Per voxel, bit 0: value <= upper, bit 1: value >= lower (the band test's inputs).
+    std::vector<uint8_t> flags;
     std::vector<uint8_t> bandXY; ///< band test of this slice, dilated by the halo in x and y
     bool hasBand = false;
     float lo = 0.f, hi = 0.f;
+
+    /// Values [p, p + count) of the slice.
+    void values(std::size_t p, int count, const std::vector<float>& table, float* out) const {
+        if (width == 1) {
+            for (int i = 0; i < count; ++i)
+                out[i] = table[samples[p + std::size_t(i)]];
+        } else if (width == 2) {
+            const auto* s = reinterpret_cast<const uint16_t*>(samples.data()) + p;
+            for (int i = 0; i < count; ++i)
+                out[i] = table[s[i]];
+        } else {
+            std::memcpy(out, samples.data() + p * sizeof(float),
+                        sizeof(float) * std::size_t(count));
+        }
+    }
 };
 
 /// One 8x8 column of a layer: a leaf whose 512 voxels are all kept with one value becomes an
@@ -167,8 +188,7 @@ struct LayerColumn {
 
 class SlabPipeline {
 public:
-    SlabPipeline(io::VolumeSource& source, const BuildOptions& options)
-        : mSource(source), mOpt(options), mInfo(source.info()), mSlices(std::size_t(mInfo.nz)) {}
+    SlabPipeline(io::VolumeSource& source, const BuildOptions& options);
 
     FloatTree::Ptr run(BuildReport& report);
 
@@ -178,14 +198,14 @@ private:
     /// finish() folds the value range in (main thread, after fill()).
     void acquire(int k0, int k1);
     void fill(int k0, int k1);
+    /// Stores the stored samples @a stored of slice @a k (read, not yet mapped).
+    void store(int k, const float* stored);
     void finish(int k0, int k1);
     SliceData& slice(int k) { return *mSlices[std::size_t(k)]; }
     const SliceData& slice(int k) const { return *mSlices[std::size_t(k)]; }
     void computeBand(int kBegin, int kEnd);
-    /// Adds the leaves and tiles of slab [k0, k1) to @a tree: markKept(), then each column.
+    /// Adds the leaves and tiles of slab [k0, k1) to @a tree, one column at a time.
     void buildLayer(int k0, int k1, FloatTree& tree);
-    /// Fills mKept for the slab: the band dilated by the halo along z too.
-    void markKept(int k0, int k1);
     /// The leaf (or tile, or nothing) of the column at (x0, y0) of slab [k0, k1).
     LayerColumn buildColumn(int k0, int k1, int x0, int y0) const;
     void release(int k);
@@ -193,12 +213,23 @@ private:
     io::VolumeSource& mSource;
     const BuildOptions& mOpt;
     const io::VolumeInfo& mInfo;
+    /// Stored sample -> value, for the integers of an 8- or 16-bit scan (else empty).
+    std::vector<float> mTable;
     std::vector<std::unique_ptr<SliceData>> mSlices; ///< by slice index; null when not held
     std::vector<std::unique_ptr<SliceData>> mPool;
-    std::vector<std::vector<uint8_t>> mKept; ///< per slice of the current layer
     float mMin = std::numeric_limits<float>::infinity();
     float mMax = -std::numeric_limits<float>::infinity();
 };
+
+SlabPipeline::SlabPipeline(io::VolumeSource& source, const BuildOptions& options)
+    : mSource(source), mOpt(options), mInfo(source.info()), mSlices(std::size_t(mInfo.nz)) {
+    const std::size_t entries = mInfo.type == io::SampleType::UInt8    ? 256
+                                : mInfo.type == io::SampleType::UInt16 ? 65536
+                                                                       : 0;
+    mTable.resize(entries);
+    for (std::size_t s = 0; s < entries; ++s)
+        mTable[s] = float(double(float(s)) * mOpt.mapping.scale + mOpt.mapping.offset);
+}
 
 void SlabPipeline::release(int k) {
     auto& held = mSlices[std::size_t(k)];
@@ -209,7 +240,6 @@ void SlabPipeline::release(int k) {
 }
 
 void SlabPipeline::acquire(int k0, int k1) {
-    const std::size_t n = mInfo.sliceVoxels();
     for (int k = k0; k < k1; ++k) {
         if (mPool.empty()) {
             mSlices[std::size_t(k)] = std::make_unique<SliceData>();
@@ -217,43 +247,74 @@ void SlabPipeline::acquire(int k0, int k1) {
             mSlices[std::size_t(k)] = std::move(mPool.back());
             mPool.pop_back();
         }
-        slice(k).values.resize(n);
+    }
+}
+
+void SlabPipeline::store(int k, const float* stored) {
+    const std::size_t n = mInfo.sliceVoxels();
+    SliceData& s = slice(k);
+    const double scale = mOpt.mapping.scale, offset = mOpt.mapping.offset;
+    const float lower = mOpt.lower, upper = mOpt.upper;
+    const bool band = !mOpt.keepsEverything();
+    const float largest = mTable.empty() ? -1.f : float(mTable.size() - 1);
+    if (band)
+        s.flags.resize(n);
+    float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+    bool integers = !mTable.empty();
+    for (std::size_t p = 0; p < n; ++p) {
+        const float v0 = stored[p];
+        if (!std::isfinite(v0)) {
+            const int i = int(p % mInfo.nx), j = int(p / mInfo.nx);
+            throw Error(mSource.path(), "slice " + std::to_string(k) + " voxel (" +
+                                            std::to_string(i) + ", " + std::to_string(j) +
+                                            ") holds " + (std::isnan(v0) ? "NaN" : "Inf") +
+                                            "; non-finite samples are refused");
+        }
+        integers &= !std::signbit(v0) & (v0 <= largest) & (v0 == std::floor(v0));
+        const float v = float(double(v0) * scale + offset);
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+        if (band)
+            s.flags[p] = uint8_t((v <= upper) | ((v >= lower) << 1));
+    }
+    s.lo = lo;
+    s.hi = hi;
+    if (integers) {
+        s.width = mTable.size() == 256 ? 1 : 2;
+        s.samples.resize(n * std::size_t(s.width));
+        if (s.width == 1) {
+            for (std::size_t p = 0; p < n; ++p)
+                s.samples[p] = uint8_t(stored[p]);
+        } else {
+            auto* out = reinterpret_cast<uint16_t*>(s.samples.data());
+            for (std::size_t p = 0; p < n; ++p)
+                out[p] = uint16_t(stored[p]);
+        }
+    } else {
+        s.width = 4;
+        s.samples.resize(n * sizeof(float));
+        auto* out = reinterpret_cast<float*>(s.samples.data());
+        for (std::size_t p = 0; p < n; ++p)
+            out[p] = float(double(stored[p]) * scale + offset);
     }
 }
 
 void SlabPipeline::fill(int k0, int k1) {
     const std::size_t n = mInfo.sliceVoxels();
-    // Each slice is read straight into its own buffer, in parallel where the source allows.
-    auto mapSlice = [&](int k) {
-        SliceData& s = slice(k);
-        const double scale = mOpt.mapping.scale, offset = mOpt.mapping.offset;
-        float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-        for (std::size_t p = 0; p < n; ++p) {
-            const float stored = s.values[p];
-            if (!std::isfinite(stored)) {
-                const int i = int(p % mInfo.nx), j = int(p / mInfo.nx);
-                throw Error(mSource.path(), "slice " + std::to_string(k) + " voxel (" +
-                                                std::to_string(i) + ", " + std::to_string(j) +
-                                                ") holds " + (std::isnan(stored) ? "NaN" : "Inf") +
-                                                "; non-finite samples are refused");
-            }
-            const float v = float(double(stored) * scale + offset);
-            s.values[p] = v;
-            lo = std::min(lo, v);
-            hi = std::max(hi, v);
-        }
-        s.lo = lo;
-        s.hi = hi;
-    };
     if (mSource.concurrentSlices()) {
+        // Each slice is read into a per-thread buffer, in parallel, and stored compactly.
         tbb::parallel_for(k0, k1, [&](int k) {
-            mSource.readSlices(k, 1, slice(k).values.data());
-            mapSlice(k);
+            thread_local std::vector<float> stored;
+            stored.resize(n);
+            mSource.readSlices(k, 1, stored.data());
+            store(k, stored.data());
         });
     } else {
+        std::vector<float> stored(n * std::size_t(std::max(0, k1 - k0)));
         for (int k = k0; k < k1; ++k)
-            mSource.readSlices(k, 1, slice(k).values.data());
-        tbb::parallel_for(k0, k1, mapSlice);
+            mSource.readSlices(k, 1, stored.data() + std::size_t(k - k0) * n);
+        tbb::parallel_for(k0, k1,
+                          [&](int k) { store(k, stored.data() + std::size_t(k - k0) * n); });
     }
 }
 
@@ -272,80 +333,67 @@ void SlabPipeline::computeBand(int kBegin, int kEnd) {
         if (s.hasBand)
             return;
         const std::size_t n = mInfo.sliceVoxels();
-        // The 3x3x3 range: min and max along z over k-1..k+1 first, then 3x3 in the slice.
-        // Transient per-thread buffers: only the band is kept per slice.
-        thread_local std::vector<float> zlo, zhi, lo, hi, tmpf;
-        thread_local std::vector<uint8_t> band, tmpb;
-        zlo.resize(n);
-        zhi.resize(n);
-        const float* a = slice(std::max(0, k - 1)).values.data();
-        const float* b = s.values.data();
-        const float* c = slice(std::min(mInfo.nz - 1, k + 1)).values.data();
-        for (std::size_t p = 0; p < n; ++p) {
-            zlo[p] = std::min(std::min(a[p], b[p]), c[p]);
-            zhi[p] = std::max(std::max(a[p], b[p]), c[p]);
-        }
-        lo.resize(n);
-        hi.resize(n);
-        boxReduce2D(
-            zlo.data(), lo.data(), mInfo.nx, mInfo.ny, 1,
-            [](float x, float y) { return std::min(x, y); }, tmpf);
-        boxReduce2D(
-            zhi.data(), hi.data(), mInfo.nx, mInfo.ny, 1,
-            [](float x, float y) { return std::max(x, y); }, tmpf);
-        band.resize(n);
-        const float lower = mOpt.lower, upper = mOpt.upper;
+        // The 3x3x3 neighbourhood holds a value <= upper and one >= lower exactly when the OR
+        // of the voxels' flags over it is 3: the OR along z over k-1..k+1 first, then 3x3 in
+        // the slice. Transient per-thread buffers (a byte per voxel): only the band is kept.
+        thread_local std::vector<uint8_t> zflags, flags, band, tmp;
+        zflags.resize(n);
+        const uint8_t* a = slice(std::max(0, k - 1)).flags.data();
+        const uint8_t* b = s.flags.data();
+        const uint8_t* c = slice(std::min(mInfo.nz - 1, k + 1)).flags.data();
         for (std::size_t p = 0; p < n; ++p)
-            band[p] = uint8_t((lo[p] <= upper) & (hi[p] >= lower));
+            zflags[p] = uint8_t(a[p] | b[p] | c[p]);
+        auto orOp = [](uint8_t x, uint8_t y) { return uint8_t(x | y); };
+        flags.resize(n);
+        boxReduce2D(zflags.data(), flags.data(), mInfo.nx, mInfo.ny, 1, orOp, tmp);
+        band.resize(n);
+        for (std::size_t p = 0; p < n; ++p)
+            band[p] = uint8_t(flags[p] == 3);
         s.bandXY.resize(n);
-        boxReduce2D(
-            band.data(), s.bandXY.data(), mInfo.nx, mInfo.ny, mOpt.halo,
-            [](uint8_t x, uint8_t y) { return uint8_t(x | y); }, tmpb);
+        boxReduce2D(band.data(), s.bandXY.data(), mInfo.nx, mInfo.ny, mOpt.halo, orOp, tmp);
         s.hasBand = true;
     });
 }
 
-void SlabPipeline::markKept(int k0, int k1) {
-    const int h = mOpt.halo;
-    const std::size_t n = mInfo.sliceVoxels();
-    mKept.resize(std::size_t(k1 - k0));
-    if (mOpt.keepsEverything())
-        return;
-    tbb::parallel_for(k0, k1, [&](int k) {
-        std::vector<uint8_t>& out = mKept[std::size_t(k - k0)];
-        out.assign(slice(k).bandXY.begin(), slice(k).bandXY.end());
-        for (int z = std::max(0, k - h); z <= std::min(mInfo.nz - 1, k + h); ++z) {
-            if (z == k)
-                continue;
-            const uint8_t* b = slice(z).bandXY.data();
-            uint8_t* o = out.data();
-            for (std::size_t p = 0; p < n; ++p)
-                o[p] |= b[p];
-        }
-    });
-}
-
 LayerColumn SlabPipeline::buildColumn(int k0, int k1, int x0, int y0) const {
-    const int nx = mInfo.nx, ny = mInfo.ny;
+    const int nx = mInfo.nx, ny = mInfo.ny, nz = mInfo.nz, h = mOpt.halo;
     const bool all = mOpt.keepsEverything();
     const float upper = mOpt.upper;
     const int x1 = std::min(nx, x0 + kLeaf), y1 = std::min(ny, y0 + kLeaf);
-    const bool fullColumn = k1 - k0 == kLeaf && x1 - x0 == kLeaf && y1 - y0 == kLeaf;
+    const int w = x1 - x0;
+    const bool fullColumn = k1 - k0 == kLeaf && w == kLeaf && y1 - y0 == kLeaf;
+    // The column's values and kept flags (the band within the halo along z too), voxel
+    // (i, j, k) at ((k - k0) * 8 + j - y0) * 8 + i - x0.
+    float value[kLeaf * kLeaf * kLeaf];
+    uint8_t kept[kLeaf * kLeaf * kLeaf];
+    for (int k = k0; k < k1; ++k)
+        for (int j = y0; j < y1; ++j) {
+            const std::size_t p = std::size_t(j) * nx + x0;
+            const int q = ((k - k0) * kLeaf + j - y0) * kLeaf;
+            slice(k).values(p, w, mTable, value + q);
+            if (all)
+                continue;
+            std::memcpy(kept + q, slice(k).bandXY.data() + p, std::size_t(w));
+            for (int z = std::max(0, k - h); z <= std::min(nz - 1, k + h); ++z) {
+                if (z == k)
+                    continue;
+                const uint8_t* b = slice(z).bandXY.data() + p;
+                for (int i = 0; i < w; ++i)
+                    kept[q + i] |= b[i];
+            }
+        }
     // Calls f(ijk, value, kept) for every voxel of the column inside the volume.
     auto visit = [&](auto&& f) {
-        for (int k = k0; k < k1; ++k) {
-            const float* v = slice(k).values.data();
-            const uint8_t* kept = all ? nullptr : mKept[std::size_t(k - k0)].data();
+        for (int k = k0; k < k1; ++k)
             for (int j = y0; j < y1; ++j)
                 for (int i = x0; i < x1; ++i) {
-                    const std::size_t p = std::size_t(j) * nx + i;
-                    f(Coord(i, j, k), v[p], all || kept[p]);
+                    const int q = ((k - k0) * kLeaf + j - y0) * kLeaf + i - x0;
+                    f(Coord(i, j, k), value[q], all || kept[q]);
                 }
-        }
     };
     int keptCount = 0, insideCount = 0;
     bool constant = true;
-    const float first = slice(k0).values[std::size_t(y0) * nx + x0];
+    const float first = value[0];
     visit([&](const Coord&, float v, bool on) {
         keptCount += on;
         insideCount += !on && v > upper;
@@ -375,8 +423,6 @@ LayerColumn SlabPipeline::buildColumn(int k0, int k1, int x0, int y0) const {
 }
 
 void SlabPipeline::buildLayer(int k0, int k1, FloatTree& tree) {
-    // mKept[k - k0][p]: the voxel is active (band within the halo along z too).
-    markKept(k0, k1);
     // One leaf per 8x8 column of the layer, built in parallel, then added in order.
     const int bx = (mInfo.nx + kLeaf - 1) / kLeaf, by = (mInfo.ny + kLeaf - 1) / kLeaf;
     std::vector<LayerColumn> columns(std::size_t(bx) * by);
@@ -429,7 +475,7 @@ FloatTree::Ptr SlabPipeline::run(BuildReport& report) {
         finish(read, next);
         read = next;
         // Keep what the next slab still reads: the bands of its halo (from k1 - h) and the
-        // values its first new band test reads (slice k1 + h - 1).
+        // flags its first new band test reads (slice k1 + h - 1).
         const int keepFrom = all ? k1 : std::min(k1 - h, k1 + h - 1);
         for (int k = std::max(0, k0 - h - 1); k < keepFrom; ++k)
             release(k);

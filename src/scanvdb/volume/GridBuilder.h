@@ -20,7 +20,10 @@
 /// Streaming: slices are read once, in order, in slabs of 8 (one leaf layer); the pipeline
 /// holds the slab, the few slices either side that the 3x3x3 band test and the halo need, and
 /// the next slab (read while this one is built), so peak memory is the output grid plus a few
-/// slabs, never the dense volume.
+/// slabs, never the dense volume. A held slice costs its samples in the scan's own type (one
+/// byte each for 8-bit integers, two for 16-bit; four, as mapped floats, otherwise) plus two
+/// bytes per voxel of band test, so the window of an 8-bit stack weighs less than two slabs
+/// of floats.
 
 #include <scanvdb/io/VolumeSource.h>
 
