@@ -156,7 +156,8 @@ void writeVhSlice(const fs::path& path, int nx, int ny, int nz, int k) {
     // The layout is drawn at full size (2048x1216): a smaller stand-in scales it.
     const double scale = 2048.0 / nx;
     uint32_t seed = 2654435761u * uint32_t(k + 1);
-    std::vector<int> drift(static_cast<std::size_t>(nx)); // a slow tint across the slice and along z
+    std::vector<int> drift(
+        static_cast<std::size_t>(nx)); // a slow tint across the slice and along z
     for (int i = 0; i < nx; ++i)
         drift[std::size_t(i)] = int(6 * std::sin(0.02 * k + (i - 0.5 * nx) * scale / 300.0));
     for (int row = 0; row < ny; ++row)
@@ -288,9 +289,10 @@ int runVisibleHumanBench(const ConvertBenchOptions& opt) {
     const Measurement conv = measureInChild(
         [&] {
             const Phases p = convertRgb(so, opt);
-            std::ofstream(phasesFile) << p.open << ' ' << p.build << ' ' << p.color << ' '
-                                      << p.write << ' ' << p.active << ' ' << p.densityBytes
-                                      << ' ' << p.colorBytes << '\n';
+            std::ofstream f(phasesFile);
+            f.precision(17);
+            f << p.open << ' ' << p.build << ' ' << p.color << ' ' << p.write << ' ' << p.active
+              << ' ' << p.densityBytes << ' ' << p.colorBytes << '\n';
             return WorkResult{p.active, p.densityBytes + p.colorBytes};
         },
         1);
@@ -300,7 +302,8 @@ int runVisibleHumanBench(const ConvertBenchOptions& opt) {
 
     const std::string name = "VH-size stack " + std::to_string(nx) + "x" + std::to_string(ny) +
                              "x" + std::to_string(nz) + " RGB PNG";
-    std::printf("| input | step | time | Mvoxels/s | Mvoxels/s per core |\n|---|---|---|---|---|\n");
+    std::printf(
+        "| input | step | time | Mvoxels/s | Mvoxels/s per core |\n|---|---|---|---|---|\n");
     auto row = [&](const char* step, double sec) {
         std::printf("| %s | %s | %s | %.1f | %.1f |\n", name.c_str(), step,
                     formatSeconds(sec).c_str(), voxels / sec / 1e6, voxels / sec / 1e6 / cores);
