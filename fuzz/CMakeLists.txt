@@ -40,7 +40,8 @@ foreach(src ${SCANVDB_FUZZ_TARGETS})
 endforeach()
 
 # Writes the seed corpora from the samples (fuzz/MakeSeeds.cpp).
-add_executable(fuzz_make_seeds MakeSeeds.cpp)
+add_executable(fuzz_make_seeds MakeSeeds.cpp ScanSeeds.cpp)
 target_link_libraries(fuzz_make_seeds PRIVATE scanvdb_fuzz_lib)
+target_include_directories(fuzz_make_seeds PRIVATE ${NIFTI_INCLUDE_DIR})
 target_compile_options(fuzz_make_seeds PRIVATE ${SCANVDB_WARNINGS} ${SCANVDB_FUZZ_SANITIZERS})
 target_link_options(fuzz_make_seeds PRIVATE -fsanitize=address,undefined)

@@ -10,6 +10,8 @@
 
 #include <scanvdb/io/VolumeSource.h>
 
+#include <zlib.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -50,6 +52,40 @@ inline std::string writeScratch(const std::string& name, const std::uint8_t* dat
     return p.string();
 }
 
+/// Writes @a size bytes gzip-compressed to scratchDir()/@a name and returns its path.
+inline std::string writeScratchGzip(const std::string& name, const std::uint8_t* data,
+                                    std::size_t size) {
+    const std::filesystem::path p = scratchDir() / name;
+    gzFile f = gzopen(p.c_str(), "wb");
+    if (!f)
+        std::abort();
+    if (size && gzwrite(f, data, unsigned(size)) != int(size))
+        std::abort();
+    gzclose(f);
+    return p.string();
+}
+
+/// Where the input of a target that makes several files separates one file from the next.
+inline const std::string kNextFile = "\n#next-file#\n";
+
+/// The parts of @a size bytes at @a data between kNextFile marks (at most @a most: the last
+/// part keeps the rest).
+inline std::vector<std::string> splitParts(const std::uint8_t* data, std::size_t size,
+                                           std::size_t most) {
+    const std::string all(reinterpret_cast<const char*>(data), size);
+    std::vector<std::string> parts;
+    std::size_t begin = 0;
+    while (parts.size() + 1 < most) {
+        const std::size_t end = all.find(kNextFile, begin);
+        if (end == std::string::npos)
+            break;
+        parts.push_back(all.substr(begin, end - begin));
+        begin = end + kNextFile.size();
+    }
+    parts.push_back(all.substr(begin));
+    return parts;
+}
+
 /// Volumes larger than this are not read: sizing outputs against memory is the converter's
 /// job (its own checks), not the readers' under test here.
 constexpr std::size_t kMaxSamples = std::size_t(1) << 22;
@@ -58,8 +94,8 @@ constexpr std::size_t kMaxSamples = std::size_t(1) << 22;
 inline void readAll(io::VolumeSource& source) {
     const io::VolumeInfo& info = source.info();
     if (info.nx <= 0 || info.ny <= 0 || info.nz <= 0)
-        std::abort(); // readers must refuse these
-    if (info.sliceVoxels() * std::size_t(info.nz) > kMaxSamples)
+        std::abort();                                            // readers must refuse these
+    if (info.sliceVoxels() > kMaxSamples / std::size_t(info.nz)) // no overflow
         return;
     std::vector<float> slice(info.sliceVoxels());
     for (int k = 0; k < info.nz; ++k)

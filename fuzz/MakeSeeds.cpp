@@ -1,6 +1,7 @@
 /// Writes the seed corpus of every fuzz target from the samples: crops of the MRI head's
 /// mosaic as PNG/TIFF/JPEG slices and mosaics, a crop of its .den file (and as raw), slice
-/// names, and small .vdb files of the head (fog and level set, Blosc and uncompressed, half).
+/// names, small .vdb files of the head (fog and level set, Blosc and uncompressed, half), and
+/// DICOM, NIfTI and NRRD volumes of the crop (ScanSeeds.cpp).
 /// Usage: fuzz_make_seeds SAMPLES_DIR OUT_DIR   (OUT_DIR/<Target>/ per target)
 
 #include <scanvdb/store/VdbFile.h>
@@ -12,11 +13,17 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <string>
 #include <vector>
 
 namespace fs = std::filesystem;
+
+namespace scanvdb::fuzz {
+void writeScanSeeds(const fs::path& out, const fs::path& scratch,
+                    const std::function<unsigned char(int, int, int)>& voxel);
+}
 
 namespace {
 
@@ -151,6 +158,8 @@ int main(int argc, char** argv) {
             spit(out / "FuzzVdb" / v.filename(), {}, slurp(v));
         }
     }
+    // FuzzDicom, FuzzNifti, FuzzNrrd: the crop in each scanner format.
+    scanvdb::fuzz::writeScanSeeds(out, scratch, crop);
     fs::remove_all(scratch);
     return 0;
 }

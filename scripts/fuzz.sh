@@ -20,7 +20,7 @@ export ASAN_OPTIONS="detect_leaks=1"
 rm -rf build-fuzz/seeds
 build-fuzz/fuzz/fuzz_make_seeds samples/data build-fuzz/seeds
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(FuzzDen FuzzImage FuzzMosaic FuzzRaw FuzzStack FuzzVdb)
+[ ${#targets[@]} -gt 0 ] || targets=(FuzzDen FuzzDicom FuzzImage FuzzMosaic FuzzNifti FuzzNrrd FuzzRaw FuzzStack FuzzVdb)
 failed=()
 for t in "${targets[@]}"; do
   mkdir -p "build-fuzz/corpus/$t" "build-fuzz/artifacts/$t" "tests/fuzz/$t"

@@ -2,10 +2,12 @@
 
 #include <scanvdb/core/Error.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 namespace scanvdb::io {
 
@@ -109,7 +111,12 @@ private:
                 valuePos = pos + 12;
                 return u32(pos + 8, big);
             }
-        if (vr[0] < 'A' || vr[0] > 'Z' || vr[1] < 'A' || vr[1] > 'Z')
+        // Any other pair of letters sends GDCM down a guessing path that asserts.
+        static const char* kShort[] = {"AE", "AS", "AT", "CS", "DA", "DS", "DT",
+                                       "FL", "FD", "IS", "LO", "LT", "PN", "SH",
+                                       "SL", "SS", "ST", "TM", "UI", "UL", "US"};
+        if (std::none_of(std::begin(kShort), std::end(kShort),
+                         [&](const char* s) { return vr[0] == s[0] && vr[1] == s[1]; }))
             fail(pos, "has no valid value representation");
         valuePos = pos + 8;
         return u16(pos + 6, big);

@@ -4,6 +4,7 @@
 #include <scanvdb/core/Error.h>
 
 #include <nifti2_io.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cctype>
@@ -12,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <vector>
 
 namespace scanvdb::io {
@@ -29,6 +31,52 @@ int64_t gzipSize(const std::string& path) {
     if (!in)
         return -1;
     return int64_t(b[0]) | int64_t(b[1]) << 8 | int64_t(b[2]) << 16 | int64_t(b[3]) << 24;
+}
+
+/// niftilib trusts the header's dimension count (a NIfTI-2 dim[0] past 7 overruns its stack)
+/// and reads text ("ASCII NIfTI") files too: before it sees @a path, the header must be a
+/// binary NIfTI-1/Analyze (348 bytes) or NIfTI-2 (540 bytes) header, in either byte order,
+/// with 1 to 7 dimensions and a scalar sample type scanvdb reads. Plain and gzip files are read
+/// alike (zlib reads both).
+void checkNiftiHeader(const std::string& path) {
+    unsigned char h[540] = {};
+    gzFile f = gzopen(path.c_str(), "rb");
+    if (!f)
+        throw Error(path, "cannot be opened");
+    const int got = gzread(f, h, sizeof(h));
+    gzclose(f);
+    auto number = [&](int at, int bytes, bool swap) {
+        uint64_t v = 0;
+        for (int b = 0; b < bytes; ++b)
+            v |= uint64_t(h[at + (swap ? bytes - 1 - b : b)]) << (8 * b);
+        return v;
+    };
+    const uint64_t size = number(0, 4, false), swapped = number(0, 4, true);
+    const bool swap = size != 348 && size != 540;
+    const uint64_t hdr = swap ? swapped : size;
+    if (got < 4 || (hdr != 348 && hdr != 540))
+        throw Error(path, "is not a NIfTI-1 or NIfTI-2 file (no 348- or 540-byte header)");
+    if (got < int(hdr))
+        throw Error(path, "is truncated inside its " + std::to_string(hdr) + "-byte header");
+    const int64_t dims = hdr == 348 ? int16_t(number(40, 2, swap)) : int64_t(number(16, 8, swap));
+    if (dims < 1 || dims > 7)
+        throw Error(path,
+                    "header declares " + std::to_string(dims) + " dimensions; NIfTI has 1 to 7");
+    // niftilib prints its own line for a type it does not know: this one names the file.
+    const int type = int16_t(number(hdr == 348 ? 70 : 12, 2, swap));
+    static const int kScalar[] = {DT_UINT8, DT_INT8,   DT_INT16,   DT_UINT16,
+                                  DT_INT32, DT_UINT32, DT_FLOAT32, DT_FLOAT64};
+    if (!nifti_datatype_is_valid(type, 1))
+        throw Error(path, "header has the unknown sample type code " + std::to_string(type));
+    if (std::find(std::begin(kScalar), std::end(kScalar), type) == std::end(kScalar))
+        throw Error(path, std::string("holds ") + nifti_datatype_string(type) +
+                              " samples; only scalar volumes are read");
+}
+
+/// The bytes of @a voxels samples of @a bytes each, times @a volumes; -1 past 2^62.
+int64_t dataBytes(int64_t nx, int64_t ny, int64_t nz, int64_t bytes, int64_t volumes) {
+    const long double n = (long double)nx * ny * nz * bytes * volumes;
+    return n < (long double)(int64_t(1) << 62) ? int64_t(n) : -1;
 }
 
 } // namespace
@@ -56,6 +104,7 @@ struct NiftiReader::Impl {
 NiftiReader::NiftiReader(const std::string& path, int volume)
     : mPath(path), mImpl(std::make_unique<Impl>()) {
     nifti_set_debug_level(0); // niftilib prints its own errors otherwise; ours name the file
+    checkNiftiHeader(path);
     nifti_image* h = nifti_image_read(path.c_str(), 0);
     if (!h)
         throw Error(path, "is not a readable NIfTI file (bad or truncated header)");
@@ -110,8 +159,11 @@ NiftiReader::NiftiReader(const std::string& path, int volume)
     }
 
     // The data the header claims must be in the file before anything is allocated.
-    const int64_t volBytes = h->nx * h->ny * h->nz * int64_t(h->nbyper);
-    const int64_t need = h->iname_offset + (t + 1) * volBytes;
+    const int64_t volBytes = dataBytes(h->nx, h->ny, h->nz, h->nbyper, 1);
+    const int64_t samples = dataBytes(h->nx, h->ny, h->nz, h->nbyper, t + 1);
+    if (h->iname_offset < 0 || volBytes < 0 || samples < 0)
+        throw Error(path, "header claims an impossible data size or offset");
+    const int64_t need = h->iname_offset + samples;
     std::error_code ec;
     const int64_t onDisk = int64_t(std::filesystem::file_size(h->iname, ec));
     if (ec)

@@ -38,6 +38,19 @@ std::string teemError() {
     return s;
 }
 
+/// Teem reads other formats too (PNM, VTK, PNG, plain text numbers), and its text reader
+/// leaks on a bad file: only a NRRD header (magic NRRD0001 to NRRD0005) goes to Teem.
+void checkNrrdMagic(const std::string& path) {
+    char magic[8] = {};
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (!f)
+        throw Error(path, "cannot be opened");
+    const std::size_t got = std::fread(magic, 1, sizeof(magic), f);
+    std::fclose(f);
+    if (got < 8 || std::memcmp(magic, "NRRD000", 7) != 0 || magic[7] < '1' || magic[7] > '5')
+        throw Error(path, "is not a NRRD file (it does not start with NRRD0001 to NRRD0005)");
+}
+
 } // namespace
 
 bool isNrrdName(const std::string& path) {
@@ -48,7 +61,8 @@ struct NrrdReader::Impl {
     Nrrd* nrrd = nullptr;
     NrrdIoState* nio = nullptr;
     gzFile gz = nullptr;
-    std::FILE* raw = nullptr; ///< Teem's data file (closed by nrrdIoStateNix)
+    /// The data file Teem left open (keepNrrdDataFileOpen): Teem never closes it, so this does.
+    std::FILE* raw = nullptr;
     bool swap = false;
     int type = 0;
     std::size_t bytes = 0; ///< per sample
@@ -58,14 +72,19 @@ struct NrrdReader::Impl {
     ~Impl() {
         if (gz)
             gzclose(gz);
-        if (nio)
+        if (nio && nio->dataFile)
+            std::fclose(nio->dataFile);
+        if (nio) {
+            nio->dataFile = nullptr;
             nrrdIoStateNix(nio);
+        }
         if (nrrd)
             nrrdNuke(nrrd);
     }
 };
 
 NrrdReader::NrrdReader(const std::string& path) : mPath(path), mImpl(std::make_unique<Impl>()) {
+    checkNrrdMagic(path);
     Impl& im = *mImpl;
     im.nrrd = nrrdNew();
     im.nio = nrrdIoStateNew();

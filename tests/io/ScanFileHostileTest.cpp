@@ -1,0 +1,164 @@
+/// Scanner formats fed damaged files (each once found by fuzz/FuzzDicom, FuzzNifti, FuzzNrrd):
+/// one scanvdb::Error naming the file, no crash, nothing printed by the libraries underneath,
+/// and no file left open.
+
+#include <scanvdb/core/Error.h>
+#include <scanvdb/io/SourceFactory.h>
+
+#include "support/TestSupport.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <vector>
+
+using namespace scanvdb;
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Opens @a path as `convert` does, reads every slice; returns the scanvdb::Error's message
+/// ("" when it reads).
+std::string readError(const fs::path& path) {
+    try {
+        io::SourceOptions options;
+        options.inputs = {path.string()};
+        auto source = io::openSource(options);
+        std::vector<float> slice(source->info().sliceVoxels());
+        for (int k = 0; k < source->info().nz; ++k)
+            source->readSlices(k, 1, slice.data());
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
+}
+
+void writeFile(const fs::path& p, const std::string& bytes) {
+    std::ofstream(p, std::ios::binary).write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+template <typename T> void put(std::string& b, std::size_t at, T v) {
+    std::memcpy(&b[at], &v, sizeof(T));
+}
+
+int openFiles() {
+    int n = 0;
+    for ([[maybe_unused]] const auto& e : fs::directory_iterator("/proc/self/fd"))
+        ++n;
+    return n;
+}
+
+/// A NIfTI-1 header (little endian) of 2x2x2 samples of @a datatype, @a bitpix bits each.
+std::string nifti1(int16_t datatype, int16_t bitpix) {
+    std::string h(352, '\0');
+    put<int32_t>(h, 0, 348);
+    const int16_t dim[8] = {3, 2, 2, 2, 1, 1, 1, 1};
+    std::memcpy(&h[40], dim, sizeof(dim));
+    put<int16_t>(h, 70, datatype);
+    put<int16_t>(h, 72, bitpix);
+    const float pixdim[8] = {1, 1, 1, 1, 1, 1, 1, 1};
+    std::memcpy(&h[76], pixdim, sizeof(pixdim));
+    put<float>(h, 108, 352.f);
+    std::memcpy(&h[344], "n+1\0", 4);
+    return h + std::string(8 * std::size_t(bitpix / 8), '\x01');
+}
+
+} // namespace
+
+TEST(ScanFileHostile, NrrdReaderClosesItsDataFile) {
+    test::ScratchDir dir("nrrd-fd");
+    const std::string header = "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 3 2\n"
+                               "spacings: 1 1 1\nencoding: raw\n";
+    writeFile(dir / "a.nrrd", header + "\n" + std::string(24, '\x07'));
+    writeFile(dir / "d.nhdr", header + "data file: d.raw\n");
+    writeFile(dir / "d.raw", std::string(24, '\x07'));
+    const int before = openFiles();
+    for (int i = 0; i < 20; ++i) {
+        EXPECT_EQ(readError(dir / "a.nrrd"), "");
+        EXPECT_EQ(readError(dir / "d.nhdr"), "");
+    }
+    // Each reader used to keep its data file open: 40 descriptors after 40 readers.
+    EXPECT_EQ(openFiles(), before);
+}
+
+TEST(ScanFileHostile, Nifti2WithTooManyDimensionsIsRefused) {
+    // niftilib copies dim[1..dim[0]] into a fixed array: dim[0] = 2^32 + 3 overran its stack.
+    test::ScratchDir dir("nifti2-dims");
+    std::string h(544, '\0');
+    put<int32_t>(h, 0, 540);
+    std::memcpy(&h[4], "n+2\0\r\n\032\n", 8);
+    put<int16_t>(h, 12, 2); // DT_UINT8
+    put<int16_t>(h, 14, 8);
+    const int64_t dim[8] = {(int64_t(1) << 32) + 3, 2, 2, 2, 1, 1, 1, 1};
+    std::memcpy(&h[16], dim, sizeof(dim));
+    put<int64_t>(h, 168, 544);
+    const fs::path p = dir / "dims.nii";
+    writeFile(p, h + std::string(8, '\x01'));
+    const std::string e = readError(p);
+    EXPECT_NE(e.find(p.string()), std::string::npos) << e;
+    EXPECT_NE(e.find("4294967299 dimensions"), std::string::npos) << e;
+}
+
+TEST(ScanFileHostile, NiftiHeaderProblemsAreOneLineOfOurs) {
+    test::ScratchDir dir("nifti-header");
+    // The good file first: the checks below refuse what is wrong, not every file.
+    writeFile(dir / "u8.nii", nifti1(2, 8));
+    EXPECT_EQ(readError(dir / "u8.nii"), "");
+
+    struct Case {
+        std::string name, bytes, expect;
+    };
+    const Case cases[] = {
+        {"code.nii", nifti1(7, 8), "unknown sample type code 7"},
+        {"rgb.nii", nifti1(128, 24), "RGB24 samples"},
+        {"ascii.nii", "<nifti_image\n  ni_type = 'NIFTI-1+'\n  ni_dimen = '3'\n/>\n",
+         "not a NIfTI-1 or NIfTI-2 file"},
+        {"cut.nii", nifti1(2, 8).substr(0, 200), "truncated inside its 348-byte header"},
+    };
+    for (const Case& c : cases) {
+        writeFile(dir / c.name, c.bytes);
+        testing::internal::CaptureStderr();
+        const std::string e = readError(dir / c.name);
+        const std::string printed = testing::internal::GetCapturedStderr();
+        EXPECT_NE(e.find((dir / c.name).string()), std::string::npos) << e;
+        EXPECT_NE(e.find(c.expect), std::string::npos) << c.name << ": " << e;
+        EXPECT_EQ(printed, "") << c.name; // niftilib printed "** ERROR: ..." of its own
+    }
+}
+
+TEST(ScanFileHostile, DicomUnknownValueRepresentationIsRefused) {
+    // (0002,0000) with VR "WL": GDCM re-reads the meta group as implicit VR and asserts.
+    test::ScratchDir dir("dicom-vr");
+    std::string f(128, '\0');
+    f += "DICM";
+    f += std::string("\x02\x00\x00\x00WL\x04\x00", 8) + std::string("\x1a\x00\x00\x00", 4);
+    f += std::string("\x02\x00\x10\x00UI\x14\x00", 8) + "1.2.840.10008.1.2.1";
+    f += '\0';
+    f += std::string("\x20\x00\x0e\x00UI\x04\x001.2\0", 12);
+    f += std::string("\x28\x00\x10\x00US\x02\x00\x02\x00", 10);
+    f += std::string("\x28\x00\x11\x00US\x02\x00\x02\x00", 10);
+    f += std::string("\xe0\x7f\x10\x00OW\0\0\x08\x00\x00\x00", 12) + std::string(8, '\x01');
+    const fs::path p = dir / "IM0";
+    writeFile(p, f);
+    const std::string e = readError(p);
+    EXPECT_NE(e.find(p.string()), std::string::npos) << e;
+    EXPECT_NE(e.find("no valid value representation"), std::string::npos) << e;
+}
+
+TEST(ScanFileHostile, NrrdNamedFilesInOtherFormatsAreRefused) {
+    // Teem reads plain text numbers and PNM too (its text reader leaked on a bad one): a .nrrd
+    // must be NRRD.
+    test::ScratchDir dir("nrrd-magic");
+    const std::pair<const char*, std::string> cases[] = {
+        {"numbers.nrrd", "1 2 3\n4 5 6\n"},
+        {"image.nrrd", std::string("P5\n2 2\n255\n") + std::string(4, '\x10')},
+        {"old.nhdr", "NRRD0009\ntype: uchar\n"},
+    };
+    for (const auto& [name, bytes] : cases) {
+        writeFile(dir / name, bytes);
+        const std::string e = readError(dir / name);
+        EXPECT_NE(e.find((dir / name).string() + ": is not a NRRD file"), std::string::npos) << e;
+    }
+}
