@@ -162,3 +162,30 @@ TEST(ScanFileHostile, NrrdNamedFilesInOtherFormatsAreRefused) {
         EXPECT_NE(e.find((dir / name).string() + ": is not a NRRD file"), std::string::npos) << e;
     }
 }
+
+TEST(ScanFileHostile, NrrdHeaderLinesTeemWouldQuoteMustBeShort) {
+    // Teem quotes a bad field value into a fixed-size message buffer: a 1100-character
+    // "sizes" line smashed its stack (abort). Long comments and key/value pairs, which it
+    // stores without quoting, still read, and so do CR LF headers.
+    test::ScratchDir dir("nrrd-lines");
+    const std::string fields = "type: uchar\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n";
+    const std::string samples(8, '\x05');
+    writeFile(dir / "long.nrrd", "NRRD0004\n# " + std::string(2000, 'c') + "\nnote:=" +
+                                     std::string(2000, 'v') + "\n" + fields + "\n" + samples);
+    EXPECT_EQ(readError(dir / "long.nrrd"), "");
+    std::string crlf = "NRRD0004\n" + fields;
+    for (std::size_t at = 0; (at = crlf.find('\n', at)) != std::string::npos; at += 2)
+        crlf.insert(at, "\r");
+    writeFile(dir / "crlf.nrrd", crlf + "\r\n" + samples);
+    EXPECT_EQ(readError(dir / "crlf.nrrd"), "");
+
+    writeFile(dir / "sizes.nrrd", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: " +
+                                      std::string(1100, 'A') + "\nencoding: raw\n\n" + samples);
+    EXPECT_NE(readError(dir / "sizes.nrrd")
+                  .find((dir / "sizes.nrrd").string() + ": header line 4 is 1107 characters long"),
+              std::string::npos);
+    writeFile(dir / "nul.nhdr", "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 2 2" +
+                                    std::string(1, '\0') + std::string(1100, 'A') + "\n");
+    EXPECT_NE(readError(dir / "nul.nhdr").find("header line 4 holds a NUL byte"),
+              std::string::npos);
+}

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <unistd.h>
 #include <vector>
 
@@ -38,17 +39,46 @@ std::string teemError() {
     return s;
 }
 
-/// Teem reads other formats too (PNM, VTK, PNG, plain text numbers), and its text reader
-/// leaks on a bad file: only a NRRD header (magic NRRD0001 to NRRD0005) goes to Teem.
-void checkNrrdMagic(const std::string& path) {
-    char magic[8] = {};
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    if (!f)
+/// What Teem must not see. It reads other formats too (PNM, VTK, PNG, plain text numbers),
+/// and its text reader leaks on a bad file: the file must start with a NRRD magic (NRRD0001
+/// to NRRD0005). Its field parsers quote a bad value into a fixed-size message buffer, and a
+/// field line of about a thousand characters smashes its stack: header lines other than
+/// comments and key/value pairs (which it stores, never quotes) must be short; real ones are
+/// a few hundred characters at most (a 3D "space directions" is about 230).
+void checkNrrdHeader(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
         throw Error(path, "cannot be opened");
-    const std::size_t got = std::fread(magic, 1, sizeof(magic), f);
-    std::fclose(f);
-    if (got < 8 || std::memcmp(magic, "NRRD000", 7) != 0 || magic[7] < '1' || magic[7] > '5')
+    char magic[8] = {};
+    in.read(magic, 8);
+    if (!in || std::memcmp(magic, "NRRD000", 7) != 0 || magic[7] < '1' || magic[7] > '5')
         throw Error(path, "is not a NRRD file (it does not start with NRRD0001 to NRRD0005)");
+    constexpr std::size_t kLongest = 512;
+    std::size_t length = 8, lineNumber = 1; // line 1: the magic
+    bool comment = false, keyValue = false;
+    char previous = 0;
+    for (int c; (c = in.get()) != EOF; previous = char(c)) {
+        if (c == '\n') {
+            if (previous == '\r')
+                --length; // CR LF
+            if (length > kLongest && !comment && !keyValue)
+                throw Error(path, "header line " + std::to_string(lineNumber) + " is " +
+                                      std::to_string(length) + " characters long (at most " +
+                                      std::to_string(kLongest) + " are read)");
+            if (length == 0)
+                return; // the blank line that ends the header
+            ++lineNumber;
+            length = 0;
+            comment = keyValue = false;
+            continue;
+        }
+        if (c == '\0') // Teem would cut the line there, at a length this does not see
+            throw Error(path, "header line " + std::to_string(lineNumber) + " holds a NUL byte");
+        if (length == 0 && c == '#')
+            comment = true;
+        keyValue = keyValue || (previous == ':' && c == '=');
+        ++length;
+    }
 }
 
 } // namespace
@@ -84,7 +114,7 @@ struct NrrdReader::Impl {
 };
 
 NrrdReader::NrrdReader(const std::string& path) : mPath(path), mImpl(std::make_unique<Impl>()) {
-    checkNrrdMagic(path);
+    checkNrrdHeader(path);
     Impl& im = *mImpl;
     im.nrrd = nrrdNew();
     im.nio = nrrdIoStateNew();
