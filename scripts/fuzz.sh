@@ -25,15 +25,26 @@ failed=()
 for t in "${targets[@]}"; do
   mkdir -p "build-fuzz/corpus/$t" "build-fuzz/artifacts/$t" "tests/fuzz/$t"
   start=$SECONDS
-  if "build-fuzz/fuzz/$t" "build-fuzz/corpus/$t" "build-fuzz/seeds/$t" "tests/fuzz/$t" \
-    -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-    -artifact_prefix="build-fuzz/artifacts/$t/" >"build-fuzz/$t.log" 2>&1; then
-    status=ok
-  else
-    status=FAILED
-    failed+=("$t")
-  fi
-  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "build-fuzz/$t.log" | grep -o '[0-9]*$' || echo 0)
+  # At most CHUNK seconds per process: GDCM's bundled libjpeg leaks about 0.7 MB on every
+  # damaged JPEG stream (suppressed: third-party), so FuzzDicom's memory grows by about 0.7 GB
+  # a minute and one long process would end at -rss_limit_mb. The corpus carries over.
+  chunk=${FUZZ_CHUNK:-120}
+  status=ok
+  runs=0
+  : >"build-fuzz/$t.log"
+  for ((left = secs; left > 0; left -= chunk)); do
+    if ! "build-fuzz/fuzz/$t" "build-fuzz/corpus/$t" "build-fuzz/seeds/$t" "tests/fuzz/$t" \
+      -max_total_time="$((left < chunk ? left : chunk))" -timeout=10 -rss_limit_mb=2048 \
+      -print_final_stats=1 -artifact_prefix="build-fuzz/artifacts/$t/" >"build-fuzz/$t.part.log" 2>&1; then
+      status=FAILED
+    fi
+    cat "build-fuzz/$t.part.log" >>"build-fuzz/$t.log"
+    n=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "build-fuzz/$t.part.log" | grep -o '[0-9]*$' || echo 0)
+    runs=$((runs + ${n:-0}))
+    [ "$status" = ok ] || break
+  done
+  rm -f "build-fuzz/$t.part.log"
+  [ "$status" = ok ] || failed+=("$t")
   echo "fuzz: $t: $status, ${runs:-0} runs in $((SECONDS - start)) s," \
     "$(ls "build-fuzz/artifacts/$t" | wc -l) artifact(s)"
 done

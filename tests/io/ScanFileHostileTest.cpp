@@ -112,6 +112,13 @@ TEST(ScanFileHostile, NiftiHeaderProblemsAreOneLineOfOurs) {
     };
     const Case cases[] = {
         {"code.nii", nifti1(7, 8), "unknown sample type code 7"},
+        {"nx.nii",
+         [] {
+             std::string b = nifti1(2, 8);
+             put<int16_t>(b, 42, 0);
+             return b;
+         }(),
+         "has a first dimension of 0"},
         {"rgb.nii", nifti1(128, 24), "RGB24 samples"},
         {"ascii.nii", "<nifti_image\n  ni_type = 'NIFTI-1+'\n  ni_dimen = '3'\n/>\n",
          "not a NIfTI-1 or NIfTI-2 file"},

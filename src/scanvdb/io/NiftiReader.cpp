@@ -62,7 +62,11 @@ void checkNiftiHeader(const std::string& path) {
     if (dims < 1 || dims > 7)
         throw Error(path,
                     "header declares " + std::to_string(dims) + " dimensions; NIfTI has 1 to 7");
-    // niftilib prints its own line for a type it does not know: this one names the file.
+    // niftilib prints its own line for these (it sets a later dimension below 1 to 1 itself):
+    // the reader's names the file.
+    const int64_t nx = hdr == 348 ? int16_t(number(42, 2, swap)) : int64_t(number(24, 8, swap));
+    if (nx < 1)
+        throw Error(path, "has a first dimension of " + std::to_string(nx));
     const int type = int16_t(number(hdr == 348 ? 70 : 12, 2, swap));
     static const int kScalar[] = {DT_UINT8, DT_INT8,   DT_INT16,   DT_UINT16,
                                   DT_INT32, DT_UINT32, DT_FLOAT32, DT_FLOAT64};
