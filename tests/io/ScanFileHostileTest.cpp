@@ -196,3 +196,27 @@ TEST(ScanFileHostile, NrrdHeaderLinesTeemWouldQuoteMustBeShort) {
     EXPECT_NE(readError(dir / "nul.nhdr").find("header line 4 holds a NUL byte"),
               std::string::npos);
 }
+
+TEST(ScanFileHostile, DicomElementsInsideSequencesAreBoundedToo) {
+    // An element inside an item of a defined-length sequence declares 1.9 GB: GDCM allocated
+    // that much before reading it, since only top-level elements were checked against the file.
+    test::ScratchDir dir("dicom-item");
+    auto le16 = [](unsigned v) { return std::string{char(v & 255), char(v >> 8)}; };
+    auto le32 = [&](uint32_t v) { return le16(v & 0xffff) + le16(v >> 16); };
+    std::string f(128, '\0');
+    f += "DICM";
+    f += std::string("\x02\x00\x10\x00UI", 6) + le16(20) + std::string("1.2.840.10008.1.2.1\0", 20);
+    f += std::string("\x20\x00\x0e\x00UI", 6) + le16(4) + std::string("1.2\0", 4);
+    f += std::string("\x28\x00\x10\x00US", 6) + le16(2) + le16(2);
+    f += std::string("\x28\x00\x11\x00US", 6) + le16(2) + le16(2);
+    const std::string inner = std::string("\x08\x00\x50\x11UT\0\0", 8) + le32(0x75000000) + "x";
+    const std::string item =
+        std::string("\xfe\xff\x00\xe0", 4) + le32(uint32_t(inner.size())) + inner;
+    f += std::string("\x40\x00\x00\x01SQ\0\0", 8) + le32(uint32_t(item.size())) + item;
+    f += std::string("\xe0\x7f\x10\x00OW\0\0", 8) + le32(8) + std::string(8, '\x01');
+    const fs::path p = dir / "IM0";
+    writeFile(p, f);
+    const std::string e = readError(p);
+    EXPECT_NE(e.find(p.string() + ": damaged or truncated DICOM"), std::string::npos) << e;
+    EXPECT_NE(e.find("(0008,1150) needs 1962934272 bytes"), std::string::npos) << e;
+}

@@ -33,7 +33,8 @@ public:
                 break;
             const uint16_t element = u16(pos + 2, false);
             uint64_t valuePos = 0;
-            const uint32_t len = header(pos, true, false, valuePos);
+            std::string vr;
+            const uint32_t len = header(pos, true, false, valuePos, vr);
             if (len == kUndefined)
                 fail(pos, "has an undefined length in the file meta group");
             need(valuePos, len, group, element);
@@ -96,14 +97,18 @@ private:
         }
     }
 
-    /// Reads the VR and length of the element at @a pos; returns the length, sets valuePos.
-    uint32_t header(uint64_t pos, bool explicitVr, bool big, uint64_t& valuePos) {
+    /// Reads the VR and length of the element at @a pos; returns the length, sets valuePos and
+    /// (explicit VR) the VR, else leaves it empty.
+    uint32_t header(uint64_t pos, bool explicitVr, bool big, uint64_t& valuePos,
+                    std::string& vrName) {
+        vrName.clear();
         if (!explicitVr) {
             valuePos = pos + 8;
             return u32(pos + 4, big);
         }
         char vr[2];
         read(pos + 4, vr, 2);
+        vrName.assign(vr, 2);
         static const char* kLong[] = {"OB", "OW", "OF", "SQ", "UT", "UN", "OD",
                                       "OL", "OV", "UC", "UR", "SV", "UV"};
         for (const char* l : kLong)
@@ -140,12 +145,18 @@ private:
                 fail(pos, "is a misplaced item tag");
             }
             uint64_t valuePos = 0;
-            const uint32_t len = header(pos, mExplicit, mBig, valuePos);
-            const bool pixelData = group == 0x7fe0 && element == 0x0010 && depth == 0;
+            std::string vr;
+            const uint32_t len = header(pos, mExplicit, mBig, valuePos, vr);
+            const bool pixelTag = group == 0x7fe0 && element == 0x0010;
+            const bool pixelData = pixelTag && depth == 0;
             pixels = pixels || pixelData;
             if (len == kUndefined) {
                 const int before = mItems;
-                pos = items(valuePos, depth + 1);
+                // An undefined-length UN is a sequence in implicit VR (GDCM reads it so).
+                const bool wasExplicit = mExplicit;
+                mExplicit = mExplicit && vr != "UN";
+                pos = items(valuePos, depth + 1, pixelTag);
+                mExplicit = wasExplicit;
                 if (pixelData) {
                     mEncapsulated = true;
                     mPixelItems = mItems - before;
@@ -154,6 +165,14 @@ private:
                 if (pixelData)
                     mPixelBytes = len;
                 need(valuePos, len, group, element);
+                if (valuePos + len > end)
+                    fail(pos, "runs past the end of its item");
+                // GDCM parses the items of a sequence and allocates each element they hold by
+                // its declared length: they are walked too (in implicit VR, a value that
+                // starts with an item tag is a sequence to GDCM).
+                if (vr == "SQ" || (vr.empty() && len >= 8 && u16(valuePos, mBig) == 0xfffe &&
+                                   u16(valuePos + 2, mBig) == 0xe000))
+                    sequence(valuePos, valuePos + len, depth + 1);
                 pos = valuePos + len;
             }
         }
@@ -163,9 +182,9 @@ private:
         return pixels;
     }
 
-    /// The items of an undefined-length sequence or of encapsulated pixel data, up to the
-    /// sequence delimiter; returns the position after it.
-    uint64_t items(uint64_t pos, int depth) {
+    /// The items of an undefined-length sequence or of encapsulated pixel data (@a fragments),
+    /// up to the sequence delimiter; returns the position after it.
+    uint64_t items(uint64_t pos, int depth, bool fragments) {
         for (;;) {
             const uint16_t group = u16(pos, mBig), element = u16(pos + 2, mBig);
             const uint32_t len = u32(pos + 4, mBig);
@@ -181,6 +200,27 @@ private:
                 pos = mPos;
             } else {
                 need(pos + 8, len, group, element);
+                if (!fragments)
+                    dataset(pos + 8, pos + 8 + len, false, depth);
+                pos = pos + 8 + len;
+            }
+        }
+    }
+
+    /// The items of a sequence of defined length, [@a pos, @a end).
+    void sequence(uint64_t pos, uint64_t end, int depth) {
+        while (pos < end) {
+            if (pos + 8 > end || u16(pos, mBig) != 0xfffe || u16(pos + 2, mBig) != 0xe000)
+                fail(pos, "is not an item of its sequence");
+            const uint32_t len = u32(pos + 4, mBig);
+            ++mItems;
+            if (len == kUndefined) {
+                dataset(pos + 8, end, true, depth);
+                pos = mPos;
+            } else {
+                if (pos + 8 + len > end)
+                    fail(pos, "runs past the end of its sequence");
+                dataset(pos + 8, pos + 8 + len, false, depth);
                 pos = pos + 8 + len;
             }
         }
