@@ -5,7 +5,8 @@
 # a run learns stays in build-fuzz/corpus/TARGET/ for the next run. A crash, timeout, leak or
 # out-of-memory leaves its input in build-fuzz/artifacts/TARGET/ and fails the script: once it
 # is fixed, copy the input to tests/fuzz/TARGET/ so that the normal suite replays it.
-# Usage: scripts/fuzz.sh [SECONDS] [TARGET...]   (longer runs: docs/FUZZING.md)
+# Usage: scripts/fuzz.sh [SECONDS] [TARGET...]   (longer runs: docs/FUZZING.md; FUZZ_CHUNK: the
+# seconds one fuzzer process runs at most, default 120)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 secs=${1:-${FUZZ_SECONDS:-20}}

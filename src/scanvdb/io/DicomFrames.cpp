@@ -191,6 +191,9 @@ DecodedPixels decodeDicomPixels(const std::string& file, int columns, int rows, 
     const gdcm::PixelFormat& pf = image.GetPixelFormat();
     if (pf.GetSamplesPerPixel() != 1)
         throw Error(file, "is not a grey-scale image");
+    const unsigned bits = pf.GetBitsAllocated(); // GDCM asserts on any but whole bytes
+    if (bits != 8 && bits != 16 && bits != 32 && bits != 64)
+        throw Error(file, "has " + std::to_string(bits) + " bits per sample");
     const std::size_t n = std::size_t(columns) * std::size_t(rows) * std::size_t(frames);
     const std::size_t length = image.GetBufferLength();
     if (length != n * pf.GetPixelSize())

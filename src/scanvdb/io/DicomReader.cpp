@@ -352,6 +352,8 @@ DicomReader::DicomReader(const std::string& path, const DicomOptions& options) :
             throw Error(f.where(), "holds " + std::to_string(f.samples) +
                                        " samples per pixel; only "
                                        "grey-scale images are volumes");
+        if (f.bits != 8 && f.bits != 16 && f.bits != 32)
+            throw Error(f.where(), "has " + std::to_string(f.bits) + " bits per sample");
         if (!f.hasPosition || !f.hasOrientation)
             throw Error(f.where(), "has no image position or orientation (patient geometry)");
         if (f.rows != first.rows || f.columns != first.columns)
