@@ -167,6 +167,8 @@ private:
                 need(valuePos, len, group, element);
                 if (valuePos + len > end)
                     fail(pos, "runs past the end of its item");
+                if (depth == 0 && group == 0x0008 && element == 0x0010)
+                    recognitionCode(pos, valuePos, len);
                 // GDCM parses the items of a sequence and allocates each element they hold by
                 // its declared length: they are walked too (in implicit VR, a value that
                 // starts with an item tag is a sequence to GDCM).
@@ -180,6 +182,15 @@ private:
             fail(pos, "ends before its item delimiter");
         mPos = pos;
         return pixels;
+    }
+
+    /// The retired Recognition Code (0008,0010) of ACR-NEMA files: GDCM asserts that it says
+    /// so when it is present.
+    void recognitionCode(uint64_t pos, uint64_t valuePos, uint32_t len) {
+        std::string code(std::min<uint32_t>(len, 16), '\0');
+        read(valuePos, code.data(), code.size());
+        if (code.rfind("ACR-NEMA", 0) != 0 && code.rfind("ACRNEMA", 0) != 0)
+            fail(pos, "(0008,0010) is a recognition code other than ACR-NEMA");
     }
 
     /// The items of an undefined-length sequence or of encapsulated pixel data (@a fragments),
