@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <unistd.h>
 #include <vector>
 
@@ -38,6 +39,48 @@ std::string teemError() {
     return s;
 }
 
+/// What Teem must not see. It reads other formats too (PNM, VTK, PNG, plain text numbers),
+/// and its text reader leaks on a bad file: the file must start with a NRRD magic (NRRD0001
+/// to NRRD0005). Its field parsers quote a bad value into a fixed-size message buffer, and a
+/// field line of about a thousand characters smashes its stack: header lines other than
+/// comments and key/value pairs (which it stores, never quotes) must be short; real ones are
+/// a few hundred characters at most (a 3D "space directions" is about 230).
+void checkNrrdHeader(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        throw Error(path, "cannot be opened");
+    char magic[8] = {};
+    in.read(magic, 8);
+    if (!in || std::memcmp(magic, "NRRD000", 7) != 0 || magic[7] < '1' || magic[7] > '5')
+        throw Error(path, "is not a NRRD file (it does not start with NRRD0001 to NRRD0005)");
+    constexpr std::size_t kLongest = 512;
+    std::size_t length = 8, lineNumber = 1; // line 1: the magic
+    bool comment = false, keyValue = false;
+    char previous = 0;
+    for (int c; (c = in.get()) != EOF; previous = char(c)) {
+        if (c == '\n') {
+            if (previous == '\r')
+                --length; // CR LF
+            if (length > kLongest && !comment && !keyValue)
+                throw Error(path, "header line " + std::to_string(lineNumber) + " is " +
+                                      std::to_string(length) + " characters long (at most " +
+                                      std::to_string(kLongest) + " are read)");
+            if (length == 0)
+                return; // the blank line that ends the header
+            ++lineNumber;
+            length = 0;
+            comment = keyValue = false;
+            continue;
+        }
+        if (c == '\0') // Teem would cut the line there, at a length this does not see
+            throw Error(path, "header line " + std::to_string(lineNumber) + " holds a NUL byte");
+        if (length == 0 && c == '#')
+            comment = true;
+        keyValue = keyValue || (previous == ':' && c == '=');
+        ++length;
+    }
+}
+
 } // namespace
 
 bool isNrrdName(const std::string& path) {
@@ -48,7 +91,8 @@ struct NrrdReader::Impl {
     Nrrd* nrrd = nullptr;
     NrrdIoState* nio = nullptr;
     gzFile gz = nullptr;
-    std::FILE* raw = nullptr; ///< Teem's data file (closed by nrrdIoStateNix)
+    /// The data file Teem left open (keepNrrdDataFileOpen): Teem never closes it, so this does.
+    std::FILE* raw = nullptr;
     bool swap = false;
     int type = 0;
     std::size_t bytes = 0; ///< per sample
@@ -58,14 +102,19 @@ struct NrrdReader::Impl {
     ~Impl() {
         if (gz)
             gzclose(gz);
-        if (nio)
+        if (nio && nio->dataFile)
+            std::fclose(nio->dataFile);
+        if (nio) {
+            nio->dataFile = nullptr;
             nrrdIoStateNix(nio);
+        }
         if (nrrd)
             nrrdNuke(nrrd);
     }
 };
 
 NrrdReader::NrrdReader(const std::string& path) : mPath(path), mImpl(std::make_unique<Impl>()) {
+    checkNrrdHeader(path);
     Impl& im = *mImpl;
     im.nrrd = nrrdNew();
     im.nio = nrrdIoStateNew();
