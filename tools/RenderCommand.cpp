@@ -239,8 +239,7 @@ void run(const RenderOptions& o) {
     auto since = [](Clock::time_point t) {
         return std::chrono::duration<double>(Clock::now() - t).count();
     };
-    const openvdb::GridPtrVec grids = store::readVdb(o.input);
-    openvdb::FloatGrid::Ptr grid = store::findFloatGrid(grids, o.grid, o.input);
+    openvdb::FloatGrid::Ptr grid = store::readVdbFloatGrid(o.input, o.grid);
     if (grid->empty() || grid->activeVoxelCount() == 0)
         throw Error(o.input, "grid '" + grid->getName() + "' is empty: nothing to render");
     // The scene names the grid in its errors (e.g. a frustum transform); say which file, too.

@@ -49,8 +49,7 @@ openvdb::FloatGrid::Ptr loadGrid(const ViewOptions& o) {
         if (!scanInputArguments(o).empty())
             throw Error(o.inputs[0], "scan options (" + scanInputArguments(o)[0] +
                                          " ...) do not apply to a .vdb file");
-        const openvdb::GridPtrVec grids = store::readVdb(o.inputs[0]);
-        return store::findFloatGrid(grids, o.grid, o.inputs[0]);
+        return store::readVdbFloatGrid(o.inputs[0], o.grid);
     }
     if (!o.grid.empty())
         throw Error("--grid", "only applies to a .vdb input");

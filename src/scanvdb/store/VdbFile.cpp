@@ -151,6 +151,34 @@ openvdb::GridPtrVec readVdb(const std::filesystem::path& path, VdbCheckSummary* 
     return grids;
 }
 
+openvdb::FloatGrid::Ptr readVdbFloatGrid(const std::filesystem::path& path,
+                                         const std::string& name) {
+    openvdb::initialize();
+    core::requireReadable(path);
+    checkVdbFile(path); // OpenVDB trusts every size in the file: check them all first
+    openvdb::GridBase::Ptr grid;
+    try {
+        openvdb::io::File file(path.string());
+        file.setCopyMaxBytes(0);
+        file.open(/*delayLoad=*/false);
+        // Choose from the descriptors (metadata and an empty tree of each grid's type), then
+        // read only the chosen grid's voxels.
+        openvdb::GridPtrVecPtr heads = file.readAllGridMetadata();
+        const std::string chosen =
+            findFloatGrid(heads ? *heads : openvdb::GridPtrVec(), name, path)->getName();
+        grid = file.readGrid(chosen);
+        file.close();
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        readFailure(path, e);
+    }
+    auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(grid);
+    if (!f)
+        throw Error(path.string(), "cannot read VDB: the chosen grid did not read as a float grid");
+    return f;
+}
+
 VdbOutline readVdbOutline(const std::filesystem::path& path) {
     openvdb::initialize();
     core::requireReadable(path);

@@ -49,6 +49,12 @@ void writeVdb(const std::filesystem::path& path, const openvdb::GridPtrVec& grid
 /// scanvdb::Error naming the file when it is missing, not a VDB file, truncated or corrupt.
 openvdb::GridPtrVec readVdb(const std::filesystem::path& path, VdbCheckSummary* check = nullptr);
 
+/// The float grid findFloatGrid() would choose (by @a name, else "density", else the first),
+/// checked as readVdb() checks the file, and only that grid's voxels read: a render of a file
+/// with other grids (a colour grid beside the density) holds none of them.
+openvdb::FloatGrid::Ptr readVdbFloatGrid(const std::filesystem::path& path,
+                                         const std::string& name = {});
+
 /// One grid of a file as readVdbOutline() reads it: all but its voxel values.
 struct VdbGridOutline {
     /// The grid's name, class, transform and metadata, with an empty tree of its type.
