@@ -239,13 +239,23 @@ void VolumeScene::buildSubRanges() {
         }
     }
     mSubRanges.resize(origins.size() * (SubCount + 1));
-    mBricks.resize(origins.size() * BrickDim * BrickDim * BrickDim);
+    // The bricks copy the candidate blocks' voxels (1.4x a leaf's bytes each): kept while they
+    // are a small part of the memory of the grid's leaves, else the march reads the leaves
+    // (the same values, more slowly).
+    constexpr size_t BrickFloats = BrickDim * BrickDim * BrickDim;
+    const size_t leafBytes =
+        mGrid->tree().leafCount() * openvdb::FloatTree::LeafNodeType::SIZE * sizeof(float);
+    mKeepBricks =
+        origins.size() * BrickFloats * sizeof(float) <= std::max(kBrickBudgetFloor, leafBytes / 4);
+    if (mKeepBricks)
+        mBricks.resize(origins.size() * BrickFloats);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, origins.size(), 64),
                       [&](const tbb::blocked_range<size_t>& r) {
                           auto acc = mGrid->getConstAccessor();
+                          float scratch[BrickFloats];
                           for (size_t slot = r.begin(); slot != r.end(); ++slot) {
                               Range* sub = &mSubRanges[slot * (SubCount + 1)];
-                              float* brick = &mBricks[slot * BrickDim * BrickDim * BrickDim];
+                              float* brick = mKeepBricks ? &mBricks[slot * BrickFloats] : scratch;
                               loadBlock(acc, origins[slot], BrickDim, brick);
                               subBlockRanges(brick, sub);
                               Range all = sub[0];

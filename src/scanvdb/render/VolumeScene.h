@@ -98,14 +98,20 @@ public:
         return slot < 0 ? nullptr : &mSubRanges[size_t(slot) * (SubCount + 1)];
     }
 
+    /// Bricks always kept up to this many bytes (see marchBrick()).
+    static constexpr std::size_t kBrickBudgetFloor = std::size_t(256) << 20;
     /// Voxels per edge of a march brick: a block and the next voxel above on each axis.
     static constexpr int BrickDim = (1 << BlockLog2) + 1;
     /// The voxel values [o, o + BrickDim) of the block holding voxel @a ijk (o its origin; x
     /// slowest, z fastest), for every block that has subRanges(), else nullptr. Every
     /// trilinear cell of the block reads its 2^3 corners from here: no tree lookups, and no
     /// slow path at the block's far faces (where a third of the cells cross into the next
-    /// leaf). These are the voxels the fine ranges are computed from, kept.
+    /// leaf). These are the voxels the fine ranges are computed from, kept, unless they
+    /// would take more than kBrickBudgetFloor and a quarter of the grid's leaf memory (a
+    /// volume of many varying leaves): then nullptr everywhere, and the march reads the leaves.
     const float* marchBrick(const openvdb::Coord& ijk) const {
+        if (!mKeepBricks)
+            return nullptr;
         const std::int32_t slot = slotOf(ijk);
         return slot < 0 ? nullptr : &mBricks[size_t(slot) * BrickDim * BrickDim * BrickDim];
     }
@@ -186,6 +192,7 @@ private:
     std::vector<std::int32_t> mSubSlot;
     std::vector<Range> mSubRanges;
     std::vector<float> mBricks;
+    bool mKeepBricks = false;
     Range mOutside{0.f, 0.f};
     std::unique_ptr<openvdb::BoolTree> mTopology;
     mutable std::once_flag mBSplineOnce, mGradientOnce, mNoiseOnce;
