@@ -2,6 +2,7 @@
 
 #include <scanvdb/core/Error.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <string>
@@ -40,6 +41,14 @@ MappedFile::~MappedFile() {
         ::munmap(mData, mSize);
     if (mFd >= 0)
         ::close(mFd);
+}
+
+void MappedFile::release(std::size_t from, std::size_t to) const {
+    const std::size_t page = std::size_t(::sysconf(_SC_PAGESIZE));
+    from = (from + page - 1) / page * page;
+    to = std::min(to, mSize) / page * page;
+    if (mData && to > from)
+        ::madvise(mData + from, to - from, MADV_DONTNEED);
 }
 
 } // namespace scanvdb::core

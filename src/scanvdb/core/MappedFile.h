@@ -21,6 +21,9 @@ public:
     MappedFile& operator=(const MappedFile&) = delete;
     unsigned char* data() const { return mData; }
     std::size_t size() const { return mSize; }
+    /// Lets go of the whole pages within bytes [@a from, @a to): they leave this process's
+    /// resident set and stay in the page cache, and a later read faults them back in.
+    void release(std::size_t from, std::size_t to) const;
 
 private:
     int mFd = -1;

@@ -517,7 +517,7 @@ void Walker::verifyChecksum() {
     if (mChecksumValue.compare(0, kUuidChars, mUuid) != 0)
         return;
     const std::string stored = mChecksumValue.substr(kUuidChars + 1);
-    const std::string actual = crcHex(mData, mSize, mChecksumOffset, kChecksumChars);
+    const std::string actual = crcHex(mData, mSize, mChecksumOffset, kChecksumChars, mReadBehind);
     if (stored != actual)
         throw Error(mName, "checksum mismatch (stored " + stored + ", computed " + actual +
                                "): the file was damaged after scanvdb wrote it");
@@ -527,9 +527,9 @@ void Walker::verifyChecksum() {
 } // namespace detail
 
 VdbCheckSummary checkVdbBytes(const unsigned char* data, std::size_t size, const std::string& name,
-                              VdbCheckDepth depth) {
+                              VdbCheckDepth depth, const ReadBehind& readBehind) {
     static const unsigned char empty = 0;
-    return Walker(data ? data : &empty, data ? size : 0, name, depth).run();
+    return Walker(data ? data : &empty, data ? size : 0, name, depth, readBehind).run();
 }
 
 VdbCheckSummary checkVdbFile(const std::filesystem::path& path, VdbCheckDepth depth) {
@@ -538,7 +538,8 @@ VdbCheckSummary checkVdbFile(const std::filesystem::path& path, VdbCheckDepth de
     // each page fault reads the device's whole read-ahead window (megabytes) around it.
     if (depth == VdbCheckDepth::Structure && file.data())
         ::madvise(file.data(), file.size(), MADV_RANDOM);
-    return checkVdbBytes(file.data(), file.size(), path.string(), depth);
+    return checkVdbBytes(file.data(), file.size(), path.string(), depth,
+                         [&file](std::size_t from, std::size_t to) { file.release(from, to); });
 }
 
 } // namespace scanvdb::store

@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace scanvdb::store {
@@ -49,6 +50,14 @@ struct VdbCheckSummary {
     std::size_t gridsSeeked = 0;
 };
 
+/// Told, as a pass over a file's bytes moves on, a range [from, to) it is done with: a caller
+/// that maps the file can let go of those pages (core::MappedFile::release) so that a pass over
+/// a large file does not keep all of it resident. A pass may still read there (the walk reads
+/// a grid's table before the grid); that only faults the page back in.
+using ReadBehind = std::function<void(std::size_t from, std::size_t to)>;
+/// How far a pass moves on between calls of its ReadBehind, and how much it keeps behind.
+constexpr std::size_t kReadBehindStep = std::size_t(64) << 20;
+
 /// Checks a whole .vdb file held in memory. Throws scanvdb::Error(@a name, ...) on a file
 /// OpenVDB would misread: not a VDB file, a format this check does not know, a truncated or
 /// corrupt structure, a checksum that does not match, or a tree that would take more memory
@@ -56,10 +65,13 @@ struct VdbCheckSummary {
 /// @warning Reentrant: holds no state between calls.
 /// With VdbCheckDepth::Structure, the checksum is not verified (checksummed stays false) and
 /// the leaf buffers of grids that carry delayed-load tables are not read.
+/// @a readBehind, when given, is told of the bytes the walk and the checksum have passed.
 VdbCheckSummary checkVdbBytes(const unsigned char* data, std::size_t size, const std::string& name,
-                              VdbCheckDepth depth = VdbCheckDepth::Everything);
+                              VdbCheckDepth depth = VdbCheckDepth::Everything,
+                              const ReadBehind& readBehind = {});
 
-/// Maps @a path read-only and runs checkVdbBytes() on it.
+/// Maps @a path read-only and runs checkVdbBytes() on it, releasing the pages it has passed,
+/// so that its resident memory stays a few steps of kReadBehindStep, whatever the file's size.
 VdbCheckSummary checkVdbFile(const std::filesystem::path& path,
                              VdbCheckDepth depth = VdbCheckDepth::Everything);
 

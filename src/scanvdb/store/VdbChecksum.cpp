@@ -17,12 +17,14 @@ const char* const kChecksumMetaName = "scanvdb_checksum";
 namespace {
 
 std::uint32_t crc32Of(const unsigned char* data, std::size_t size, std::size_t holeOffset,
-                      std::size_t holeLength) {
+                      std::size_t holeLength, const ReadBehind& readBehind) {
     uLong crc = crc32(0L, Z_NULL, 0);
     auto add = [&](const unsigned char* p, std::size_t n) {
         while (n > 0) {
-            const uInt chunk = uInt(std::min<std::size_t>(n, 1u << 30));
+            const uInt chunk = uInt(std::min<std::size_t>(n, kReadBehindStep));
             crc = crc32(crc, p, chunk);
+            if (readBehind)
+                readBehind(std::size_t(p - data), std::size_t(p - data) + chunk);
             p += chunk;
             n -= chunk;
         }
@@ -43,8 +45,8 @@ std::string hex8(std::uint32_t v) {
 } // namespace
 
 std::string crcHex(const unsigned char* data, std::size_t size, std::size_t holeOffset,
-                   std::size_t holeLength) {
-    return hex8(crc32Of(data, size, holeOffset, holeLength));
+                   std::size_t holeLength, const ReadBehind& readBehind) {
+    return hex8(crc32Of(data, size, holeOffset, holeLength, readBehind));
 }
 
 std::string checksumPlaceholder() {
@@ -54,9 +56,13 @@ std::string checksumPlaceholder() {
 VdbChecksumStamp vdbChecksumStamp(const std::filesystem::path& path,
                                   const std::string& reportName) {
     core::MappedFile file(path);
+    const ReadBehind release = [&file](std::size_t from, std::size_t to) {
+        file.release(from, to);
+    };
     VdbCheckSummary summary;
     try {
-        summary = checkVdbBytes(file.data(), file.size(), reportName);
+        summary =
+            checkVdbBytes(file.data(), file.size(), reportName, VdbCheckDepth::Everything, release);
     } catch (const Error& e) {
         throw Error(reportName,
                     std::string("wrote a VDB file that fails its own check: ") + e.what());
@@ -67,8 +73,9 @@ VdbChecksumStamp vdbChecksumStamp(const std::filesystem::path& path,
         throw Error(reportName, "the VDB file has no checksum placeholder");
     VdbChecksumStamp stamp;
     stamp.offset = summary.checksumOffset;
-    stamp.value = summary.uuid + ":" +
-                  crcHex(file.data(), file.size(), summary.checksumOffset, summary.checksumLength);
+    stamp.value =
+        summary.uuid + ":" +
+        crcHex(file.data(), file.size(), summary.checksumOffset, summary.checksumLength, release);
     return stamp;
 }
 

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <string>
 
+#include <scanvdb/store/VdbCheck.h>
+
 namespace scanvdb::store {
 
 /// Characters of a file UUID, and of the checksum's value "UUID:crc32hex".
@@ -37,7 +39,8 @@ VdbChecksumStamp vdbChecksumStamp(const std::filesystem::path& path, const std::
 
 /// The CRC-32 of @a size bytes at @a data but the @a holeLength bytes at @a holeOffset (the
 /// checksum's own value), as 8 lower-case hexadecimal digits.
+/// @a readBehind, when given, is told of the bytes the sum has passed (see ReadBehind).
 std::string crcHex(const unsigned char* data, std::size_t size, std::size_t holeOffset,
-                   std::size_t holeLength);
+                   std::size_t holeLength, const ReadBehind& readBehind = {});
 
 } // namespace scanvdb::store

@@ -40,8 +40,8 @@ struct ValueLayout {
 class Walker {
 public:
     Walker(const unsigned char* data, std::size_t size, const std::string& name,
-           VdbCheckDepth depth)
-        : mData(data), mSize(size), mName(name), mDepth(depth) {}
+           VdbCheckDepth depth, const ReadBehind& readBehind = {})
+        : mData(data), mSize(size), mName(name), mDepth(depth), mReadBehind(readBehind) {}
 
     VdbCheckSummary run();
 
@@ -50,9 +50,13 @@ private:
         throw Error(mName, "cannot read VDB (corrupt or truncated?): " + what + " at byte " +
                                std::to_string(mPos));
     }
-    void need(std::uint64_t bytes, const char* what) const {
+    void need(std::uint64_t bytes, const char* what) {
         if (bytes > mSize - mPos)
             fail(std::string(what) + " runs past the end of the file");
+        if (mReadBehind && mPos >= mReleased + 2 * kReadBehindStep) {
+            mReadBehind(mReleased, mPos - kReadBehindStep);
+            mReleased = mPos - kReadBehindStep;
+        }
     }
     template <typename T> T get(const char* what) {
         need(sizeof(T), what);
@@ -125,6 +129,8 @@ private:
     std::size_t mSize;
     const std::string& mName;
     VdbCheckDepth mDepth;
+    ReadBehind mReadBehind;
+    std::size_t mReleased = 0; ///< reported to mReadBehind up to here
     std::size_t mPos = 0;
     std::uint32_t mVersion = 0;
     std::string mUuid;
