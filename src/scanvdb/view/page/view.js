@@ -18,7 +18,7 @@
   let info = null;
   const state = {
     mode: 'phong', iso: 0.5, step: 0.02, axis: 'z', slice: 0, proj: 'ortho',
-    az: 0, el: 0, zoom: 1, panx: 0, pany: 0, filter: 'bspline', gradient: 'cd2', size: 512,
+    az: 0, el: 0, zoom: 1, panx: 0, pany: 0, filter: 'bspline', gradient: 'auto', size: 512,
     window: '',
   };
   // What the tests and the status line read.
