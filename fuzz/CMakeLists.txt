@@ -13,12 +13,11 @@ endif()
 set(SCANVDB_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all
                             -fsanitize-recover=alignment
                             -fno-omit-frame-pointer -g -O1)
+# The .vdb file code is every store/Vdb*.cpp (the NanoVDB writer is not a reader).
 file(GLOB SCANVDB_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS
-     ${PROJECT_SOURCE_DIR}/src/scanvdb/core/*.cpp ${PROJECT_SOURCE_DIR}/src/scanvdb/io/*.cpp)
-list(APPEND SCANVDB_FUZZ_LIB_SOURCES ${PROJECT_SOURCE_DIR}/src/scanvdb/store/VdbFile.cpp
-     ${PROJECT_SOURCE_DIR}/src/scanvdb/store/VdbCheck.cpp
-     ${PROJECT_SOURCE_DIR}/src/scanvdb/store/VdbChecksum.cpp
-     ${PROJECT_SOURCE_DIR}/src/scanvdb/volume/NonFinite.cpp)
+     ${PROJECT_SOURCE_DIR}/src/scanvdb/core/*.cpp ${PROJECT_SOURCE_DIR}/src/scanvdb/io/*.cpp
+     ${PROJECT_SOURCE_DIR}/src/scanvdb/store/Vdb*.cpp)
+list(APPEND SCANVDB_FUZZ_LIB_SOURCES ${PROJECT_SOURCE_DIR}/src/scanvdb/volume/NonFinite.cpp)
 add_library(scanvdb_fuzz_lib STATIC ${SCANVDB_FUZZ_LIB_SOURCES})
 target_include_directories(scanvdb_fuzz_lib PUBLIC ${PROJECT_SOURCE_DIR}/src
                                                    ${PROJECT_BINARY_DIR}/generated)
