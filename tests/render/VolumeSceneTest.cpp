@@ -107,6 +107,9 @@ TEST_F(VolumeSceneTest, SparseTableEqualsTheNeighbourhoodOfEveryBlock) {
     grid->tree().setValueOn(Coord(300, 41, 9), -1.f);
     grid->tree().setValueOn(Coord(-20, 100, 60), 0.5f);
     grid->tree().setValueOn(Coord(10, 300, 290), 0.25f);
+    // An inactive leaf outside the table, at the corner of a super-block that the table
+    // overlaps: its value must not stand for the super-block's blocks in the table.
+    grid->tree().setValueOff(Coord(-128, 128, 128), 7.f);
     grid->tree().addTile(2, Coord(128, 0, 0), 4.f, false);
     grid->tree().addTile(1, Coord(64, 64, 64), -3.f, false);
     const VolumeScene scene(grid);

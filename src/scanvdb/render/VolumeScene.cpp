@@ -124,14 +124,17 @@ void VolumeScene::buildBlockRanges() {
     auto acc = mGrid->getConstAccessor();
     const int sy = mSuperDim.y(), sz = mSuperDim.z();
     for (size_t s = 0; s < busy.size(); ++s) {
-        const openvdb::Coord origin = timesPow2(
-            mSuperMin + openvdb::Coord(int(s / (size_t(sy) * sz)), int((s / sz) % sy), int(s % sz)),
-            SuperLog2 + BlockLog2);
+        const openvdb::Coord super =
+            mSuperMin + openvdb::Coord(int(s / (size_t(sy) * sz)), int((s / sz) % sy), int(s % sz));
         if (busy[s]) {
             mSupers[s].first = std::int32_t(busyOrigins.size()) * SuperBlocks;
-            busyOrigins.push_back(origin);
+            busyOrigins.push_back(timesPow2(super, SuperLog2 + BlockLog2));
         } else {
-            const float v = acc.getValue(origin);
+            // One value over the super-block's blocks in the table; sampled there, since the
+            // part outside the table was not looked at and may hold another.
+            const openvdb::Coord first =
+                openvdb::Coord::maxComponent(timesPow2(super, SuperLog2), mBlockMin);
+            const float v = acc.getValue(timesPow2(first, BlockLog2));
             mSupers[s].constant = Range{v, v};
         }
     }
