@@ -125,6 +125,23 @@ namespace {
     throw Error(path.string(), "cannot read VDB (corrupt or truncated?): " + what);
 }
 
+/// Opens @a path through OpenVDB, mapped rather than copied, runs @a body on the open file and
+/// closes it. OpenVDB's exceptions become one scanvdb::Error naming the file; scanvdb's pass.
+template <typename Body>
+void withVdbFile(const std::filesystem::path& path, bool delayLoad, Body&& body) {
+    try {
+        openvdb::io::File file(path.string());
+        file.setCopyMaxBytes(0);
+        file.open(delayLoad);
+        body(file);
+        file.close();
+    } catch (const Error&) {
+        throw;
+    } catch (const std::exception& e) {
+        readFailure(path, e);
+    }
+}
+
 } // namespace
 
 openvdb::GridPtrVec readVdb(const std::filesystem::path& path, VdbCheckSummary* check) {
@@ -135,19 +152,11 @@ openvdb::GridPtrVec readVdb(const std::filesystem::path& path, VdbCheckSummary* 
     if (check)
         *check = summary;
     openvdb::GridPtrVec grids;
-    try {
-        openvdb::io::File file(path.string());
-        file.setCopyMaxBytes(0); // read everything now: errors surface here, not mid-render
-        file.open(/*delayLoad=*/false);
-        openvdb::GridPtrVecPtr all = file.getGrids();
-        file.close();
-        if (all)
+    // Read everything now: errors surface here, not mid-render.
+    withVdbFile(path, /*delayLoad=*/false, [&grids](openvdb::io::File& file) {
+        if (openvdb::GridPtrVecPtr all = file.getGrids())
             grids = *all;
-    } catch (const Error&) {
-        throw;
-    } catch (const std::exception& e) {
-        readFailure(path, e);
-    }
+    });
     return grids;
 }
 
@@ -157,22 +166,14 @@ openvdb::FloatGrid::Ptr readVdbFloatGrid(const std::filesystem::path& path,
     core::requireReadable(path);
     checkVdbFile(path); // OpenVDB trusts every size in the file: check them all first
     openvdb::GridBase::Ptr grid;
-    try {
-        openvdb::io::File file(path.string());
-        file.setCopyMaxBytes(0);
-        file.open(/*delayLoad=*/false);
+    withVdbFile(path, /*delayLoad=*/false, [&](openvdb::io::File& file) {
         // Choose from the descriptors (metadata and an empty tree of each grid's type), then
         // read only the chosen grid's voxels.
         openvdb::GridPtrVecPtr heads = file.readAllGridMetadata();
         const std::string chosen =
             findFloatGrid(heads ? *heads : openvdb::GridPtrVec(), name, path)->getName();
         grid = file.readGrid(chosen);
-        file.close();
-    } catch (const Error&) {
-        throw;
-    } catch (const std::exception& e) {
-        readFailure(path, e);
-    }
+    });
     auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(grid);
     if (!f)
         throw Error(path.string(), "cannot read VDB: the chosen grid did not read as a float grid");
@@ -187,12 +188,8 @@ VdbOutline readVdbOutline(const std::filesystem::path& path) {
     // opens the file: then every byte is checked first, as for readVdb().
     const bool delayed = std::getenv("OPENVDB_DISABLE_DELAYED_LOAD") == nullptr;
     out.check = checkVdbFile(path, delayed ? VdbCheckDepth::Structure : VdbCheckDepth::Everything);
-    try {
-        openvdb::io::File file(path.string());
-        file.setCopyMaxBytes(0); // map the file itself: no private copy of it
-        file.open(/*delayLoad=*/true);
+    withVdbFile(path, /*delayLoad=*/true, [&out](openvdb::io::File& file) {
         openvdb::GridPtrVecPtr all = file.getGrids();
-        file.close();
         for (const auto& g : all ? *all : openvdb::GridPtrVec()) {
             if (!g)
                 continue;
@@ -207,11 +204,7 @@ VdbOutline readVdbOutline(const std::filesystem::path& path) {
             o.grid = g->copyGridWithNewTree();
             out.grids.push_back(std::move(o));
         }
-    } catch (const Error&) {
-        throw;
-    } catch (const std::exception& e) {
-        readFailure(path, e);
-    }
+    });
     return out;
 }
 
