@@ -21,8 +21,9 @@ namespace scanvdb::render {
 
 namespace {
 
-/// Widens @a r by @a v.
+/// Widens @a r by @a v, or by the range @a n.
 void include(VolumeScene::Range& r, float v);
+void include(VolumeScene::Range& r, const VolumeScene::Range& n);
 
 /// @a c times 2^@a log2 per axis: multiplied, not shifted, since coordinates may be negative.
 openvdb::Coord timesPow2(const openvdb::Coord& c, int log2) {
@@ -122,10 +123,8 @@ void VolumeScene::buildBlockRanges() {
     mSupers.assign(busy.size(), Super{-1, mOutside});
     std::vector<openvdb::Coord> busyOrigins;
     auto acc = mGrid->getConstAccessor();
-    const int sy = mSuperDim.y(), sz = mSuperDim.z();
     for (size_t s = 0; s < busy.size(); ++s) {
-        const openvdb::Coord super =
-            mSuperMin + openvdb::Coord(int(s / (size_t(sy) * sz)), int((s / sz) % sy), int(s % sz));
+        const openvdb::Coord super = superCoord(s);
         if (busy[s]) {
             mSupers[s].first = std::int32_t(busyOrigins.size()) * SuperBlocks;
             busyOrigins.push_back(timesPow2(super, SuperLog2 + BlockLog2));
@@ -159,8 +158,7 @@ std::vector<char> VolumeScene::markBusySupers() const {
             const openvdb::Coord s0 = timesPow2(*it, SuperLog2);
             if (interior.isInside(openvdb::CoordBBox(s0, s0.offsetBy((1 << SuperLog2) - 1))))
                 continue;
-            const openvdb::Coord s = *it - mSuperMin;
-            busy[(size_t(s.x()) * mSuperDim.y() + s.y()) * mSuperDim.z() + s.z()] = 1;
+            busy[superIndex(*it)] = 1;
         }
     };
     // A leaf changes the ranges of the blocks within one block of it.
@@ -191,10 +189,6 @@ void VolumeScene::buildSuperRanges(const openvdb::Coord& superOrigin, Range* out
     constexpr int S = 1 << SuperLog2, R = S + 2;
     std::vector<Range> raw(size_t(R) * R * R, Range{FLT_MAX, -FLT_MAX});
     const openvdb::Coord b0 = superOrigin >> size_t(BlockLog2);
-    auto inTable = [&](const openvdb::Coord& b) {
-        return b.x() >= mBlockMin.x() && b.y() >= mBlockMin.y() && b.z() >= mBlockMin.z() &&
-               b.x() < mBlockEnd.x() && b.y() < mBlockEnd.y() && b.z() < mBlockEnd.z();
-    };
     auto acc = mGrid->getConstAccessor();
     for (int i = 0; i < R; ++i)
         for (int j = 0; j < R; ++j)
@@ -209,11 +203,8 @@ void VolumeScene::buildSuperRanges(const openvdb::Coord& superOrigin, Range* out
                 Range w{FLT_MAX, -FLT_MAX};
                 for (int di = 0; di < 3; ++di)
                     for (int dj = 0; dj < 3; ++dj)
-                        for (int dk = 0; dk < 3; ++dk) {
-                            const Range& n = raw[(size_t(i + di) * R + j + dj) * R + k + dk];
-                            w.min = std::min(w.min, n.min);
-                            w.max = std::max(w.max, n.max);
-                        }
+                        for (int dk = 0; dk < 3; ++dk)
+                            include(w, raw[(size_t(i + di) * R + j + dj) * R + k + dk]);
                 // Blocks outside the table are never read; keep their entry well-formed.
                 if (!inTable(b0 + openvdb::Coord(i, j, k)))
                     w = mOutside;
@@ -225,13 +216,11 @@ void VolumeScene::buildSubRanges() {
     // Only blocks some iso-value could straddle get fine ranges (the others are skipped whole).
     mSubSlot.assign(mRanges.size(), -1);
     std::vector<openvdb::Coord> origins; // of the slots' blocks, in slot order
-    const int sy = mSuperDim.y(), sz = mSuperDim.z();
     constexpr int Mask = (1 << SuperLog2) - 1;
     for (size_t s = 0; s < mSupers.size(); ++s) {
         if (mSupers[s].first < 0)
             continue;
-        const openvdb::Coord super =
-            mSuperMin + openvdb::Coord(int(s / (size_t(sy) * sz)), int((s / sz) % sy), int(s % sz));
+        const openvdb::Coord super = superCoord(s);
         for (int b = 0; b < SuperBlocks; ++b) {
             const size_t at = size_t(mSupers[s].first) + size_t(b);
             if (!(mRanges[at].min < mRanges[at].max))
@@ -262,10 +251,8 @@ void VolumeScene::buildSubRanges() {
                               loadBlock(acc, origins[slot], BrickDim, brick);
                               subBlockRanges(brick, sub);
                               Range all = sub[0];
-                              for (int i = 1; i < SubCount; ++i) {
-                                  all.min = std::min(all.min, sub[i].min);
-                                  all.max = std::max(all.max, sub[i].max);
-                              }
+                              for (int i = 1; i < SubCount; ++i)
+                                  include(all, sub[i]);
                               sub[SubCount] = all;
                           }
                       });
@@ -294,6 +281,11 @@ namespace {
 void include(VolumeScene::Range& r, float v) {
     r.min = std::min(r.min, v);
     r.max = std::max(r.max, v);
+}
+
+void include(VolumeScene::Range& r, const VolumeScene::Range& n) {
+    r.min = std::min(r.min, n.min);
+    r.max = std::max(r.max, n.max);
 }
 
 VolumeScene::Range rawBlockRange(const openvdb::FloatGrid::ConstAccessor& acc,
@@ -332,22 +324,16 @@ void subBlockRanges(const float* v, VolumeScene::Range* out) {
         for (int j = 0; j < M; ++j)
             for (int k = 0; k < M; ++k) {
                 VolumeScene::Range r{FLT_MAX, -FLT_MAX};
-                for (int w = 0; w < W; ++w) {
-                    const VolumeScene::Range& n = z[(i * N + j * S + w) * M + k];
-                    r.min = std::min(r.min, n.min);
-                    r.max = std::max(r.max, n.max);
-                }
+                for (int w = 0; w < W; ++w)
+                    include(r, z[(i * N + j * S + w) * M + k]);
                 y[(i * M + j) * M + k] = r;
             }
     for (int i = 0; i < M; ++i)
         for (int j = 0; j < M; ++j)
             for (int k = 0; k < M; ++k) {
                 VolumeScene::Range r{FLT_MAX, -FLT_MAX};
-                for (int w = 0; w < W; ++w) {
-                    const VolumeScene::Range& n = y[((i * S + w) * M + j) * M + k];
-                    r.min = std::min(r.min, n.min);
-                    r.max = std::max(r.max, n.max);
-                }
+                for (int w = 0; w < W; ++w)
+                    include(r, y[((i * S + w) * M + j) * M + k]);
                 if (r.max < r.min)
                     r.max = r.min;
                 out[(i * M + j) * M + k] = r;

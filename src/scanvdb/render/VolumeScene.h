@@ -148,16 +148,28 @@ private:
         std::int32_t first;
         Range constant;
     };
+    /// Block @a b (block coordinates) lies in the block table.
+    bool inTable(const openvdb::Coord& b) const {
+        return b.x() >= mBlockMin.x() && b.y() >= mBlockMin.y() && b.z() >= mBlockMin.z() &&
+               b.x() < mBlockEnd.x() && b.y() < mBlockEnd.y() && b.z() < mBlockEnd.z();
+    }
+    /// Position in mSupers of super-block @a s (super-block coordinates, in the table), and back.
+    size_t superIndex(const openvdb::Coord& s) const {
+        const openvdb::Coord d = s - mSuperMin;
+        return (size_t(d.x()) * mSuperDim.y() + d.y()) * mSuperDim.z() + d.z();
+    }
+    openvdb::Coord superCoord(size_t index) const {
+        const size_t sy = size_t(mSuperDim.y()), sz = size_t(mSuperDim.z());
+        return mSuperMin +
+               openvdb::Coord(int(index / (sy * sz)), int((index / sz) % sy), int(index % sz));
+    }
     /// The super-block holding voxel @a ijk, or nullptr outside the block table.
     const Super* superOf(const openvdb::Coord& ijk) const {
-        const int bx = ijk.x() >> BlockLog2, by = ijk.y() >> BlockLog2, bz = ijk.z() >> BlockLog2;
-        if (bx < mBlockMin.x() || by < mBlockMin.y() || bz < mBlockMin.z() || bx >= mBlockEnd.x() ||
-            by >= mBlockEnd.y() || bz >= mBlockEnd.z()) {
+        const openvdb::Coord b(ijk.x() >> BlockLog2, ijk.y() >> BlockLog2, ijk.z() >> BlockLog2);
+        if (!inTable(b))
             return nullptr;
-        }
-        const int sx = (bx >> SuperLog2) - mSuperMin.x(), sy = (by >> SuperLog2) - mSuperMin.y(),
-                  sz = (bz >> SuperLog2) - mSuperMin.z();
-        return &mSupers[(size_t(sx) * mSuperDim.y() + sy) * mSuperDim.z() + sz];
+        return &mSupers[superIndex(
+            openvdb::Coord(b.x() >> SuperLog2, b.y() >> SuperLog2, b.z() >> SuperLog2))];
     }
     /// Position of voxel @a ijk's block within its super-block (x slowest, z fastest).
     static size_t localIndex(const openvdb::Coord& ijk) {
