@@ -121,8 +121,9 @@ openvdb::Vec3d GradientSampler::indexGradient(GradientKind kind, FilterKind filt
 GradientKind GradientSampler::autoChoice(const openvdb::Vec3d& p) {
     if (mSettings.kind != GradientKind::Auto)
         return mSettings.kind;
-    const openvdb::Vec3d g = indexGradient(GradientKind::Analytic, FilterKind::BSpline, p);
-    return g.length() >= mAutoThreshold ? GradientKind::Analytic : GradientKind::CD2;
+    return autoTakesBSpline(indexGradient(GradientKind::Analytic, FilterKind::BSpline, p))
+               ? GradientKind::Analytic
+               : GradientKind::CD2;
 }
 
 std::optional<openvdb::Vec3d> GradientSampler::normal(const openvdb::Vec3d& p) {
@@ -131,7 +132,7 @@ std::optional<openvdb::Vec3d> GradientSampler::normal(const openvdb::Vec3d& p) {
     openvdb::Vec3d g;
     if (mSettings.kind == GradientKind::Auto) {
         g = indexGradient(GradientKind::Analytic, FilterKind::BSpline, p);
-        if (!(g.length() >= mAutoThreshold))
+        if (!autoTakesBSpline(g))
             g = indexGradient(GradientKind::CD2, FilterKind::Linear, p);
     } else {
         g = indexGradient(mSettings.kind, mSettings.filter, p);

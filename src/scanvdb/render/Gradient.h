@@ -77,6 +77,9 @@ public:
     openvdb::Vec3d gridPointGradient(const openvdb::Coord& ijk);
 
 private:
+    /// Auto's one rule: the B-spline gradient @a g (index space) is kept where it is at
+    /// least kAutoGradientPerNoise noise deviations.
+    bool autoTakesBSpline(const openvdb::Vec3d& g) const { return g.length() >= mAutoThreshold; }
     /// Index-space gradient of operator @a kind interpolated by @a filter at @a p.
     openvdb::Vec3d indexGradient(GradientKind kind, FilterKind filter, const openvdb::Vec3d& p);
 
