@@ -9,13 +9,8 @@ den=/usr/share/doc/libvolpack1-dev/examples/brainsmall.den
 py=/usr/bin/python3
 [ -f "$den" ] || { echo "FAIL: $den missing (scripts/setup.sh installs libvolpack1-dev)"; exit 1; }
 "$py" -c 'import pyopenvdb' || { echo "FAIL: pyopenvdb missing (scripts/setup.sh installs python3-openvdb)"; exit 1; }
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-check() { # check NAME CONDITION...
-  local name=$1; shift
-  if "$@"; then echo "ok: $name"; else echo "FAIL: $name"; fail=1; fi
-}
+here=$(cd "$(dirname "$0")/../.." && pwd)
+. "$here/tests/cli/lib/checks.sh"
 
 "$exe" convert "$den" --levelset 0.3 --normals -o "$tmp/head.vdb" >/dev/null || { echo "FAIL: convert"; exit 1; }
 "$exe" info --quick --json "$tmp/head.vdb" >"$tmp/quick.json" || { echo "FAIL: info --quick"; exit 1; }
