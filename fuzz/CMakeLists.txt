@@ -12,7 +12,7 @@ endif()
 # concurrent_hash_map (a flag stored in a node pointer); every other report is fatal.
 set(SCANVDB_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=all
                             -fsanitize-recover=alignment
-                            -fno-omit-frame-pointer -g -O1)
+                            -fno-omit-frame-pointer -g1 -O1)
 # The .vdb file code is every store/Vdb*.cpp (the NanoVDB writer is not a reader).
 file(GLOB SCANVDB_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/scanvdb/core/*.cpp ${PROJECT_SOURCE_DIR}/src/scanvdb/io/*.cpp

@@ -8,10 +8,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 flags="-O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
-# Debug's own flags are pinned to -g so that nothing of a Release configuration (-O3, NDEBUG)
-# reaches this tree, whatever its cache held before.
+# Debug's own flags are pinned to -g1 (line tables: the reports name file and line) so that
+# nothing of a Release configuration (-O3, NDEBUG) reaches this tree, whatever its cache held
+# before; full -g costs about a third more compile time on 2 cores for no better report.
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DSCANVDB_BUILD_BENCH=OFF \
-  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_DEBUG="-g" \
+  -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_DEBUG="-g1" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 cmake --build build-asan -j"${JOBS:-2}"
 export ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1"

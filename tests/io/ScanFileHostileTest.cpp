@@ -209,7 +209,7 @@ TEST(ScanFileHostile, DicomElementsInsideSequencesAreBoundedToo) {
     f += std::string("\x20\x00\x0e\x00UI", 6) + le16(4) + std::string("1.2\0", 4);
     f += std::string("\x28\x00\x10\x00US", 6) + le16(2) + le16(2);
     f += std::string("\x28\x00\x11\x00US", 6) + le16(2) + le16(2);
-    const std::string inner = std::string("\x08\x00\x50\x11UT\0\0", 8) + le32(0x75000000) + "x";
+    const std::string inner = std::string("\x40\x00\x60\xa1UT\0\0", 8) + le32(0x75000000) + "x";
     const std::string item =
         std::string("\xfe\xff\x00\xe0", 4) + le32(uint32_t(inner.size())) + inner;
     f += std::string("\x40\x00\x00\x01SQ\0\0", 8) + le32(uint32_t(item.size())) + item;
@@ -218,5 +218,98 @@ TEST(ScanFileHostile, DicomElementsInsideSequencesAreBoundedToo) {
     writeFile(p, f);
     const std::string e = readError(p);
     EXPECT_NE(e.find(p.string() + ": damaged or truncated DICOM"), std::string::npos) << e;
-    EXPECT_NE(e.find("(0008,1150) needs 1962934272 bytes"), std::string::npos) << e;
+    EXPECT_NE(e.find("(0040,A160) needs 1962934272 bytes"), std::string::npos) << e;
+}
+
+namespace {
+
+/// A 2x2 16-bit explicit-VR little-endian DICOM file whose image geometry carries @a geometry
+/// (whole elements) and whose pixel data is @a pixels (a whole element, or more).
+std::string smallDicom(const std::string& transferSyntax, const std::string& geometry,
+                       const std::string& pixels) {
+    auto le16 = [](unsigned v) { return std::string{char(v & 255), char(v >> 8)}; };
+    std::string ts = transferSyntax;
+    if (ts.size() % 2)
+        ts += '\0';
+    std::string f(128, '\0');
+    f += "DICM";
+    f += std::string("\x02\x00\x10\x00UI", 6) + le16(unsigned(ts.size())) + ts;
+    f += std::string("\x20\x00\x0e\x00UI", 6) + le16(4) + std::string("1.2\0", 4);
+    f += geometry;
+    f += std::string("\x28\x00\x02\x00US", 6) + le16(2) + le16(1);
+    f += std::string("\x28\x00\x04\x00"
+                     "CS",
+                     6) +
+         le16(12) + "MONOCHROME2 ";
+    f += std::string("\x28\x00\x10\x00US", 6) + le16(2) + le16(2);
+    f += std::string("\x28\x00\x11\x00US", 6) + le16(2) + le16(2);
+    f += std::string("\x28\x00\x00\x01US", 6) + le16(2) + le16(16);
+    f += std::string("\x28\x00\x01\x01US", 6) + le16(2) + le16(16);
+    f += std::string("\x28\x00\x02\x01US", 6) + le16(2) + le16(15);
+    f += std::string("\x28\x00\x03\x01US", 6) + le16(2) + le16(0);
+    return f + pixels;
+}
+
+} // namespace
+
+TEST(ScanFileHostile, DicomGeometryWithTheWrongValueRepresentationIsRefused) {
+    // Image Position (Patient) written as CS, Image Orientation as AS: GDCM's typed attributes
+    // assert that the VR is compatible with the dictionary's DS and abort the process.
+    test::ScratchDir dir("dicom-geometry-vr");
+    const std::string pixels =
+        std::string("\xe0\x7f\x10\x00OW\0\0\x08\x00\x00\x00", 12) + std::string(8, '\x01');
+    const struct {
+        std::string element, expect;
+    } cases[] = {
+        {std::string("\x20\x00\x32\x00"
+                     "CS\x0c\x00"
+                     "0\\0\\1.500000",
+                     20),
+         "(0020,0032) has the value representation CS, where the DICOM dictionary gives DS"},
+        {std::string("\x20\x00\x37\x00"
+                     "AS\x0c\x00"
+                     "1\\0\\0\\0\\1\\0",
+                     20),
+         "(0020,0037) has the value representation AS, where the DICOM dictionary gives DS"},
+    };
+    int i = 0;
+    for (const auto& c : cases) {
+        const fs::path p = dir / ("IM" + std::to_string(i++));
+        writeFile(p, smallDicom("1.2.840.10008.1.2.1", c.element, pixels));
+        const std::string e = readError(p);
+        EXPECT_NE(e.find(p.string() + ": damaged or truncated DICOM"), std::string::npos) << e;
+        EXPECT_NE(e.find(c.expect), std::string::npos) << e;
+    }
+    // The same elements with their dictionary VR read.
+    const fs::path good = dir / "good";
+    writeFile(good, smallDicom("1.2.840.10008.1.2.1",
+                               std::string("\x20\x00\x32\x00"
+                                           "DS\x0c\x00"
+                                           "0\\0\\1.500000",
+                                           20) +
+                                   std::string("\x20\x00\x37\x00"
+                                               "DS\x0c\x00"
+                                               "1\\0\\0\\0\\1\\0",
+                                               20),
+                               pixels));
+    EXPECT_EQ(readError(good), "");
+}
+
+TEST(ScanFileHostile, DicomDelimitersDeclareNoLength) {
+    // Encapsulated pixel data whose sequence delimiter declares 2 GiB: GDCM reads it as one
+    // more fragment and allocated the 2 GiB before reading.
+    test::ScratchDir dir("dicom-delimiter");
+    auto le32 = [](uint32_t v) {
+        return std::string{char(v & 255), char((v >> 8) & 255), char((v >> 16) & 255),
+                           char(v >> 24)};
+    };
+    const std::string fragments = std::string("\xe0\x7f\x10\x00OB\0\0", 8) + le32(0xffffffffu) +
+                                  std::string("\xfe\xff\x00\xe0", 4) + le32(0) +
+                                  std::string("\xfe\xff\x00\xe0", 4) + le32(4) +
+                                  "\xff\xd8\xff\xd9" + std::string("\xfe\xff\xdd\xe0", 4);
+    const fs::path p = dir / "IM0";
+    writeFile(p, smallDicom("1.2.840.10008.1.2.4.80", "", fragments + le32(0x80000000u)));
+    const std::string e = readError(p);
+    EXPECT_NE(e.find(p.string() + ": damaged or truncated DICOM"), std::string::npos) << e;
+    EXPECT_NE(e.find("is a sequence delimiter with a non-zero length"), std::string::npos) << e;
 }

@@ -2,6 +2,12 @@
 
 #include <scanvdb/core/Error.h>
 
+#include <gdcmDict.h>
+#include <gdcmDicts.h>
+#include <gdcmGlobal.h>
+#include <gdcmTag.h>
+#include <gdcmVR.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -34,7 +40,7 @@ public:
             const uint16_t element = u16(pos + 2, false);
             uint64_t valuePos = 0;
             std::string vr;
-            const uint32_t len = header(pos, true, false, valuePos, vr);
+            const uint32_t len = header(pos, group, element, true, false, valuePos, vr);
             if (len == kUndefined)
                 fail(pos, "has an undefined length in the file meta group");
             need(valuePos, len, group, element);
@@ -97,10 +103,10 @@ private:
         }
     }
 
-    /// Reads the VR and length of the element at @a pos; returns the length, sets valuePos and
-    /// (explicit VR) the VR, else leaves it empty.
-    uint32_t header(uint64_t pos, bool explicitVr, bool big, uint64_t& valuePos,
-                    std::string& vrName) {
+    /// Reads the VR and length of the element (@a group, @a element) at @a pos; returns the
+    /// length, sets valuePos and (explicit VR) the VR, else leaves it empty.
+    uint32_t header(uint64_t pos, uint16_t group, uint16_t element, bool explicitVr, bool big,
+                    uint64_t& valuePos, std::string& vrName) {
         vrName.clear();
         if (!explicitVr) {
             valuePos = pos + 8;
@@ -113,6 +119,7 @@ private:
                                       "OL", "OV", "UC", "UR", "SV", "UV"};
         for (const char* l : kLong)
             if (vr[0] == l[0] && vr[1] == l[1]) {
+                checkVr(pos, group, element, vrName);
                 valuePos = pos + 12;
                 return u32(pos + 8, big);
             }
@@ -123,8 +130,26 @@ private:
         if (std::none_of(std::begin(kShort), std::end(kShort),
                          [&](const char* s) { return vr[0] == s[0] && vr[1] == s[1]; }))
             fail(pos, "has no valid value representation");
+        checkVr(pos, group, element, vrName);
         valuePos = pos + 8;
         return u16(pos + 6, big);
+    }
+
+    /// GDCM reads the image's geometry (position, orientation, spacing, sizes) into typed
+    /// attributes that assert the element's VR is compatible with the standard's: a public
+    /// element whose explicit VR contradicts the data dictionary is refused here instead.
+    void checkVr(uint64_t pos, uint16_t group, uint16_t element, const std::string& vr) {
+        if (group % 2 == 1 || group == 0xfffe)
+            return; // private elements and items have no dictionary VR
+        const gdcm::Dict& dict = gdcm::Global::GetInstance().GetDicts().GetPublicDict();
+        const gdcm::VR expected = dict.GetDictEntry(gdcm::Tag(group, element)).GetVR();
+        const gdcm::VR found = gdcm::VR::GetVRType(vr.c_str());
+        if (expected == gdcm::VR::INVALID || expected.Compatible(found))
+            return;
+        char tag[16];
+        std::snprintf(tag, sizeof(tag), "(%04X,%04X)", group, element);
+        fail(pos, std::string(tag) + " has the value representation " + vr +
+                      ", where the DICOM dictionary gives " + gdcm::VR::GetVRString(expected));
     }
 
     /// Elements from @a pos to @a end (or, inside an undefined-length item, to its delimiter).
@@ -139,6 +164,8 @@ private:
             const uint16_t group = u16(pos, mBig), element = u16(pos + 2, mBig);
             if (group == 0xfffe) {
                 if (element == 0xe00d && untilDelimiter) {
+                    if (u32(pos + 4, mBig) != 0)
+                        fail(pos, "is an item delimiter with a non-zero length");
                     mPos = pos + 8;
                     return pixels;
                 }
@@ -146,7 +173,7 @@ private:
             }
             uint64_t valuePos = 0;
             std::string vr;
-            const uint32_t len = header(pos, mExplicit, mBig, valuePos, vr);
+            const uint32_t len = header(pos, group, element, mExplicit, mBig, valuePos, vr);
             const bool pixelTag = group == 0x7fe0 && element == 0x0010;
             const bool pixelData = pixelTag && depth == 0;
             pixels = pixels || pixelData;
@@ -201,8 +228,12 @@ private:
             const uint32_t len = u32(pos + 4, mBig);
             if (group != 0xfffe)
                 fail(pos, "is not an item of its sequence");
-            if (element == 0xe0dd)
+            if (element == 0xe0dd) {
+                // GDCM reads a delimiter's length as a fragment's and allocates it.
+                if (len != 0)
+                    fail(pos, "is a sequence delimiter with a non-zero length");
                 return pos + 8;
+            }
             if (element != 0xe000)
                 fail(pos, "is not an item of its sequence");
             ++mItems;
