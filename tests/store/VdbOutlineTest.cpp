@@ -115,3 +115,64 @@ TEST(VdbOutline, ReadsTheTopologyOnlyAndFindsWhatAnEagerReadFinds) {
     }
     EXPECT_EQ(outline.grids[0].leaves, 24u * 24u * 24u);
 }
+
+TEST(VdbOutline, CountsTilesOfEveryLevelAndEveryGridAsOpenVdbDoes) {
+    // The counts come from the check's walk of the node masks, not from OpenVDB's tree: compare
+    // them with the tree OpenVDB reads, on grids whose active values are tiles of each level
+    // (8^3 and 128^3 inside internal nodes, 4096^3 at the root), partial leaves at negative
+    // coordinates, other value types, two grids of one name (in an order OpenVDB sorts) and an
+    // instance sharing another grid's tree.
+    openvdb::initialize();
+    test::ScratchDir dir("vdb-outline-tiles");
+    const fs::path p = dir / "tiles.vdb";
+    auto tiles = openvdb::FloatGrid::create(0.f);
+    tiles->setName("tiles");
+    tiles->tree().addTile(1, openvdb::Coord(-8, 16, 40), 1.f, true);        // 8^3
+    tiles->tree().addTile(2, openvdb::Coord(-256, 128, 0), 2.f, true);      // 128^3
+    tiles->tree().addTile(3, openvdb::Coord(4096, -4096, 0), 3.f, true);    // 4096^3 root tile
+    tiles->tree().addTile(2, openvdb::Coord(1024, 1024, 1024), 4.f, false); // inactive
+    tiles->tree().setValueOn(openvdb::Coord(-3, -77, 5), 5.f);
+    tiles->tree().setValueOn(openvdb::Coord(-9, -70, 2), 5.f);
+    tiles->tree().setValueOff(openvdb::Coord(500, 500, 500), 6.f); // a leaf with no active voxel
+    auto vec = openvdb::Vec3SGrid::create();
+    vec->setName("zeta");
+    vec->tree().setValueOn(openvdb::Coord(7, 8, 9), openvdb::Vec3s(1, 2, 3));
+    vec->tree().addTile(1, openvdb::Coord(64, 0, 0), openvdb::Vec3s(1, 0, 0), true);
+    auto mask = openvdb::BoolGrid::create(false);
+    mask->setName("mask");
+    mask->tree().setValueOn(openvdb::Coord(1, 2, 3), true);
+    mask->tree().setValueOn(openvdb::Coord(-100, 2, 3), true);
+    auto twinA = openvdb::FloatGrid::create(0.f);
+    twinA->setName("twin");
+    twinA->tree().setValueOn(openvdb::Coord(0, 0, 0), 1.f);
+    auto twinB = openvdb::FloatGrid::create(0.f);
+    twinB->setName("twin");
+    twinB->tree().setValueOn(openvdb::Coord(100, 0, 0), 1.f);
+    twinB->tree().setValueOn(openvdb::Coord(200, 0, 0), 1.f);
+    auto instance = tiles->copyGrid(); // shares the tree: written as an instance
+    instance->setName("alpha");
+    store::writeVdb(p, {vec, tiles, twinA, mask, twinB, instance}, openvdb::MetaMap(),
+                    {store::Compression::Blosc, false});
+
+    const store::VdbOutline outline = store::readVdbOutline(p);
+    const openvdb::GridPtrVec eager = store::readVdb(p);
+    ASSERT_EQ(outline.grids.size(), 6u);
+    ASSERT_EQ(outline.grids.size(), eager.size());
+    for (std::size_t i = 0; i < eager.size(); ++i) {
+        const auto& o = outline.grids[i];
+        const auto& e = *eager[i];
+        SCOPED_TRACE(e.getName());
+        EXPECT_EQ(o.grid->getName(), e.getName());
+        EXPECT_EQ(o.grid->valueType(), e.valueType());
+        EXPECT_EQ(o.activeVoxels, e.baseTree().activeVoxelCount());
+        EXPECT_EQ(o.leaves, e.baseTree().leafCount());
+        EXPECT_EQ(o.activeBox, e.evalActiveVoxelBoundingBox());
+    }
+    // The sums are the tiles' volumes: a check of the comparison itself.
+    for (const auto& o : outline.grids)
+        if (o.grid->getName() == "tiles" || o.grid->getName() == "alpha") {
+            EXPECT_EQ(o.activeVoxels, 512u + 128u * 128u * 128u + 4096ull * 4096ull * 4096ull + 2u);
+            EXPECT_EQ(o.activeBox, openvdb::CoordBBox(openvdb::Coord(-256, -4096, 0),
+                                                      openvdb::Coord(8191, 255, 4095)));
+        }
+}

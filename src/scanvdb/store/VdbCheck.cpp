@@ -12,6 +12,7 @@
 
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <set>
@@ -97,8 +98,9 @@ VdbCheckSummary Walker::run() {
     const std::uint32_t gridCount = get<std::uint32_t>("the grid count");
     if (gridCount > mSize / 64)
         fail("impossible grid count " + std::to_string(gridCount));
+    std::vector<std::string> names;
     for (std::uint32_t g = 0; g < gridCount; ++g) {
-        string("a grid name");
+        names.push_back(string("a grid name"));
         std::string type = string("a grid type");
         const std::string instanceOf = string("a grid's instance parent");
         const std::string halfSuffix = "_HalfFloat";
@@ -108,11 +110,26 @@ VdbCheckSummary Walker::run() {
         const auto gridPos = get<std::int64_t>("the grid table");
         const auto blockPos = get<std::int64_t>("the grid table");
         const auto endPos = get<std::int64_t>("the grid table");
-        if (!(std::int64_t(mPos) <= gridPos && gridPos <= blockPos && blockPos <= endPos &&
+        // An instance has no buffers of its own: OpenVDB writes its block offset as 0.
+        const bool instance = !instanceOf.empty();
+        const bool blockOk =
+            (instance && blockPos == 0) || (gridPos <= blockPos && blockPos <= endPos);
+        if (!(std::int64_t(mPos) <= gridPos && gridPos <= endPos && blockOk &&
               endPos <= std::int64_t(mSize)))
             fail("grid " + std::to_string(g) + " has offsets outside the file or out of order");
         mPos = std::size_t(gridPos);
-        grid(g, type, !instanceOf.empty(), blockPos, endPos);
+        mCounts = VdbGridCounts();
+        grid(g, type, instance, blockPos, endPos);
+        if (instance) {
+            // OpenVDB's reader resolves the parent among the grids before this one.
+            const auto parent = std::find(names.begin(), names.end() - 1, instanceOf);
+            if (parent == names.end() - 1)
+                fail("grid " + std::to_string(g) + " is an instance of '" + instanceOf +
+                     "', which no earlier grid is");
+            mCounts = mSummary.gridCounts[std::size_t(parent - names.begin())];
+        }
+        mCounts.storedName = names.back();
+        mSummary.gridCounts.push_back(mCounts);
         mPos = std::size_t(endPos);
     }
     // One read allocates the tree nodes and, transiently, one block at a time (at most the
@@ -358,9 +375,12 @@ void Walker::grid(std::size_t index, const std::string& type, bool instance, std
             bools(1, "a root tile value");
         else
             skip(v, "a root tile value");
+        need(1, "a root tile's active flag");
+        if (mData[mPos] == 1)
+            countTile(o, kRootChildDim);
         bools(1, "a root tile's active flag");
     }
-    mLeafMasks.clear();
+    mLeafActive.clear();
     mLeafOrigins.clear();
     std::tuple<int, int, int> last;
     for (std::uint32_t c = 0; c < numChildren; ++c) {
@@ -377,10 +397,10 @@ void Walker::grid(std::size_t index, const std::string& type, bool instance, std
     if (mDepth == VdbCheckDepth::Structure && seekBuffers(which, endPos))
         return;
     // Buffers (LeafNode*.h readBuffers), one per leaf in the same order.
-    for (std::size_t l = 0; l < mLeafMasks.size(); ++l) {
+    for (std::size_t l = 0; l < mLeafActive.size(); ++l) {
         if (mLayout.leaf == ValueLayout::Leaf::Values) {
             skip(64, "a leaf's value mask"); // seeked over: the topology's copy is used
-            compressedValues(512, countOn(mLeafMasks[l]), "a leaf's values");
+            compressedValues(512, mLeafActive[l], "a leaf's values");
         } else {
             if (mLayout.leaf == ValueLayout::Leaf::Bool)
                 skip(64, "a leaf's value mask");
@@ -407,6 +427,42 @@ void Walker::grid(std::size_t index, const std::string& type, bool instance, std
     }
 }
 
+void Walker::countTile(const std::tuple<int, int, int>& origin, int width) {
+    const std::array<int, 3> lo{std::get<0>(origin), std::get<1>(origin), std::get<2>(origin)};
+    mCounts.activeVoxels += std::uint64_t(width) * std::uint64_t(width) * std::uint64_t(width);
+    mCounts.include(lo, {lo[0] + width - 1, lo[1] + width - 1, lo[2] + width - 1});
+}
+
+std::uint16_t Walker::countLeaf(const std::tuple<int, int, int>& origin,
+                                const std::uint64_t (&words)[8]) {
+    ++mCounts.leaves;
+    const std::uint64_t before = mCounts.activeVoxels;
+    // Word x holds the 64 voxels (y, z) of the slab x, bit y * 8 + z (LeafNode::coordToOffset).
+    std::uint64_t any = 0;
+    int x0 = 8, x1 = -1;
+    for (int x = 0; x < 8; ++x) {
+        if (!words[x])
+            continue;
+        mCounts.activeVoxels += std::uint64_t(__builtin_popcountll(words[x]));
+        any |= words[x];
+        x0 = std::min(x0, x);
+        x1 = x;
+    }
+    const auto active = std::uint16_t(mCounts.activeVoxels - before);
+    if (!any)
+        return active;
+    std::uint64_t zBits = any;
+    zBits |= zBits >> 32;
+    zBits |= zBits >> 16;
+    zBits |= zBits >> 8;
+    zBits &= 0xff;
+    const int y0 = __builtin_ctzll(any) / 8, y1 = (63 - __builtin_clzll(any)) / 8;
+    const int z0 = __builtin_ctzll(zBits), z1 = 63 - __builtin_clzll(zBits);
+    const int ox = std::get<0>(origin), oy = std::get<1>(origin), oz = std::get<2>(origin);
+    mCounts.include({ox + x0, oy + y0, oz + z0}, {ox + x1, oy + y1, oz + z1});
+    return active;
+}
+
 /// InternalNode<ChildT, log2Dim>::readTopology; children are InternalNode<.., 4> below 5 and
 /// leaves below 4.
 void Walker::internalTopology(int log2Dim) {
@@ -420,6 +476,17 @@ void Walker::internalTopology(int log2Dim) {
     const int childTotal = log2Dim == 5 ? 4 + 3 : 3; // log2 of the child's width in voxels
     const int dim = 1 << log2Dim;
     const auto origin = mOrigin;
+    for (std::size_t w = 0; w < valueMask.size(); ++w) {
+        for (std::uint64_t bits = valueMask[w]; bits; bits &= bits - 1) {
+            const std::size_t i = w * 64 + std::size_t(__builtin_ctzll(bits));
+            const int x = int(i >> (2 * log2Dim)), y = int((i >> log2Dim) & (dim - 1)),
+                      z = int(i & (dim - 1));
+            countTile(std::make_tuple(std::get<0>(origin) + (x << childTotal),
+                                      std::get<1>(origin) + (y << childTotal),
+                                      std::get<2>(origin) + (z << childTotal)),
+                      1 << childTotal);
+        }
+    }
     for (std::size_t w = 0; w < childMask.size(); ++w) {
         for (std::uint64_t bits = childMask[w]; bits; bits &= bits - 1) {
             const std::size_t i = w * 64 + std::size_t(__builtin_ctzll(bits));
@@ -433,7 +500,11 @@ void Walker::internalTopology(int log2Dim) {
                 mOrigin = childOrigin;
                 internalTopology(4);
             } else {
-                mLeafMasks.push_back(mask(512, "a leaf's value mask"));
+                std::uint64_t words[8];
+                need(sizeof(words), "a leaf's value mask");
+                std::memcpy(words, mData + mPos, sizeof(words));
+                mPos += sizeof(words);
+                mLeafActive.push_back(countLeaf(childOrigin, words));
                 mLeafOrigins.push_back(childOrigin);
                 ++mSummary.leaves;
                 mSummary.treeBytes += 512 * mLayout.size + 128;

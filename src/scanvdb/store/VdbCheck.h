@@ -13,11 +13,13 @@
 /// by the file's size. Voxel values themselves cannot be checked this way; files scanvdb writes
 /// carry a CRC-32 of their bytes for that (see docs/FUZZING.md, "Checksums").
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace scanvdb::store {
 
@@ -34,6 +36,26 @@ enum class VdbCheckDepth {
     Structure
 };
 
+/// What one grid's topology holds, counted from its node masks as the walk passes them: what
+/// OpenVDB's activeVoxelCount(), leafCount() and evalActiveVoxelBoundingBox() give once the
+/// tree is read, without building it.
+struct VdbGridCounts {
+    std::string storedName; ///< as the grid table holds it (a repeated name has a suffix)
+    std::uint64_t leaves = 0;
+    std::uint64_t activeVoxels = 0;  ///< in leaves and in active tiles
+    bool empty = true;               ///< no active voxel and no active tile
+    std::array<int, 3> min{}, max{}; ///< inclusive box of the active voxels and tiles
+
+    /// Widens the box to hold [@a lo, @a hi].
+    void include(const std::array<int, 3>& lo, const std::array<int, 3>& hi) {
+        for (int a = 0; a < 3; ++a) {
+            min[a] = empty ? lo[a] : (lo[a] < min[a] ? lo[a] : min[a]);
+            max[a] = empty ? hi[a] : (hi[a] > max[a] ? hi[a] : max[a]);
+        }
+        empty = false;
+    }
+};
+
 /// What the walk learnt about a file it accepted.
 struct VdbCheckSummary {
     std::size_t grids = 0;
@@ -48,6 +70,8 @@ struct VdbCheckSummary {
     std::size_t checksumOffset = 0, checksumLength = 0;
     /// Grids whose leaf buffers were stepped over unread (VdbCheckDepth::Structure).
     std::size_t gridsSeeked = 0;
+    /// Per grid, in file order; an instance grid has its parent's counts.
+    std::vector<VdbGridCounts> gridCounts;
 };
 
 /// Told, as a pass over a file's bytes moves on, a range [from, to) it is done with: a caller

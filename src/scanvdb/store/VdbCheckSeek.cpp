@@ -19,7 +19,7 @@ bool Walker::seekBuffers(const std::string& which, std::int64_t endPos) {
         return false; // bool and mask leaves are read whole, delayed or not
     const bool compressed = (mCompression & (kBlosc | kZip)) != 0;
     const bool masked = (mCompression & kActiveMask) != 0;
-    const std::size_t leaves = mLeafMasks.size();
+    const std::size_t leaves = mLeafActive.size();
     if (!mHasDelayed) {
         if (masked || compressed)
             return false; // OpenVDB reads each tag or block size from the file: walk it all
@@ -48,8 +48,7 @@ bool Walker::seekBuffers(const std::string& which, std::int64_t endPos) {
         if (tag == kMaskAndNoInactiveVals || tag == kMaskAndOneInactiveVal ||
             tag == kMaskAndTwoInactiveVals)
             extent += 64; // selection mask
-        const std::uint64_t count =
-            masked && tag != kNoMaskAndAllVals ? countOn(mLeafMasks[l]) : 512;
+        const std::uint64_t count = masked && tag != kNoMaskAndAllVals ? mLeafActive[l] : 512;
         if (!(mHalf && count < 1)) { // HalfReader skips nothing for no values
             if (compressed) {
                 const std::int64_t size = mDelayedSizes[l];

@@ -6,6 +6,7 @@
 #include <scanvdb/store/VdbChecksum.h>
 
 #include <openvdb/io/File.h>
+#include <openvdb/io/GridDescriptor.h>
 #include <openvdb/io/Stream.h>
 
 #include <mutex>
@@ -184,24 +185,44 @@ VdbOutline readVdbOutline(const std::filesystem::path& path) {
     openvdb::initialize();
     core::requireReadable(path);
     VdbOutline out;
-    // Without delayed loading (OpenVDB's switch for it), OpenVDB decodes every leaf as it
-    // opens the file: then every byte is checked first, as for readVdb().
-    const bool delayed = std::getenv("OPENVDB_DISABLE_DELAYED_LOAD") == nullptr;
-    out.check = checkVdbFile(path, delayed ? VdbCheckDepth::Structure : VdbCheckDepth::Everything);
-    withVdbFile(path, /*delayLoad=*/true, [&out](openvdb::io::File& file) {
-        openvdb::GridPtrVecPtr all = file.getGrids();
-        for (const auto& g : all ? *all : openvdb::GridPtrVec()) {
+    // The counts and boxes come from the check's walk of the node masks; OpenVDB then reads
+    // only each grid's metadata and transform (its own topology read of a large tree, a node
+    // and a shared file handle per leaf, took several times longer than the walk).
+    out.check = checkVdbFile(path, VdbCheckDepth::Structure);
+    // OpenVDB returns the grids ordered by name (a multimap; equal names in file order).
+    std::vector<std::size_t> order(out.check.gridCounts.size());
+    std::vector<std::string> names;
+    for (std::size_t i = 0; i < order.size(); ++i) {
+        order[i] = i;
+        names.push_back(
+            openvdb::io::GridDescriptor::stripSuffix(out.check.gridCounts[i].storedName));
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return names[a] < names[b]; });
+    withVdbFile(path, /*delayLoad=*/true, [&](openvdb::io::File& file) {
+        openvdb::GridPtrVecPtr all = file.readAllGridMetadata();
+        const std::size_t n = all ? all->size() : 0;
+        if (n != order.size())
+            throw Error(path.string(), "OpenVDB reads " + std::to_string(n) +
+                                           " grids where the check walked " +
+                                           std::to_string(order.size()));
+        for (std::size_t i = 0; i < n; ++i) {
+            const openvdb::GridBase::Ptr& g = (*all)[i];
             if (!g)
                 continue;
-            // The tree's topology is in memory, its leaf buffers are not: these touch only
-            // the topology. The copy keeps no tree, so no later call can decode a buffer.
+            if (names[order[i]] != g->getName())
+                throw Error(path.string(), "OpenVDB reads grid '" + g->getName() +
+                                               "' where the check walked another");
+            const VdbGridCounts& c = out.check.gridCounts[order[i]];
             VdbGridOutline o;
-            o.activeVoxels = g->baseTree().activeVoxelCount();
-            o.leaves = g->baseTree().leafCount();
-            o.activeBox = g->evalActiveVoxelBoundingBox();
+            o.activeVoxels = c.activeVoxels;
+            o.leaves = c.leaves;
+            if (!c.empty)
+                o.activeBox = openvdb::CoordBBox(openvdb::Coord(c.min[0], c.min[1], c.min[2]),
+                                                 openvdb::Coord(c.max[0], c.max[1], c.max[2]));
             if (const auto mem = g->getMetadata<openvdb::Int64Metadata>("file_mem_bytes"))
                 o.memBytes = std::uint64_t(std::max<std::int64_t>(0, mem->value()));
-            o.grid = g->copyGridWithNewTree();
+            o.grid = g;
             out.grids.push_back(std::move(o));
         }
     });

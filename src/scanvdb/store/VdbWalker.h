@@ -123,6 +123,11 @@ private:
     void compressedValues(std::size_t count, std::size_t activeCount, const char* what);
     void dataBlock(std::uint64_t bytes, const char* what);
     void internalTopology(int log2Dim);
+    /// Adds an active tile of @a width^3 voxels at @a origin to mCounts.
+    void countTile(const std::tuple<int, int, int>& origin, int width);
+    /// Adds a leaf with the value mask @a words to mCounts; returns its active voxels.
+    std::uint16_t countLeaf(const std::tuple<int, int, int>& origin,
+                            const std::uint64_t (&words)[8]);
     void verifyChecksum();
 
     const unsigned char* mData;
@@ -138,7 +143,8 @@ private:
     std::uint32_t mCompression = 0;
     bool mHalf = false;
     ValueLayout mLayout;
-    std::vector<std::vector<std::uint64_t>> mLeafMasks; ///< in file (= buffer) order
+    /// Per leaf in file (= buffer) order: its active voxels, from the topology's value mask.
+    std::vector<std::uint16_t> mLeafActive;
     std::vector<std::tuple<int, int, int>> mLeafOrigins;
     std::tuple<int, int, int> mOrigin{0, 0, 0}; ///< of the internal node being walked
     /// The grid's delayed-load metadata (io/DelayedLoadMetadata.h), decoded: per leaf, the
@@ -149,6 +155,7 @@ private:
     // The checksum found in the file metadata.
     std::size_t mChecksumOffset = 0;
     std::string mChecksumValue;
+    VdbGridCounts mCounts; ///< of the grid being walked
     VdbCheckSummary mSummary;
 };
 
