@@ -313,3 +313,48 @@ TEST(ScanFileHostile, DicomDelimitersDeclareNoLength) {
     EXPECT_NE(e.find(p.string() + ": damaged or truncated DICOM"), std::string::npos) << e;
     EXPECT_NE(e.find("is a sequence delimiter with a non-zero length"), std::string::npos) << e;
 }
+
+TEST(ScanFileHostile, JpegFrameHeadersMustAgreeWithTheDicomHeader) {
+    // A lossless JPEG stream whose frame header declares 80-bit samples in a 16-bit file: GDCM's
+    // JPEG codec printed "Must downscale data from 80 bits to 16" and dereferenced null.
+    test::ScratchDir dir("dicom-jpeg-sof");
+    auto le32 = [](uint32_t v) {
+        return std::string{char(v & 255), char((v >> 8) & 255), char((v >> 16) & 255),
+                           char(v >> 24)};
+    };
+    auto stream = [](unsigned precision, unsigned size) {
+        // SOI, SOF3 (lossless, Huffman) of one component, EOI.
+        return std::string("\xff\xd8\xff\xc3\x00\x0b", 6) + char(precision) + char(0) + char(size) +
+               char(0) + char(size) + std::string("\x01\x01\x11\x00\xff\xd9", 6);
+    };
+    auto pixels = [&](const std::string& jpeg) {
+        std::string item = jpeg;
+        if (item.size() % 2)
+            item += '\0';
+        return std::string("\xe0\x7f\x10\x00OB\0\0", 8) + le32(0xffffffffu) +
+               std::string("\xfe\xff\x00\xe0", 4) + le32(0) + std::string("\xfe\xff\x00\xe0", 4) +
+               le32(uint32_t(item.size())) + item + std::string("\xfe\xff\xdd\xe0", 4) + le32(0);
+    };
+    const std::string geometry = std::string("\x20\x00\x32\x00"
+                                             "DS\x0c\x00"
+                                             "0\\0\\1.500000",
+                                             20) +
+                                 std::string("\x20\x00\x37\x00"
+                                             "DS\x0c\x00"
+                                             "1\\0\\0\\0\\1\\0",
+                                             20);
+    const struct {
+        unsigned precision, size;
+        std::string expect;
+    } cases[] = {{80, 2, "declares 80-bit samples; the file allocates 16"},
+                 {16, 3, "is 3x3; the file's image is 2x2"}};
+    int i = 0;
+    for (const auto& c : cases) {
+        const fs::path p = dir / ("IM" + std::to_string(i++));
+        writeFile(
+            p, smallDicom("1.2.840.10008.1.2.4.70", geometry, pixels(stream(c.precision, c.size))));
+        const std::string e = readError(p);
+        EXPECT_NE(e.find(p.string() + ": the JPEG stream in fragment 1 "), std::string::npos) << e;
+        EXPECT_NE(e.find(c.expect), std::string::npos) << e;
+    }
+}

@@ -47,7 +47,10 @@ Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density, const ChannelSo
     const std::size_t n = info.sliceVoxels();
     constexpr int kLayer = int(Vec3Leaf::DIM);
     std::vector<float> slab[3];
-    for (const auto& [z0, leaves] : layers) {
+    for (const auto& layer : layers) {
+        // Named copies, not structured bindings: lambdas capture them (C++17).
+        const int z0 = layer.first;
+        const auto& leaves = layer.second;
         if (z0 < 0 || z0 >= info.nz)
             continue; // active voxels come from the slices only
         const int count = std::min(kLayer, info.nz - z0);

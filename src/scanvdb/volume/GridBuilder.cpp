@@ -270,7 +270,7 @@ void SlabPipeline::store(int k, const float* stored) {
                                             ") holds " + (std::isnan(v0) ? "NaN" : "Inf") +
                                             "; non-finite samples are refused");
         }
-        integers &= !std::signbit(v0) & (v0 <= largest) & (v0 == std::floor(v0));
+        integers = integers && !std::signbit(v0) && v0 <= largest && v0 == std::floor(v0);
         const float v = float(double(v0) * scale + offset);
         lo = std::min(lo, v);
         hi = std::max(hi, v);
