@@ -358,3 +358,36 @@ TEST(ScanFileHostile, JpegFrameHeadersMustAgreeWithTheDicomHeader) {
         EXPECT_NE(e.find(c.expect), std::string::npos) << e;
     }
 }
+
+TEST(ScanFileHostile, DamagedJpegStreamsPrintOnlyTheReadersLine) {
+    // A lossless JPEG stream with a valid frame header and nothing after it: GDCM's libjpeg
+    // printed its own lines on stderr before the reader's error.
+    test::ScratchDir dir("dicom-jpeg-damaged");
+    auto le32 = [](uint32_t v) {
+        return std::string{char(v & 255), char((v >> 8) & 255), char((v >> 16) & 255),
+                           char(v >> 24)};
+    };
+    const std::string jpeg = std::string("\xff\xd8\xff\xc3\x00\x0b\x10\x00\x02\x00\x02\x01\x01"
+                                         "\x11\x00\xff\xda\x00\x08\x01\x01\x00\x01\x00\x00\x12\x34",
+                                         27) +
+                             std::string("\xff\xd9\x00", 3);
+    const std::string pixels = std::string("\xe0\x7f\x10\x00OB\0\0", 8) + le32(0xffffffffu) +
+                               std::string("\xfe\xff\x00\xe0", 4) + le32(0) +
+                               std::string("\xfe\xff\x00\xe0", 4) + le32(uint32_t(jpeg.size())) +
+                               jpeg + std::string("\xfe\xff\xdd\xe0", 4) + le32(0);
+    const std::string geometry = std::string("\x20\x00\x32\x00"
+                                             "DS\x0c\x00"
+                                             "0\\0\\1.500000",
+                                             20) +
+                                 std::string("\x20\x00\x37\x00"
+                                             "DS\x0c\x00"
+                                             "1\\0\\0\\0\\1\\0",
+                                             20);
+    const fs::path p = dir / "IM0";
+    writeFile(p, smallDicom("1.2.840.10008.1.2.4.70", geometry, pixels));
+    testing::internal::CaptureStderr();
+    const std::string e = readError(p);
+    const std::string printed = testing::internal::GetCapturedStderr();
+    EXPECT_NE(e.find(p.string() + ": pixel data cannot be"), std::string::npos) << e;
+    EXPECT_EQ(printed, "");
+}

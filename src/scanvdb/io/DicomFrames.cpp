@@ -1,6 +1,7 @@
 #include <scanvdb/io/DicomFrames.h>
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/core/StderrCapture.h>
 
 #include <gdcmImage.h>
 #include <gdcmImageReader.h>
@@ -176,6 +177,8 @@ std::vector<DicomFrameGeometry> readDicomFrames(const std::string& file, int fra
 
 namespace {
 
+DecodedPixels decodeDicomPixelsPrinting(const std::string& file, int columns, int rows, int frames);
+
 /// The frame header (SOF) of each JPEG or JPEG-LS stream among the fragments of @a image must
 /// agree with the DICOM header: GDCM's JPEG codec dereferences a null pointer on a stream that
 /// declares more bits per sample than the file allocates, and trusts its size and components.
@@ -242,6 +245,21 @@ void checkJpegFrameHeaders(const std::string& file, const gdcm::Image& image, in
 } // namespace
 
 DecodedPixels decodeDicomPixels(const std::string& file, int columns, int rows, int frames) {
+    // GDCM and its bundled libjpeg print their own lines ("Corrupt JPEG data: ...") on a
+    // damaged stream: a failed decode reports only its one scanvdb::Error.
+    core::StderrCapture capture;
+    try {
+        return decodeDicomPixelsPrinting(file, columns, rows, frames);
+    } catch (...) {
+        capture.failed();
+        throw;
+    }
+}
+
+namespace {
+
+DecodedPixels decodeDicomPixelsPrinting(const std::string& file, int columns, int rows,
+                                        int frames) {
     gdcm::ImageReader reader;
     reader.SetFileName(file.c_str());
     if (!reader.Read()) {
@@ -277,6 +295,8 @@ DecodedPixels decodeDicomPixels(const std::string& file, int columns, int rows, 
     out.pixelSize = pf.GetPixelSize();
     return out;
 }
+
+} // namespace
 
 void convertFrame(const DecodedPixels& pixels, const std::string& file, std::size_t frameVoxels,
                   int frame, double slope, double intercept, float* out) {
