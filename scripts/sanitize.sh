@@ -7,11 +7,14 @@
 # Usage: scripts/sanitize.sh   (after the samples exist: scripts/test.sh makes them)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-flags="-O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer"
+# clang, as for the fuzzers: it compiles this tree about a quarter faster than gcc. Alignment
+# reports stay recoverable so that scripts/sanitizers/ubsan.supp can silence the one in TBB's
+# concurrent_hash_map; every other report is fatal.
+flags="-O1 -fsanitize=address,undefined -fno-sanitize-recover=all -fsanitize-recover=alignment -fno-omit-frame-pointer"
 # Debug's own flags are pinned to -g1 (line tables: the reports name file and line) so that
 # nothing of a Release configuration (-O3, NDEBUG) reaches this tree, whatever its cache held
 # before; full -g costs about a third more compile time on 2 cores for no better report.
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DSCANVDB_BUILD_BENCH=OFF \
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DSCANVDB_BUILD_BENCH=OFF -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_CXX_FLAGS_DEBUG="-g1" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 cmake --build build-asan -j"${JOBS:-2}"

@@ -105,9 +105,9 @@ fi
 # cannot start under any address-space or data limit: there these three run in the Release
 # suite only (scripts/test.sh runs both), and this says so.
 limit() { bash -c "ulimit -v 4194304; exec \"\$@\"" limit "$@"; }
-# (grep reads all of ldd's output: with -q it may exit first, and pipefail would see
-# ldd's SIGPIPE as a failed pipeline.)
-if ldd "$exe" | grep libasan >/dev/null; then
+# A sanitized executable holds AddressSanitizer's entry point, whether the runtime is linked
+# in (clang) or a shared library (gcc); grep reads the file itself, so no pipeline can fail.
+if grep -q __asan_init "$exe"; then
   echo "note: section 7 (sizes under a 4 GiB limit) runs in the Release suite, not under AddressSanitizer"
 else
   refuse "--size 12000x12000 under a 4 GiB limit" "--size: an image of 12000x12000 needs" -- \

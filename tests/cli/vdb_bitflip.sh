@@ -22,9 +22,9 @@ trap 'rm -rf "$tmp"' EXIT
 
 # Limits: address space under a normal build; under AddressSanitizer (which reserves terabytes
 # of address space) its own RSS and allocation limits instead.
-# (grep reads all of ldd's output: with -q it may exit first, and pipefail would see
-# ldd's SIGPIPE as a failed pipeline.)
-if ldd "$exe" | grep libasan >/dev/null; then
+# A sanitized executable holds AddressSanitizer's entry point, whether the runtime is linked
+# in (clang) or a shared library (gcc); grep reads the file itself, so no pipeline can fail.
+if grep -q __asan_init "$exe"; then
   export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}hard_rss_limit_mb=3000:max_allocation_size_mb=2000:allocator_may_return_null=1"
   limit_kb=unlimited
   secs=60

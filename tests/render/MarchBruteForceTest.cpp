@@ -177,8 +177,10 @@ TEST_F(MarchBruteForceTest, SkippingMarchesFindTheBruteForceFirstHit) {
                 EXPECT_NEAR(hit->t, *bf.refineHit, 1e-5) << "ray " << k;
                 ++judgedHits;
             }
-            // About half the rays cross a blob, half pass between them; few graze.
-            EXPECT_GT(judgedHits, 100);
+            // About a quarter of the rays cross a blob and are judged, more pass between
+            // them, few graze; the counts only keep the test from passing vacuously (about a
+            // hundred judged hits, a few either side by compiler).
+            EXPECT_GT(judgedHits, 80);
             EXPECT_GT(judgedMisses, 100);
             EXPECT_GT(judgedHits + judgedMisses, int(rays.size()) * 9 / 10);
         }
