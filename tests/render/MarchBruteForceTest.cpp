@@ -110,15 +110,13 @@ BruteForce bruteForce(const VolumeScene& scene, FilterKind filter, float iso, co
     return out;
 }
 
-} // namespace
-
-TEST_F(MarchBruteForceTest, SkippingMarchesFindTheBruteForceFirstHit) {
-    const VolumeScene scene(sparseBlobs());
+/// Rays from a sphere around @a scene's box: half towards points near a blob (within 6 voxels
+/// of its centre per axis), half towards points anywhere in the blobs' region, and the six
+/// axis-aligned rays through the first blob's centre (the DDA's degenerate case).
+std::vector<WorldRay> blobRays(const VolumeScene& scene) {
     const openvdb::BBoxd box = scene.worldBounds();
     const Vec3d centre = box.getCenter();
     const double radius = 0.5 * box.extents().length();
-    // Rays from a sphere around the box: half towards points near a blob (within 6 voxels of
-    // its centre per axis), half towards points anywhere in the blobs' region.
     const auto& xform = scene.grid().transform();
     const Vec3d centres[] = {Vec3d(12.3, 14.1, 10.7), Vec3d(40.2, 20.6, 30.1),
                              Vec3d(25.5, 45.2, 50.4), Vec3d(50.1, 50.3, 12.8)};
@@ -137,7 +135,6 @@ TEST_F(MarchBruteForceTest, SkippingMarchesFindTheBruteForceFirstHit) {
                                  : xform.indexToWorld(near);
         rays.emplace_back(eye, (target - eye).unitSafe());
     }
-    // Axis-aligned rays through the first blob's centre too (the DDA's degenerate case).
     const Vec3d c0 = xform.indexToWorld(centres[0]);
     for (int a = 0; a < 3; ++a)
         for (double s : {-1.0, 1.0}) {
@@ -145,6 +142,14 @@ TEST_F(MarchBruteForceTest, SkippingMarchesFindTheBruteForceFirstHit) {
             dir[a] = s;
             rays.emplace_back(c0 - 2.0 * radius * dir, dir);
         }
+    return rays;
+}
+
+} // namespace
+
+TEST_F(MarchBruteForceTest, SkippingMarchesFindTheBruteForceFirstHit) {
+    const VolumeScene scene(sparseBlobs());
+    const std::vector<WorldRay> rays = blobRays(scene);
     const float iso = 0.5f;
     const double step = 0.5; // voxels, the marches' step (Fixed: box length / 256, shorter)
     for (auto filter : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline}) {
@@ -184,5 +189,39 @@ TEST_F(MarchBruteForceTest, SkippingMarchesFindTheBruteForceFirstHit) {
             EXPECT_GT(judgedMisses, 100);
             EXPECT_GT(judgedHits + judgedMisses, int(rays.size()) * 9 / 10);
         }
+    }
+}
+
+TEST_F(MarchBruteForceTest, TheLeafPathFindsWhatTheBrickPathFinds) {
+    // A grid whose march bricks would exceed the budget is marched from its leaves instead (a
+    // Visible-Human-size volume): the same samples, so the same hits to the last bit.
+    const openvdb::FloatGrid::Ptr grid = sparseBlobs();
+    const VolumeScene withBricks(grid), fromLeaves(grid, std::nullopt, std::size_t(0));
+    const std::vector<WorldRay> rays = blobRays(withBricks);
+    int bricks = 0;
+    for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
+        bricks += withBricks.marchBrick(leaf->origin()) != nullptr;
+        EXPECT_EQ(fromLeaves.marchBrick(leaf->origin()), nullptr);
+    }
+    EXPECT_GT(bricks, 10);
+    for (auto filter : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline}) {
+        SCOPED_TRACE(kFilterNames.name(filter));
+        IsoSettings s;
+        s.iso = 0.5f;
+        s.refineFilter = filter;
+        IsoIntersector a(withBricks, s), b(fromLeaves, s);
+        int hits = 0;
+        for (std::size_t k = 0; k < rays.size(); ++k) {
+            int samplesA = 0, samplesB = 0;
+            const auto ha = a.intersect(rays[k], &samplesA);
+            const auto hb = b.intersect(rays[k], &samplesB);
+            ASSERT_EQ(bool(ha), bool(hb)) << "ray " << k;
+            EXPECT_EQ(samplesA, samplesB) << "ray " << k;
+            if (ha) {
+                EXPECT_EQ(ha->t, hb->t) << "ray " << k;
+                ++hits;
+            }
+        }
+        EXPECT_GT(hits, 100);
     }
 }

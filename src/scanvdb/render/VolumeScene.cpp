@@ -41,7 +41,8 @@ void subBlockRanges(const float* brick, VolumeScene::Range* out);
 
 } // namespace
 
-VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, std::optional<openvdb::BBoxd> framing)
+VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, std::optional<openvdb::BBoxd> framing,
+                         std::optional<std::size_t> brickBudget)
     : mGrid(std::move(grid)), mFraming(std::move(framing)) {
     if (!mGrid)
         throw Error("volume", "no grid given");
@@ -64,7 +65,7 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, std::optional<openvd
                                        openvdb::tools::IGNORE_TILES);
     mWorldBounds = voxelWorldBounds(mGrid->transform(), mIndexBounds);
     buildBlockRanges();
-    buildSubRanges();
+    buildSubRanges(brickBudget);
 }
 
 void VolumeScene::measureValueRange() {
@@ -212,7 +213,7 @@ void VolumeScene::buildSuperRanges(const openvdb::Coord& superOrigin, Range* out
             }
 }
 
-void VolumeScene::buildSubRanges() {
+void VolumeScene::buildSubRanges(std::optional<std::size_t> brickBudget) {
     // Only blocks some iso-value could straddle get fine ranges (the others are skipped whole).
     mSubSlot.assign(mRanges.size(), -1);
     std::vector<openvdb::Coord> origins; // of the slots' blocks, in slot order
@@ -237,8 +238,8 @@ void VolumeScene::buildSubRanges() {
     constexpr size_t BrickFloats = BrickDim * BrickDim * BrickDim;
     const size_t leafBytes =
         mGrid->tree().leafCount() * openvdb::FloatTree::LeafNodeType::SIZE * sizeof(float);
-    mKeepBricks =
-        origins.size() * BrickFloats * sizeof(float) <= std::max(kBrickBudgetFloor, leafBytes / 4);
+    mKeepBricks = origins.size() * BrickFloats * sizeof(float) <=
+                  brickBudget.value_or(std::max(kBrickBudgetFloor, leafBytes / 4));
     if (mKeepBricks)
         mBricks.resize(origins.size() * BrickFloats);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, origins.size(), 64),

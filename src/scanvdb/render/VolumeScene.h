@@ -43,8 +43,12 @@ public:
     /// @param framing the box cameras fit (framingBounds()); unset: worldBounds(). A coarse
     ///        copy of a grid passes its full-resolution grid's box, so that a preview and the
     ///        final picture frame the volume alike.
+    /// @param brickBudget the most bytes of march bricks kept (see marchBrick()); unset: the
+    ///        larger of kBrickBudgetFloor and a quarter of the grid's leaf memory. Tests pass 0
+    ///        to take the path a large grid takes.
     explicit VolumeScene(openvdb::FloatGrid::ConstPtr grid,
-                         std::optional<openvdb::BBoxd> framing = std::nullopt);
+                         std::optional<openvdb::BBoxd> framing = std::nullopt,
+                         std::optional<std::size_t> brickBudget = std::nullopt);
     ~VolumeScene();
     VolumeScene(const VolumeScene&) = delete;
     VolumeScene& operator=(const VolumeScene&) = delete;
@@ -107,8 +111,8 @@ public:
     /// trilinear cell of the block reads its 2^3 corners from here: no tree lookups, and no
     /// slow path at the block's far faces (where a third of the cells cross into the next
     /// leaf). These are the voxels the fine ranges are computed from, kept, unless they
-    /// would take more than kBrickBudgetFloor and a quarter of the grid's leaf memory (a
-    /// volume of many varying leaves): then nullptr everywhere, and the march reads the leaves.
+    /// would take more than the brick budget (the constructor's; a volume of many varying
+    /// leaves): then nullptr everywhere, and the march reads the leaves.
     const float* marchBrick(const openvdb::Coord& ijk) const {
         if (!mKeepBricks)
             return nullptr;
@@ -188,7 +192,7 @@ private:
     void buildBlockRanges();
     std::vector<char> markBusySupers() const;
     void buildSuperRanges(const openvdb::Coord& super, Range* out) const;
-    void buildSubRanges();
+    void buildSubRanges(std::optional<std::size_t> brickBudget);
 
     openvdb::FloatGrid::ConstPtr mGrid;
     openvdb::CoordBBox mIndexBounds;
