@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <vector>
 
 using namespace scanvdb;
@@ -99,6 +100,25 @@ TEST(ScanFileHostile, Nifti2WithTooManyDimensionsIsRefused) {
     const std::string e = readError(p);
     EXPECT_NE(e.find(p.string()), std::string::npos) << e;
     EXPECT_NE(e.find("4294967299 dimensions"), std::string::npos) << e;
+}
+
+TEST(ScanFileHostile, Nifti2DataOffsetNearTheLimitIsRefused) {
+    // NIfTI-2 holds the data offset as a 64-bit integer: an offset near 2^63 plus the data's
+    // size overflowed the sum compared with the file's size (found by FuzzNifti in CI).
+    test::ScratchDir dir("nifti2-offset");
+    std::string h(544, '\0');
+    put<int32_t>(h, 0, 540);
+    std::memcpy(&h[4], "n+2\0\r\n\032\n", 8);
+    put<int16_t>(h, 12, 2); // DT_UINT8
+    put<int16_t>(h, 14, 8);
+    const int64_t dim[8] = {3, 2, 2, 2, 1, 1, 1, 1};
+    std::memcpy(&h[16], dim, sizeof(dim));
+    put<int64_t>(h, 168, std::numeric_limits<int64_t>::max() - 4);
+    const fs::path p = dir / "offset.nii";
+    writeFile(p, h + std::string(8, '\x01'));
+    const std::string e = readError(p);
+    EXPECT_NE(e.find(p.string()), std::string::npos) << e;
+    EXPECT_NE(e.find("header claims an impossible data size or offset"), std::string::npos) << e;
 }
 
 TEST(ScanFileHostile, NiftiHeaderProblemsAreOneLineOfOurs) {
@@ -305,8 +325,12 @@ TEST(ScanFileHostile, DicomDelimitersDeclareNoLength) {
     };
     const std::string fragments = std::string("\xe0\x7f\x10\x00OB\0\0", 8) + le32(0xffffffffu) +
                                   std::string("\xfe\xff\x00\xe0", 4) + le32(0) +
-                                  std::string("\xfe\xff\x00\xe0", 4) + le32(4) +
-                                  "\xff\xd8\xff\xd9" + std::string("\xfe\xff\xdd\xe0", 4);
+                                  std::string("\xfe\xff\x00\xe0", 4) + le32(18) +
+                                  // SOI, a JPEG-LS frame header of 16-bit 2x2 grey, EOI
+                                  std::string("\xff\xd8\xff\xf7\x00\x0b\x10\x00\x02\x00\x02"
+                                              "\x01\x01\x11\x00\xff\xd9\x00",
+                                              18) +
+                                  std::string("\xfe\xff\xdd\xe0", 4);
     const fs::path p = dir / "IM0";
     writeFile(p, smallDicom("1.2.840.10008.1.2.4.80", "", fragments + le32(0x80000000u)));
     const std::string e = readError(p);

@@ -6,7 +6,6 @@
 #include <gdcmImage.h>
 #include <gdcmImageReader.h>
 #include <gdcmReader.h>
-#include <gdcmSequenceOfFragments.h>
 #include <gdcmSequenceOfItems.h>
 
 #include <algorithm>
@@ -179,69 +178,6 @@ namespace {
 
 DecodedPixels decodeDicomPixelsPrinting(const std::string& file, int columns, int rows, int frames);
 
-/// The frame header (SOF) of each JPEG or JPEG-LS stream among the fragments of @a image must
-/// agree with the DICOM header: GDCM's JPEG codec dereferences a null pointer on a stream that
-/// declares more bits per sample than the file allocates, and trusts its size and components.
-void checkJpegFrameHeaders(const std::string& file, const gdcm::Image& image, int columns, int rows,
-                           unsigned bitsAllocated) {
-    const gdcm::TransferSyntax::TSType ts = image.GetTransferSyntax();
-    const bool jpeg = ts == gdcm::TransferSyntax::JPEGBaselineProcess1 ||
-                      ts == gdcm::TransferSyntax::JPEGExtendedProcess2_4 ||
-                      ts == gdcm::TransferSyntax::JPEGLosslessProcess14 ||
-                      ts == gdcm::TransferSyntax::JPEGLosslessProcess14_1 ||
-                      ts == gdcm::TransferSyntax::JPEGLSLossless ||
-                      ts == gdcm::TransferSyntax::JPEGLSNearLossless;
-    const gdcm::SequenceOfFragments* fragments =
-        jpeg ? image.GetDataElement().GetSequenceOfFragments() : nullptr;
-    if (!fragments)
-        return;
-    for (unsigned i = 0; i < fragments->GetNumberOfFragments(); ++i) {
-        const gdcm::ByteValue* bv = fragments->GetFragment(i).GetByteValue();
-        if (!bv || bv->GetLength() < 4)
-            continue;
-        const auto* b = reinterpret_cast<const unsigned char*>(bv->GetPointer());
-        const std::size_t n = bv->GetLength();
-        if (b[0] != 0xff || b[1] != 0xd8)
-            continue; // a continuation of the frame before
-        const std::string where = "the JPEG stream in fragment " + std::to_string(i + 1);
-        std::size_t pos = 2;
-        for (;;) {
-            while (pos < n && b[pos] == 0xff && pos + 1 < n && b[pos + 1] == 0xff)
-                ++pos; // fill bytes
-            if (pos + 4 > n || b[pos] != 0xff)
-                throw Error(file, where + " has no frame header");
-            const unsigned marker = b[pos + 1];
-            const std::size_t length = std::size_t(b[pos + 2]) << 8 | b[pos + 3];
-            const bool sof = (marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 &&
-                              marker != 0xc8 && marker != 0xcc) ||
-                             marker == 0xf7; // SOF0-15, and JPEG-LS's SOF55
-            if (marker == 0xda || marker == 0xd9 || length < 2)
-                throw Error(file, where + " has no frame header");
-            if (!sof) {
-                pos += 2 + length;
-                continue;
-            }
-            if (length < 8 || pos + 2 + length > n)
-                throw Error(file, where + " has a truncated frame header");
-            const unsigned precision = b[pos + 4];
-            const int height = b[pos + 5] << 8 | b[pos + 6], width = b[pos + 7] << 8 | b[pos + 8];
-            const unsigned components = b[pos + 9];
-            if (precision < 2 || precision > 16 || precision > bitsAllocated)
-                throw Error(file, where + " declares " + std::to_string(precision) +
-                                      "-bit samples; the file allocates " +
-                                      std::to_string(bitsAllocated));
-            if (width != columns || height != rows)
-                throw Error(file, where + " is " + std::to_string(width) + "x" +
-                                      std::to_string(height) + "; the file's image is " +
-                                      std::to_string(columns) + "x" + std::to_string(rows));
-            if (components != 1)
-                throw Error(file, where + " has " + std::to_string(components) +
-                                      " components; the file's image is grey-scale");
-            break;
-        }
-    }
-}
-
 } // namespace
 
 DecodedPixels decodeDicomPixels(const std::string& file, int columns, int rows, int frames) {
@@ -280,7 +216,6 @@ DecodedPixels decodeDicomPixelsPrinting(const std::string& file, int columns, in
     const unsigned bits = pf.GetBitsAllocated(); // GDCM asserts on any but whole bytes
     if (bits != 8 && bits != 16 && bits != 32 && bits != 64)
         throw Error(file, "has " + std::to_string(bits) + " bits per sample");
-    checkJpegFrameHeaders(file, image, columns, rows, bits);
     const std::size_t n = std::size_t(columns) * std::size_t(rows) * std::size_t(frames);
     const std::size_t length = image.GetBufferLength();
     if (length != n * pf.GetPixelSize())

@@ -49,6 +49,9 @@ public:
             pos = valuePos + len;
         }
         const std::string& ts = out.transferSyntax;
+        mJpeg = ts == "1.2.840.10008.1.2.4.50" || ts == "1.2.840.10008.1.2.4.51" ||
+                ts == "1.2.840.10008.1.2.4.57" || ts == "1.2.840.10008.1.2.4.70" ||
+                ts == "1.2.840.10008.1.2.4.80" || ts == "1.2.840.10008.1.2.4.81";
         if (ts == "1.2.840.10008.1.2.1.99")
             return out; // deflated: GDCM inflates and checks
         mExplicit = ts != "1.2.840.10008.1.2";
@@ -196,6 +199,11 @@ private:
                     fail(pos, "runs past the end of its item");
                 if (depth == 0 && group == 0x0008 && element == 0x0010)
                     recognitionCode(pos, valuePos, len);
+                if (depth == 0 && group == 0x0028 && len == 2 &&
+                    (element == 0x0010 || element == 0x0011 || element == 0x0100)) {
+                    const int v = u16(valuePos, mBig);
+                    (element == 0x0010 ? mRows : element == 0x0011 ? mColumns : mBitsAllocated) = v;
+                }
                 // GDCM parses the items of a sequence and allocates each element they hold by
                 // its declared length: they are walked too (in implicit VR, a value that
                 // starts with an item tag is a sequence to GDCM).
@@ -223,6 +231,7 @@ private:
     /// The items of an undefined-length sequence or of encapsulated pixel data (@a fragments),
     /// up to the sequence delimiter; returns the position after it.
     uint64_t items(uint64_t pos, int depth, bool fragments) {
+        int fragment = 0; // the first item of pixel data is its offset table
         for (;;) {
             const uint16_t group = u16(pos, mBig), element = u16(pos + 2, mBig);
             const uint32_t len = u32(pos + 4, mBig);
@@ -244,8 +253,68 @@ private:
                 need(pos + 8, len, group, element);
                 if (!fragments)
                     dataset(pos + 8, pos + 8 + len, false, depth);
+                else if (mJpeg && depth == 1 && fragment > 0)
+                    jpegFrameHeader(pos + 8, len, fragment);
+                if (fragments)
+                    ++fragment;
                 pos = pos + 8 + len;
             }
+        }
+    }
+
+    /// The frame header (SOF) of a JPEG or JPEG-LS stream starting a fragment must agree with
+    /// the DICOM header: GDCM's JPEG codecs assert, or dereference null, on a stream that
+    /// declares more bits per sample than the file allocates (they parse it while GDCM reads
+    /// the file), and trust its size and components. A fragment that does not start a stream
+    /// (a frame's continuation) is not looked into.
+    void jpegFrameHeader(uint64_t pos, uint32_t len, int fragment) {
+        const uint64_t end = pos + len;
+        unsigned char b[10];
+        if (len < 4)
+            return;
+        read(pos, reinterpret_cast<char*>(b), 2);
+        if (b[0] != 0xff || b[1] != 0xd8)
+            return;
+        const std::string where = "the JPEG stream in fragment " + std::to_string(fragment);
+        for (uint64_t at = pos + 2;;) {
+            if (at + 4 > end)
+                throw Error(mPath, where + " has no frame header");
+            read(at, reinterpret_cast<char*>(b), 4);
+            if (b[0] != 0xff)
+                throw Error(mPath, where + " has no frame header");
+            if (b[1] == 0xff) {
+                ++at; // a fill byte
+                continue;
+            }
+            const unsigned marker = b[1];
+            const uint64_t length = uint64_t(b[2]) << 8 | b[3];
+            // SOF0-15 but DHT, JPG and DAC; and JPEG-LS's SOF55.
+            const bool sof = (marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 &&
+                              marker != 0xc8 && marker != 0xcc) ||
+                             marker == 0xf7;
+            if (marker == 0xda || marker == 0xd9 || length < 2)
+                throw Error(mPath, where + " has no frame header");
+            if (!sof) {
+                at += 2 + length;
+                continue;
+            }
+            if (length < 8 || at + 10 > end)
+                throw Error(mPath, where + " has a truncated frame header");
+            read(at, reinterpret_cast<char*>(b), 10);
+            const int precision = b[4], height = b[5] << 8 | b[6], width = b[7] << 8 | b[8];
+            const int components = b[9];
+            if (precision < 2 || precision > 16 || (mBitsAllocated && precision > mBitsAllocated))
+                throw Error(mPath, where + " declares " + std::to_string(precision) +
+                                       "-bit samples; the file allocates " +
+                                       std::to_string(mBitsAllocated));
+            if ((mColumns && width != mColumns) || (mRows && height != mRows))
+                throw Error(mPath, where + " is " + std::to_string(width) + "x" +
+                                       std::to_string(height) + "; the file's image is " +
+                                       std::to_string(mColumns) + "x" + std::to_string(mRows));
+            if (components != 1)
+                throw Error(mPath, where + " has " + std::to_string(components) +
+                                       " components; scanvdb reads grey-scale images");
+            return;
         }
     }
 
@@ -272,6 +341,8 @@ private:
     std::ifstream mIn;
     uint64_t mSize;
     bool mExplicit = true, mBig = false;
+    bool mJpeg = false; ///< the transfer syntax is a JPEG or JPEG-LS one
+    int mRows = 0, mColumns = 0, mBitsAllocated = 0; ///< as the header says; 0: not yet seen
     uint64_t mPos = 0;
     int mItems = 0; ///< items seen so far, at any depth
     uint64_t mPixelBytes = 0;

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <vector>
 
 namespace scanvdb::io {
@@ -165,7 +166,8 @@ NiftiReader::NiftiReader(const std::string& path, int volume)
     // The data the header claims must be in the file before anything is allocated.
     const int64_t volBytes = dataBytes(h->nx, h->ny, h->nz, h->nbyper, 1);
     const int64_t samples = dataBytes(h->nx, h->ny, h->nz, h->nbyper, t + 1);
-    if (h->iname_offset < 0 || volBytes < 0 || samples < 0)
+    if (h->iname_offset < 0 || volBytes < 0 || samples < 0 ||
+        samples > std::numeric_limits<int64_t>::max() - h->iname_offset)
         throw Error(path, "header claims an impossible data size or offset");
     const int64_t need = h->iname_offset + samples;
     std::error_code ec;
