@@ -325,11 +325,13 @@ TEST(ScanFileHostile, DicomDelimitersDeclareNoLength) {
     };
     const std::string fragments = std::string("\xe0\x7f\x10\x00OB\0\0", 8) + le32(0xffffffffu) +
                                   std::string("\xfe\xff\x00\xe0", 4) + le32(0) +
-                                  std::string("\xfe\xff\x00\xe0", 4) + le32(18) +
-                                  // SOI, a JPEG-LS frame header of 16-bit 2x2 grey, EOI
+                                  std::string("\xfe\xff\x00\xe0", 4) + le32(28) +
+                                  // SOI, a JPEG-LS frame header of 16-bit 2x2 grey, a scan
+                                  // header, EOI
                                   std::string("\xff\xd8\xff\xf7\x00\x0b\x10\x00\x02\x00\x02"
-                                              "\x01\x01\x11\x00\xff\xd9\x00",
-                                              18) +
+                                              "\x01\x01\x11\x00\xff\xda\x00\x08\x01\x01\x00"
+                                              "\x00\x00\x00\xff\xd9\x00",
+                                              28) +
                                   std::string("\xfe\xff\xdd\xe0", 4);
     const fs::path p = dir / "IM0";
     writeFile(p, smallDicom("1.2.840.10008.1.2.4.80", "", fragments + le32(0x80000000u)));
@@ -414,4 +416,137 @@ TEST(ScanFileHostile, DamagedJpegStreamsPrintOnlyTheReadersLine) {
     const std::string printed = testing::internal::GetCapturedStderr();
     EXPECT_NE(e.find(p.string() + ": pixel data cannot be"), std::string::npos) << e;
     EXPECT_EQ(printed, "");
+}
+
+TEST(ScanFileHostile, Jpeg2000SegmentsMustLieInsideTheirCodestream) {
+    // A JPEG 2000 codestream whose COD segment declares 3 bytes of body: GDCM's walk of the main
+    // header read ten bytes of it, and a segment declaring more than the codestream holds sent
+    // that walk past its buffer (a read overflow found by FuzzDicom).
+    test::ScratchDir dir("dicom-j2k");
+    auto le32 = [](uint32_t v) {
+        return std::string{char(v & 255), char((v >> 8) & 255), char((v >> 16) & 255),
+                           char(v >> 24)};
+    };
+    auto pixels = [&](std::string stream) {
+        if (stream.size() % 2)
+            stream += '\0';
+        return std::string("\xe0\x7f\x10\x00OB\0\0", 8) + le32(0xffffffffu) +
+               std::string("\xfe\xff\x00\xe0", 4) + le32(0) + std::string("\xfe\xff\x00\xe0", 4) +
+               le32(uint32_t(stream.size())) + stream + std::string("\xfe\xff\xdd\xe0", 4) +
+               le32(0);
+    };
+    const std::string geometry = std::string("\x20\x00\x32\x00"
+                                             "DS\x0c\x00"
+                                             "0\\0\\1.500000",
+                                             20) +
+                                 std::string("\x20\x00\x37\x00"
+                                             "DS\x0c\x00"
+                                             "1\\0\\0\\0\\1\\0",
+                                             20);
+    const struct {
+        std::string stream, expect;
+    } cases[] = {
+        // SOC, then a SIZ segment declaring 0x4000 bytes in a stream of a dozen.
+        {std::string("\xff\x4f\xff\x51\x40\x00\x00\x00\x00\x00\x00\x02", 12),
+         "marker segment FF51 at byte 2 runs past its end"},
+        // SOC, then a COD segment of 3 bytes of body, then SOD.
+        {std::string("\xff\x4f\xff\x52\x00\x05\x00\x00\x00\xff\x93", 11),
+         "marker segment FF52 at byte 2 runs past its end"},
+    };
+    int i = 0;
+    for (const auto& c : cases) {
+        const fs::path p = dir / ("IM" + std::to_string(i++));
+        writeFile(p, smallDicom("1.2.840.10008.1.2.4.90", geometry, pixels(c.stream)));
+        const std::string e = readError(p);
+        EXPECT_NE(e.find(p.string() + ": the JPEG 2000 codestream of frame 1: "), std::string::npos)
+            << e;
+        EXPECT_NE(e.find(c.expect), std::string::npos) << e;
+    }
+}
+
+TEST(ScanFileHostile, JpegHeadersAndPixelModuleValuesMustBeWellFormed) {
+    // Two more that reached GDCM's assertions while it read the file (FuzzDicom): bytes between
+    // a JPEG header's markers (libjpeg warns, and GDCM asserts on any warning there), and a
+    // Samples per Pixel of five values whose first is 0 (GDCM's pixel format asserts).
+    test::ScratchDir dir("dicom-jpeg-header");
+    auto le16 = [](unsigned v) { return std::string{char(v & 255), char(v >> 8)}; };
+    auto le32 = [](uint32_t v) {
+        return std::string{char(v & 255), char((v >> 8) & 255), char((v >> 16) & 255),
+                           char(v >> 24)};
+    };
+    auto pixels = [&](std::string jpeg) {
+        if (jpeg.size() % 2)
+            jpeg += '\0';
+        return std::string("\xe0\x7f\x10\x00OB\0\0", 8) + le32(0xffffffffu) +
+               std::string("\xfe\xff\x00\xe0", 4) + le32(0) + std::string("\xfe\xff\x00\xe0", 4) +
+               le32(uint32_t(jpeg.size())) + jpeg + std::string("\xfe\xff\xdd\xe0", 4) + le32(0);
+    };
+    const std::string sof = std::string("\xff\xc3\x00\x0b\x10\x00\x02\x00\x02\x01\x01\x11\x00", 13);
+    const std::string sos = std::string("\xff\xda\x00\x08\x01\x01\x00\x01\x00\x00", 10);
+    const std::string geometry = std::string("\x20\x00\x32\x00"
+                                             "DS\x0c\x00"
+                                             "0\\0\\1.500000",
+                                             20) +
+                                 std::string("\x20\x00\x37\x00"
+                                             "DS\x0c\x00"
+                                             "1\\0\\0\\0\\1\\0",
+                                             20);
+    const fs::path between = dir / "between";
+    writeFile(between,
+              smallDicom("1.2.840.10008.1.2.4.70", geometry,
+                         pixels("\xff\xd8" + sof + std::string("\x12\x34", 2) + sos + "\xff\xd9")));
+    std::string e = readError(between);
+    EXPECT_NE(e.find(between.string() + ": the JPEG stream in fragment 1 has bytes between its "
+                                        "markers at byte 15"),
+              std::string::npos)
+        << e;
+    // Samples per Pixel (0028,0002) with five values, before the rest of the pixel module.
+    const fs::path samples = dir / "samples";
+    writeFile(samples, smallDicom("1.2.840.10008.1.2.1",
+                                  geometry + std::string("\x28\x00\x02\x00US", 6) + le16(10) +
+                                      std::string("\0\0\0\0\0\0\x02\0\x01\0", 10),
+                                  std::string("\xe0\x7f\x10\x00OW\0\0\x08\x00\x00\x00", 12) +
+                                      std::string(8, '\x01')));
+    e = readError(samples);
+    EXPECT_NE(e.find("(0028,0002) is not one unsigned short (10 bytes)"), std::string::npos) << e;
+}
+
+TEST(ScanFileHostile, RleHeadersMustDescribeTheirFragment) {
+    // An RLE fragment whose header claims 16,646,146 segments: GDCM's RLE codec followed the
+    // count past the 64-byte header while it read the file (FuzzDicom).
+    test::ScratchDir dir("dicom-rle");
+    auto le32 = [](uint32_t v) {
+        return std::string{char(v & 255), char((v >> 8) & 255), char((v >> 16) & 255),
+                           char(v >> 24)};
+    };
+    auto rle = [&](uint32_t segments, uint32_t second) {
+        std::string header = le32(segments) + le32(64) + le32(second);
+        header += std::string(64 - header.size(), '\0');
+        const std::string fragment = header + std::string(16, '\0');
+        return std::string("\xe0\x7f\x10\x00OB\0\0", 8) + le32(0xffffffffu) +
+               std::string("\xfe\xff\x00\xe0", 4) + le32(0) + std::string("\xfe\xff\x00\xe0", 4) +
+               le32(uint32_t(fragment.size())) + fragment + std::string("\xfe\xff\xdd\xe0", 4) +
+               le32(0);
+    };
+    const std::string geometry = std::string("\x20\x00\x32\x00"
+                                             "DS\x0c\x00"
+                                             "0\\0\\1.500000",
+                                             20) +
+                                 std::string("\x20\x00\x37\x00"
+                                             "DS\x0c\x00"
+                                             "1\\0\\0\\0\\1\\0",
+                                             20);
+    const struct {
+        uint32_t segments, second;
+        std::string expect;
+    } cases[] = {{16646146, 72, "gives 16646146 segments where the image has 2 bytes per pixel"},
+                 {2, 300, "segment 2 starts at byte 300 of 80"}};
+    int i = 0;
+    for (const auto& c : cases) {
+        const fs::path p = dir / ("IM" + std::to_string(i++));
+        writeFile(p, smallDicom("1.2.840.10008.1.2.5", geometry, rle(c.segments, c.second)));
+        const std::string e = readError(p);
+        EXPECT_NE(e.find(p.string() + ": the RLE header of fragment 1"), std::string::npos) << e;
+        EXPECT_NE(e.find(c.expect), std::string::npos) << e;
+    }
 }

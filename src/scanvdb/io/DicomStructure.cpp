@@ -11,9 +11,11 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <vector>
 
 namespace scanvdb::io {
 
@@ -49,6 +51,8 @@ public:
             pos = valuePos + len;
         }
         const std::string& ts = out.transferSyntax;
+        mJpeg2000 = ts == "1.2.840.10008.1.2.4.90" || ts == "1.2.840.10008.1.2.4.91";
+        mRle = ts == "1.2.840.10008.1.2.5";
         mJpeg = ts == "1.2.840.10008.1.2.4.50" || ts == "1.2.840.10008.1.2.4.51" ||
                 ts == "1.2.840.10008.1.2.4.57" || ts == "1.2.840.10008.1.2.4.70" ||
                 ts == "1.2.840.10008.1.2.4.80" || ts == "1.2.840.10008.1.2.4.81";
@@ -190,6 +194,7 @@ private:
                 if (pixelData) {
                     mEncapsulated = true;
                     mPixelItems = mItems - before;
+                    jpeg2000Frames();
                 }
             } else {
                 if (pixelData)
@@ -199,11 +204,10 @@ private:
                     fail(pos, "runs past the end of its item");
                 if (depth == 0 && group == 0x0008 && element == 0x0010)
                     recognitionCode(pos, valuePos, len);
-                if (depth == 0 && group == 0x0028 && len == 2 &&
-                    (element == 0x0010 || element == 0x0011 || element == 0x0100)) {
-                    const int v = u16(valuePos, mBig);
-                    (element == 0x0010 ? mRows : element == 0x0011 ? mColumns : mBitsAllocated) = v;
-                }
+                if (depth == 0 && group == 0x0028 && element <= 0x0103 &&
+                    (element == 0x0002 || element == 0x0010 || element == 0x0011 ||
+                     element >= 0x0100))
+                    imagePixelValue(pos, element, valuePos, len, vr);
                 // GDCM parses the items of a sequence and allocates each element they hold by
                 // its declared length: they are walked too (in implicit VR, a value that
                 // starts with an item tag is a sequence to GDCM).
@@ -217,6 +221,30 @@ private:
             fail(pos, "ends before its item delimiter");
         mPos = pos;
         return pixels;
+    }
+
+    /// Samples per Pixel, Rows, Columns, Bits Allocated/Stored, High Bit, Pixel Representation:
+    /// GDCM reads the first value of each into its pixel format, which asserts on a Samples per
+    /// Pixel other than 1, 3 or 4; each must be one unsigned short.
+    void imagePixelValue(uint64_t pos, uint16_t element, uint64_t valuePos, uint32_t len,
+                         const std::string& vr) {
+        char tag[16];
+        std::snprintf(tag, sizeof(tag), "(0028,%04X)", element);
+        if (len != 2 || (!vr.empty() && vr != "US"))
+            fail(pos, std::string(tag) + " is not one unsigned short (" + std::to_string(len) +
+                          " bytes)");
+        const int v = u16(valuePos, mBig);
+        if (element == 0x0002 && v != 1 && v != 3 && v != 4)
+            fail(pos, std::string(tag) + " gives " + std::to_string(v) +
+                          " samples per pixel (DICOM allows 1, 3 or 4)");
+        if (element == 0x0002)
+            mSamplesPerPixel = v;
+        else if (element == 0x0010)
+            mRows = v;
+        else if (element == 0x0011)
+            mColumns = v;
+        else if (element == 0x0100)
+            mBitsAllocated = v;
     }
 
     /// The retired Recognition Code (0008,0010) of ACR-NEMA files: GDCM asserts that it says
@@ -255,6 +283,10 @@ private:
                     dataset(pos + 8, pos + 8 + len, false, depth);
                 else if (mJpeg && depth == 1 && fragment > 0)
                     jpegFrameHeader(pos + 8, len, fragment);
+                else if (mJpeg2000 && depth == 1 && fragment > 0)
+                    mJ2kFragments.emplace_back(pos + 8, len);
+                else if (mRle && depth == 1 && fragment > 0)
+                    rleHeader(pos + 8, len, fragment);
                 if (fragments)
                     ++fragment;
                 pos = pos + 8 + len;
@@ -262,59 +294,162 @@ private:
         }
     }
 
-    /// The frame header (SOF) of a JPEG or JPEG-LS stream starting a fragment must agree with
-    /// the DICOM header: GDCM's JPEG codecs assert, or dereference null, on a stream that
-    /// declares more bits per sample than the file allocates (they parse it while GDCM reads
-    /// the file), and trust its size and components. A fragment that does not start a stream
-    /// (a frame's continuation) is not looked into.
+    /// The header of a JPEG or JPEG-LS stream starting a fragment, up to its first scan, must be
+    /// well formed and its frame header (SOF) must agree with the DICOM header. GDCM's JPEG
+    /// codecs parse the header while GDCM reads the file and assert, or dereference null, on a
+    /// stream that declares more bits per sample than the file allocates, and on any warning
+    /// libjpeg gives while reading a header (bytes between markers, a header cut short, an
+    /// unknown JFIF version). A fragment that does not start a stream (a frame's
+    /// continuation) is not looked into.
     void jpegFrameHeader(uint64_t pos, uint32_t len, int fragment) {
         const uint64_t end = pos + len;
-        unsigned char b[10];
+        unsigned char b[12];
         if (len < 4)
             return;
         read(pos, reinterpret_cast<char*>(b), 2);
         if (b[0] != 0xff || b[1] != 0xd8)
             return;
         const std::string where = "the JPEG stream in fragment " + std::to_string(fragment);
+        bool frame = false;
         for (uint64_t at = pos + 2;;) {
             if (at + 4 > end)
-                throw Error(mPath, where + " has no frame header");
+                throw Error(mPath, where + " ends inside its header");
             read(at, reinterpret_cast<char*>(b), 4);
             if (b[0] != 0xff)
-                throw Error(mPath, where + " has no frame header");
+                throw Error(mPath, where + " has bytes between its markers at byte " +
+                                       std::to_string(at - pos));
             if (b[1] == 0xff) {
                 ++at; // a fill byte
                 continue;
             }
             const unsigned marker = b[1];
             const uint64_t length = uint64_t(b[2]) << 8 | b[3];
+            if (marker == 0xd8 || marker == 0xd9 || marker == 0x01 ||
+                (marker >= 0xd0 && marker <= 0xd7))
+                throw Error(mPath, where + " has no scan");
+            if (length < 2 || at + 2 + length > end)
+                throw Error(mPath, where + " has a marker segment that runs past its end");
+            const uint64_t body = at + 4;
+            if (marker == 0xda) { // the first scan: the header is complete
+                if (!frame)
+                    throw Error(mPath, where + " has no frame header");
+                return;
+            }
+            if (marker == 0xe0 && length >= 9) { // JFIF: libjpeg warns on a major version but 1
+                read(body, reinterpret_cast<char*>(b), 7);
+                if (std::memcmp(b, "JFIF\0", 5) == 0 && b[5] != 1)
+                    throw Error(mPath, where + " has JFIF version " + std::to_string(b[5]));
+            }
             // SOF0-15 but DHT, JPG and DAC; and JPEG-LS's SOF55.
             const bool sof = (marker >= 0xc0 && marker <= 0xcf && marker != 0xc4 &&
                               marker != 0xc8 && marker != 0xcc) ||
                              marker == 0xf7;
-            if (marker == 0xda || marker == 0xd9 || length < 2)
-                throw Error(mPath, where + " has no frame header");
-            if (!sof) {
-                at += 2 + length;
-                continue;
+            if (sof) {
+                if (frame)
+                    throw Error(mPath, where + " has two frame headers");
+                if (length < 8)
+                    throw Error(mPath, where + " has a truncated frame header");
+                read(at, reinterpret_cast<char*>(b), 10);
+                const int precision = b[4], height = b[5] << 8 | b[6], width = b[7] << 8 | b[8];
+                const int components = b[9];
+                if (precision < 2 || precision > 16 ||
+                    (mBitsAllocated && precision > mBitsAllocated))
+                    throw Error(mPath, where + " declares " + std::to_string(precision) +
+                                           "-bit samples; the file allocates " +
+                                           std::to_string(mBitsAllocated));
+                if ((mColumns && width != mColumns) || (mRows && height != mRows))
+                    throw Error(mPath, where + " is " + std::to_string(width) + "x" +
+                                           std::to_string(height) + "; the file's image is " +
+                                           std::to_string(mColumns) + "x" + std::to_string(mRows));
+                if (components != 1)
+                    throw Error(mPath, where + " has " + std::to_string(components) +
+                                           " components; scanvdb reads grey-scale images");
+                frame = true;
             }
-            if (length < 8 || at + 10 > end)
-                throw Error(mPath, where + " has a truncated frame header");
-            read(at, reinterpret_cast<char*>(b), 10);
-            const int precision = b[4], height = b[5] << 8 | b[6], width = b[7] << 8 | b[8];
-            const int components = b[9];
-            if (precision < 2 || precision > 16 || (mBitsAllocated && precision > mBitsAllocated))
-                throw Error(mPath, where + " declares " + std::to_string(precision) +
-                                       "-bit samples; the file allocates " +
-                                       std::to_string(mBitsAllocated));
-            if ((mColumns && width != mColumns) || (mRows && height != mRows))
-                throw Error(mPath, where + " is " + std::to_string(width) + "x" +
-                                       std::to_string(height) + "; the file's image is " +
-                                       std::to_string(mColumns) + "x" + std::to_string(mRows));
-            if (components != 1)
-                throw Error(mPath, where + " has " + std::to_string(components) +
-                                       " components; scanvdb reads grey-scale images");
-            return;
+            at += 2 + length;
+        }
+    }
+
+    /// RLE Lossless: each frame's fragment starts with a 64-byte header of a segment count and
+    /// 15 segment offsets, which GDCM's RLE codec follows without bounds (a count of 16 million
+    /// sent it reading past the header). The count must be 1 to 15 and, when the header says,
+    /// one segment per byte of a pixel; the offsets must start at 64, increase, and lie inside
+    /// the fragment.
+    void rleHeader(uint64_t pos, uint32_t len, int fragment) {
+        const std::string where = "the RLE header of fragment " + std::to_string(fragment);
+        if (len < 64)
+            throw Error(mPath, where + " is cut short (" + std::to_string(len) + " bytes)");
+        uint32_t h[16];
+        for (int i = 0; i < 16; ++i)
+            h[i] = u32(pos + 4 * uint64_t(i), false); // RLE headers are little endian
+        const uint32_t segments = h[0];
+        const uint32_t expected = mSamplesPerPixel && mBitsAllocated
+                                      ? uint32_t(mSamplesPerPixel * (mBitsAllocated / 8))
+                                      : 0;
+        if (segments < 1 || segments > 15 || (expected && segments != expected))
+            throw Error(mPath, where + " gives " + std::to_string(segments) + " segments" +
+                                   (expected ? " where the image has " + std::to_string(expected) +
+                                                   " bytes per pixel"
+                                             : std::string(" (1 to 15)")));
+        for (uint32_t k = 1; k <= segments; ++k) {
+            const bool ordered = k == 1 ? h[k] == 64 : h[k] > h[k - 1];
+            if (!ordered || h[k] >= len)
+                throw Error(mPath, where + ": segment " + std::to_string(k) + " starts at byte " +
+                                       std::to_string(h[k]) + " of " + std::to_string(len));
+        }
+    }
+
+    /// JPEG 2000: GDCM walks the main header of each frame's codestream (its marker segments,
+    /// up to the first tile's data) while it reads the file, trusting every segment's length
+    /// and reading ten bytes of a COD segment whatever its length: a segment that runs past the
+    /// codestream made it read past its buffer. Each frame (the fragments from one that starts
+    /// a codestream to the next) is walked the same way here first, with bounds.
+    void jpeg2000Frames() {
+        std::vector<std::string> frames;
+        for (const auto& [pos, len] : mJ2kFragments) {
+            std::string bytes(len, '\0');
+            read(pos, bytes.data(), len);
+            const bool starts = len >= 2 && uint8_t(bytes[0]) == 0xff && uint8_t(bytes[1]) == 0x4f;
+            if (starts || frames.empty())
+                frames.emplace_back();
+            frames.back() += bytes;
+        }
+        mJ2kFragments.clear();
+        for (std::size_t f = 0; f < frames.size(); ++f)
+            jpeg2000Codestream(frames[f], f + 1);
+    }
+
+    void jpeg2000Codestream(const std::string& c, std::size_t frame) {
+        const std::string where = "the JPEG 2000 codestream of frame " + std::to_string(frame);
+        auto u16 = [&](std::size_t at) {
+            return unsigned(uint8_t(c[at])) << 8 | uint8_t(c[at + 1]);
+        };
+        if (c.size() < 2 || u16(0) != 0xff4f)
+            return; // not a codestream (GDCM's decoder refuses it on its own)
+        for (std::size_t at = 0; at + 2 <= c.size();) {
+            const unsigned marker = u16(at);
+            at += 2;
+            // Markers without a segment: SOC, SOD, EOC, EPH and the reserved FF30-FF3F.
+            const bool bare = marker == 0xff4f || marker == 0xff93 || marker == 0xffd9 ||
+                              marker == 0xff92 || (marker >= 0xff30 && marker <= 0xff3f);
+            if (marker == 0xff93)
+                return; // the first tile's data: GDCM's walk ends here
+            if (bare)
+                continue;
+            if (at + 2 > c.size())
+                return;
+            const std::size_t length = u16(at);
+            at += 2;
+            if (length < 2)
+                return; // GDCM stops there too
+            const std::size_t body = length - 2;
+            if (body > c.size() - at || (marker == 0xff52 && body < 10)) {
+                char name[8];
+                std::snprintf(name, sizeof(name), "%04X", marker);
+                throw Error(mPath, where + ": marker segment " + name + " at byte " +
+                                       std::to_string(at - 4) + " runs past its end");
+            }
+            at += body;
         }
     }
 
@@ -342,6 +477,11 @@ private:
     uint64_t mSize;
     bool mExplicit = true, mBig = false;
     bool mJpeg = false; ///< the transfer syntax is a JPEG or JPEG-LS one
+    bool mJpeg2000 = false;
+    bool mRle = false;
+    int mSamplesPerPixel = 0; ///< as the header says; 0: not yet seen
+    /// Position and length of each JPEG 2000 fragment of the pixel data (not its offset table).
+    std::vector<std::pair<uint64_t, uint32_t>> mJ2kFragments;
     int mRows = 0, mColumns = 0, mBitsAllocated = 0; ///< as the header says; 0: not yet seen
     uint64_t mPos = 0;
     int mItems = 0; ///< items seen so far, at any depth
