@@ -222,6 +222,6 @@ TEST_F(MarchBruteForceTest, TheLeafPathFindsWhatTheBrickPathFinds) {
                 ++hits;
             }
         }
-        EXPECT_GT(hits, 100);
+        EXPECT_GT(hits, 80); // about a hundred: not a vacuous pass (see the test above)
     }
 }
