@@ -452,13 +452,21 @@ TEST(ScanFileHostile, Jpeg2000SegmentsMustLieInsideTheirCodestream) {
         // SOC, then a COD segment of 3 bytes of body, then SOD.
         {std::string("\xff\x4f\xff\x52\x00\x05\x00\x00\x00\xff\x93", 11),
          "marker segment FF52 at byte 2 runs past its end"},
+        // SOC, then a SIZ segment of a 12048x16 image of one 16-bit component, then SOD: GDCM
+        // copied the decoded rows into the 2x2 image's buffer by their own width.
+        {std::string("\xff\x4f\xff\x51\x00\x29\x00\x00"
+                     "\x00\x00\x2f\x10\x00\x00\x00\x10\x00\x00\x00\x00\x00\x00\x00\x00"
+                     "\x00\x00\x00\x10\x00\x00\x00\x10\x00\x00\x00\x00\x00\x00\x00\x00"
+                     "\x00\x01\x0f\x01\x01\xff\x93",
+                     47),
+         "is 12048x16; the file's image is 2x2"},
     };
     int i = 0;
     for (const auto& c : cases) {
         const fs::path p = dir / ("IM" + std::to_string(i++));
         writeFile(p, smallDicom("1.2.840.10008.1.2.4.90", geometry, pixels(c.stream)));
         const std::string e = readError(p);
-        EXPECT_NE(e.find(p.string() + ": the JPEG 2000 codestream of frame 1: "), std::string::npos)
+        EXPECT_NE(e.find(p.string() + ": the JPEG 2000 codestream of frame 1"), std::string::npos)
             << e;
         EXPECT_NE(e.find(c.expect), std::string::npos) << e;
     }

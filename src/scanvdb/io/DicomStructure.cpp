@@ -449,8 +449,43 @@ private:
                 throw Error(mPath, where + ": marker segment " + name + " at byte " +
                                        std::to_string(at - 4) + " runs past its end");
             }
+            if (marker == 0xff51)
+                jpeg2000Size(c.substr(at, body), where);
             at += body;
         }
+    }
+
+    /// The image and tile size (SIZ) of a JPEG 2000 codestream must be the DICOM image's:
+    /// GDCM copies the decoded components into the image's buffer by their own size (a
+    /// codestream 12048 wide in a 16-wide image wrote past it).
+    void jpeg2000Size(const std::string& b, const std::string& where) {
+        auto u = [&](std::size_t at, int n) {
+            uint32_t v = 0;
+            for (int i = 0; i < n; ++i)
+                v = v << 8 | uint8_t(b[at + std::size_t(i)]);
+            return v;
+        };
+        if (b.size() < 36)
+            throw Error(mPath, where + " has a truncated image size segment");
+        const uint32_t width = u(2, 4) - std::min(u(2, 4), u(10, 4));
+        const uint32_t height = u(6, 4) - std::min(u(6, 4), u(14, 4));
+        const uint32_t components = u(34, 2);
+        if (b.size() < 36 + 3 * std::size_t(components))
+            throw Error(mPath, where + " has a truncated image size segment");
+        if ((mColumns && width != uint32_t(mColumns)) || (mRows && height != uint32_t(mRows)))
+            throw Error(mPath, where + " is " + std::to_string(width) + "x" +
+                                   std::to_string(height) + "; the file's image is " +
+                                   std::to_string(mColumns) + "x" + std::to_string(mRows));
+        if (components != 1)
+            throw Error(mPath, where + " has " + std::to_string(components) +
+                                   " components; scanvdb reads grey-scale images");
+        const int precision = (uint8_t(b[36]) & 0x7f) + 1;
+        if (precision > 16 || (mBitsAllocated && precision > mBitsAllocated))
+            throw Error(mPath, where + " declares " + std::to_string(precision) +
+                                   "-bit samples; the file allocates " +
+                                   std::to_string(mBitsAllocated));
+        if (uint8_t(b[37]) != 1 || uint8_t(b[38]) != 1 || u(18, 4) == 0 || u(22, 4) == 0)
+            throw Error(mPath, where + " has subsampled components or empty tiles");
     }
 
     /// The items of a sequence of defined length, [@a pos, @a end).
