@@ -2,6 +2,7 @@
 #include <scanvdb/io/NiftiReader.h>
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/core/StderrCapture.h>
 
 #include <nifti2_io.h>
 #include <zlib.h>
@@ -187,13 +188,22 @@ NiftiReader::NiftiReader(const std::string& path, int volume)
                                   std::to_string(h->nz) + " " + nifti_datatype_string(h->datatype) +
                                   "), the file holds " + std::to_string(available));
 
-    mImpl->file = nifti_image_open(path.c_str(), const_cast<char*>("rb"), &h);
-    if (!mImpl->file)
-        throw Error(path, "image data cannot be opened");
-    if (h != mImpl->header) { // nifti_image_open read the header again
+    {
+        // niftilib prints "** ERROR: nifti_image_open(...)" whatever its debug level: a failed
+        // open reports only the one line below.
+        core::StderrCapture capture;
+        mImpl->file = nifti_image_open(path.c_str(), const_cast<char*>("rb"), &h);
+        if (!mImpl->file)
+            capture.failed();
+    }
+    // nifti_image_open reads the header again into a new image, and keeps it even when it
+    // fails (it returns no file then): ours to free either way.
+    if (h != mImpl->header) {
         nifti_image_free(mImpl->header);
         mImpl->header = h;
     }
+    if (!mImpl->file || !h)
+        throw Error(path, "image data cannot be opened");
     mImpl->dataStart = h->iname_offset + t * volBytes;
     if (znzseek(mImpl->file, long(mImpl->dataStart), SEEK_SET) < 0)
         throw Error(h->iname, "cannot seek to volume " + std::to_string(t));
