@@ -352,18 +352,7 @@ private:
                 read(at, reinterpret_cast<char*>(b), 10);
                 const int precision = b[4], height = b[5] << 8 | b[6], width = b[7] << 8 | b[8];
                 const int components = b[9];
-                if (precision < 2 || precision > 16 ||
-                    (mBitsAllocated && precision > mBitsAllocated))
-                    throw Error(mPath, where + " declares " + std::to_string(precision) +
-                                           "-bit samples; the file allocates " +
-                                           std::to_string(mBitsAllocated));
-                if ((mColumns && width != mColumns) || (mRows && height != mRows))
-                    throw Error(mPath, where + " is " + std::to_string(width) + "x" +
-                                           std::to_string(height) + "; the file's image is " +
-                                           std::to_string(mColumns) + "x" + std::to_string(mRows));
-                if (components != 1)
-                    throw Error(mPath, where + " has " + std::to_string(components) +
-                                           " components; scanvdb reads grey-scale images");
+                streamImage(where, precision, 2, width, height, components);
                 frame = true;
             }
             at += 2 + length;
@@ -472,20 +461,28 @@ private:
         const uint32_t components = u(34, 2);
         if (b.size() < 36 + 3 * std::size_t(components))
             throw Error(mPath, where + " has a truncated image size segment");
-        if ((mColumns && width != uint32_t(mColumns)) || (mRows && height != uint32_t(mRows)))
+        streamImage(where, (uint8_t(b[36]) & 0x7f) + 1, 1, width, height, components);
+        if (uint8_t(b[37]) != 1 || uint8_t(b[38]) != 1 || u(18, 4) == 0 || u(22, 4) == 0)
+            throw Error(mPath, where + " has subsampled components or empty tiles");
+    }
+
+    /// What a compressed stream says of its image must be the DICOM header's (GDCM trusts the
+    /// stream): precision from @a minPrecision to 16 bits and at most Bits Allocated, the
+    /// image's size, one component.
+    void streamImage(const std::string& where, int64_t precision, int64_t minPrecision,
+                     int64_t width, int64_t height, int64_t components) {
+        if (precision < minPrecision || precision > 16 ||
+            (mBitsAllocated && precision > mBitsAllocated))
+            throw Error(mPath, where + " declares " + std::to_string(precision) +
+                                   "-bit samples; the file allocates " +
+                                   std::to_string(mBitsAllocated));
+        if ((mColumns && width != mColumns) || (mRows && height != mRows))
             throw Error(mPath, where + " is " + std::to_string(width) + "x" +
                                    std::to_string(height) + "; the file's image is " +
                                    std::to_string(mColumns) + "x" + std::to_string(mRows));
         if (components != 1)
             throw Error(mPath, where + " has " + std::to_string(components) +
                                    " components; scanvdb reads grey-scale images");
-        const int precision = (uint8_t(b[36]) & 0x7f) + 1;
-        if (precision > 16 || (mBitsAllocated && precision > mBitsAllocated))
-            throw Error(mPath, where + " declares " + std::to_string(precision) +
-                                   "-bit samples; the file allocates " +
-                                   std::to_string(mBitsAllocated));
-        if (uint8_t(b[37]) != 1 || uint8_t(b[38]) != 1 || u(18, 4) == 0 || u(22, 4) == 0)
-            throw Error(mPath, where + " has subsampled components or empty tiles");
     }
 
     /// The items of a sequence of defined length, [@a pos, @a end).
