@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <random>
 
 using namespace scanvdb::render;
@@ -195,4 +196,57 @@ TEST_F(GradientTest, AutoFollowsTheNoiseOfTheData) {
         }
         EXPECT_GE(same, noise == 0.005 ? 380 : 400) << "noise " << noise;
     }
+}
+
+TEST_F(GradientTest, BlockShortcutsGiveTheSameNormalsAsTheLookups) {
+    // CD2-linear reads one 4^3 block instead of 48 lookups, and the B-spline gradient may take
+    // the coefficient block a root search left behind: both must give, to the last bit, what
+    // the per-voxel form gives (OpenVDB's CD2 at the 8 corners, weighted trilinearly; the
+    // B-spline gradient through the sampler's own load). Points cross leaf faces (8, 16),
+    // negative coordinates and tiles, where the block is read piece by piece.
+    auto grid = scanvdb::analysis::makeGaussianBlob(6, Vec3d(7.6, 8.2, -0.7), Coord(24));
+    grid->tree().addTile(1, Coord(-40, -40, -40), 0.3f, true);
+    VolumeScene scene(grid);
+    GradientSettings lin{GradientKind::CD2, FilterKind::Linear};
+    GradientSampler cd2(scene, lin), hand(scene, lin), bs(scene, GradientSettings{});
+    const auto& xform = grid->transform();
+    auto coeffs = scene.bsplineCoefficients().getConstAccessor();
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-12.0, 20.0);
+    int compared = 0;
+    for (int n = 0; n < 3000; ++n) {
+        const Vec3d p(u(rng), u(rng), u(rng));
+        const Coord c(int(std::floor(p.x())), int(std::floor(p.y())), int(std::floor(p.z())));
+        const Vec3d t = p - c.asVec3d();
+        Vec3d g(0);
+        for (int i = 0; i < 8; ++i) {
+            const int ix = (i >> 2) & 1, iy = (i >> 1) & 1, iz = i & 1;
+            const double w =
+                (ix ? t.x() : 1 - t.x()) * (iy ? t.y() : 1 - t.y()) * (iz ? t.z() : 1 - t.z());
+            if (w != 0.0)
+                g += w * hand.gridPointGradient(c.offsetBy(ix, iy, iz));
+        }
+        // The sampler's own steps after the gradient: the flat-spot test, the inverse
+        // transpose Jacobian, the division by the length.
+        const double scale = double(scene.maxValue()) - double(scene.minValue());
+        std::optional<Vec3d> want;
+        if (g.length() > 1e-7 * scale) {
+            const Vec3d gw = xform.baseMap()->applyIJT(g, p);
+            want = -gw / gw.length();
+        }
+        const auto got = cd2.normal(p);
+        ASSERT_EQ(bool(got), bool(want)) << p;
+        if (got) {
+            EXPECT_EQ(*got, *want) << p;
+        }
+        float block[64];
+        loadBlock(coeffs, c.offsetBy(-1), 4, block);
+        const auto reused = bs.normal(p, block), own = bs.normal(p);
+        ASSERT_EQ(bool(reused), bool(own)) << p;
+        if (own) {
+            EXPECT_EQ(*reused, *own) << p;
+            ++compared;
+        }
+    }
+    EXPECT_GT(compared, 1000);
 }

@@ -395,3 +395,41 @@ TEST_F(IsoIntersectorTest, HardCasesTerminateWithoutNaN) {
         EXPECT_FALSE(isect.intersect(Ray(Vec3d(16, 16, -5), Vec3d(0, 0, -1))));
     }
 }
+
+TEST_F(IsoIntersectorTest, MarchCountsAreTheBlocksTheRayCrosses) {
+    // The counts behind docs/BENCHMARKS.md's "where the time of a ray goes": a grid of 0.1 on
+    // [0, 63]^3 with one voxel of 1 at (60, 60, 60), iso 0.5. An axis ray far from that voxel
+    // crosses the box widened by half a voxel, -0.5 to 63.5: blocks -1 to 7 along its axis,
+    // nine steps, none a candidate, so no sub-block and no cubic sample; its one sample is the
+    // entry's. A ray through the voxel hits, and its refinement's cubic samples are counted
+    // apart from the march's, with at most one block load per cubic sample.
+    auto grid = openvdb::FloatGrid::create(0.f);
+    grid->tree().fill(openvdb::CoordBBox(Coord(0), Coord(63)), 0.1f, true);
+    grid->tree().setValueOn(Coord(60, 60, 60), 1.f);
+    VolumeScene scene(grid);
+    IsoSettings s;
+    IsoIntersector isect(scene, s);
+    for (const Ray& ray :
+         {Ray(Vec3d(4.5, 4.5, -10), Vec3d(0, 0, 1)), Ray(Vec3d(80, 20.2, 30.7), Vec3d(-1, 0, 0))}) {
+        const MarchCounts before = isect.counts();
+        int samples = 0;
+        EXPECT_FALSE(isect.intersect(ray, &samples));
+        EXPECT_EQ(isect.counts().blockSteps - before.blockSteps, 9u);
+        EXPECT_EQ(isect.counts().subBlockSteps, before.subBlockSteps);
+        EXPECT_EQ(isect.counts().cubicSamples, before.cubicSamples);
+        EXPECT_EQ(samples, 1);
+    }
+    const MarchCounts before = isect.counts();
+    int samples = 0;
+    const auto hit = isect.intersect(Ray(Vec3d(60.1, 60.2, -5), Vec3d(0, 0, 1)), &samples);
+    ASSERT_TRUE(hit);
+    const MarchCounts& after = isect.counts();
+    EXPECT_GT(after.subBlockSteps, before.subBlockSteps);
+    const auto cubic = after.cubicSamples - before.cubicSamples;
+    EXPECT_GE(cubic, 2u) << "the bracket's two ends at least";
+    EXPECT_LT(cubic, std::uint64_t(samples));
+    EXPECT_GE(after.cubicLoads - before.cubicLoads, 1u);
+    EXPECT_LE(after.cubicLoads - before.cubicLoads, cubic);
+    // A copy starts from zero.
+    EXPECT_EQ(IsoIntersector(isect).counts().blockSteps, 0u);
+}

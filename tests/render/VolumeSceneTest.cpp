@@ -137,6 +137,12 @@ TEST_F(VolumeSceneTest, SparseTableEqualsTheNeighbourhoodOfEveryBlock) {
                 ASSERT_EQ(got.max, want.max) << origin;
                 // Fine ranges exist exactly where an iso-value could straddle the block.
                 ASSERT_EQ(scene.subRanges(origin) != nullptr, want.min < want.max) << origin;
+                // The march's one-lookup form gives the same range and fine ranges.
+                const VolumeScene::Range* sub = nullptr;
+                const VolumeScene::Range both = scene.blockRange(origin, &sub);
+                ASSERT_EQ(both.min, got.min) << origin;
+                ASSERT_EQ(both.max, got.max) << origin;
+                ASSERT_EQ(sub, scene.subRanges(origin)) << origin;
                 ++checked;
                 varying += want.min < want.max;
             }

@@ -42,6 +42,10 @@ void prefilterAxis(const std::vector<openvdb::FloatTree::LeafNodeType*>& leaves,
 double evaluate(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p,
                 openvdb::Vec3d* grad);
 
+/// A cubic's value and its gradient into @a grad, from the cell's 4^3 block.
+double cubicBlockGradient(FilterKind kind, const float* block, const openvdb::Vec3d& t,
+                          openvdb::Vec3d* grad);
+
 } // namespace
 
 int filterApron(FilterKind kind) {
@@ -106,12 +110,29 @@ float sampleValue(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3
 float sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t) {
     if (kind == FilterKind::Linear)
         return float(kernels::trilinear(block, t.x(), t.y(), t.z()));
-    double wx[4], wy[4], wz[4], dw[4];
-    auto weights = kind == FilterKind::CatmullRom ? catmullRomWeights : bsplineWeights;
-    weights(t.x(), wx, dw);
-    weights(t.y(), wy, dw);
-    weights(t.z(), wz, dw);
-    return float(tensorProduct(block, 4, wx, wy, wz, nullptr, nullptr, nullptr, nullptr));
+    double wx[4], wy[4], wz[4];
+    if (kind == FilterKind::CatmullRom) {
+        catmullRomWeights(t.x(), wx);
+        catmullRomWeights(t.y(), wy);
+        catmullRomWeights(t.z(), wz);
+    } else {
+        bsplineWeights(t.x(), wx);
+        bsplineWeights(t.y(), wy);
+        bsplineWeights(t.z(), wz);
+    }
+    return float(kernels::tensorValue<4>(block, wx, wy, wz));
+}
+
+openvdb::Vec3d sampleBlockGradient(FilterKind kind, const float* block, const openvdb::Vec3d& t) {
+    openvdb::Vec3d grad;
+    if (kind == FilterKind::Linear) {
+        const double wx[2] = {1.0 - t.x(), t.x()}, wy[2] = {1.0 - t.y(), t.y()},
+                     wz[2] = {1.0 - t.z(), t.z()}, d[2] = {-1.0, 1.0};
+        tensorProduct<2, true>(block, wx, wy, wz, d, d, d, &grad);
+    } else {
+        cubicBlockGradient(kind, block, t, &grad);
+    }
+    return grad;
 }
 
 openvdb::Vec3d sampleGradient(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p,
@@ -296,16 +317,23 @@ double evaluate(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d&
             return kernels::trilinear(block, t.x(), t.y(), t.z());
         const double wx[2] = {1.0 - t.x(), t.x()}, wy[2] = {1.0 - t.y(), t.y()},
                      wz[2] = {1.0 - t.z(), t.z()}, d[2] = {-1.0, 1.0};
-        return tensorProduct(block, 2, wx, wy, wz, d, d, d, grad);
+        return tensorProduct<2, true>(block, wx, wy, wz, d, d, d, grad);
     }
     float block[64];
     loadBlock(acc, cell.offsetBy(-1), 4, block);
+    if (!grad)
+        return sampleBlock(kind, block, t);
+    return cubicBlockGradient(kind, block, t, grad);
+}
+
+double cubicBlockGradient(FilterKind kind, const float* block, const openvdb::Vec3d& t,
+                          openvdb::Vec3d* grad) {
     double wx[4], wy[4], wz[4], dwx[4], dwy[4], dwz[4];
     auto weights = kind == FilterKind::CatmullRom ? catmullRomWeights : bsplineWeights;
     weights(t.x(), wx, dwx);
     weights(t.y(), wy, dwy);
     weights(t.z(), wz, dwz);
-    return tensorProduct(block, 4, wx, wy, wz, dwx, dwy, dwz, grad);
+    return tensorProduct<4, true>(block, wx, wy, wz, dwx, dwy, dwz, grad);
 }
 
 } // namespace

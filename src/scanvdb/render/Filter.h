@@ -51,6 +51,11 @@ void loadBlock(const FloatAccessor& acc, const openvdb::Coord& base, int n, floa
 /// times (a root search) load its block once.
 float sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t);
 
+/// Analytic index-space gradient of the reconstruction at fraction @a t of a cell, from the
+/// cell's block as sampleBlock() takes it. Equals sampleGradient() at that point; lets the
+/// normal at a hit reuse the block that the root search loaded last.
+openvdb::Vec3d sampleBlockGradient(FilterKind kind, const float* block, const openvdb::Vec3d& t);
+
 /// Cubic B-spline coefficients whose B-spline interpolates @a grid at every voxel (Unser's
 /// recursive prefilter along x, y, z). Sparse: the signal (value minus background) lives in
 /// the grid's leaves and in its tiles of another value (within the active box), so the

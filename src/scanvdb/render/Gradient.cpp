@@ -80,22 +80,40 @@ openvdb::Vec3d GradientSampler::gridPointGradient(const openvdb::Coord& ijk) {
 }
 
 openvdb::Vec3d GradientSampler::indexGradient(GradientKind kind, FilterKind filter,
-                                              const openvdb::Vec3d& p) {
+                                              const openvdb::Vec3d& p, const float* bsplineBlock) {
     openvdb::Vec3d g(0);
-    if (kind == GradientKind::Analytic) {
-        const FloatAccessor& acc = mCoeffAcc && filter == FilterKind::BSpline ? *mCoeffAcc : mAcc;
-        return sampleGradient(filter, acc, p);
-    }
     const openvdb::Vec3d fl(std::floor(p.x()), std::floor(p.y()), std::floor(p.z()));
     const openvdb::Vec3d t = p - fl;
     const openvdb::Coord cell(int(fl.x()), int(fl.y()), int(fl.z()));
+    if (kind == GradientKind::Analytic) {
+        if (bsplineBlock && filter == FilterKind::BSpline)
+            return sampleBlockGradient(filter, bsplineBlock, t);
+        const FloatAccessor& acc = mCoeffAcc && filter == FilterKind::BSpline ? *mCoeffAcc : mAcc;
+        return sampleGradient(filter, acc, p);
+    }
     if (filter == FilterKind::Linear) {
+        // CD2 at the cell's 2^3 corners reads only the 4^3 voxels around the cell: one block
+        // load instead of 48 lookups, with OpenVDB's CD2 arithmetic (ISGradient<CD_2ND>: float
+        // differences times 0.5), so the same numbers as gridPointGradient().
+        float block[64];
+        if (kind == GradientKind::CD2)
+            loadBlock(mAcc, cell.offsetBy(-1), 4, block);
         for (int i = 0; i < 8; ++i) {
             const int ix = (i >> 2) & 1, iy = (i >> 1) & 1, iz = i & 1;
             const double w =
                 (ix ? t.x() : 1 - t.x()) * (iy ? t.y() : 1 - t.y()) * (iz ? t.z() : 1 - t.z());
-            if (w != 0.0)
+            if (w == 0.0)
+                continue;
+            if (kind != GradientKind::CD2) {
                 g += w * gridPointGradient(cell.offsetBy(ix, iy, iz));
+                continue;
+            }
+            auto at = [&](int x, int y, int z) { return block[(x * 4 + y) * 4 + z]; };
+            const int x = ix + 1, y = iy + 1, z = iz + 1;
+            const openvdb::Vec3f d((at(x + 1, y, z) - at(x - 1, y, z)) * 0.5f,
+                                   (at(x, y + 1, z) - at(x, y - 1, z)) * 0.5f,
+                                   (at(x, y, z + 1) - at(x, y, z - 1)) * 0.5f);
+            g += w * openvdb::Vec3d(d);
         }
         return g;
     }
@@ -126,16 +144,17 @@ GradientKind GradientSampler::autoChoice(const openvdb::Vec3d& p) {
                : GradientKind::CD2;
 }
 
-std::optional<openvdb::Vec3d> GradientSampler::normal(const openvdb::Vec3d& p) {
+std::optional<openvdb::Vec3d> GradientSampler::normal(const openvdb::Vec3d& p,
+                                                      const float* bsplineBlock) {
     if (!p.isFinite())
         return std::nullopt;
     openvdb::Vec3d g;
     if (mSettings.kind == GradientKind::Auto) {
-        g = indexGradient(GradientKind::Analytic, FilterKind::BSpline, p);
+        g = indexGradient(GradientKind::Analytic, FilterKind::BSpline, p, bsplineBlock);
         if (!autoTakesBSpline(g))
             g = indexGradient(GradientKind::CD2, FilterKind::Linear, p);
     } else {
-        g = indexGradient(mSettings.kind, mSettings.filter, p);
+        g = indexGradient(mSettings.kind, mSettings.filter, p, bsplineBlock);
     }
     // Below float resolution of the data's range per voxel the direction is rounding noise
     // (a cubic's derivative weights sum to zero only up to rounding on a plateau).

@@ -65,7 +65,12 @@ public:
     /// transpose of the transform's Jacobian, so anisotropic voxels get correct normals
     /// (except HandFD, which by design ignores the voxel spacing as the course project did
     /// (docs/ORIGINS.md)). nullopt when the gradient is zero or non-finite; never NaN.
-    std::optional<openvdb::Vec3d> normal(const openvdb::Vec3d& indexPos);
+    /// @param bsplineBlock the 4^3 B-spline coefficients around @a indexPos's cell (as
+    ///        sampleBlock() takes them), when the caller holds them: a root search on the
+    ///        B-spline ends in the hit's cell (IsoIntersector::cachedCubicBlock()), and the
+    ///        B-spline gradient then needs no second load. Same normal either way.
+    std::optional<openvdb::Vec3d> normal(const openvdb::Vec3d& indexPos,
+                                         const float* bsplineBlock = nullptr);
 
     /// The operator Auto picks at @a indexPos (Analytic or CD2), for tests and the bench;
     /// the kind itself for the other kinds.
@@ -80,8 +85,10 @@ private:
     /// Auto's one rule: the B-spline gradient @a g (index space) is kept where it is at
     /// least kAutoGradientPerNoise noise deviations.
     bool autoTakesBSpline(const openvdb::Vec3d& g) const { return g.length() >= mAutoThreshold; }
-    /// Index-space gradient of operator @a kind interpolated by @a filter at @a p.
-    openvdb::Vec3d indexGradient(GradientKind kind, FilterKind filter, const openvdb::Vec3d& p);
+    /// Index-space gradient of operator @a kind interpolated by @a filter at @a p
+    /// (@a bsplineBlock: see normal()).
+    openvdb::Vec3d indexGradient(GradientKind kind, FilterKind filter, const openvdb::Vec3d& p,
+                                 const float* bsplineBlock = nullptr);
 
     const VolumeScene* mScene;
     /// The grid's map, held once (Transform::baseMap() copies a shared pointer per call).

@@ -204,7 +204,9 @@ float IsoIntersector::sampleCubic(FilterKind kind, const FloatAccessor& acc,
                                   const openvdb::Vec3d& p) {
     const openvdb::Vec3d fl(std::floor(p.x()), std::floor(p.y()), std::floor(p.z()));
     const openvdb::Coord cell(int(fl.x()), int(fl.y()), int(fl.z()));
+    ++mCounts.cubicSamples;
     if (cell != mCubicCell || kind != mCubicKind) {
+        ++mCounts.cubicLoads;
         loadBlock(acc, cell.offsetBy(-1), 4, mCubicBlock);
         mCubicCell = cell;
         mCubicKind = kind;
@@ -284,11 +286,14 @@ std::optional<double> IsoIntersector::marchRanges(const IndexRay& ray, double tE
     for (CellWalk<BlockLog2> blocks(ray.origin, ray.dir, 0.0, tEnd); blocks.valid();
          blocks.step()) {
         const openvdb::Coord origin = scaled(blocks.cell(), BlockLog2);
-        const VolumeScene::Range r = mScene->blockRange(origin);
+        const VolumeScene::Range* sub = nullptr;
+        const VolumeScene::Range r = mScene->blockRange(origin, &sub);
+        ++mCounts.blockSteps;
         if (!(r.min < iso && r.max >= iso))
             continue;
         const double a = blocks.tEnter(), b = blocks.tExit();
-        const VolumeScene::Range* sub = fine ? mScene->subRanges(origin) : nullptr;
+        if (!fine)
+            sub = nullptr;
         // The trilinear interpolant stays below iso throughout the block: nothing to walk.
         if (sub && !(sub[VolumeScene::SubCount].max >= iso))
             continue;
@@ -299,6 +304,7 @@ std::optional<double> IsoIntersector::marchRanges(const IndexRay& ray, double tE
         }
         const openvdb::Coord first = scaled(blocks.cell(), BlockLog2 - SubLog2);
         for (CellWalk<SubLog2> cells(ray.origin, ray.dir, a, b); cells.valid(); cells.step()) {
+            ++mCounts.subBlockSteps;
             // Rounding may put the walk's cell just outside the block: clamp (the ranges'
             // one-voxel slack covers such samples).
             const openvdb::Coord c = cells.cell() - first;

@@ -17,6 +17,7 @@
 #include <openvdb/math/DDA.h>
 #include <openvdb/math/Ray.h>
 
+#include <cstdint>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -77,6 +78,23 @@ struct IsoHit {
     bool enteredInside = false;
 };
 
+/// What the march did, summed over an intersector's calls to intersect(): with the trace time,
+/// where the time of a ray goes (docs/BENCHMARKS.md). Each count is one increment per step.
+struct MarchCounts {
+    /// 8^3 blocks the range march visited, and 2^3 sub-blocks it visited inside them.
+    std::uint64_t blockSteps = 0, subBlockSteps = 0;
+    /// Samples of a cubic filter (the refinement's, by default), and the 4^3 blocks they
+    /// loaded (a sample in the cell of the one before reuses its block).
+    std::uint64_t cubicSamples = 0, cubicLoads = 0;
+
+    void add(const MarchCounts& o) {
+        blockSteps += o.blockSteps;
+        subBlockSteps += o.subBlockSteps;
+        cubicSamples += o.cubicSamples;
+        cubicLoads += o.cubicLoads;
+    }
+};
+
 /// @warning Not thread-safe (it owns accessors and scratch space): copy one per thread.
 class IsoIntersector {
 public:
@@ -88,6 +106,8 @@ public:
     ~IsoIntersector();
 
     const IsoSettings& settings() const { return mSettings; }
+    /// Counts since construction (a copy starts from zero).
+    const MarchCounts& counts() const { return mCounts; }
 
     /// First crossing (value going from below iso to >= iso; a value exactly == iso is a hit)
     /// along @a worldRay within [t0, t1] clipped to the active box widened by half a voxel.
@@ -95,6 +115,15 @@ public:
     /// @param samples if given, incremented by the number of filter evaluations (a cell of the
     ///        exact trilinear walk counts as one).
     std::optional<IsoHit> intersect(const Ray& worldRay, int* samples = nullptr);
+
+    /// The 4^3 block of @a kind's data around @a cell (see sampleBlock()) when the one-block
+    /// cache of cubic samples holds it, else nullptr. After an exact refinement onto a cubic
+    /// it holds the hit's cell, so the normal there reuses it (GradientSampler::normal()).
+    /// The pointer stays valid, and the block the cell's, until the next intersect().
+    const float* cachedCubicBlock(FilterKind kind, const openvdb::Coord& cell) const {
+        return kind == mCubicKind && kind != FilterKind::Linear && cell == mCubicCell ? mCubicBlock
+                                                                                      : nullptr;
+    }
 
 private:
     /// The ray in index space: p(t) = mOrigin + t * mDir, t the world ray's parameter.
@@ -135,6 +164,7 @@ private:
     openvdb::tree::ValueAccessor<const openvdb::BoolTree> mTopoAcc;
     std::vector<Ray::TimeSpan> mSpans;
     int mCount = 0;
+    MarchCounts mCounts;
     /// The block of the last trilinear sample: its march brick, or else its leaf buffer (both
     /// null: a tile or the background there).
     openvdb::Coord mLeafOrigin{std::numeric_limits<int>::max()};

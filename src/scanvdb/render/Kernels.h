@@ -69,39 +69,50 @@ inline void bsplineWeights(double t, double w[4], double dw[4] = nullptr) {
     dw[3] = 0.5 * t2;
 }
 
-/// Separable evaluation of an n^3 block (x slowest, z fastest, as loadBlock() writes it) with
-/// per-axis weights; returns the value and, when @a grad is given, the gradient from the
-/// derivative weights @a dwx, @a dwy, @a dwz.
-inline double tensorProduct(const float* block, int n, const double* wx, const double* wy,
+/// Separable evaluation of an N^3 block (x slowest, z fastest, as loadBlock() writes it) with
+/// per-axis weights; returns the value and, when @a Grad, the gradient from the derivative
+/// weights @a dwx, @a dwy, @a dwz into @a grad. The size and the gradient are template
+/// arguments so that the loops unroll and the value-only form, the refinement's inner loop,
+/// does no gradient work; the sums are taken in the same order either way, so both forms give
+/// the same value to the last bit.
+template <int N, bool Grad>
+inline double tensorProduct(const float* block, const double* wx, const double* wy,
                             const double* wz, const double* dwx, const double* dwy,
                             const double* dwz, openvdb::Vec3d* grad) {
     double value = 0.0, gx = 0.0, gy = 0.0, gz = 0.0;
-    for (int i = 0; i < n; ++i) {
+    for (int i = 0; i < N; ++i) {
         double sv = 0.0, sdz = 0.0, sdy = 0.0;
-        for (int j = 0; j < n; ++j) {
-            const float* row = block + (i * n + j) * n;
+        for (int j = 0; j < N; ++j) {
+            const float* row = block + (i * N + j) * N;
             double r = 0.0, rd = 0.0;
-            for (int k = 0; k < n; ++k) {
+            for (int k = 0; k < N; ++k) {
                 r += wz[k] * row[k];
-                if (grad)
+                if constexpr (Grad)
                     rd += dwz[k] * row[k];
             }
             sv += wy[j] * r;
-            if (grad) {
+            if constexpr (Grad) {
                 sdy += dwy[j] * r;
                 sdz += wy[j] * rd;
             }
         }
         value += wx[i] * sv;
-        if (grad) {
+        if constexpr (Grad) {
             gx += dwx[i] * sv;
             gy += wx[i] * sdy;
             gz += wx[i] * sdz;
         }
     }
-    if (grad)
+    if constexpr (Grad)
         *grad = openvdb::Vec3d(gx, gy, gz);
     return value;
+}
+
+/// The value-only form of tensorProduct().
+template <int N>
+inline double tensorValue(const float* block, const double* wx, const double* wy,
+                          const double* wz) {
+    return tensorProduct<N, false>(block, wx, wy, wz, nullptr, nullptr, nullptr, nullptr);
 }
 
 /// The trilinear interpolant of a cell's 2^3 corners @a b (x slowest, z fastest) at fraction

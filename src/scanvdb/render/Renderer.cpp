@@ -61,6 +61,7 @@ void RenderStats::add(const RenderStats& o) {
     enteredInside += o.enteredInside;
     samples += o.samples;
     zeroGradients += o.zeroGradients;
+    march.add(o.march);
     traceSeconds += o.traceSeconds;
     setupSeconds += o.setupSeconds;
 }
@@ -356,8 +357,12 @@ PixelSample shadePixel(PixelContext& ctx, double px, double py, RenderStats* sta
         hit = iso->intersect(ray, &samples);
         if (stats)
             stats->samples += std::uint64_t(std::max(samples, 0));
-        if (GradientSampler* gradient = ctx.gradientSampler(); hit && gradient)
-            normal = gradient->normal(hit->index);
+        if (GradientSampler* gradient = ctx.gradientSampler(); hit && gradient) {
+            const openvdb::Vec3d& p = hit->index;
+            const openvdb::Coord cell(int(std::floor(p.x())), int(std::floor(p.y())),
+                                      int(std::floor(p.z())));
+            normal = gradient->normal(p, iso->cachedCubicBlock(FilterKind::BSpline, cell));
+        }
     }
     if (!hit)
         return background(settings);
@@ -462,6 +467,10 @@ Film renderImage(const VolumeScene& scene, const Camera& camera, const RenderSet
         RenderStats sum;
         for (const RenderStats& s : localStats)
             sum.add(s);
+        for (std::optional<PixelContext>& ctx : contexts) {
+            if (ctx && ctx->isoIntersector())
+                sum.march.add(ctx->isoIntersector()->counts());
+        }
         sum.traceSeconds = seconds;
         sum.setupSeconds = std::chrono::duration<double>(start - setupStart).count();
         stats->add(sum);

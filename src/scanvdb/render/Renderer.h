@@ -101,6 +101,8 @@ struct RenderStats {
     std::uint64_t samples = 0;
     /// Hits whose gradient vanished; their normal falls back to facing the viewer.
     std::uint64_t zeroGradients = 0;
+    /// What the iso march did (IsoIntersector::counts()), summed over the threads.
+    MarchCounts march;
     /// Wall time of the tracing loop alone (no I/O, no scene set-up).
     double traceSeconds = 0.0;
     /// Wall time of renderImage() before the loop: the per-thread contexts and what the

@@ -80,6 +80,20 @@ public:
         return s->first < 0 ? s->constant : mRanges[size_t(s->first) + localIndex(ijk)];
     }
 
+    /// blockRange() of the block holding @a ijk, with its subRanges() into @a sub, from one
+    /// table lookup: the march asks both of every block it enters.
+    Range blockRange(const openvdb::Coord& ijk, const Range** sub) const {
+        const Super* s = superOf(ijk);
+        if (!s || s->first < 0) {
+            *sub = nullptr;
+            return s ? s->constant : mOutside;
+        }
+        const size_t i = size_t(s->first) + localIndex(ijk);
+        const std::int32_t slot = mSubSlot[i];
+        *sub = slot < 0 ? nullptr : &mSubRanges[size_t(slot) * (SubCount + 1)];
+        return mRanges[i];
+    }
+
     /// Voxels per edge of a fine range sub-block (2^SubLog2), and sub-blocks per block edge.
     static constexpr int SubLog2 = 1;
     static constexpr int SubPerBlock = 1 << (BlockLog2 - SubLog2);
