@@ -369,6 +369,22 @@ int runRenderBench(const RenderBenchOptions& o) {
                   << fmt(r.cpuSeconds / std::max<double>(1.0, double(r.stats.samples)) * 1e9, 1)
                   << " |\n";
     }
+    {
+        // Where the time of a ray goes: what the march did per ray (IsoIntersector's counts,
+        // the same for any thread count), beside the trace time per ray.
+        const Run& r = runs.front();
+        const double rays = std::max(1.0, double(r.stats.rays));
+        const render::MarchCounts& m = r.stats.march;
+        const double cubic = double(m.cubicSamples);
+        std::cout << "\n| per ray (" << o.threads.front()
+                  << " thread) | block steps | sub-block steps | march samples | cubic samples | "
+                     "cubic block loads | ns of trace |\n|---|---:|---:|---:|---:|---:|---:|\n"
+                  << "| all " << r.stats.rays << " rays | " << fmt(double(m.blockSteps) / rays, 2)
+                  << " | " << fmt(double(m.subBlockSteps) / rays, 2) << " | "
+                  << fmt((double(r.stats.samples) - cubic) / rays, 2) << " | "
+                  << fmt(cubic / rays, 2) << " | " << fmt(double(m.cubicLoads) / rays, 2) << " | "
+                  << fmt(r.traceSeconds / rays * 1e9, 0) << " |\n";
+    }
     bool identical = true;
     for (const Run& r : runs)
         identical = identical && sameFilm(r.film, runs.front().film);

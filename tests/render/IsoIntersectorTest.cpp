@@ -400,9 +400,9 @@ TEST_F(IsoIntersectorTest, MarchCountsAreTheBlocksTheRayCrosses) {
     // The counts behind docs/BENCHMARKS.md's "where the time of a ray goes": a grid of 0.1 on
     // [0, 63]^3 with one voxel of 1 at (60, 60, 60), iso 0.5. An axis ray far from that voxel
     // crosses the box widened by half a voxel, -0.5 to 63.5: blocks -1 to 7 along its axis,
-    // nine steps, none a candidate, so no sub-block and no cubic sample; its one sample is the
-    // entry's. A ray through the voxel hits, and its refinement's cubic samples are counted
-    // apart from the march's, with at most one block load per cubic sample.
+    // nine steps, none a candidate, so no sub-block and no sample at all (the entry's block
+    // lies below iso too). A ray through the voxel hits, and its refinement's cubic samples are
+    // counted apart from the march's, with at most one block load per cubic sample.
     auto grid = openvdb::FloatGrid::create(0.f);
     grid->tree().fill(openvdb::CoordBBox(Coord(0), Coord(63)), 0.1f, true);
     grid->tree().setValueOn(Coord(60, 60, 60), 1.f);
@@ -417,7 +417,7 @@ TEST_F(IsoIntersectorTest, MarchCountsAreTheBlocksTheRayCrosses) {
         EXPECT_EQ(isect.counts().blockSteps - before.blockSteps, 9u);
         EXPECT_EQ(isect.counts().subBlockSteps, before.subBlockSteps);
         EXPECT_EQ(isect.counts().cubicSamples, before.cubicSamples);
-        EXPECT_EQ(samples, 1);
+        EXPECT_EQ(samples, 0);
     }
     const MarchCounts before = isect.counts();
     int samples = 0;
