@@ -53,7 +53,7 @@ private:
 
 IsoIntersector::IsoIntersector(const VolumeScene& scene, const IsoSettings& settings)
     : mScene(&scene), mMap(scene.grid().transform().baseMap()), mSettings(settings),
-      mAcc(scene.grid().getConstAccessor()), mTopoAcc(scene.dilatedTopology()) {
+      mAcc(scene.grid().getConstAccessor()), mLinear(scene), mTopoAcc(scene.dilatedTopology()) {
     if (!(mSettings.step > 0.0) || !std::isfinite(mSettings.step))
         mSettings.step = 0.5;
     mSettings.step = std::max(mSettings.step, 1e-3);
@@ -66,7 +66,8 @@ IsoIntersector::IsoIntersector(const VolumeScene& scene, const IsoSettings& sett
 
 IsoIntersector::IsoIntersector(const IsoIntersector& other)
     : mScene(other.mScene), mMap(other.mMap), mSettings(other.mSettings),
-      mAcc(other.mScene->grid().getConstAccessor()), mTopoAcc(other.mScene->dilatedTopology()) {
+      mAcc(other.mScene->grid().getConstAccessor()), mLinear(other.mLinear),
+      mTopoAcc(other.mScene->dilatedTopology()) {
     if (other.mCoeffAcc) {
         mCoeffAcc =
             std::make_unique<FloatAccessor>(mScene->bsplineCoefficients().getConstAccessor());
@@ -153,58 +154,13 @@ float IsoIntersector::sample(FilterKind kind, const openvdb::Vec3d& p) {
     ++mCount;
     switch (kind) {
     case FilterKind::Linear:
-        return sampleLinear(p);
+        return mLinear.sample(p);
     case FilterKind::CatmullRom:
         return sampleCubic(kind, mAcc, p);
     case FilterKind::BSpline:
         return sampleCubic(kind, *mCoeffAcc, p);
     }
     return -FLT_MAX;
-}
-
-float IsoIntersector::sampleLinear(const openvdb::Vec3d& p) {
-    const double fx = std::floor(p.x()), fy = std::floor(p.y()), fz = std::floor(p.z());
-    const openvdb::Coord c{int(fx), int(fy), int(fz)};
-    const double u = p.x() - fx, v = p.y() - fy, w = p.z() - fz;
-    using namespace kernels;
-    float b[8];
-    const openvdb::Coord origin = leafOrigin(c);
-    if (origin != mLeafOrigin) {
-        mLeafOrigin = origin;
-        mBrick = mScene->marchBrick(c);
-        const auto* leaf = mBrick ? nullptr : mAcc.probeConstLeaf(c);
-        mLeafData = leaf ? leaf->buffer().data() : nullptr;
-    }
-    constexpr int N = VolumeScene::BrickDim;
-    // One cache serves both: a block is a leaf, so the leaf origin names the block's brick.
-    static_assert(VolumeScene::BlockLog2 == int(Leaf::LOG2DIM), "a range block is one leaf");
-    const int last = kLeafDim - 1;
-    if (mBrick) {
-        // The block's brick holds the far faces too: every cell reads it directly.
-        const float* q = mBrick + (inLeaf(c.x()) * N + inLeaf(c.y())) * N + inLeaf(c.z());
-        b[0] = q[0];
-        b[1] = q[1];
-        b[2] = q[N];
-        b[3] = q[N + 1];
-        b[4] = q[N * N];
-        b[5] = q[N * N + 1];
-        b[6] = q[N * N + N];
-        b[7] = q[N * N + N + 1];
-    } else if (mLeafData && inLeaf(c.x()) < last && inLeaf(c.y()) < last && inLeaf(c.z()) < last) {
-        // The 2^3 corners lie in the cached leaf: read them straight from its buffer.
-        const float* q = mLeafData + leafOffset(c);
-        b[0] = q[0];
-        b[1] = q[1];
-        b[2] = q[kStrideY];
-        b[3] = q[kStrideY + 1];
-        b[4] = q[kStrideX];
-        b[5] = q[kStrideX + 1];
-        b[6] = q[kStrideX + kStrideY];
-        b[7] = q[kStrideX + kStrideY + 1];
-    } else {
-        loadBlock(mAcc, c, 2, b);
-    }
-    return float(trilinear(b, u, v, w));
 }
 
 float IsoIntersector::sampleCubic(FilterKind kind, const FloatAccessor& acc,

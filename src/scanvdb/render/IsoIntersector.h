@@ -11,6 +11,7 @@
 /// (Parker et al. 1998, Marmitt et al. 2004), so no crossing is missed however thin.
 
 #include "scanvdb/render/Filter.h"
+#include "scanvdb/render/LinearSampler.h"
 #include "scanvdb/render/VolumeScene.h"
 #include <scanvdb/core/NameTable.h>
 
@@ -133,7 +134,6 @@ private:
     };
 
     float sample(FilterKind kind, const openvdb::Vec3d& indexPos);
-    float sampleLinear(const openvdb::Vec3d& indexPos);
     /// A cubic filter's value, reusing the 4^3 block of the last cell sampled.
     float sampleCubic(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& indexPos);
     bool clipToBox(const IndexRay& ray, double& t0, double& t1) const;
@@ -160,16 +160,12 @@ private:
     openvdb::math::MapBase::ConstPtr mMap;
     IsoSettings mSettings;
     FloatAccessor mAcc;
+    LinearSampler mLinear;
     std::unique_ptr<FloatAccessor> mCoeffAcc;
     openvdb::tree::ValueAccessor<const openvdb::BoolTree> mTopoAcc;
     std::vector<Ray::TimeSpan> mSpans;
     int mCount = 0;
     MarchCounts mCounts;
-    /// The block of the last trilinear sample: its march brick, or else its leaf buffer (both
-    /// null: a tile or the background there).
-    openvdb::Coord mLeafOrigin{std::numeric_limits<int>::max()};
-    const float* mBrick = nullptr;
-    const float* mLeafData = nullptr;
     /// The 4^3 block of the last cubic sample's cell, and which filter's data it holds.
     openvdb::Coord mCubicCell{std::numeric_limits<int>::max()};
     FilterKind mCubicKind = FilterKind::Linear;

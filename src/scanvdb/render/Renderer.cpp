@@ -206,6 +206,10 @@ PixelContext::PixelContext(const VolumeScene& scene, const Camera& camera,
         mSlice = makeSliceRaster(scene, settings.slice, mWidth, mHeight, mPixelAspect);
         return;
     }
+    if (settings.mode == Mode::XRay || settings.mode == Mode::Mip) {
+        mLinear.emplace(scene);
+        return;
+    }
     if (!isIsoMode(settings.mode) || !isoInRange(scene, settings.iso.iso))
         return;
     if (settings.levelSet) {
@@ -274,7 +278,7 @@ PixelSample shadeSlice(const VolumeScene& scene, const openvdb::FloatGrid::Const
 
 /// X-ray integral or MIP maximum along @a worldRay through the voxel cells of the active box,
 /// by the midpoint rule at an index-space step no longer than @a step.
-PixelSample shadeMarch(const VolumeScene& scene, const openvdb::FloatGrid::ConstAccessor& acc,
+PixelSample shadeMarch(const VolumeScene& scene, LinearSampler& linear,
                        const RenderSettings& settings, const Ray& worldRay, RenderStats* stats) {
     if (scene.empty())
         return background(settings);
@@ -299,7 +303,7 @@ PixelSample shadeMarch(const VolumeScene& scene, const openvdb::FloatGrid::Const
     float maxV = -std::numeric_limits<float>::max();
     for (int k = 0; k < n; ++k) {
         const openvdb::Vec3d p = indexRay(t0 + (k + 0.5) * dt);
-        const float v = sampleValue(FilterKind::Linear, acc, p);
+        const float v = linear.sample(p);
         sum += settings.window ? double(windowGrey(*settings.window, v)) : double(v);
         maxV = std::max(maxV, v);
     }
@@ -339,7 +343,7 @@ PixelSample shadePixel(PixelContext& ctx, double px, double py, RenderStats* sta
     if (stats)
         ++stats->rays;
     if (settings.mode == Mode::XRay || settings.mode == Mode::Mip) {
-        PixelSample s = shadeMarch(ctx.scene(), ctx.accessor(), settings, ray, stats);
+        PixelSample s = shadeMarch(ctx.scene(), *ctx.linearSampler(), settings, ray, stats);
         if (stats && s.hit)
             ++stats->hits; // the ray crossed the box
         return s;

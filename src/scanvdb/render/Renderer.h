@@ -21,6 +21,7 @@
 #include <scanvdb/render/Gradient.h>
 #include <scanvdb/render/IsoIntersector.h>
 #include <scanvdb/render/LevelSetPath.h>
+#include <scanvdb/render/LinearSampler.h>
 #include <scanvdb/render/Shading.h>
 #include <scanvdb/render/VolumeScene.h>
 
@@ -165,7 +166,9 @@ public:
     LevelSetPath* levelSetPath() { return mLevelSet ? &*mLevelSet : nullptr; }
     IsoIntersector* isoIntersector() { return mIso ? &*mIso : nullptr; }
     GradientSampler* gradientSampler() { return mGradient ? &*mGradient : nullptr; }
-    /// Voxel lookups of the slice, x-ray and MIP modes.
+    /// The x-ray and MIP modes' samples (nullptr in the other modes).
+    LinearSampler* linearSampler() { return mLinear ? &*mLinear : nullptr; }
+    /// Voxel lookups of the slice modes.
     const openvdb::FloatGrid::ConstAccessor& accessor() const { return mAccessor; }
 
 private:
@@ -178,6 +181,7 @@ private:
     std::optional<IsoIntersector> mIso;
     std::optional<GradientSampler> mGradient;
     std::optional<LevelSetPath> mLevelSet;
+    std::optional<LinearSampler> mLinear;
     openvdb::FloatGrid::ConstAccessor mAccessor;
 };
 
