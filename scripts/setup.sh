@@ -28,7 +28,6 @@ packages=(
   insighttoolkit5-examples  # NIfTI volumes with a label file
   libcpp-httplib-dev    # the viewer's HTTP server
   chromium chromium-driver python3-selenium  # the viewer's browser test
-  libhwy-dev            # SIMD with run-time dispatch
   parallel              # the split-and-merge test
 )
 
