@@ -42,6 +42,16 @@ void prefilterAxis(const std::vector<openvdb::FloatTree::LeafNodeType*>& leaves,
 double evaluate(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p,
                 openvdb::Vec3d* grad);
 
+/// The weights (and derivative weights, when @a dw is given) of cubic filter @a kind along
+/// one axis: the one place that picks Catmull-Rom or B-spline weights.
+inline void cubicWeights(FilterKind kind, double t, double w[4], double dw[4] = nullptr) {
+    if (kind == FilterKind::CatmullRom) {
+        catmullRomWeights(t, w, dw);
+    } else {
+        bsplineWeights(t, w, dw);
+    }
+}
+
 /// A cubic's value and its gradient into @a grad, from the cell's 4^3 block.
 double cubicBlockGradient(FilterKind kind, const float* block, const openvdb::Vec3d& t,
                           openvdb::Vec3d* grad);
@@ -111,15 +121,9 @@ float sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t) 
     if (kind == FilterKind::Linear)
         return float(kernels::trilinear(block, t.x(), t.y(), t.z()));
     double wx[4], wy[4], wz[4];
-    if (kind == FilterKind::CatmullRom) {
-        catmullRomWeights(t.x(), wx);
-        catmullRomWeights(t.y(), wy);
-        catmullRomWeights(t.z(), wz);
-    } else {
-        bsplineWeights(t.x(), wx);
-        bsplineWeights(t.y(), wy);
-        bsplineWeights(t.z(), wz);
-    }
+    cubicWeights(kind, t.x(), wx);
+    cubicWeights(kind, t.y(), wy);
+    cubicWeights(kind, t.z(), wz);
     return float(kernels::tensorValue<4>(block, wx, wy, wz));
 }
 
@@ -329,10 +333,9 @@ double evaluate(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d&
 double cubicBlockGradient(FilterKind kind, const float* block, const openvdb::Vec3d& t,
                           openvdb::Vec3d* grad) {
     double wx[4], wy[4], wz[4], dwx[4], dwy[4], dwz[4];
-    auto weights = kind == FilterKind::CatmullRom ? catmullRomWeights : bsplineWeights;
-    weights(t.x(), wx, dwx);
-    weights(t.y(), wy, dwy);
-    weights(t.z(), wz, dwz);
+    cubicWeights(kind, t.x(), wx, dwx);
+    cubicWeights(kind, t.y(), wy, dwy);
+    cubicWeights(kind, t.z(), wz, dwz);
     return tensorProduct<4, true>(block, wx, wy, wz, dwx, dwy, dwz, grad);
 }
 

@@ -121,9 +121,8 @@ std::optional<IsoHit> IsoIntersector::intersect(const Ray& worldRay, int* sample
     // widened range of the block there lies below iso it cannot be (a trilinear sample is a
     // mix of its cell's corners, which that range covers), and most rays enter in such a
     // block: they skip the sample.
-    const openvdb::Coord entry(int(std::floor(ray.origin.x())), int(std::floor(ray.origin.y())),
-                               int(std::floor(ray.origin.z())));
-    if (mSettings.marchFilter != FilterKind::Linear || mScene->blockRange(entry).max >= iso) {
+    if (mSettings.marchFilter != FilterKind::Linear ||
+        mScene->blockRange(openvdb::Coord::floor(ray.origin)).max >= iso) {
         if (sample(mSettings.marchFilter, ray.origin) >= iso)
             return makeHit(0.0, true);
     }

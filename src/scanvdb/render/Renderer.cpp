@@ -362,10 +362,8 @@ PixelSample shadePixel(PixelContext& ctx, double px, double py, RenderStats* sta
         if (stats)
             stats->samples += std::uint64_t(std::max(samples, 0));
         if (GradientSampler* gradient = ctx.gradientSampler(); hit && gradient) {
-            const openvdb::Vec3d& p = hit->index;
-            const openvdb::Coord cell(int(std::floor(p.x())), int(std::floor(p.y())),
-                                      int(std::floor(p.z())));
-            normal = gradient->normal(p, iso->cachedCubicBlock(FilterKind::BSpline, cell));
+            const openvdb::Coord cell = openvdb::Coord::floor(hit->index);
+            normal = gradient->normal(hit->index, iso->cachedCubicBlock(FilterKind::BSpline, cell));
         }
     }
     if (!hit)

@@ -89,8 +89,7 @@ public:
             return s ? s->constant : mOutside;
         }
         const size_t i = size_t(s->first) + localIndex(ijk);
-        const std::int32_t slot = mSubSlot[i];
-        *sub = slot < 0 ? nullptr : &mSubRanges[size_t(slot) * (SubCount + 1)];
+        *sub = subRangesAt(mSubSlot[i]);
         return mRanges[i];
     }
 
@@ -111,10 +110,7 @@ public:
     /// They are followed by their union, at [SubCount]: the range of the trilinear interpolant
     /// over the whole block, so that a trilinear march skips a block wholly below the iso-value
     /// without walking its sub-blocks (and with no second lookup).
-    const Range* subRanges(const openvdb::Coord& ijk) const {
-        const std::int32_t slot = slotOf(ijk);
-        return slot < 0 ? nullptr : &mSubRanges[size_t(slot) * (SubCount + 1)];
-    }
+    const Range* subRanges(const openvdb::Coord& ijk) const { return subRangesAt(slotOf(ijk)); }
 
     /// Bricks always kept up to this many bytes (see marchBrick()).
     static constexpr std::size_t kBrickBudgetFloor = std::size_t(256) << 20;
@@ -201,6 +197,10 @@ private:
     std::int32_t slotOf(const openvdb::Coord& ijk) const {
         const Super* s = superOf(ijk);
         return !s || s->first < 0 ? -1 : mSubSlot[size_t(s->first) + localIndex(ijk)];
+    }
+    /// The fine ranges of fine-range slot @a slot, or nullptr for -1.
+    const Range* subRangesAt(std::int32_t slot) const {
+        return slot < 0 ? nullptr : &mSubRanges[size_t(slot) * (SubCount + 1)];
     }
     void measureValueRange();
     void buildBlockRanges();
