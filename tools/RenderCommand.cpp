@@ -122,6 +122,7 @@ render::RenderSettings renderSettings(const RenderOptions& o) {
     s.gradient.filter = s.iso.refineFilter;
     s.gradient.quantize8 = o.normals8;
     s.levelSet = o.levelSet;
+    s.aovs = !o.aov.empty(); // the depth, point and normal planes only for the EXR that holds them
     s.phong.diffuse = color(o.diffuse, "--diffuse");
     s.phong.specular = color(o.specular, "--specular");
     s.phong.shininess = float(o.shininess);

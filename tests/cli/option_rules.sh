@@ -110,8 +110,8 @@ limit() { bash -c "ulimit -v 4194304; exec \"\$@\"" limit "$@"; }
 if grep -q __asan_init "$exe"; then
   echo "note: section 7 (sizes under a 4 GiB limit) runs in the Release suite, not under AddressSanitizer"
 else
-  refuse "--size 12000x12000 under a 4 GiB limit" "--size: an image of 12000x12000 needs" -- \
-    limit "$exe" render "$tmp/head.vdb" --size 12000x12000 -o "$tmp/out/big.png"
+  refuse "--size 16000x16000 under a 4 GiB limit" "--size: an image of 16000x16000 needs" -- \
+    limit "$exe" render "$tmp/head.vdb" --size 16000x16000 -o "$tmp/out/big.png"
   refuse "a PNG claiming 100000x100000 with --tile 100000x10000" "huge.png: a row of 100000x10000 pixels of tiles needs" -- \
     limit "$exe" convert "$tmp/mosaic/huge.png" --tile 100000x10000 -o "$out"
   refuse "the same PNG as a stack slice" "slices of 100000x100000 voxels needs" -- \

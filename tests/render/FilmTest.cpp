@@ -6,10 +6,27 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 
 using namespace scanvdb::render;
+
+namespace {
+
+/// A hit with a distinct value in every plane.
+PixelSample aHit() {
+    PixelSample s;
+    s.hit = true;
+    s.rgba = {0.1f, 0.2f, 0.3f, 1.f};
+    s.z = 7.5f;
+    s.p = {1.f, 2.f, 3.f};
+    s.n = {0.f, 0.f, 1.f};
+    s.value = 0.42f;
+    return s;
+}
+
+} // namespace
 
 TEST(Film, StartsAsMissesAndKeepsEveryPlane) {
     Film film(5, 3);
@@ -22,13 +39,7 @@ TEST(Film, StartsAsMissesAndKeepsEveryPlane) {
             EXPECT_TRUE(std::isinf(s.z));
             EXPECT_EQ(s.rgba[3], 0.f);
         }
-    PixelSample s;
-    s.hit = true;
-    s.rgba = {0.1f, 0.2f, 0.3f, 1.f};
-    s.z = 7.5f;
-    s.p = {1.f, 2.f, 3.f};
-    s.n = {0.f, 0.f, 1.f};
-    s.value = 0.42f;
+    const PixelSample s = aHit();
     film.set(4, 1, s);
     const PixelSample back = film.get(4, 1);
     EXPECT_TRUE(back.hit);
@@ -46,6 +57,25 @@ TEST(Film, StartsAsMissesAndKeepsEveryPlane) {
     EXPECT_FALSE(film.get(3, 1).hit); // the neighbour is untouched
     film.setPixelAspect(2.5);
     EXPECT_EQ(film.pixelAspect(), 2.5);
+}
+
+TEST(Film, WithoutAovsKeepsColourValueAndHitAndReadsTheRestAsAMiss) {
+    Film film(4, 2, false);
+    EXPECT_FALSE(film.hasAovs());
+    EXPECT_EQ(film.z(), nullptr);
+    EXPECT_EQ(film.p(), nullptr);
+    EXPECT_EQ(film.n(), nullptr);
+    const PixelSample s = aHit();
+    film.set(3, 1, s);
+    const PixelSample back = film.get(3, 1);
+    EXPECT_TRUE(back.hit);
+    EXPECT_EQ(back.rgba, s.rgba);
+    EXPECT_EQ(back.value, 0.42f);
+    EXPECT_TRUE(std::isinf(back.z));
+    EXPECT_EQ(back.p, (std::array<float, 3>{0.f, 0.f, 0.f}));
+    EXPECT_EQ(back.n, (std::array<float, 3>{0.f, 0.f, 0.f}));
+    EXPECT_EQ(film.hitCount(), 1u);
+    EXPECT_TRUE(Film(4, 2).hasAovs());
 }
 
 TEST(Film, SrgbCurveMatchesItsDefinitionAndInverts) {

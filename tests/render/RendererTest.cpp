@@ -33,6 +33,20 @@ openvdb::FloatGrid::Ptr randomGrid(const Coord& dims, const openvdb::Vec3d& voxe
                                           scanvdb::analysis::scaleTranslate(voxel, {3, -2, 1}));
 }
 
+/// A Gaussian blob of radius 5 centred in a 25^3 box.
+openvdb::FloatGrid::Ptr blob() {
+    return scanvdb::analysis::makeGaussianBlob(5.0, {12, 12, 12}, Coord(25));
+}
+
+/// A square orthographic view of @a scene from @a azimuth and @a elevation (degrees).
+Camera blobCamera(const VolumeScene& scene, int size, double azimuth, double elevation) {
+    CameraSettings cs;
+    cs.width = cs.height = size;
+    cs.azimuthDeg = azimuth;
+    cs.elevationDeg = elevation;
+    return Camera(cs, scene.worldBounds());
+}
+
 } // namespace
 
 TEST_F(RendererTest, SliceEqualsTheVoxels) {
@@ -119,13 +133,8 @@ TEST_F(RendererTest, XRayIsTheDirectSumAndMipTheMax) {
 }
 
 TEST_F(RendererTest, SamePictureForOneAndTwoThreads) {
-    auto grid = scanvdb::analysis::makeGaussianBlob(5.0, {12, 12, 12}, Coord(25));
-    const VolumeScene scene(grid);
-    CameraSettings cs;
-    cs.width = cs.height = 64;
-    cs.azimuthDeg = 30;
-    cs.elevationDeg = 20;
-    const Camera camera(cs, scene.worldBounds());
+    const VolumeScene scene(blob());
+    const Camera camera = blobCamera(scene, 64, 30, 20);
     for (Mode mode : {Mode::Phong, Mode::XRay}) {
         RenderSettings s;
         s.mode = mode;
@@ -145,6 +154,26 @@ TEST_F(RendererTest, SamePictureForOneAndTwoThreads) {
         EXPECT_EQ(std::memcmp(one.n(), two.n(), one.pixelCount() * 3 * sizeof(float)), 0);
         EXPECT_EQ(st1.samples, st2.samples);
         EXPECT_EQ(st1.hits, st2.hits);
+    }
+}
+
+TEST_F(RendererTest, LeavingOutTheAovPlanesChangesNoColourValueOrHit) {
+    const VolumeScene scene(blob());
+    const Camera camera = blobCamera(scene, 48, 40, 15);
+    for (Mode mode : {Mode::Phong, Mode::Normals, Mode::XRay, Mode::Mip}) {
+        RenderSettings s;
+        s.mode = mode;
+        const Film full = renderImage(scene, camera, s);
+        s.aovs = false;
+        const Film lean = renderImage(scene, camera, s);
+        ASSERT_TRUE(full.hasAovs());
+        ASSERT_FALSE(lean.hasAovs());
+        ASSERT_EQ(full.pixelCount(), lean.pixelCount());
+        EXPECT_EQ(std::memcmp(full.rgba(), lean.rgba(), full.pixelCount() * 4 * sizeof(float)), 0)
+            << kModeNames.name(mode);
+        EXPECT_EQ(std::memcmp(full.value(), lean.value(), full.pixelCount() * sizeof(float)), 0);
+        EXPECT_EQ(full.hitCount(), lean.hitCount());
+        EXPECT_GT(full.hitCount(), 0u) << kModeNames.name(mode);
     }
 }
 

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 
 namespace fs = std::filesystem;
 
@@ -174,6 +175,8 @@ void writeAovExr(core::PendingOutput& pending, const render::Film& film,
     requireAovFormat(path);
     if (film.width() < 1 || film.height() < 1)
         throw Error(path.string(), "empty image");
+    if (!film.hasAovs())
+        throw std::invalid_argument("writeAovExr: the film was rendered without AOV planes");
     core::CheckedFile& file = pending.open();
     CheckedProxy proxy(file, path.string());
     auto out = createOutput(path, proxy);

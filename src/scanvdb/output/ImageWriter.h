@@ -64,7 +64,8 @@ void writeImage(const std::filesystem::path& path, const render::Film& film, boo
 /// the ray hit, 0 where it missed) and R,G,B the hit's colour associated with it (0 on a miss,
 /// whatever the background: the surface alone, to composite over anything), Z the ray depth
 /// of the hit in world units (+inf where nothing was hit), P the world hit point, N the world
-/// outward unit normal (0 where nothing was hit), plus the camera matrices.
+/// outward unit normal (0 where nothing was hit), plus the camera matrices. @a film must keep
+/// its AOV planes (Film::hasAovs(), RenderSettings::aovs); std::invalid_argument otherwise.
 void writeAovExr(core::PendingOutput& out, const render::Film& film,
                  const CameraMatrices& matrices);
 void writeAovExr(const std::filesystem::path& path, const render::Film& film,

@@ -24,16 +24,19 @@ float srgbToLinear(float x) {
     return x <= 0.04045f ? x / 12.92f : std::pow((x + 0.055f) / 1.055f, 2.4f);
 }
 
-Film::Film(int width, int height) : mWidth(std::max(width, 0)), mHeight(std::max(height, 0)) {
+Film::Film(int width, int height, bool aovs)
+    : mWidth(std::max(width, 0)), mHeight(std::max(height, 0)), mAovs(aovs) {
     const std::size_t n = pixelCount();
-    // Colour, depth, point, normal and value floats plus the hit flag, per pixel.
-    core::requireMemory(double(n) * (12 * sizeof(float) + 1),
+    // Colour and value floats plus the hit flag per pixel; with AOVs depth, point and normal.
+    core::requireMemory(double(n) * ((aovs ? 12 : 5) * sizeof(float) + 1),
                         "an image of " + std::to_string(mWidth) + "x" + std::to_string(mHeight), "",
                         "width");
     mRgba.assign(4 * n, 0.f);
-    mZ.assign(n, std::numeric_limits<float>::infinity());
-    mP.assign(3 * n, 0.f);
-    mN.assign(3 * n, 0.f);
+    if (aovs) {
+        mZ.assign(n, std::numeric_limits<float>::infinity());
+        mP.assign(3 * n, 0.f);
+        mN.assign(3 * n, 0.f);
+    }
     mValue.assign(n, 0.f);
     mHit.assign(n, 0);
 }
@@ -41,9 +44,11 @@ Film::Film(int width, int height) : mWidth(std::max(width, 0)), mHeight(std::max
 void Film::set(int x, int y, const PixelSample& s) {
     const std::size_t i = index(x, y);
     std::copy(s.rgba.begin(), s.rgba.end(), mRgba.begin() + 4 * i);
-    std::copy(s.p.begin(), s.p.end(), mP.begin() + 3 * i);
-    std::copy(s.n.begin(), s.n.end(), mN.begin() + 3 * i);
-    mZ[i] = s.hit ? s.z : std::numeric_limits<float>::infinity();
+    if (mAovs) {
+        std::copy(s.p.begin(), s.p.end(), mP.begin() + 3 * i);
+        std::copy(s.n.begin(), s.n.end(), mN.begin() + 3 * i);
+        mZ[i] = s.hit ? s.z : std::numeric_limits<float>::infinity();
+    }
     mValue[i] = s.value;
     mHit[i] = s.hit ? 1 : 0;
 }
@@ -52,9 +57,13 @@ PixelSample Film::get(int x, int y) const {
     const std::size_t i = index(x, y);
     PixelSample s;
     std::copy_n(mRgba.begin() + 4 * i, 4, s.rgba.begin());
-    std::copy_n(mP.begin() + 3 * i, 3, s.p.begin());
-    std::copy_n(mN.begin() + 3 * i, 3, s.n.begin());
-    s.z = mZ[i];
+    if (mAovs) {
+        std::copy_n(mP.begin() + 3 * i, 3, s.p.begin());
+        std::copy_n(mN.begin() + 3 * i, 3, s.n.begin());
+        s.z = mZ[i];
+    } else {
+        s.z = std::numeric_limits<float>::infinity();
+    }
     s.value = mValue[i];
     s.hit = mHit[i] != 0;
     return s;

@@ -42,7 +42,12 @@ public:
     /// An empty 0 x 0 film.
     Film() = default;
     /// Every pixel starts as a miss: transparent black, Z = +inf.
-    Film(int width, int height);
+    /// @param aovs keep the Z, P and N planes (28 of the 49 bytes of a pixel). A film without
+    ///        them stores colour, value and hit only: set() drops the rest, get() returns them
+    ///        as a miss has them, and z(), p() and n() are nullptr. A picture written as colour
+    ///        alone needs no more, and at large sizes the planes' memory and first touch are a
+    ///        visible part of a render.
+    Film(int width, int height, bool aovs = true);
 
     int width() const { return mWidth; }
     int height() const { return mHeight; }
@@ -56,13 +61,15 @@ public:
     const float* rgba() const { return mRgba.data(); }
     float* rgba(int x, int y) { return mRgba.data() + 4 * index(x, y); }
     const float* rgba(int x, int y) const { return mRgba.data() + 4 * index(x, y); }
-    /// One float per pixel.
-    const float* z() const { return mZ.data(); }
+    /// Whether the Z, P and N planes are kept (see the constructor).
+    bool hasAovs() const { return mAovs; }
+    /// One float per pixel (nullptr without AOVs).
+    const float* z() const { return mAovs ? mZ.data() : nullptr; }
     const float* value() const { return mValue.data(); }
     float value(int x, int y) const { return mValue[index(x, y)]; }
-    /// Interleaved xyz, 3 floats per pixel.
-    const float* p() const { return mP.data(); }
-    const float* n() const { return mN.data(); }
+    /// Interleaved xyz, 3 floats per pixel (nullptr without AOVs).
+    const float* p() const { return mAovs ? mP.data() : nullptr; }
+    const float* n() const { return mAovs ? mN.data() : nullptr; }
     bool hit(int x, int y) const { return mHit[index(x, y)] != 0; }
     std::size_t hitCount() const;
 
@@ -76,6 +83,7 @@ private:
 
     int mWidth = 0, mHeight = 0;
     double mPixelAspect = 1.0;
+    bool mAovs = true;
     std::vector<float> mRgba, mZ, mP, mN, mValue;
     std::vector<std::uint8_t> mHit;
 };

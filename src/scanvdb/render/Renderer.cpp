@@ -429,7 +429,7 @@ Film renderImage(const VolumeScene& scene, const Camera& camera, const RenderSet
     const auto setupStart = std::chrono::steady_clock::now();
     const PixelContext probe(scene, camera, settings);
     const int width = probe.width(), height = probe.height();
-    Film film(width, height);
+    Film film(width, height, settings.aovs);
     film.setPixelAspect(probe.pixelAspect());
 
     tbb::enumerable_thread_specific<std::optional<PixelContext>> contexts;

@@ -90,6 +90,9 @@ struct RenderSettings {
     std::array<float, 4> background{0.f, 0.f, 0.f, 1.f};
     /// Edge of the square image tiles given to one task.
     int tileSize = 16;
+    /// Keep the depth, point and normal planes in the film (Film::hasAovs()); a picture that
+    /// is only shown or written as colour leaves them out. The colour is the same either way.
+    bool aovs = true;
 };
 
 /// Counters of one render. Sums of integers, so they are the same for any thread count.

@@ -193,6 +193,7 @@ FrameSetup frameSetup(const FrameRequest& r, const render::VolumeScene& scene) {
     s.slice.axis = r.axis;
     s.slice.index = r.slice;
     s.slice.pixelPerVoxel = false;
+    s.aovs = false; // a frame is sent as colour only
     if (!render::isIsoMode(r.mode))
         s.window = r.window;
     if (scene.grid().getGridClass() == openvdb::GRID_LEVEL_SET && render::isIsoMode(r.mode))
