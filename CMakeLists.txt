@@ -38,6 +38,17 @@ find_path(TEEM_INCLUDE_DIR teem/nrrd.h REQUIRED)
 find_library(TEEM_LIBRARY teem REQUIRED)
 
 set(SCANVDB_WARNINGS -Wall -Wextra)
+# Options added after the build type's flags (the last -O wins): SCANVDB_CODE_FLAGS to the code
+# that ships (the library, the analysis library, the CLI, make_samples, the bench),
+# SCANVDB_TEST_FLAGS to the test code (tests/, the fuzz replays). The tests check the library,
+# which keeps the build type's level; test code is mostly OpenVDB templates instantiated for
+# code that runs once, and at -O3 half its compile time went to optimising them. The sanitizer
+# build (scripts/sanitize.sh) puts UndefinedBehaviorSanitizer in the code flags alone.
+# docs/BUILDING.md ("Compile time") has the measurements.
+set(SCANVDB_CODE_FLAGS "" CACHE STRING "Extra compile options of the shipped code")
+set(SCANVDB_TEST_FLAGS "-O0" CACHE STRING "Extra compile options of the test code")
+separate_arguments(SCANVDB_CODE_OPTIONS UNIX_COMMAND "${SCANVDB_CODE_FLAGS}")
+separate_arguments(SCANVDB_TEST_OPTIONS UNIX_COMMAND "${SCANVDB_TEST_FLAGS}")
 
 configure_file(src/scanvdb/core/Version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/generated/scanvdb/core/Version.h @ONLY)
@@ -74,7 +85,7 @@ target_link_libraries(scanvdb_lib PUBLIC OpenVDB::openvdb TBB::tbb Threads::Thre
                                           gdcmMSFF ${NIFTI2_LIBRARY}
                                           ${ZNZ_LIBRARY} ${TEEM_LIBRARY} Blosc::blosc ZLIB::ZLIB)
 target_include_directories(scanvdb_lib PRIVATE ${NIFTI_INCLUDE_DIR} ${TEEM_INCLUDE_DIR})
-target_compile_options(scanvdb_lib PRIVATE ${SCANVDB_WARNINGS})
+target_compile_options(scanvdb_lib PRIVATE ${SCANVDB_WARNINGS} ${SCANVDB_CODE_OPTIONS})
 set_target_properties(scanvdb_lib PROPERTIES OUTPUT_NAME scanvdb)
 
 # The analytic truth of the accuracy study and the tests (scenes, floors, error statistics):
@@ -82,16 +93,16 @@ set_target_properties(scanvdb_lib PROPERTIES OUTPUT_NAME scanvdb)
 file(GLOB SCANVDB_ANALYSIS_SOURCES CONFIGURE_DEPENDS src/scanvdb/analysis/*.cpp)
 add_library(scanvdb_analysis STATIC ${SCANVDB_ANALYSIS_SOURCES})
 target_link_libraries(scanvdb_analysis PUBLIC scanvdb_lib)
-target_compile_options(scanvdb_analysis PRIVATE ${SCANVDB_WARNINGS})
+target_compile_options(scanvdb_analysis PRIVATE ${SCANVDB_WARNINGS} ${SCANVDB_CODE_OPTIONS})
 
 file(GLOB SCANVDB_TOOL_SOURCES CONFIGURE_DEPENDS tools/*.cpp)
 add_executable(scanvdb ${SCANVDB_TOOL_SOURCES})
 target_link_libraries(scanvdb PRIVATE scanvdb_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
-target_compile_options(scanvdb PRIVATE ${SCANVDB_WARNINGS})
+target_compile_options(scanvdb PRIVATE ${SCANVDB_WARNINGS} ${SCANVDB_CODE_OPTIONS})
 
 add_executable(make_samples samples/make_samples.cpp)
 target_link_libraries(make_samples PRIVATE scanvdb_lib CLI11::CLI11 PkgConfig::OIIO)
-target_compile_options(make_samples PRIVATE ${SCANVDB_WARNINGS})
+target_compile_options(make_samples PRIVATE ${SCANVDB_WARNINGS} ${SCANVDB_CODE_OPTIONS})
 
 if(SCANVDB_BUILD_BENCH)
   file(GLOB SCANVDB_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
@@ -99,7 +110,7 @@ if(SCANVDB_BUILD_BENCH)
     add_executable(scanvdb_bench ${SCANVDB_BENCH_SOURCES})
     target_link_libraries(scanvdb_bench PRIVATE scanvdb_analysis CLI11::CLI11 PkgConfig::OIIO
                                                 nlohmann_json::nlohmann_json)
-    target_compile_options(scanvdb_bench PRIVATE ${SCANVDB_WARNINGS})
+    target_compile_options(scanvdb_bench PRIVATE ${SCANVDB_WARNINGS} ${SCANVDB_CODE_OPTIONS})
   endif()
 endif()
 
