@@ -7,7 +7,8 @@
 /// x fastest. Beside the display colour each pixel keeps what a compositor or a test needs to
 /// check the render against the scene: depth Z (the ray parameter of the hit, world units),
 /// the world hit point P, the world outward normal N, a hit flag, and the mode's raw scalar
-/// (the slice voxel value, the x-ray integral, the MIP maximum, the value at an iso hit).
+/// (the slice voxel value, the x-ray integral, the MIP maximum, the value at an iso hit). Z, P
+/// and N are kept only when the film is made with them (see the constructor).
 /// No OpenVDB here: a writer or a GPU path can fill or read it without the VDB headers.
 
 #include <array>
