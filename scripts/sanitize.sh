@@ -13,8 +13,8 @@ cd "$(dirname "$0")/.."
 # concurrent_hash_map; every other report is fatal.
 # AddressSanitizer everywhere; UndefinedBehaviorSanitizer on the code that ships (the library,
 # the CLI: SCANVDB_CODE_FLAGS), not on the test code, where its checks of OpenVDB's templates
-# instantiated for test set-up cost a third of the build (docs/BUILDING.md). The test code is
-# compiled at -O1 as the rest (the top CMakeLists.txt defaults it to -O0 for gcc's Release).
+# instantiated for test set-up cost a third of the test code's compile time (docs/BUILDING.md).
+# The test code is compiled at -O1 as the rest (the top CMakeLists.txt defaults it to -O0).
 asan="-O1 -fsanitize=address -fno-omit-frame-pointer"
 ubsan="-fsanitize=undefined -fno-sanitize-recover=all -fsanitize-recover=alignment"
 # Debug's own flags are pinned to -g1 (line tables: the reports name file and line) so that
