@@ -14,6 +14,7 @@
 
 #include <scanvdb/analysis/NormalStudy.h>
 #include <scanvdb/io/SourceFactory.h>
+#include <scanvdb/render/BSplineCoefficients.h>
 #include <scanvdb/render/Renderer.h>
 #include <scanvdb/volume/GridBuilder.h>
 
@@ -251,7 +252,7 @@ std::vector<Case> makeCases(const std::vector<analysis::AnalyticScene>& analytic
 /// The camera, the volume's lazily built data (so that no timing pays for it) and the truth.
 void prepare(Case& c, const AccuracyBenchOptions& o) {
     c.camera = std::make_unique<render::Camera>(viewFor(c.name, o.size), c.volume->worldBounds());
-    c.volume->bsplineCoefficients();
+    c.volume->bsplineCoefficients().buildAll();
     c.volume->gradientGrid();
     if (c.analytic)
         c.truth[0] = analyticTruth(c);

@@ -8,6 +8,7 @@
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/OutputSet.h>
 #include <scanvdb/output/ImageWriter.h>
+#include <scanvdb/render/BSplineCoefficients.h>
 #include <scanvdb/render/FrameRange.h>
 #include <scanvdb/render/Renderer.h>
 #include <scanvdb/render/Window.h>
@@ -314,6 +315,7 @@ void run(const RenderOptions& o) {
     outputs.commit();
     const double writeSeconds = since(writeStart), runSeconds = since(runStart);
     if (o.stats) {
+        const render::BSplineCoefficients& coefficients = scene.bsplineCoefficients();
         const nlohmann::json j = {{"rays", stats.rays},
                                   {"hits", stats.hits},
                                   {"entered_inside", stats.enteredInside},
@@ -327,6 +329,9 @@ void run(const RenderOptions& o) {
                                   {"scene_s", sceneSeconds},
                                   {"setup_s", stats.setupSeconds},
                                   {"trace_s", stats.traceSeconds},
+                                  {"bspline_superblocks", coefficients.superBlocks()},
+                                  {"bspline_superblocks_built", coefficients.builtSuperBlocks()},
+                                  {"bspline_mib", double(coefficients.bytes()) / (1 << 20)},
                                   {"write_s", writeSeconds},
                                   {"run_s", runSeconds},
                                   {"mrays_per_s", stats.mraysPerSecond()},

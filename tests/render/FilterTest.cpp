@@ -4,6 +4,7 @@
 
 #include "scanvdb/render/Filter.h"
 #include "scanvdb/core/Error.h"
+#include "scanvdb/render/BSplineCoefficients.h"
 #include "scanvdb/render/VolumeScene.h"
 #include <scanvdb/analysis/AnalyticScene.h>
 
@@ -47,7 +48,8 @@ TEST_F(FilterTest, InterpolatingFiltersReproduceVoxelValues) {
     auto grid = makeNoise(20, 1);
     VolumeScene scene(grid);
     auto acc = grid->getConstAccessor();
-    auto coeff = scene.bsplineCoefficients().getConstAccessor();
+    const auto coeffGrid = prefilterBSpline(*grid);
+    auto coeff = coeffGrid->getConstAccessor();
     double worstLinear = 0, worstCR = 0, worstBS = 0;
     for (int i = -3; i < 23; ++i) {
         for (int j = -3; j < 23; j += 3) {
@@ -82,7 +84,8 @@ TEST_F(FilterTest, AnalyticGradientMatchesFiniteDifferenceOfValue) {
     auto grid = makeNoise(16, 2);
     VolumeScene scene(grid);
     auto acc = grid->getConstAccessor();
-    auto coeff = scene.bsplineCoefficients().getConstAccessor();
+    const auto coeffGrid = prefilterBSpline(*grid);
+    auto coeff = coeffGrid->getConstAccessor();
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> pos(2.1, 13.9);
     for (auto kind : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline}) {
@@ -117,7 +120,8 @@ TEST_F(FilterTest, CubicFiltersBeatTrilinearOnSmoothField) {
     auto grid = scanvdb::analysis::makeGaussianBlob(sigma, c, Coord(33));
     VolumeScene scene(grid);
     auto acc = grid->getConstAccessor();
-    auto coeff = scene.bsplineCoefficients().getConstAccessor();
+    const auto coeffGrid = prefilterBSpline(*grid);
+    auto coeff = coeffGrid->getConstAccessor();
     std::mt19937 rng(4);
     std::uniform_real_distribution<double> pos(6, 26);
     double errLinear = 0, errCR = 0, errBS = 0;

@@ -5,6 +5,7 @@
 
 #include "scanvdb/render/Gradient.h"
 #include "scanvdb/core/Error.h"
+#include "scanvdb/render/BSplineCoefficients.h"
 #include <scanvdb/analysis/AnalyticScene.h>
 
 #include <openvdb/math/Operators.h>
@@ -210,7 +211,7 @@ TEST_F(GradientTest, BlockShortcutsGiveTheSameNormalsAsTheLookups) {
     GradientSettings lin{GradientKind::CD2, FilterKind::Linear};
     GradientSampler cd2(scene, lin), hand(scene, lin), bs(scene, GradientSettings{});
     const auto& xform = grid->transform();
-    auto coeffs = scene.bsplineCoefficients().getConstAccessor();
+    const CoefficientAccessor coeffs(scene.bsplineCoefficients());
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(-12.0, 20.0);
     int compared = 0;

@@ -4,6 +4,7 @@
 
 #include "scanvdb/render/IsoIntersector.h"
 #include "scanvdb/core/Error.h"
+#include "scanvdb/render/BSplineCoefficients.h"
 #include <scanvdb/analysis/AnalyticScene.h>
 
 #include <gtest/gtest.h>
@@ -263,9 +264,11 @@ TEST_F(IsoIntersectorTest, OpenSurfaceReachingTheBoundary) {
         IsoSettings s;
         s.refineFilter = f;
         IsoIntersector isect(scene, s);
-        const openvdb::FloatGrid& values =
-            f == FilterKind::BSpline ? scene.bsplineCoefficients() : *grid;
-        auto acc = values.getConstAccessor();
+        const FloatAccessor acc = grid->getConstAccessor();
+        const CoefficientAccessor coeff(scene.bsplineCoefficients());
+        auto value = [&](const Vec3d& p) {
+            return f == FilterKind::BSpline ? sampleValue(coeff, p) : sampleValue(f, acc, p);
+        };
         int down = 0, up = 0;
         for (int i = 0; i < 30; ++i) {
             for (int j = 0; j < 30; ++j) {
@@ -273,7 +276,7 @@ TEST_F(IsoIntersectorTest, OpenSurfaceReachingTheBoundary) {
                 auto hit = isect.intersect(Ray(Vec3d(x, y, 3), Vec3d(0, 0, -1)));
                 ASSERT_TRUE(hit);
                 EXPECT_FALSE(hit->enteredInside);
-                EXPECT_NEAR(sampleValue(f, acc, hit->index), 0.5, 1e-5);
+                EXPECT_NEAR(value(hit->index), 0.5, 1e-5);
                 ++down;
                 auto below = isect.intersect(Ray(Vec3d(x, y, -3), Vec3d(0, 0, 1)));
                 // The box reaches half a voxel past the last voxel centres and reads background

@@ -9,6 +9,7 @@
 /// crossing of the refine filter. Rays that only graze the surface (shorter runs) are not
 /// judged; the test requires most rays to be judged.
 
+#include <scanvdb/render/BSplineCoefficients.h>
 #include <scanvdb/render/IsoIntersector.h>
 
 #include <gtest/gtest.h>
@@ -76,12 +77,10 @@ BruteForce bruteForce(const VolumeScene& scene, FilterKind filter, float iso, co
         return out;
     const auto& xform = scene.grid().transform();
     const FloatAccessor acc = scene.grid().getConstAccessor();
-    const FloatAccessor coeff = filter == FilterKind::BSpline
-                                    ? scene.bsplineCoefficients().getConstAccessor()
-                                    : scene.grid().getConstAccessor();
+    const CoefficientAccessor coeff(scene.bsplineCoefficients());
     auto value = [&](FilterKind k, double t) {
         const Vec3d p = xform.worldToIndex(r(t));
-        return double(sampleValue(k, k == FilterKind::BSpline ? coeff : acc, p));
+        return double(k == FilterKind::BSpline ? sampleValue(coeff, p) : sampleValue(k, acc, p));
     };
     const double dt = h * xform.voxelSize().x(); // world step of h voxels (uniform voxels)
     const int n = int(std::ceil((r.t1() - r.t0()) / dt));

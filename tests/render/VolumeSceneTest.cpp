@@ -6,8 +6,11 @@
 #include <scanvdb/render/VolumeScene.h>
 
 #include <gtest/gtest.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <random>
 
@@ -168,6 +171,73 @@ TEST_F(VolumeSceneTest, TablesFollowTheDataNotTheBox) {
     // Each voxel sits at a super-block corner: its leaf's neighbour blocks reach 8 super-blocks
     // (fewer at the table's edge); each leaf makes 27 candidate blocks.
     const double bound = supers * 12 + 3 * 8 * perSuper + 3 * 27 * perCandidate;
+    // Nothing is built before a read; reading every block around the three leaves builds
+    // their super-blocks.
+    const size_t before = scene.tableBytes();
+    EXPECT_LE(double(before), std::pow(std::ceil(1616.0 / 128) + 1, 3) * 12 + 3 * 8 * 64);
+    for (int c : {0, 800, 1600})
+        for (int i = -8; i <= 8; i += 8)
+            for (int j = -8; j <= 8; j += 8)
+                for (int k = -8; k <= 8; k += 8)
+                    scene.blockRange(Coord(c + i, c + j, c + k));
+    EXPECT_GT(scene.tableBytes(), before + 3 * perSuper);
     EXPECT_LE(double(scene.tableBytes()), bound);
     EXPECT_LT(double(scene.tableBytes()), blocks * 12 / 50);
+}
+
+TEST_F(VolumeSceneTest, TablesAreBuiltWhereReadAndAlikeOnEveryThread) {
+    // Random leaves over 4^3 super-blocks: a scene read by many threads at once, in no fixed
+    // order, must give every block the range and fine ranges that one thread reading block by
+    // block gets, and build the super-blocks it reads, no others.
+    std::mt19937 rng(9);
+    std::uniform_int_distribution<int> at(0, 511);
+    std::uniform_real_distribution<float> v(-1.f, 1.f);
+    auto grid = openvdb::FloatGrid::create(0.f);
+    for (int n = 0; n < 3000; ++n)
+        grid->tree().setValueOn(Coord(at(rng), at(rng), at(rng)), v(rng));
+    const VolumeScene serial(grid), parallel(grid);
+    const size_t empty = parallel.tableBytes();
+    // Only the first super-block (x < 128) read: some bytes, a fraction of the whole.
+    for (int x = 0; x < 128; x += 8)
+        for (int y = 0; y < 128; y += 8)
+            for (int z = 0; z < 128; z += 8)
+                parallel.blockRange(Coord(x, y, z));
+    const size_t one = parallel.tableBytes() - empty;
+    EXPECT_GT(one, 0u);
+    std::vector<Coord> blocks;
+    for (int x = -8; x < 520; x += 8)
+        for (int y = -8; y < 520; y += 8)
+            for (int z = -8; z < 520; z += 8)
+                blocks.emplace_back(x, y, z);
+    std::atomic<size_t> differing{0};
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks.size(), 64),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                          for (size_t i = r.begin(); i != r.end(); ++i) {
+                              const Coord& c = blocks[(i * 104729) % blocks.size()];
+                              const VolumeScene::Range* a = nullptr;
+                              const VolumeScene::Range ra = parallel.blockRange(c, &a);
+                              if (ra.min != 0.f || ra.max != 0.f || a)
+                                  (void)parallel.marchBrick(c);
+                              differing += ra.min != serial.blockRange(c).min;
+                          }
+                      });
+    for (const Coord& c : blocks) {
+        const VolumeScene::Range *a = nullptr, *b = nullptr;
+        const VolumeScene::Range ra = parallel.blockRange(c, &a), rb = serial.blockRange(c, &b);
+        ASSERT_EQ(ra.min, rb.min) << c;
+        ASSERT_EQ(ra.max, rb.max) << c;
+        ASSERT_EQ(a == nullptr, b == nullptr) << c;
+        for (int s = 0; a && s <= VolumeScene::SubCount; ++s) {
+            ASSERT_EQ(a[s].min, b[s].min) << c << " " << s;
+            ASSERT_EQ(a[s].max, b[s].max) << c << " " << s;
+        }
+        const float *ba = parallel.marchBrick(c), *bb = serial.marchBrick(c);
+        ASSERT_EQ(ba == nullptr, bb == nullptr) << c;
+        for (int n = 0;
+             ba && n < VolumeScene::BrickDim * VolumeScene::BrickDim * VolumeScene::BrickDim; ++n)
+            ASSERT_EQ(ba[n], bb[n]) << c;
+    }
+    EXPECT_EQ(differing.load(), 0u);
+    EXPECT_EQ(parallel.tableBytes(), serial.tableBytes());
+    EXPECT_GT(serial.tableBytes() - empty, 8 * one); // 64 super-blocks, about alike
 }

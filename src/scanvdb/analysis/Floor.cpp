@@ -3,21 +3,45 @@
 
 #include "scanvdb/analysis/Floor.h"
 
+#include <scanvdb/render/BSplineCoefficients.h>
+
 #include <cmath>
 
 namespace scanvdb::analysis {
 
 using openvdb::Vec3d;
 
+namespace {
+
+/// The reconstruction of @a filter over @a scene's grid: value and index-space gradient at an
+/// index-space point, read from the grid, or from the B-spline coefficients for BSpline.
+class FilterField {
+public:
+    FilterField(render::FilterKind filter, const render::VolumeScene& scene)
+        : mFilter(filter), mAcc(scene.grid().getConstAccessor()),
+          mCoeff(scene.bsplineCoefficients()) {}
+    double value(const Vec3d& q) const {
+        return mFilter == render::FilterKind::BSpline ? render::sampleValue(mCoeff, q)
+                                                      : render::sampleValue(mFilter, mAcc, q);
+    }
+    Vec3d gradient(const Vec3d& q) const {
+        return mFilter == render::FilterKind::BSpline ? render::sampleGradient(mCoeff, q)
+                                                      : render::sampleGradient(mFilter, mAcc, q);
+    }
+
+private:
+    render::FilterKind mFilter;
+    render::FloatAccessor mAcc;
+    render::CoefficientAccessor mCoeff;
+};
+
+} // namespace
+
 std::optional<Vec3d> nearestFilterRoot(render::FilterKind filter, const render::VolumeScene& scene,
                                        double iso, const Vec3d& p, const Vec3d& n, double reach) {
-    const openvdb::FloatGrid& g =
-        filter == render::FilterKind::BSpline ? scene.bsplineCoefficients() : scene.grid();
-    const auto acc = g.getConstAccessor();
+    const FilterField field(filter, scene);
     const auto& xform = scene.grid().transform();
-    auto h = [&](double s) {
-        return double(render::sampleValue(filter, acc, xform.worldToIndex(p + s * n))) - iso;
-    };
+    auto h = [&](double s) { return field.value(xform.worldToIndex(p + s * n)) - iso; };
     const double h0 = h(0.0);
     if (h0 == 0.0)
         return p;
@@ -54,9 +78,7 @@ FloorResult computeFloor(render::FilterKind filter, const AnalyticScene& scene,
                          const render::VolumeScene& volume, const std::vector<Vec3d>& points) {
     FloorResult r;
     r.filter = filter;
-    const openvdb::FloatGrid& g =
-        filter == render::FilterKind::BSpline ? volume.bsplineCoefficients() : volume.grid();
-    const auto acc = g.getConstAccessor();
+    const FilterField field(filter, volume);
     const auto& xform = volume.grid().transform();
     for (const Vec3d& p : points) {
         const Vec3d n = scene.truth.gradient(p).unitSafe();
@@ -70,8 +92,7 @@ FloorResult computeFloor(render::FilterKind filter, const AnalyticScene& scene,
         r.distance.add(firstOrderDistance(scene.truth.value(*q), scene.truth.iso, gTrue) /
                        scene.voxelUnit);
         const Vec3d qi = xform.worldToIndex(*q);
-        const Vec3d gFilter =
-            xform.baseMap()->applyIJT(render::sampleGradient(filter, acc, qi), qi);
+        const Vec3d gFilter = xform.baseMap()->applyIJT(field.gradient(qi), qi);
         r.normalDegrees.add(angleDegrees(gFilter, gTrue));
     }
     return r;

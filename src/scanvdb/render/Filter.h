@@ -30,13 +30,19 @@ inline constexpr core::NameTable<FilterKind, 3> kFilterNames{
 int filterApron(FilterKind kind);
 
 using FloatAccessor = openvdb::FloatGrid::ConstAccessor;
+class CoefficientAccessor; // render/BSplineCoefficients.h
 
 /// Value of the reconstruction at index-space point @a p.
-/// For BSpline, @a acc must read the prefiltered coefficients (see prefilterBSpline()).
+/// For BSpline, @a acc must read the prefiltered coefficients (render/BSplineCoefficients.h).
 float sampleValue(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p);
+/// The B-spline's value at @a p, from a scene's lazily built coefficients.
+float sampleValue(const CoefficientAccessor& acc, const openvdb::Vec3d& p);
 
 /// Analytic index-space gradient of the reconstruction at @a p, and its value.
 openvdb::Vec3d sampleGradient(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& p,
+                              float* value = nullptr);
+/// The B-spline's gradient at @a p, and its value, from a scene's lazily built coefficients.
+openvdb::Vec3d sampleGradient(const CoefficientAccessor& acc, const openvdb::Vec3d& p,
                               float* value = nullptr);
 
 /// Reads the @a n^3 voxel values of the block whose lowest corner is @a base into @a out
@@ -44,6 +50,8 @@ openvdb::Vec3d sampleGradient(FilterKind kind, const FloatAccessor& acc, const o
 /// buffer when the block lies in one leaf (most blocks; ~2x faster than per-voxel lookups) and
 /// otherwise piece by piece, one leaf probe per 8^3 leaf region the block overlaps.
 void loadBlock(const FloatAccessor& acc, const openvdb::Coord& base, int n, float* out);
+/// loadBlock() from a scene's B-spline coefficients (the same values prefilterBSpline() gives).
+void loadBlock(const CoefficientAccessor& acc, const openvdb::Coord& base, int n, float* out);
 
 /// Value of the reconstruction at fraction @a t (each in [0, 1]) of a cell, from the cell's
 /// block as loadBlock() reads it: 2^3 from the cell for Linear, 4^3 from the cell - (1,1,1) for
@@ -55,14 +63,5 @@ float sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t);
 /// cell's block as sampleBlock() takes it. Equals sampleGradient() at that point; lets the
 /// normal at a hit reuse the block that the root search loaded last.
 openvdb::Vec3d sampleBlockGradient(FilterKind kind, const float* block, const openvdb::Vec3d& t);
-
-/// Cubic B-spline coefficients whose B-spline interpolates @a grid at every voxel (Unser's
-/// recursive prefilter along x, y, z). Sparse: the signal (value minus background) lives in
-/// the grid's leaves and in its tiles of another value (within the active box), so the
-/// coefficients are computed on those leaves dilated by two leaves (the prefilter's response
-/// decays as 0.268^k: 4e-10 at 16 voxels) and equal the background beyond. Time and memory
-/// follow the leaves, not the bounding box: two voxels far apart cost two neighbourhoods.
-/// Built once per grid; iso-independent.
-openvdb::FloatGrid::Ptr prefilterBSpline(const openvdb::FloatGrid& grid);
 
 } // namespace scanvdb::render

@@ -5,6 +5,7 @@
 
 #include <scanvdb/render/Gradient.h>
 
+#include <scanvdb/render/BSplineCoefficients.h>
 #include <scanvdb/render/Kernels.h>
 
 #include "scanvdb/core/Error.h"
@@ -36,7 +37,7 @@ GradientSampler::GradientSampler(const VolumeScene& scene, const GradientSetting
       mAcc(scene.grid().getConstAccessor()) {
     if ((mSettings.kind == GradientKind::Analytic && mSettings.filter == FilterKind::BSpline) ||
         mSettings.kind == GradientKind::Auto) {
-        mCoeffAcc = std::make_unique<FloatAccessor>(scene.bsplineCoefficients().getConstAccessor());
+        mCoeffAcc = std::make_unique<CoefficientAccessor>(scene.bsplineCoefficients());
     }
     if (mSettings.kind == GradientKind::Auto)
         mAutoThreshold = kAutoGradientPerNoise * scene.noiseSigma();
@@ -88,8 +89,9 @@ openvdb::Vec3d GradientSampler::indexGradient(GradientKind kind, FilterKind filt
     if (kind == GradientKind::Analytic) {
         if (bsplineBlock && filter == FilterKind::BSpline)
             return sampleBlockGradient(filter, bsplineBlock, t);
-        const FloatAccessor& acc = mCoeffAcc && filter == FilterKind::BSpline ? *mCoeffAcc : mAcc;
-        return sampleGradient(filter, acc, p);
+        if (mCoeffAcc && filter == FilterKind::BSpline)
+            return sampleGradient(*mCoeffAcc, p);
+        return sampleGradient(filter, mAcc, p);
     }
     if (filter == FilterKind::Linear) {
         // CD2 at the cell's 2^3 corners reads only the 4^3 voxels around the cell: one block

@@ -95,7 +95,7 @@ private:
     openvdb::math::MapBase::ConstPtr mMap;
     GradientSettings mSettings;
     FloatAccessor mAcc;
-    std::unique_ptr<FloatAccessor> mCoeffAcc;
+    std::unique_ptr<CoefficientAccessor> mCoeffAcc;
     std::unique_ptr<openvdb::Vec3SGrid::ConstAccessor> mGradAcc;
     /// Auto: the gradient magnitude (per voxel) below which CD2-linear is used.
     double mAutoThreshold = 0.0;

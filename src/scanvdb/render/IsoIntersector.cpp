@@ -3,6 +3,7 @@
 
 #include <scanvdb/render/IsoIntersector.h>
 
+#include <scanvdb/render/BSplineCoefficients.h>
 #include <scanvdb/render/Kernels.h>
 
 #include "scanvdb/core/Error.h"
@@ -60,7 +61,7 @@ IsoIntersector::IsoIntersector(const VolumeScene& scene, const IsoSettings& sett
     mSettings.fixedSteps = std::max(mSettings.fixedSteps, 1);
     if (mSettings.marchFilter == FilterKind::BSpline ||
         mSettings.refineFilter == FilterKind::BSpline) {
-        mCoeffAcc = std::make_unique<FloatAccessor>(scene.bsplineCoefficients().getConstAccessor());
+        mCoeffAcc = std::make_unique<CoefficientAccessor>(scene.bsplineCoefficients());
     }
 }
 
@@ -69,8 +70,7 @@ IsoIntersector::IsoIntersector(const IsoIntersector& other)
       mAcc(other.mScene->grid().getConstAccessor()), mLinear(other.mLinear),
       mTopoAcc(other.mScene->dilatedTopology()) {
     if (other.mCoeffAcc) {
-        mCoeffAcc =
-            std::make_unique<FloatAccessor>(mScene->bsplineCoefficients().getConstAccessor());
+        mCoeffAcc = std::make_unique<CoefficientAccessor>(mScene->bsplineCoefficients());
     }
 }
 
@@ -162,8 +162,8 @@ float IsoIntersector::sample(FilterKind kind, const openvdb::Vec3d& p) {
     return -FLT_MAX;
 }
 
-float IsoIntersector::sampleCubic(FilterKind kind, const FloatAccessor& acc,
-                                  const openvdb::Vec3d& p) {
+template <typename Accessor>
+float IsoIntersector::sampleCubic(FilterKind kind, const Accessor& acc, const openvdb::Vec3d& p) {
     const openvdb::Vec3d fl(std::floor(p.x()), std::floor(p.y()), std::floor(p.z()));
     const openvdb::Coord cell(int(fl.x()), int(fl.y()), int(fl.z()));
     ++mCounts.cubicSamples;

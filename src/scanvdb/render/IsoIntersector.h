@@ -134,8 +134,10 @@ private:
     };
 
     float sample(FilterKind kind, const openvdb::Vec3d& indexPos);
-    /// A cubic filter's value, reusing the 4^3 block of the last cell sampled.
-    float sampleCubic(FilterKind kind, const FloatAccessor& acc, const openvdb::Vec3d& indexPos);
+    /// A cubic filter's value, reusing the 4^3 block of the last cell sampled, read through
+    /// @a acc (the grid's accessor, or the B-spline coefficients').
+    template <typename Accessor>
+    float sampleCubic(FilterKind kind, const Accessor& acc, const openvdb::Vec3d& indexPos);
     bool clipToBox(const IndexRay& ray, double& t0, double& t1) const;
     /// @a worldRay in index space (same parameter); false if it is degenerate.
     bool toIndex(const Ray& worldRay, IndexRay& ray) const;
@@ -161,7 +163,7 @@ private:
     IsoSettings mSettings;
     FloatAccessor mAcc;
     LinearSampler mLinear;
-    std::unique_ptr<FloatAccessor> mCoeffAcc;
+    std::unique_ptr<CoefficientAccessor> mCoeffAcc;
     openvdb::tree::ValueAccessor<const openvdb::BoolTree> mTopoAcc;
     std::vector<Ray::TimeSpan> mSpans;
     int mCount = 0;

@@ -110,7 +110,8 @@ struct RenderStats {
     /// Wall time of the tracing loop alone (no I/O, no scene set-up).
     double traceSeconds = 0.0;
     /// Wall time of renderImage() before the loop: the per-thread contexts and what the
-    /// scene builds on first use (the B-spline coefficients, a gradient grid, a level set).
+    /// scene builds whole on first use (a gradient grid, a level set). The B-spline
+    /// coefficients are built inside the loop, per super-block as the rays reach them.
     double setupSeconds = 0.0;
 
     void add(const RenderStats& other);

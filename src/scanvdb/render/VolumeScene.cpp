@@ -4,14 +4,12 @@
 #include <scanvdb/render/VolumeScene.h>
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/render/BSplineCoefficients.h>
 #include <scanvdb/render/Filter.h>
 #include <scanvdb/volume/NoiseEstimate.h>
 #include <scanvdb/volume/NonFinite.h>
 
 #include <openvdb/tools/Morphology.h>
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cfloat>
@@ -64,8 +62,13 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, std::optional<openvd
                                        openvdb::tools::NN_FACE_EDGE_VERTEX,
                                        openvdb::tools::IGNORE_TILES);
     mWorldBounds = voxelWorldBounds(mGrid->transform(), mIndexBounds);
-    buildBlockRanges();
-    buildSubRanges(brickBudget);
+    // The bricks copy the candidate blocks' voxels (1.4x a leaf's bytes each): kept while they
+    // are a small part of the memory of the grid's leaves, else the march reads the leaves
+    // (the same values, more slowly).
+    const size_t leafBytes =
+        mGrid->tree().leafCount() * openvdb::FloatTree::LeafNodeType::SIZE * sizeof(float);
+    mBrickBudget = brickBudget.value_or(std::max(kBrickBudgetFloor, leafBytes / 4));
+    buildSuperTable();
 }
 
 void VolumeScene::measureValueRange() {
@@ -101,7 +104,7 @@ openvdb::BBoxd voxelWorldBounds(const openvdb::math::Transform& xform,
     return world;
 }
 
-void VolumeScene::buildBlockRanges() {
+void VolumeScene::buildSuperTable() {
     // The table covers the blocks touching the active box widened by one block. Each block's
     // Range is its raw range widened by its 26 neighbours inside the table (every filter's
     // apron is under one block). It has two levels so that its memory follows the data: a
@@ -122,13 +125,12 @@ void VolumeScene::buildBlockRanges() {
         mSuperMin + openvdb::Coord(1);
     const std::vector<char> busy = markBusySupers();
     mSupers.assign(busy.size(), Super{-1, mOutside});
-    std::vector<openvdb::Coord> busyOrigins;
     auto acc = mGrid->getConstAccessor();
     for (size_t s = 0; s < busy.size(); ++s) {
         const openvdb::Coord super = superCoord(s);
         if (busy[s]) {
-            mSupers[s].first = std::int32_t(busyOrigins.size()) * SuperBlocks;
-            busyOrigins.push_back(timesPow2(super, SuperLog2 + BlockLog2));
+            mSupers[s].busy = std::int32_t(mBusy.size());
+            mBusy.push_back(super);
         } else {
             // One value over the super-block's blocks in the table; sampled there, since the
             // part outside the table was not looked at and may hold another.
@@ -138,12 +140,23 @@ void VolumeScene::buildBlockRanges() {
             mSupers[s].constant = Range{v, v};
         }
     }
-    mRanges.resize(busyOrigins.size() * SuperBlocks);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, busyOrigins.size()),
-                      [&](const tbb::blocked_range<size_t>& r) {
-                          for (size_t i = r.begin(); i != r.end(); ++i)
-                              buildSuperRanges(busyOrigins[i], &mRanges[i * SuperBlocks]);
-                      });
+    mLazy = std::make_unique<Lazy[]>(mBusy.size());
+}
+
+const VolumeScene::Tables& VolumeScene::buildTables(std::int32_t busy) const {
+    Lazy& lazy = mLazy[size_t(busy)];
+    std::call_once(lazy.once, [&] {
+        auto t = std::make_unique<Tables>();
+        const openvdb::Coord origin = timesPow2(mBusy[size_t(busy)], SuperLog2 + BlockLog2);
+        buildSuperRanges(origin, t->ranges);
+        buildSubRanges(origin, *t);
+        mTableBytes.fetch_add(sizeof(Tables) + t->sub.size() * sizeof(Range) +
+                                  t->bricks.size() * sizeof(float),
+                              std::memory_order_relaxed);
+        lazy.tables = std::move(t);
+        lazy.ready.store(lazy.tables.get(), std::memory_order_release);
+    });
+    return *lazy.ready.load(std::memory_order_acquire);
 }
 
 std::vector<char> VolumeScene::markBusySupers() const {
@@ -213,56 +226,45 @@ void VolumeScene::buildSuperRanges(const openvdb::Coord& superOrigin, Range* out
             }
 }
 
-void VolumeScene::buildSubRanges(std::optional<std::size_t> brickBudget) {
+void VolumeScene::buildSubRanges(const openvdb::Coord& superOrigin, Tables& t) const {
     // Only blocks some iso-value could straddle get fine ranges (the others are skipped whole).
-    mSubSlot.assign(mRanges.size(), -1);
-    std::vector<openvdb::Coord> origins; // of the slots' blocks, in slot order
     constexpr int Mask = (1 << SuperLog2) - 1;
-    for (size_t s = 0; s < mSupers.size(); ++s) {
-        if (mSupers[s].first < 0)
+    std::vector<openvdb::Coord> origins; // of the slots' blocks, in slot order
+    for (int b = 0; b < SuperBlocks; ++b) {
+        t.slot[b] = -1;
+        if (!(t.ranges[b].min < t.ranges[b].max))
             continue;
-        const openvdb::Coord super = superCoord(s);
-        for (int b = 0; b < SuperBlocks; ++b) {
-            const size_t at = size_t(mSupers[s].first) + size_t(b);
-            if (!(mRanges[at].min < mRanges[at].max))
-                continue;
-            mSubSlot[at] = std::int32_t(origins.size());
-            const openvdb::Coord local(b >> (2 * SuperLog2), (b >> SuperLog2) & Mask, b & Mask);
-            origins.push_back(timesPow2(timesPow2(super, SuperLog2) + local, BlockLog2));
-        }
+        t.slot[b] = std::int32_t(origins.size());
+        const openvdb::Coord local(b >> (2 * SuperLog2), (b >> SuperLog2) & Mask, b & Mask);
+        origins.push_back(superOrigin + timesPow2(local, BlockLog2));
     }
-    mSubRanges.resize(origins.size() * (SubCount + 1));
-    // The bricks copy the candidate blocks' voxels (1.4x a leaf's bytes each): kept while they
-    // are a small part of the memory of the grid's leaves, else the march reads the leaves
-    // (the same values, more slowly).
+    t.sub.resize(origins.size() * (SubCount + 1));
+    // Bricks while the budget lasts: reserved before they are filled, so that threads building
+    // at once never hold more than the budget together.
     constexpr size_t BrickFloats = BrickDim * BrickDim * BrickDim;
-    const size_t leafBytes =
-        mGrid->tree().leafCount() * openvdb::FloatTree::LeafNodeType::SIZE * sizeof(float);
-    mKeepBricks = origins.size() * BrickFloats * sizeof(float) <=
-                  brickBudget.value_or(std::max(kBrickBudgetFloor, leafBytes / 4));
-    if (mKeepBricks)
-        mBricks.resize(origins.size() * BrickFloats);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, origins.size(), 64),
-                      [&](const tbb::blocked_range<size_t>& r) {
-                          auto acc = mGrid->getConstAccessor();
-                          float scratch[BrickFloats];
-                          for (size_t slot = r.begin(); slot != r.end(); ++slot) {
-                              Range* sub = &mSubRanges[slot * (SubCount + 1)];
-                              float* brick = mKeepBricks ? &mBricks[slot * BrickFloats] : scratch;
-                              loadBlock(acc, origins[slot], BrickDim, brick);
-                              subBlockRanges(brick, sub);
-                              Range all = sub[0];
-                              for (int i = 1; i < SubCount; ++i)
-                                  include(all, sub[i]);
-                              sub[SubCount] = all;
-                          }
-                      });
+    const size_t need = origins.size() * BrickFloats * sizeof(float);
+    const bool keep = mBrickBytes.fetch_add(need, std::memory_order_relaxed) + need <= mBrickBudget;
+    if (keep)
+        t.bricks.resize(origins.size() * BrickFloats);
+    else
+        mBrickBytes.fetch_sub(need, std::memory_order_relaxed);
+    auto acc = mGrid->getConstAccessor();
+    float scratch[BrickFloats];
+    for (size_t slot = 0; slot < origins.size(); ++slot) {
+        Range* sub = &t.sub[slot * (SubCount + 1)];
+        float* brick = keep ? &t.bricks[slot * BrickFloats] : scratch;
+        loadBlock(acc, origins[slot], BrickDim, brick);
+        subBlockRanges(brick, sub);
+        Range all = sub[0];
+        for (int i = 1; i < SubCount; ++i)
+            include(all, sub[i]);
+        sub[SubCount] = all;
+    }
 }
 
 std::size_t VolumeScene::tableBytes() const {
-    return mSupers.size() * sizeof(Super) + mRanges.size() * sizeof(Range) +
-           mSubSlot.size() * sizeof(std::int32_t) + mSubRanges.size() * sizeof(Range) +
-           mBricks.size() * sizeof(float);
+    return mSupers.size() * sizeof(Super) + mBusy.size() * (sizeof(openvdb::Coord) + sizeof(Lazy)) +
+           mTableBytes.load(std::memory_order_relaxed);
 }
 
 VolumeScene::~VolumeScene() = default;
@@ -272,8 +274,9 @@ double VolumeScene::noiseSigma() const {
     return mNoise;
 }
 
-const openvdb::FloatGrid& VolumeScene::bsplineCoefficients() const {
-    std::call_once(mBSplineOnce, [this] { mBSpline = prefilterBSpline(*mGrid); });
+const BSplineCoefficients& VolumeScene::bsplineCoefficients() const {
+    std::call_once(mBSplineOnce,
+                   [this] { mBSpline = std::make_unique<BSplineCoefficients>(*mGrid); });
     return *mBSpline;
 }
 

@@ -5,10 +5,13 @@
 /// the leaf-level value ranges that let the march skip space, and lazily built companions
 /// (B-spline coefficients, a gradient grid).
 ///
-/// Everything here is iso-independent, so changing the iso-value costs no rebuild.
+/// Everything here is iso-independent, so changing the iso-value costs no rebuild. The block
+/// tables and the B-spline coefficients are built per super-block when a ray first reaches it,
+/// so a render builds them where its rays go and its first frame waits for no more.
 
 #include <openvdb/openvdb.h>
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -18,13 +21,17 @@
 
 namespace scanvdb::render {
 
-/// @warning Construction is not thread-safe; once built, every const method (including the
-/// lazily built companions) may be called from any number of threads.
+class BSplineCoefficients;
+
 /// World AABB of the voxel cells of the index box @a index (widened by half a voxel, through
 /// @a xform); an empty box for an empty one.
 openvdb::BBoxd voxelWorldBounds(const openvdb::math::Transform& xform,
                                 const openvdb::CoordBBox& index);
 
+/// @warning Construction is not thread-safe; once built, every const method (including the
+/// lazily built tables and companions) may be called from any number of threads: each part is
+/// built once, by the first caller that needs it (the others wait), and what a caller reads does
+/// not depend on which thread built it.
 class VolumeScene {
 public:
     /// Voxels per edge of a range block: an OpenVDB leaf.
@@ -35,9 +42,10 @@ public:
         float min, max;
     };
 
-    /// Builds the bounds, the value range and the block ranges. An empty grid is allowed (it
-    /// renders empty). Throws scanvdb::Error for a non-affine (e.g. frustum) transform (rays
-    /// are mapped to index space as straight lines), and for a grid holding a NaN or Inf
+    /// Builds the bounds, the value range and the table of super-blocks (which of them hold
+    /// leaves or tile boundaries; their block ranges come on first use). An empty grid is
+    /// allowed (it renders empty). Throws scanvdb::Error for a non-affine (e.g. frustum) transform
+    /// (rays are mapped to index space as straight lines), and for a grid holding a NaN or Inf
     /// anywhere (voxel, tile or background), naming the first voxel: the renderer's one NaN
     /// policy is that no non-finite value reaches its kernels (render/Kernels.h).
     /// @param framing the box cameras fit (framingBounds()); unset: worldBounds(). A coarse
@@ -77,20 +85,21 @@ public:
         const Super* s = superOf(ijk);
         if (!s)
             return mOutside;
-        return s->first < 0 ? s->constant : mRanges[size_t(s->first) + localIndex(ijk)];
+        return s->busy < 0 ? s->constant : tables(*s).ranges[localIndex(ijk)];
     }
 
     /// blockRange() of the block holding @a ijk, with its subRanges() into @a sub, from one
     /// table lookup: the march asks both of every block it enters.
     Range blockRange(const openvdb::Coord& ijk, const Range** sub) const {
         const Super* s = superOf(ijk);
-        if (!s || s->first < 0) {
+        if (!s || s->busy < 0) {
             *sub = nullptr;
             return s ? s->constant : mOutside;
         }
-        const size_t i = size_t(s->first) + localIndex(ijk);
-        *sub = subRangesAt(mSubSlot[i]);
-        return mRanges[i];
+        const Tables& t = tables(*s);
+        const size_t i = localIndex(ijk);
+        *sub = t.subRanges(t.slot[i]);
+        return t.ranges[i];
     }
 
     /// Voxels per edge of a fine range sub-block (2^SubLog2), and sub-blocks per block edge.
@@ -110,9 +119,13 @@ public:
     /// They are followed by their union, at [SubCount]: the range of the trilinear interpolant
     /// over the whole block, so that a trilinear march skips a block wholly below the iso-value
     /// without walking its sub-blocks (and with no second lookup).
-    const Range* subRanges(const openvdb::Coord& ijk) const { return subRangesAt(slotOf(ijk)); }
+    const Range* subRanges(const openvdb::Coord& ijk) const {
+        const Range* sub = nullptr;
+        blockRange(ijk, &sub);
+        return sub;
+    }
 
-    /// Bricks always kept up to this many bytes (see marchBrick()).
+    /// Bricks always kept up to this many bytes, whatever the grid (see marchBrick()).
     static constexpr std::size_t kBrickBudgetFloor = std::size_t(256) << 20;
     /// Voxels per edge of a march brick: a block and the next voxel above on each axis.
     static constexpr int BrickDim = (1 << BlockLog2) + 1;
@@ -120,22 +133,27 @@ public:
     /// slowest, z fastest), for every block that has subRanges(), else nullptr. Every
     /// trilinear cell of the block reads its 2^3 corners from here: no tree lookups, and no
     /// slow path at the block's far faces (where a third of the cells cross into the next
-    /// leaf). These are the voxels the fine ranges are computed from, kept, unless they
-    /// would take more than the brick budget (the constructor's; a volume of many varying
-    /// leaves): then nullptr everywhere, and the march reads the leaves.
+    /// leaf). These are the voxels the fine ranges are computed from, kept while the bricks
+    /// built so far fit the brick budget (the constructor's): past it a super-block keeps
+    /// none, nullptr there, and the march reads the leaves (the same values, more slowly).
     const float* marchBrick(const openvdb::Coord& ijk) const {
-        if (!mKeepBricks)
+        const Super* s = superOf(ijk);
+        if (!s || s->busy < 0)
             return nullptr;
-        const std::int32_t slot = slotOf(ijk);
-        return slot < 0 ? nullptr : &mBricks[size_t(slot) * BrickDim * BrickDim * BrickDim];
+        const Tables& t = tables(*s);
+        const std::int32_t slot = t.slot[localIndex(ijk)];
+        return slot < 0 || t.bricks.empty()
+                   ? nullptr
+                   : &t.bricks[size_t(slot) * BrickDim * BrickDim * BrickDim];
     }
 
     /// Topology of the active voxels dilated by the widest filter apron (2 voxels), for the
     /// plain HDDA march (March::Hdda) over active nodes.
     const openvdb::BoolTree& dilatedTopology() const { return *mTopology; }
 
-    /// Cubic B-spline coefficients of the grid (prefilterBSpline()), built once on first use.
-    const openvdb::FloatGrid& bsplineCoefficients() const;
+    /// Cubic B-spline coefficients of the grid (render/BSplineCoefficients.h), each super-block
+    /// built when a reader first reaches it.
+    const BSplineCoefficients& bsplineCoefficients() const;
 
     /// Estimated deviation of the noise on the grid's values (volume::estimateNoise()), measured
     /// once on first use; GradientKind::Auto weighs it against the gradient at each hit.
@@ -145,8 +163,9 @@ public:
     /// the transform) at the active voxels, built once on first use (see VolumeSceneGradient.cpp).
     const openvdb::Vec3SGrid& gradientGrid() const;
 
-    /// Bytes held by the block tables, fine ranges and march bricks (not the grid, nor the
-    /// lazily built companions): they follow the leaves and the tile boundaries, not the box.
+    /// Bytes held by the block tables, fine ranges and march bricks built so far (not the
+    /// grid, nor the companions): they follow the leaves and tile boundaries that the reads
+    /// reached, not the box.
     std::size_t tableBytes() const;
 
     /// Blocks per edge of a super-block (2^SuperLog2): the unit of the two-level block table,
@@ -156,12 +175,38 @@ public:
 private:
     static constexpr int SuperBlocks = 1 << (3 * SuperLog2);
     /// A super-block of the table: a constant range (no leaf and no tile boundary within a
-    /// block of it, so all its blocks share one value), or its blocks' ranges at
-    /// mRanges[first + localIndex()] and their fine-range slots at mSubSlot[first + ...].
+    /// block of it, so all its blocks share one value; busy < 0), or the busy-th of the
+    /// super-blocks whose Tables are built on first use.
     struct Super {
-        std::int32_t first;
+        std::int32_t busy;
         Range constant;
     };
+    /// A busy super-block's tables: per block (localIndex()) its range and its slot (-1, or
+    /// the place of its SubCount fine ranges and their union in sub, and of its march brick in
+    /// bricks, which is empty where the budget was spent).
+    struct Tables {
+        Range ranges[SuperBlocks];
+        std::int32_t slot[SuperBlocks];
+        std::vector<Range> sub;
+        std::vector<float> bricks;
+        const Range* subRanges(std::int32_t s) const {
+            return s < 0 ? nullptr : &sub[size_t(s) * (SubCount + 1)];
+        }
+    };
+    /// The first-use state of a busy super-block.
+    struct Lazy {
+        std::once_flag once;
+        std::unique_ptr<Tables> tables;
+        std::atomic<const Tables*> ready{nullptr};
+    };
+    /// The tables of busy super-block @a s, built now if no call has yet.
+    const Tables& tables(const Super& s) const {
+        Lazy& lazy = mLazy[size_t(s.busy)];
+        if (const Tables* t = lazy.ready.load(std::memory_order_acquire))
+            return *t;
+        return buildTables(s.busy);
+    }
+    const Tables& buildTables(std::int32_t busy) const;
     /// Block @a b (block coordinates) lies in the block table.
     bool inTable(const openvdb::Coord& b) const {
         return b.x() >= mBlockMin.x() && b.y() >= mBlockMin.y() && b.z() >= mBlockMin.z() &&
@@ -192,21 +237,11 @@ private:
                   lz = (ijk.z() >> BlockLog2) & Mask;
         return (size_t(lx) << (2 * SuperLog2)) | (size_t(ly) << SuperLog2) | size_t(lz);
     }
-    /// Fine-range slot of voxel @a ijk's block, or -1 (outside the table, in a constant
-    /// super-block, or a block no iso-value can straddle).
-    std::int32_t slotOf(const openvdb::Coord& ijk) const {
-        const Super* s = superOf(ijk);
-        return !s || s->first < 0 ? -1 : mSubSlot[size_t(s->first) + localIndex(ijk)];
-    }
-    /// The fine ranges of fine-range slot @a slot, or nullptr for -1.
-    const Range* subRangesAt(std::int32_t slot) const {
-        return slot < 0 ? nullptr : &mSubRanges[size_t(slot) * (SubCount + 1)];
-    }
     void measureValueRange();
-    void buildBlockRanges();
+    void buildSuperTable();
     std::vector<char> markBusySupers() const;
     void buildSuperRanges(const openvdb::Coord& super, Range* out) const;
-    void buildSubRanges(std::optional<std::size_t> brickBudget);
+    void buildSubRanges(const openvdb::Coord& super, Tables& t) const;
 
     openvdb::FloatGrid::ConstPtr mGrid;
     openvdb::CoordBBox mIndexBounds;
@@ -216,18 +251,17 @@ private:
     /// The block table covers blocks [mBlockMin, mBlockEnd) in super-blocks from mSuperMin.
     openvdb::Coord mBlockMin, mBlockEnd, mSuperMin, mSuperDim;
     std::vector<Super> mSupers;
-    /// Per block of the non-constant super-blocks: its range, and its slot (SubCount fine
-    /// ranges and their union in mSubRanges, a march brick in mBricks) or -1.
-    std::vector<Range> mRanges;
-    std::vector<std::int32_t> mSubSlot;
-    std::vector<Range> mSubRanges;
-    std::vector<float> mBricks;
-    bool mKeepBricks = false;
+    /// Super-block coordinates of the busy super-blocks, and their first-use state.
+    std::vector<openvdb::Coord> mBusy;
+    std::unique_ptr<Lazy[]> mLazy;
+    /// The brick budget, the bytes of bricks kept so far, and of all tables built so far.
+    std::size_t mBrickBudget = 0;
+    mutable std::atomic<std::size_t> mBrickBytes{0}, mTableBytes{0};
     Range mOutside{0.f, 0.f};
     std::unique_ptr<openvdb::BoolTree> mTopology;
     mutable std::once_flag mBSplineOnce, mGradientOnce, mNoiseOnce;
     mutable double mNoise = 0.0;
-    mutable openvdb::FloatGrid::Ptr mBSpline;
+    mutable std::unique_ptr<BSplineCoefficients> mBSpline;
     mutable openvdb::Vec3SGrid::Ptr mGradient;
 };
 

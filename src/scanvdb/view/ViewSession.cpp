@@ -63,11 +63,6 @@ ViewSession::ViewSession(openvdb::FloatGrid::ConstPtr grid, int maxConcurrent,
         render::parseWindow(mDefaultWindow);
     mPreview = std::make_unique<render::VolumeScene>(
         volume::coarseLevel(mScene->grid().deepCopy(), kPreviewLevel), mScene->worldBounds());
-    // The default filter's coefficients are built lazily; build them now, not in frame one.
-    if (!mScene->empty())
-        mScene->bsplineCoefficients();
-    if (!mPreview->empty())
-        mPreview->bsplineCoefficients();
 }
 
 ViewSession::~ViewSession() = default;
