@@ -332,6 +332,7 @@ void run(const RenderOptions& o) {
                                   {"bspline_superblocks", coefficients.superBlocks()},
                                   {"bspline_superblocks_built", coefficients.builtSuperBlocks()},
                                   {"bspline_mib", double(coefficients.bytes()) / (1 << 20)},
+                                  {"table_mib", double(scene.tableBytes()) / (1 << 20)},
                                   {"write_s", writeSeconds},
                                   {"run_s", runSeconds},
                                   {"mrays_per_s", stats.mraysPerSecond()},

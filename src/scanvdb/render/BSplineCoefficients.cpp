@@ -7,7 +7,6 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
@@ -147,7 +146,7 @@ struct BSplineCoefficients::Block {
 
 struct BSplineCoefficients::Super {
     openvdb::Coord origin;
-    std::once_flag once;
+    tbb::collaborative_once_flag once;
     std::unique_ptr<Block> block;
     std::atomic<const Block*> ready{nullptr};
 };
@@ -189,7 +188,7 @@ const float* BSplineCoefficients::leaf(const openvdb::Coord& ijk) const {
 const BSplineCoefficients::Block* BSplineCoefficients::block(Super& s) const {
     if (const Block* b = s.ready.load(std::memory_order_acquire))
         return b;
-    std::call_once(s.once, [&] { build(s); });
+    tbb::collaborative_call_once(s.once, [&] { build(s); });
     return s.ready.load(std::memory_order_acquire);
 }
 
@@ -254,12 +253,8 @@ void BSplineCoefficients::build(Super& s) const {
                 leaves.push_back(owned.back().get());
                 windowSlot.push_back((i * W + j) * W + k);
             }
-    // The prefilter's own parallel loops stay inside this build: a thread waiting for them
-    // must not pick up a render task that reads this super-block (and waits on itself).
-    tbb::this_task_arena::isolate([&] {
-        for (int axis : {2, 1, 0})
-            prefilterAxis(leaves, axis);
-    });
+    for (int axis : {2, 1, 0})
+        prefilterAxis(leaves, axis);
     // Keep the super-block's own leaves.
     auto inside = [&](int w, int* local) {
         const int i = w / (W * W) - kReach, j = (w / W) % W - kReach, k = w % W - kReach;

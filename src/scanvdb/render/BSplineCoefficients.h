@@ -15,7 +15,8 @@
 #include <atomic>
 #include <cstddef>
 #include <memory>
-#include <mutex>
+#include <tbb/collaborative_call_once.h>
+
 #include <unordered_map>
 #include <vector>
 
@@ -36,8 +37,9 @@ openvdb::FloatGrid::Ptr prefilterBSpline(const openvdb::FloatGrid& grid);
 /// and holds them only around the leaves its rays reach, and its first frame does not wait
 /// for the whole grid. Read them through a CoefficientAccessor.
 /// @warning Construction is not thread-safe; once built, leaf(), buildAll() and the counts may
-/// be called from any number of threads: each super-block is built once (the first caller
-/// builds it, the others wait for it), and what a caller gets does not depend on the order.
+/// be called from any number of threads: each super-block is built once, by the first caller
+/// (callers that arrive meanwhile join its parallel loops, tbb::collaborative_call_once), and
+/// what a caller gets does not depend on the order.
 class BSplineCoefficients {
 public:
     /// Voxels per edge of a super-block, as a power of two.

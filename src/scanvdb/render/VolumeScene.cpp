@@ -11,6 +11,9 @@
 
 #include <openvdb/tools/Morphology.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -145,7 +148,7 @@ void VolumeScene::buildSuperTable() {
 
 const VolumeScene::Tables& VolumeScene::buildTables(std::int32_t busy) const {
     Lazy& lazy = mLazy[size_t(busy)];
-    std::call_once(lazy.once, [&] {
+    tbb::collaborative_call_once(lazy.once, [&] {
         auto t = std::make_unique<Tables>();
         const openvdb::Coord origin = timesPow2(mBusy[size_t(busy)], SuperLog2 + BlockLog2);
         buildSuperRanges(origin, t->ranges);
@@ -203,15 +206,16 @@ void VolumeScene::buildSuperRanges(const openvdb::Coord& superOrigin, Range* out
     constexpr int S = 1 << SuperLog2, R = S + 2;
     std::vector<Range> raw(size_t(R) * R * R, Range{FLT_MAX, -FLT_MAX});
     const openvdb::Coord b0 = superOrigin >> size_t(BlockLog2);
-    auto acc = mGrid->getConstAccessor();
-    for (int i = 0; i < R; ++i)
+    tbb::parallel_for(0, R, [&](int i) {
+        auto acc = mGrid->getConstAccessor();
         for (int j = 0; j < R; ++j)
             for (int k = 0; k < R; ++k) {
                 const openvdb::Coord b = b0 + openvdb::Coord(i - 1, j - 1, k - 1);
                 if (inTable(b))
                     raw[(size_t(i) * R + j) * R + k] = rawBlockRange(acc, timesPow2(b, BlockLog2));
             }
-    for (int i = 0; i < S; ++i)
+    });
+    tbb::parallel_for(0, S, [&](int i) {
         for (int j = 0; j < S; ++j)
             for (int k = 0; k < S; ++k) {
                 Range w{FLT_MAX, -FLT_MAX};
@@ -224,6 +228,7 @@ void VolumeScene::buildSuperRanges(const openvdb::Coord& superOrigin, Range* out
                     w = mOutside;
                 out[(size_t(i) << (2 * SuperLog2)) | (size_t(j) << SuperLog2) | size_t(k)] = w;
             }
+    });
 }
 
 void VolumeScene::buildSubRanges(const openvdb::Coord& superOrigin, Tables& t) const {
@@ -248,18 +253,21 @@ void VolumeScene::buildSubRanges(const openvdb::Coord& superOrigin, Tables& t) c
         t.bricks.resize(origins.size() * BrickFloats);
     else
         mBrickBytes.fetch_sub(need, std::memory_order_relaxed);
-    auto acc = mGrid->getConstAccessor();
-    float scratch[BrickFloats];
-    for (size_t slot = 0; slot < origins.size(); ++slot) {
-        Range* sub = &t.sub[slot * (SubCount + 1)];
-        float* brick = keep ? &t.bricks[slot * BrickFloats] : scratch;
-        loadBlock(acc, origins[slot], BrickDim, brick);
-        subBlockRanges(brick, sub);
-        Range all = sub[0];
-        for (int i = 1; i < SubCount; ++i)
-            include(all, sub[i]);
-        sub[SubCount] = all;
-    }
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, origins.size(), 64),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                          auto acc = mGrid->getConstAccessor();
+                          float scratch[BrickFloats];
+                          for (size_t slot = r.begin(); slot != r.end(); ++slot) {
+                              Range* sub = &t.sub[slot * (SubCount + 1)];
+                              float* brick = keep ? &t.bricks[slot * BrickFloats] : scratch;
+                              loadBlock(acc, origins[slot], BrickDim, brick);
+                              subBlockRanges(brick, sub);
+                              Range all = sub[0];
+                              for (int i = 1; i < SubCount; ++i)
+                                  include(all, sub[i]);
+                              sub[SubCount] = all;
+                          }
+                      });
 }
 
 std::size_t VolumeScene::tableBytes() const {

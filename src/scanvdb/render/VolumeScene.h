@@ -10,6 +10,7 @@
 /// so a render builds them where its rays go and its first frame waits for no more.
 
 #include <openvdb/openvdb.h>
+#include <tbb/collaborative_call_once.h>
 
 #include <atomic>
 #include <cstddef>
@@ -30,8 +31,8 @@ openvdb::BBoxd voxelWorldBounds(const openvdb::math::Transform& xform,
 
 /// @warning Construction is not thread-safe; once built, every const method (including the
 /// lazily built tables and companions) may be called from any number of threads: each part is
-/// built once, by the first caller that needs it (the others wait), and what a caller reads does
-/// not depend on which thread built it.
+/// built once, by the first caller that needs it (callers that arrive meanwhile join its
+/// parallel loops), and what a caller reads does not depend on which thread built it.
 class VolumeScene {
 public:
     /// Voxels per edge of a range block: an OpenVDB leaf.
@@ -195,7 +196,7 @@ private:
     };
     /// The first-use state of a busy super-block.
     struct Lazy {
-        std::once_flag once;
+        tbb::collaborative_once_flag once;
         std::unique_ptr<Tables> tables;
         std::atomic<const Tables*> ready{nullptr};
     };
