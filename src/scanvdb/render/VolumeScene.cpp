@@ -10,9 +10,11 @@
 #include <scanvdb/volume/NonFinite.h>
 
 #include <openvdb/tools/Morphology.h>
+#include <openvdb/tree/LeafManager.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cfloat>
@@ -51,8 +53,6 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, std::optional<openvd
         throw Error(mGrid->getName(), "the renderer needs an affine transform; this grid has a "
                                       "non-linear (frustum) transform");
     }
-    // The renderer's one NaN policy (render/Kernels.h): no non-finite value reaches a kernel.
-    volume::requireFinite(*mGrid, "");
     measureValueRange();
     mTopology = std::make_unique<openvdb::BoolTree>(mGrid->tree(), false, openvdb::TopologyCopy());
     mIndexBounds = mGrid->evalActiveVoxelBoundingBox();
@@ -75,21 +75,47 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, std::optional<openvd
 }
 
 void VolumeScene::measureValueRange() {
+    // One pass over every value for the range and the renderer's one NaN policy
+    // (render/Kernels.h: no non-finite value reaches a kernel); a grid that breaks it is
+    // looked at again, for the message that names its first such voxel.
     const openvdb::FloatTree& tree = mGrid->tree();
     const float background = mGrid->background();
     mOutside = Range{background, background};
-    Range r{background, background};
-    for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf) {
-        const float* data = leaf->buffer().data();
-        for (openvdb::Index i = 0; i < openvdb::FloatTree::LeafNodeType::SIZE; ++i)
-            include(r, data[i]);
-    }
+    struct Scan {
+        Range range;
+        bool finite;
+    };
+    auto add = [](Scan& s, float v) {
+        include(s.range, v);
+        s.finite = s.finite && std::isfinite(v);
+    };
+    Scan all{Range{background, background}, std::isfinite(background)};
     auto tile = tree.cbeginValueAll();
     tile.setMaxDepth(openvdb::FloatTree::ValueAllCIter::LEAF_DEPTH - 1);
     for (; tile; ++tile)
-        include(r, *tile);
-    mMin = r.min;
-    mMax = r.max;
+        add(all, *tile);
+    openvdb::tree::LeafManager<const openvdb::FloatTree> leaves(tree);
+    using LeafRange = openvdb::tree::LeafManager<const openvdb::FloatTree>::LeafRange;
+    const Scan voxels = tbb::parallel_reduce(
+        leaves.leafRange(), Scan{Range{background, background}, true},
+        [&](const LeafRange& range, Scan s) {
+            for (auto leaf = range.begin(); leaf; ++leaf) {
+                const float* data = leaf->buffer().data();
+                for (openvdb::Index i = 0; i < openvdb::FloatTree::LeafNodeType::SIZE; ++i)
+                    add(s, data[i]);
+            }
+            return s;
+        },
+        [](Scan a, const Scan& b) {
+            include(a.range, b.range);
+            a.finite = a.finite && b.finite;
+            return a;
+        });
+    if (!all.finite || !voxels.finite)
+        volume::requireFinite(*mGrid, "");
+    include(all.range, voxels.range);
+    mMin = all.range.min;
+    mMax = all.range.max;
 }
 
 openvdb::BBoxd voxelWorldBounds(const openvdb::math::Transform& xform,
