@@ -1,9 +1,11 @@
 /// @file RendererTest.cpp
 /// @brief Each render mode against an independent truth: slices against the voxels, x-ray
 /// against a direct sum, MIP against a direct maximum, the blob's iso render against its
-/// known sphere; and the same picture for any thread count.
+/// known sphere; the same picture for any thread count; and a render builds the per-grid data
+/// only where its rays reach.
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/render/BSplineCoefficients.h>
 #include <scanvdb/render/Renderer.h>
 
 #include <scanvdb/analysis/AnalyticScene.h>
@@ -14,6 +16,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <vector>
 
 using namespace scanvdb::render;
 using openvdb::Coord;
@@ -257,4 +260,44 @@ TEST_F(RendererTest, IsoOutsideTheValueRangeRendersEmpty) {
     EXPECT_EQ(film.hitCount(), 0u);
     EXPECT_EQ(stats.hits, 0u);
     EXPECT_FLOAT_EQ(film.rgba(5, 5)[2], 0.3f);
+}
+
+TEST_F(RendererTest, ARenderBuildsOnlyTheSuperBlocksItsRaysReach) {
+    // Two blobs 600 voxels apart on every axis, each in its own super-blocks: a view framed on
+    // the first builds its coefficients and tables and none of the second's, and a view of
+    // the second then builds those. (The second blob lies 600 voxels off every ray of the
+    // first view, whatever its direction.)
+    auto grid = blob();
+    std::vector<openvdb::FloatTree::LeafNodeType*> copies;
+    for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
+        copies.push_back(new openvdb::FloatTree::LeafNodeType(*leaf));
+        copies.back()->setOrigin(leaf->origin() + Coord(600)); // 600 = 75 leaves
+    }
+    for (auto* leaf : copies)
+        grid->tree().addLeaf(leaf);
+    const VolumeScene scene(grid);
+    const BSplineCoefficients& coefficients = scene.bsplineCoefficients();
+    auto boxOf = [](double c) {
+        return openvdb::BBoxd(openvdb::Vec3d(c - 12.5), openvdb::Vec3d(c + 12.5));
+    };
+    CameraSettings cs;
+    cs.width = cs.height = 48;
+    RenderSettings s;
+    s.aovs = false;
+    const size_t before = scene.tableBytes();
+    RenderStats first;
+    renderImage(scene, Camera(cs, boxOf(12)), s, &first);
+    const size_t nearBuilt = coefficients.builtSuperBlocks();
+    const size_t nearTables = scene.tableBytes();
+    EXPECT_GT(first.hits, 100u); // the blob's disc
+    EXPECT_GT(nearBuilt, 0u);
+    EXPECT_LT(nearBuilt, coefficients.superBlocks());
+    EXPECT_GT(nearTables, before);
+    RenderStats second;
+    renderImage(scene, Camera(cs, boxOf(612)), s, &second);
+    // The same blob, translated by whole leaves: about the same hits (the sample positions
+    // differ by rounding only).
+    EXPECT_NEAR(double(second.hits), double(first.hits), 0.02 * double(first.hits));
+    EXPECT_GT(coefficients.builtSuperBlocks(), nearBuilt);
+    EXPECT_GT(scene.tableBytes(), nearTables);
 }
