@@ -3,6 +3,7 @@
 /// the grid's voxels.
 
 #include <scanvdb/analysis/AnalyticScene.h>
+#include <scanvdb/core/Error.h>
 #include <scanvdb/render/VolumeScene.h>
 
 #include <gtest/gtest.h>
@@ -13,6 +14,7 @@
 #include <atomic>
 #include <cmath>
 #include <random>
+#include <string>
 
 using namespace scanvdb::render;
 using openvdb::Coord;
@@ -240,4 +242,32 @@ TEST_F(VolumeSceneTest, TablesAreBuiltWhereReadAndAlikeOnEveryThread) {
     EXPECT_EQ(differing.load(), 0u);
     EXPECT_EQ(parallel.tableBytes(), serial.tableBytes());
     EXPECT_GT(serial.tableBytes() - empty, 8 * one); // 64 super-blocks, about alike
+}
+
+TEST_F(VolumeSceneTest, RefusesBoxesTooSparseOrTooFarOut) {
+    // Two voxels 200,000 apart: a dense table of 128^3 super-blocks over their box would take
+    // about 46 GB for a grid of two leaves. It is refused at once, naming the grid.
+    auto sparse = openvdb::FloatGrid::create(0.f);
+    sparse->setName("density");
+    sparse->tree().setValueOn(Coord(-100000), 1.f);
+    sparse->tree().setValueOn(Coord(100000), 1.f);
+    try {
+        VolumeScene scene(sparse);
+        ADD_FAILURE() << "a two-voxel grid spanning 200,001^3 voxels was accepted";
+    } catch (const scanvdb::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("density"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("too sparse"), std::string::npos) << e.what();
+    }
+    // Coordinates near the int range, where the tables' margins would overflow; an inactive
+    // leaf counts too (the prefilter reads around every leaf).
+    auto far = openvdb::FloatGrid::create(0.f);
+    far->tree().setValueOn(Coord(0), 1.f);
+    far->tree().setValueOff(Coord((1 << 30) + 8, 0, 0), 2.f);
+    EXPECT_THROW(VolumeScene scene(far), scanvdb::Error);
+    // What the rule keeps: voxels 1600 apart (TablesFollowTheDataNotTheBox) and a lone 4096^3
+    // tile, whose box is large but which is all data.
+    auto tile = openvdb::FloatGrid::create(0.f);
+    tile->tree().addTile(3, Coord(0), 1.f, true);
+    const VolumeScene tiled(tile);
+    EXPECT_EQ(tiled.indexBounds(), openvdb::CoordBBox(Coord(0), Coord(4095)));
 }

@@ -61,6 +61,7 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, std::optional<openvd
         mWorldBounds = openvdb::BBoxd();
         return;
     }
+    requireRenderableExtent();
     openvdb::tools::dilateActiveValues(*mTopology, filterApron(FilterKind::CatmullRom),
                                        openvdb::tools::NN_FACE_EDGE_VERTEX,
                                        openvdb::tools::IGNORE_TILES);
@@ -131,6 +132,45 @@ openvdb::BBoxd voxelWorldBounds(const openvdb::math::Transform& xform,
         world.expand(xform.indexToWorld(corner));
     }
     return world;
+}
+
+void VolumeScene::requireRenderableExtent() const {
+    // The tables and the prefilter compute coordinates a few leaves beyond the data, in int.
+    // Every leaf, active or not (evalLeafBoundingBox() sees only leaves with active voxels).
+    openvdb::CoordBBox all = mIndexBounds;
+    for (auto leaf = mGrid->tree().cbeginLeaf(); leaf; ++leaf)
+        all.expand(leaf->getNodeBoundingBox());
+    constexpr int Limit = 1 << 30;
+    for (int a = 0; a < 3; ++a) {
+        if (all.min()[a] < -Limit || all.max()[a] > Limit) {
+            throw Error(mGrid->getName(), "voxel coordinates beyond +-2^30 (" +
+                                              std::to_string(all.min()[a]) + " to " +
+                                              std::to_string(all.max()[a]) + "): not rendered");
+        }
+    }
+    // The super-block table is dense over the active box (12 bytes per 128^3 voxels): a box
+    // that few leaves and tiles leave nearly empty would make it far larger than the grid.
+    double supers = 1.0;
+    for (int a = 0; a < 3; ++a)
+        supers *= double(mIndexBounds.dim()[a]) / double(1 << (SuperLog2 + BlockLog2)) + 2.0;
+    double allowed = 4096.0 + 64.0 * double(mGrid->tree().leafCount());
+    auto tile = mGrid->tree().cbeginValueAll();
+    tile.setMaxDepth(openvdb::FloatTree::ValueAllCIter::LEAF_DEPTH - 1);
+    for (; tile; ++tile) {
+        if (tile.isValueOn() || *tile != mGrid->background())
+            allowed += 64.0 * (double(tile.getVoxelCount()) /
+                                   double(openvdb::FloatTree::LeafNodeType::NUM_VOXELS) +
+                               1.0);
+    }
+    if (supers > allowed) {
+        const openvdb::Coord d = mIndexBounds.dim();
+        throw Error(
+            mGrid->getName(),
+            "the active voxels span " + std::to_string(d.x()) + "x" + std::to_string(d.y()) + "x" +
+                std::to_string(d.z()) + " voxels for " + std::to_string(mGrid->tree().leafCount()) +
+                " leaves: too sparse to render (the renderer's block table would take " +
+                std::to_string(std::llround(supers * double(sizeof(Super)) / 1e6)) + " MB)");
+    }
 }
 
 void VolumeScene::buildSuperTable() {

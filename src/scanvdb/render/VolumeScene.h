@@ -46,9 +46,12 @@ public:
     /// Builds the bounds, the value range and the table of super-blocks (which of them hold
     /// leaves or tile boundaries; their block ranges come on first use). An empty grid is
     /// allowed (it renders empty). Throws scanvdb::Error for a non-affine (e.g. frustum) transform
-    /// (rays are mapped to index space as straight lines), and for a grid holding a NaN or Inf
+    /// (rays are mapped to index space as straight lines), for a grid holding a NaN or Inf
     /// anywhere (voxel, tile or background), naming the first voxel: the renderer's one NaN
-    /// policy is that no non-finite value reaches its kernels (render/Kernels.h).
+    /// policy is that no non-finite value reaches its kernels (render/Kernels.h); and for a
+    /// grid whose coordinates reach beyond +-2^30 or whose active box is too sparse for its
+    /// dense table of super-blocks (more than 64 entries per leaf, or per leaf's worth of
+    /// tile, beyond a floor of 4096: two voxels 200,000 apart would need about 46 GB).
     /// @param framing the box cameras fit (framingBounds()); unset: worldBounds(). A coarse
     ///        copy of a grid passes its full-resolution grid's box, so that a preview and the
     ///        final picture frame the volume alike.
@@ -239,6 +242,9 @@ private:
         return (size_t(lx) << (2 * SuperLog2)) | (size_t(ly) << SuperLog2) | size_t(lz);
     }
     void measureValueRange();
+    /// Throws scanvdb::Error for a grid whose coordinates reach beyond +-2^30, or whose
+    /// active box would need a super-block table far larger than its leaves and tiles.
+    void requireRenderableExtent() const;
     void buildSuperTable();
     std::vector<char> markBusySupers() const;
     void buildSuperRanges(const openvdb::Coord& super, Range* out) const;
