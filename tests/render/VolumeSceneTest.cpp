@@ -264,6 +264,17 @@ TEST_F(VolumeSceneTest, RefusesBoxesTooSparseOrTooFarOut) {
     far->tree().setValueOn(Coord(0), 1.f);
     far->tree().setValueOff(Coord((1 << 30) + 8, 0, 0), 2.f);
     EXPECT_THROW(VolumeScene scene(far), scanvdb::Error);
+    // Within the limit on both sides: a box nearly 2^31 voxels wide, refused as too sparse
+    // with its width right.
+    auto wide = openvdb::FloatGrid::create(0.f);
+    wide->tree().setValueOn(Coord(-(1 << 30), 0, 0), 1.f);
+    wide->tree().setValueOn(Coord((1 << 30) - 8, 0, 0), 1.f);
+    try {
+        VolumeScene scene(wide);
+        ADD_FAILURE() << "a two-voxel grid 2^31 voxels wide was accepted";
+    } catch (const scanvdb::Error& e) {
+        EXPECT_NE(std::string(e.what()).find("2147483641x1x1"), std::string::npos) << e.what();
+    }
     // What the rule keeps: voxels 1600 apart (TablesFollowTheDataNotTheBox) and a lone 4096^3
     // tile, whose box is large but which is all data.
     auto tile = openvdb::FloatGrid::create(0.f);

@@ -150,9 +150,13 @@ void VolumeScene::requireRenderableExtent() const {
     }
     // The super-block table is dense over the active box (12 bytes per 128^3 voxels): a box
     // that few leaves and tiles leave nearly empty would make it far larger than the grid.
+    // (Extents in 64 bits, so that no bound near the limit can overflow them.)
+    std::int64_t extent[3];
     double supers = 1.0;
-    for (int a = 0; a < 3; ++a)
-        supers *= double(mIndexBounds.dim()[a]) / double(1 << (SuperLog2 + BlockLog2)) + 2.0;
+    for (int a = 0; a < 3; ++a) {
+        extent[a] = std::int64_t(mIndexBounds.max()[a]) - mIndexBounds.min()[a] + 1;
+        supers *= double(extent[a]) / double(1 << (SuperLog2 + BlockLog2)) + 2.0;
+    }
     double allowed = 4096.0 + 64.0 * double(mGrid->tree().leafCount());
     auto tile = mGrid->tree().cbeginValueAll();
     tile.setMaxDepth(openvdb::FloatTree::ValueAllCIter::LEAF_DEPTH - 1);
@@ -163,13 +167,13 @@ void VolumeScene::requireRenderableExtent() const {
                                1.0);
     }
     if (supers > allowed) {
-        const openvdb::Coord d = mIndexBounds.dim();
-        throw Error(
-            mGrid->getName(),
-            "the active voxels span " + std::to_string(d.x()) + "x" + std::to_string(d.y()) + "x" +
-                std::to_string(d.z()) + " voxels for " + std::to_string(mGrid->tree().leafCount()) +
-                " leaves: too sparse to render (the renderer's block table would take " +
-                std::to_string(std::llround(supers * double(sizeof(Super)) / 1e6)) + " MB)");
+        throw Error(mGrid->getName(),
+                    "the active voxels span " + std::to_string(extent[0]) + "x" +
+                        std::to_string(extent[1]) + "x" + std::to_string(extent[2]) +
+                        " voxels for " + std::to_string(mGrid->tree().leafCount()) +
+                        " leaves: too sparse to render (the renderer's block table would take " +
+                        std::to_string(std::llround(supers * double(sizeof(Super)) / 1e6)) +
+                        " MB)");
     }
 }
 
