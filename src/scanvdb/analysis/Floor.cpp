@@ -6,6 +6,7 @@
 #include <scanvdb/render/BSplineCoefficients.h>
 
 #include <cmath>
+#include <optional>
 
 namespace scanvdb::analysis {
 
@@ -17,22 +18,24 @@ namespace {
 /// index-space point, read from the grid, or from the B-spline coefficients for BSpline.
 class FilterField {
 public:
+    /// The scene's coefficients are looked at (and their index made) for BSpline only.
     FilterField(render::FilterKind filter, const render::VolumeScene& scene)
-        : mFilter(filter), mAcc(scene.grid().getConstAccessor()),
-          mCoeff(scene.bsplineCoefficients()) {}
+        : mFilter(filter), mAcc(scene.grid().getConstAccessor()) {
+        if (filter == render::FilterKind::BSpline)
+            mCoeff.emplace(scene.bsplineCoefficients());
+    }
     double value(const Vec3d& q) const {
-        return mFilter == render::FilterKind::BSpline ? render::sampleValue(mCoeff, q)
-                                                      : render::sampleValue(mFilter, mAcc, q);
+        return mCoeff ? render::sampleValue(*mCoeff, q) : render::sampleValue(mFilter, mAcc, q);
     }
     Vec3d gradient(const Vec3d& q) const {
-        return mFilter == render::FilterKind::BSpline ? render::sampleGradient(mCoeff, q)
-                                                      : render::sampleGradient(mFilter, mAcc, q);
+        return mCoeff ? render::sampleGradient(*mCoeff, q)
+                      : render::sampleGradient(mFilter, mAcc, q);
     }
 
 private:
     render::FilterKind mFilter;
     render::FloatAccessor mAcc;
-    render::CoefficientAccessor mCoeff;
+    std::optional<render::CoefficientAccessor> mCoeff;
 };
 
 } // namespace
