@@ -17,7 +17,8 @@ set(SCANVDB_FUZZ_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=a
 file(GLOB SCANVDB_FUZZ_LIB_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/scanvdb/core/*.cpp ${PROJECT_SOURCE_DIR}/src/scanvdb/io/*.cpp
      ${PROJECT_SOURCE_DIR}/src/scanvdb/store/Vdb*.cpp)
-list(APPEND SCANVDB_FUZZ_LIB_SOURCES ${PROJECT_SOURCE_DIR}/src/scanvdb/volume/NonFinite.cpp)
+list(APPEND SCANVDB_FUZZ_LIB_SOURCES ${PROJECT_SOURCE_DIR}/src/scanvdb/volume/NonFinite.cpp
+                                     ${PROJECT_SOURCE_DIR}/src/scanvdb/volume/ValueRange.cpp)
 add_library(scanvdb_fuzz_lib STATIC ${SCANVDB_FUZZ_LIB_SOURCES})
 target_include_directories(scanvdb_fuzz_lib PUBLIC ${PROJECT_SOURCE_DIR}/src
                                                    ${PROJECT_BINARY_DIR}/generated)

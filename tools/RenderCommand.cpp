@@ -241,21 +241,25 @@ void run(const RenderOptions& o) {
     auto since = [](Clock::time_point t) {
         return std::chrono::duration<double>(Clock::now() - t).count();
     };
-    openvdb::FloatGrid::Ptr grid = store::readVdbFloatGrid(o.input, o.grid);
+    store::FloatGridRead read = store::readVdbFloatGrid(o.input, o.grid);
+    openvdb::FloatGrid::Ptr grid = std::move(read.grid);
     if (grid->empty() || grid->activeVoxelCount() == 0)
         throw Error(o.input, "grid '" + grid->getName() + "' is empty: nothing to render");
     // The scene names the grid in its errors (e.g. a frustum transform); say which file, too.
     const double readSeconds = since(runStart);
     const Clock::time_point sceneStart = Clock::now();
     // A preview frames the volume as the full-resolution picture does.
-    std::optional<openvdb::BBoxd> framing;
+    render::SceneOptions sceneOptions;
+    sceneOptions.valueRange = read.range; // the file's trusted record: no pass over the voxels
     if (o.lod > 0) {
-        framing = render::voxelWorldBounds(grid->transform(), grid->evalActiveVoxelBoundingBox());
+        sceneOptions.framing =
+            render::voxelWorldBounds(grid->transform(), grid->evalActiveVoxelBoundingBox());
         grid = volume::coarseLevel(grid, o.lod); // takes the full-resolution tree
+        sceneOptions.valueRange.reset();         // averages have a range of their own
     }
     std::unique_ptr<render::VolumeScene> scenePtr;
     try {
-        scenePtr = std::make_unique<render::VolumeScene>(grid, framing);
+        scenePtr = std::make_unique<render::VolumeScene>(grid, sceneOptions);
     } catch (const Error& e) {
         throw Error(o.input, e.what());
     }

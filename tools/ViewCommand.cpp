@@ -44,7 +44,7 @@ bool isVdb(const ViewOptions& o) {
     return o.inputs.size() == 1 && std::filesystem::path(o.inputs[0]).extension() == ".vdb";
 }
 
-openvdb::FloatGrid::Ptr loadGrid(const ViewOptions& o) {
+store::FloatGridRead loadGrid(const ViewOptions& o) {
     if (isVdb(o)) {
         if (!scanInputArguments(o).empty())
             throw Error(o.inputs[0], "scan options (" + scanInputArguments(o)[0] +
@@ -57,7 +57,9 @@ openvdb::FloatGrid::Ptr loadGrid(const ViewOptions& o) {
     volume::BuildOptions build = buildOptions(o, source->info());
     ProgressBar bar("converting");
     build.progress = [&bar](int done, int total) { bar.update(done, total); };
-    return volume::buildGrid(*source, build);
+    store::FloatGridRead built;
+    built.grid = volume::buildGrid(*source, build);
+    return built;
 }
 
 /// Quotes @a s for a POSIX shell when it holds anything but plain characters.
@@ -178,13 +180,14 @@ void runView(const ViewOptions& o) {
 
     if (!o.window.empty())
         render::parseWindow(o.window); // a bad window fails before the scan is read
-    openvdb::FloatGrid::Ptr grid = loadGrid(o);
+    const store::FloatGridRead read = loadGrid(o);
+    const openvdb::FloatGrid::Ptr grid = read.grid;
     const std::string source = o.inputs[0];
     if (grid->empty() || grid->activeVoxelCount() == 0)
         throw Error(source, "grid '" + grid->getName() + "' is empty: nothing to view");
     std::unique_ptr<view::ViewSession> session;
     try {
-        session = std::make_unique<view::ViewSession>(grid, 2, o.window);
+        session = std::make_unique<view::ViewSession>(grid, 2, o.window, read.range);
     } catch (const Error& e) {
         throw Error(source, e.what());
     }

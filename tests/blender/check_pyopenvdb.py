@@ -20,6 +20,11 @@ info = json.load(open(info_path))
 failures = []
 
 
+def close(a, b):
+    """Equal lengths and values equal to the 6 significant digits `info` prints them with."""
+    return len(a) == len(b) and all(abs(x - y) <= 1e-5 * max(1.0, abs(x)) for x, y in zip(a, b))
+
+
 def check(name, ok, detail=""):
     print(("ok: " if ok else "FAIL: ") + name + (" (" + str(detail) + ")" if detail != "" else ""))
     if not ok:
@@ -53,8 +58,8 @@ for gi in info["grids"]:
         mine = g.metadata.get(key)
         ok = mine is not None and (str(mine) == value or
                                    (isinstance(mine, (tuple, list)) and
-                                    [float(x) for x in mine] ==
-                                    [float(x) for x in value.strip("[]").split(",")]) or
+                                    close([float(x) for x in mine],
+                                          [float(x) for x in value.strip("[]").split(",")])) or
                                    (isinstance(mine, float) and abs(mine - float(value)) <= 1e-6 * max(1, abs(mine))))
         if not ok:
             check(n + " metadata " + key, False, (mine, value))

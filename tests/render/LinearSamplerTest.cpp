@@ -29,7 +29,7 @@ TEST_F(LinearSamplerTest, EqualsTheFiltersTrilinearOnEveryPath) {
     grid->tree().addTile(2, Coord(128, 0, 0), 0.7f, true);
     const auto acc = grid->getConstAccessor();
     for (std::size_t budget : {VolumeScene::kBrickBudgetFloor, std::size_t(0)}) {
-        const VolumeScene scene(grid, std::nullopt, budget);
+        const VolumeScene scene(grid, SceneOptions{{}, budget, {}});
         LinearSampler sampler(scene);
         std::mt19937 rng(9);
         std::uniform_real_distribution<double> u(-30.0, 40.0), d(-1.0, 1.0);

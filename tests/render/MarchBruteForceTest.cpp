@@ -195,7 +195,7 @@ TEST_F(MarchBruteForceTest, TheLeafPathFindsWhatTheBrickPathFinds) {
     // A grid whose march bricks would exceed the budget is marched from its leaves instead (a
     // Visible-Human-size volume): the same samples, so the same hits to the last bit.
     const openvdb::FloatGrid::Ptr grid = sparseBlobs();
-    const VolumeScene withBricks(grid), fromLeaves(grid, std::nullopt, std::size_t(0));
+    const VolumeScene withBricks(grid), fromLeaves(grid, SceneOptions{{}, std::size_t(0), {}});
     const std::vector<WorldRay> rays = blobRays(withBricks);
     int bricks = 0;
     for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {

@@ -8,13 +8,13 @@
 #include <scanvdb/render/Filter.h>
 #include <scanvdb/volume/NoiseEstimate.h>
 #include <scanvdb/volume/NonFinite.h>
+#include <scanvdb/volume/ValueRange.h>
 
 #include <openvdb/tools/Morphology.h>
 #include <openvdb/tree/LeafManager.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cfloat>
@@ -44,16 +44,26 @@ void subBlockRanges(const float* brick, VolumeScene::Range* out);
 
 } // namespace
 
-VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, std::optional<openvdb::BBoxd> framing,
-                         std::optional<std::size_t> brickBudget)
-    : mGrid(std::move(grid)), mFraming(std::move(framing)) {
+VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, const SceneOptions& options)
+    : mGrid(std::move(grid)), mFraming(options.framing) {
     if (!mGrid)
         throw Error("volume", "no grid given");
     if (!mGrid->transform().isLinear()) {
         throw Error(mGrid->getName(), "the renderer needs an affine transform; this grid has a "
                                       "non-linear (frustum) transform");
     }
-    measureValueRange();
+    const float background = mGrid->background();
+    mOutside = Range{background, background};
+    if (options.valueRange) {
+        mMin = options.valueRange->first;
+        mMax = options.valueRange->second;
+        if (!(std::isfinite(mMin) && std::isfinite(mMax) && mMin <= background &&
+              background <= mMax))
+            throw Error(mGrid->getName(), "the value range given for the grid does not hold its "
+                                          "background");
+    } else {
+        measureValueRange();
+    }
     mTopology = std::make_unique<openvdb::BoolTree>(mGrid->tree(), false, openvdb::TopologyCopy());
     mIndexBounds = mGrid->evalActiveVoxelBoundingBox();
     if (mGrid->empty() || mIndexBounds.empty()) {
@@ -71,7 +81,7 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, std::optional<openvd
     // (the same values, more slowly).
     const size_t leafBytes =
         mGrid->tree().leafCount() * openvdb::FloatTree::LeafNodeType::SIZE * sizeof(float);
-    mBrickBudget = brickBudget.value_or(std::max(kBrickBudgetFloor, leafBytes / 4));
+    mBrickBudget = options.brickBudget.value_or(std::max(kBrickBudgetFloor, leafBytes / 4));
     buildSuperTable();
 }
 
@@ -79,44 +89,11 @@ void VolumeScene::measureValueRange() {
     // One pass over every value for the range and the renderer's one NaN policy
     // (render/Kernels.h: no non-finite value reaches a kernel); a grid that breaks it is
     // looked at again, for the message that names its first such voxel.
-    const openvdb::FloatTree& tree = mGrid->tree();
-    const float background = mGrid->background();
-    mOutside = Range{background, background};
-    struct Scan {
-        Range range;
-        bool finite;
-    };
-    auto add = [](Scan& s, float v) {
-        include(s.range, v);
-        s.finite = s.finite && std::isfinite(v);
-    };
-    Scan all{Range{background, background}, std::isfinite(background)};
-    auto tile = tree.cbeginValueAll();
-    tile.setMaxDepth(openvdb::FloatTree::ValueAllCIter::LEAF_DEPTH - 1);
-    for (; tile; ++tile)
-        add(all, *tile);
-    openvdb::tree::LeafManager<const openvdb::FloatTree> leaves(tree);
-    using LeafRange = openvdb::tree::LeafManager<const openvdb::FloatTree>::LeafRange;
-    const Scan voxels = tbb::parallel_reduce(
-        leaves.leafRange(), Scan{Range{background, background}, true},
-        [&](const LeafRange& range, Scan s) {
-            for (auto leaf = range.begin(); leaf; ++leaf) {
-                const float* data = leaf->buffer().data();
-                for (openvdb::Index i = 0; i < openvdb::FloatTree::LeafNodeType::SIZE; ++i)
-                    add(s, data[i]);
-            }
-            return s;
-        },
-        [](Scan a, const Scan& b) {
-            include(a.range, b.range);
-            a.finite = a.finite && b.finite;
-            return a;
-        });
-    if (!all.finite || !voxels.finite)
+    const volume::ValueScan scan = volume::scanValues(*mGrid);
+    if (!scan.finite)
         volume::requireFinite(*mGrid, "");
-    include(all.range, voxels.range);
-    mMin = all.range.min;
-    mMax = all.range.max;
+    mMin = scan.min;
+    mMax = scan.max;
 }
 
 openvdb::BBoxd voxelWorldBounds(const openvdb::math::Transform& xform,

@@ -18,6 +18,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <utility>
 #include <vector>
 
 namespace scanvdb::render {
@@ -28,6 +29,25 @@ class BSplineCoefficients;
 /// @a xform); an empty box for an empty one.
 openvdb::BBoxd voxelWorldBounds(const openvdb::math::Transform& xform,
                                 const openvdb::CoordBBox& index);
+
+/// How a VolumeScene is built; every field may stay unset.
+struct SceneOptions {
+    /// The box cameras fit (VolumeScene::framingBounds()); unset: the world bounds. A coarse copy
+    /// of a grid passes its full-resolution grid's box, so that a preview and the final
+    /// picture frame the volume alike.
+    std::optional<openvdb::BBoxd> framing;
+    /// The most bytes of march bricks kept (see VolumeScene::marchBrick()); unset: the larger of
+    /// VolumeScene::kBrickBudgetFloor and a quarter of the grid's leaf memory. Tests pass 0 to
+    /// take the path a large grid takes.
+    std::optional<std::size_t> brickBudget;
+    /// The smallest and largest of every value of the grid (background, tiles, every leaf
+    /// value), all of them finite, as a trusted record gives them (a file whose checksum
+    /// proves it is the one scanvdb wrote: store::FloatGridRead::range). Set, the scene reads
+    /// no leaf value before the first ray, so a grid read with its leaves left on disk stays
+    /// so where no ray goes; unset, the scene measures them in one pass over every value and
+    /// refuses any that is not finite.
+    std::optional<std::pair<float, float>> valueRange;
+};
 
 /// @warning Construction is not thread-safe; once built, every const method (including the
 /// lazily built tables and companions) may be called from any number of threads: each part is
@@ -52,15 +72,7 @@ public:
     /// grid whose coordinates reach beyond +-2^30 or whose active box is too sparse for its
     /// dense table of super-blocks (more than 64 entries per leaf, or per leaf's worth of
     /// tile, beyond a floor of 4096: two voxels 200,000 apart would need about 46 GB).
-    /// @param framing the box cameras fit (framingBounds()); unset: worldBounds(). A coarse
-    ///        copy of a grid passes its full-resolution grid's box, so that a preview and the
-    ///        final picture frame the volume alike.
-    /// @param brickBudget the most bytes of march bricks kept (see marchBrick()); unset: the
-    ///        larger of kBrickBudgetFloor and a quarter of the grid's leaf memory. Tests pass 0
-    ///        to take the path a large grid takes.
-    explicit VolumeScene(openvdb::FloatGrid::ConstPtr grid,
-                         std::optional<openvdb::BBoxd> framing = std::nullopt,
-                         std::optional<std::size_t> brickBudget = std::nullopt);
+    explicit VolumeScene(openvdb::FloatGrid::ConstPtr grid, const SceneOptions& options = {});
     ~VolumeScene();
     VolumeScene(const VolumeScene&) = delete;
     VolumeScene& operator=(const VolumeScene&) = delete;

@@ -4,6 +4,7 @@
 #include <scanvdb/core/OutputSet.h>
 #include <scanvdb/store/VdbCheck.h>
 #include <scanvdb/store/VdbChecksum.h>
+#include <scanvdb/volume/ValueRange.h>
 
 #include <openvdb/io/File.h>
 #include <openvdb/io/GridDescriptor.h>
@@ -93,7 +94,17 @@ void writeVdb(core::PendingOutput& out, const openvdb::GridPtrVec& grids,
         openvdb::MetaMap meta(fileMeta);
         meta.removeMeta(kChecksumMetaName);
         meta.insertMeta(kChecksumMetaName, openvdb::StringMetadata(checksumPlaceholder()));
-        archive.writeTo(file.stream(), grids, meta);
+        // Each grid records the range of its values, measured now (volume/ValueRange.h), on
+        // a copy that shares its tree: the caller's grid is left as it was.
+        openvdb::GridPtrVec stamped;
+        stamped.reserve(grids.size());
+        for (const openvdb::GridBase::Ptr& grid : grids) {
+            openvdb::GridBase::Ptr copy = grid ? grid->copyGrid() : grid;
+            if (copy)
+                volume::stampValueRange(*copy);
+            stamped.push_back(std::move(copy));
+        }
+        archive.writeTo(file.stream(), stamped, meta);
         file.stream().flush(); // every byte in the file (not yet on disk) for the sum
         const VdbChecksumStamp stamp = vdbChecksumStamp(out.tempPath(), name);
         file.pwrite(stamp.value.data(), stamp.value.size(), std::int64_t(stamp.offset));
@@ -161,24 +172,35 @@ openvdb::GridPtrVec readVdb(const std::filesystem::path& path, VdbCheckSummary* 
     return grids;
 }
 
-openvdb::FloatGrid::Ptr readVdbFloatGrid(const std::filesystem::path& path,
-                                         const std::string& name) {
+FloatGridRead readVdbFloatGrid(const std::filesystem::path& path, const std::string& name) {
     openvdb::initialize();
     core::requireReadable(path);
-    checkVdbFile(path); // OpenVDB trusts every size in the file: check them all first
-    openvdb::GridBase::Ptr grid;
+    // OpenVDB trusts every size in the file: check them all first. The check also proves that
+    // the bytes, the recorded range among them, are those scanvdb wrote.
+    const VdbCheckSummary check = checkVdbFile(path);
+    // Choose from the descriptors (metadata and an empty tree of each grid's type), then read
+    // only the chosen grid: its leaves left on disk when the file's record of its range can be
+    // trusted, for a reader that must know the range before it reads a voxel.
+    std::string chosen;
+    std::optional<volume::ValueScan> recorded;
     withVdbFile(path, /*delayLoad=*/false, [&](openvdb::io::File& file) {
-        // Choose from the descriptors (metadata and an empty tree of each grid's type), then
-        // read only the chosen grid's voxels.
         openvdb::GridPtrVecPtr heads = file.readAllGridMetadata();
-        const std::string chosen =
-            findFloatGrid(heads ? *heads : openvdb::GridPtrVec(), name, path)->getName();
-        grid = file.readGrid(chosen);
+        const openvdb::FloatGrid::Ptr head =
+            findFloatGrid(heads ? *heads : openvdb::GridPtrVec(), name, path);
+        chosen = head->getName();
+        if (check.checksummed)
+            recorded = volume::recordedValueRange(*head);
     });
-    auto f = openvdb::gridPtrCast<openvdb::FloatGrid>(grid);
-    if (!f)
+    openvdb::GridBase::Ptr grid;
+    withVdbFile(path, /*delayLoad=*/recorded.has_value(),
+                [&](openvdb::io::File& file) { grid = file.readGrid(chosen); });
+    FloatGridRead read;
+    read.grid = openvdb::gridPtrCast<openvdb::FloatGrid>(grid);
+    if (!read.grid)
         throw Error(path.string(), "cannot read VDB: the chosen grid did not read as a float grid");
-    return f;
+    if (recorded)
+        read.range = std::make_pair(recorded->min, recorded->max);
+    return read;
 }
 
 VdbOutline readVdbOutline(const std::filesystem::path& path) {

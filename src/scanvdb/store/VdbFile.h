@@ -9,7 +9,9 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace scanvdb::core {
@@ -49,11 +51,23 @@ void writeVdb(const std::filesystem::path& path, const openvdb::GridPtrVec& grid
 /// scanvdb::Error naming the file when it is missing, not a VDB file, truncated or corrupt.
 openvdb::GridPtrVec readVdb(const std::filesystem::path& path, VdbCheckSummary* check = nullptr);
 
+/// A float grid as readVdbFloatGrid() read it.
+struct FloatGridRead {
+    openvdb::FloatGrid::Ptr grid;
+    /// The smallest and largest of its values (volume/ValueRange.h), all finite, when the file
+    /// records them and its checksum proves it is the file scanvdb wrote. Then the grid's leaf
+    /// buffers were left on disk: each is decoded from the memory-mapped file when first read
+    /// (OpenVDB's delayed loading; the mapping lives as long as the grid). Unset: the file
+    /// records no range it can trust, and every voxel was read.
+    std::optional<std::pair<float, float>> range;
+};
+
 /// The float grid findFloatGrid() would choose (by @a name, else "density", else the first),
-/// checked as readVdb() checks the file, and only that grid's voxels read: a render of a file
-/// with other grids (a colour grid beside the density) holds none of them.
-openvdb::FloatGrid::Ptr readVdbFloatGrid(const std::filesystem::path& path,
-                                         const std::string& name = {});
+/// after checkVdbFile() checked every byte of the file (and scanvdb's checksum), with only that
+/// grid read: a render of a file with other grids (a colour grid beside the density) holds none
+/// of them. Its voxels are read when they are first touched if the file records their range
+/// (see FloatGridRead), else now. Throws scanvdb::Error naming the file as readVdb() does.
+FloatGridRead readVdbFloatGrid(const std::filesystem::path& path, const std::string& name = {});
 
 /// One grid of a file as readVdbOutline() reads it: all but its voxel values.
 struct VdbGridOutline {

@@ -56,13 +56,16 @@ private:
 };
 
 ViewSession::ViewSession(openvdb::FloatGrid::ConstPtr grid, int maxConcurrent,
-                         std::string defaultWindow)
-    : mScene(std::make_unique<render::VolumeScene>(grid)),
+                         std::string defaultWindow,
+                         std::optional<std::pair<float, float>> valueRange)
+    : mScene(std::make_unique<render::VolumeScene>(grid, render::SceneOptions{{}, {}, valueRange})),
       mMaxConcurrent(std::max(1, maxConcurrent)), mDefaultWindow(std::move(defaultWindow)) {
     if (!mDefaultWindow.empty())
         render::parseWindow(mDefaultWindow);
+    render::SceneOptions preview;
+    preview.framing = mScene->worldBounds();
     mPreview = std::make_unique<render::VolumeScene>(
-        volume::coarseLevel(mScene->grid().deepCopy(), kPreviewLevel), mScene->worldBounds());
+        volume::coarseLevel(mScene->grid().deepCopy(), kPreviewLevel), preview);
 }
 
 ViewSession::~ViewSession() = default;

@@ -17,8 +17,10 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace scanvdb::view {
@@ -52,8 +54,10 @@ public:
     /// @param maxConcurrent frames rendered at once (>= 1)
     /// @param defaultWindow the window of requests that give none (a preset or LEVEL,WIDTH;
     ///        empty: none); throws ParameterError("window", ...) for another text
+    /// @param valueRange the grid's range from a trusted record (render::SceneOptions)
     explicit ViewSession(openvdb::FloatGrid::ConstPtr grid, int maxConcurrent = 2,
-                         std::string defaultWindow = {});
+                         std::string defaultWindow = {},
+                         std::optional<std::pair<float, float>> valueRange = std::nullopt);
     ~ViewSession();
 
     const render::VolumeScene& scene() const { return *mScene; }

@@ -1,4 +1,5 @@
 #include <scanvdb/volume/Slab.h>
+#include <scanvdb/volume/ValueRange.h>
 
 #include <scanvdb/core/Error.h>
 
@@ -19,10 +20,11 @@ bool isSlabKey(const std::string& key) {
     return std::find(std::begin(kSlabKeys), std::end(kSlabKeys), key) != std::end(kSlabKeys);
 }
 
-/// Keys a part's own make-up decides, not the conversion: the slab's, and the statistics
-/// OpenVDB's writer records per grid (file_bbox_min, ...), which it writes afresh.
+/// Keys a part's own make-up decides, not the conversion: the slab's, and the statistics the
+/// writers record per grid (OpenVDB's file_bbox_min, ..., scanvdb's value range), which they
+/// write afresh.
 bool isPartKey(const std::string& key) {
-    return isSlabKey(key) || key.rfind("file_", 0) == 0;
+    return isSlabKey(key) || key.rfind("file_", 0) == 0 || key == kValueRangeMetaName;
 }
 
 std::string slicesText(const SliceRange& r) {
