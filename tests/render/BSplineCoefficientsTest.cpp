@@ -20,6 +20,14 @@ using openvdb::Coord;
 
 namespace {
 
+/// Voxels per super-block edge, and leaves per super-block (its table of slots).
+constexpr int kSuper = 1 << BSplineCoefficients::SuperLog2;
+constexpr size_t kSlots = size_t(kSuper / 8) * (kSuper / 8) * (kSuper / 8);
+
+int floorDiv(int a, int b) {
+    return a >= 0 ? a / b : -((-a + b - 1) / b);
+}
+
 /// Clusters of random voxels across super-block faces (x = 128, y = 128, z = 256) and at
 /// negative coordinates, and a 128^3 tile of another value, on a background of 0.1.
 openvdb::FloatGrid::Ptr scatteredGrid() {
@@ -73,17 +81,23 @@ TEST(BSplineCoefficients, EqualTheWholeGridPrefilter) {
     EXPECT_EQ(lazy.builtSuperBlocks(), lazy.superBlocks());
     lazy.buildAll();
     EXPECT_EQ(lazy.bytes(), whole->tree().leafCount() * 512 * sizeof(float) +
-                                lazy.superBlocks() * 16 * 16 * 16 * sizeof(std::int32_t));
+                                lazy.superBlocks() * kSlots * sizeof(std::int32_t));
 }
 
 TEST(BSplineCoefficients, BuildOnlyTheSuperBlocksRead) {
     // Two voxels 1920 apart: a super-block table follows the leaves, not the box, and reading
-    // near one voxel builds its super-block only.
+    // near one voxel builds its super-block only. The counts follow from the geometry: the
+    // prefilter's leaves around a voxel are the 5^3 leaves within two of its own.
     auto grid = openvdb::FloatGrid::create(0.f);
     grid->tree().setValueOn(Coord(60), 1.f);
     grid->tree().setValueOn(Coord(1980), 1.f);
     const BSplineCoefficients lazy(*grid);
-    EXPECT_EQ(lazy.superBlocks(), 2u); // each 5^3-leaf neighbourhood lies in one super-block
+    const int leaf = 56, far = 1976; // the voxels' leaves, along each axis
+    auto supersAlong = [](int from, int to) {
+        return size_t(floorDiv(to, kSuper) - floorDiv(from, kSuper) + 1);
+    };
+    const size_t near = supersAlong(leaf - 16, leaf + 23), other = supersAlong(far - 16, far + 23);
+    EXPECT_EQ(lazy.superBlocks(), near * near * near + other * other * other);
     EXPECT_EQ(lazy.builtSuperBlocks(), 0u);
     EXPECT_EQ(lazy.bytes(), 0u);
     const CoefficientAccessor acc(lazy);
@@ -91,7 +105,12 @@ TEST(BSplineCoefficients, BuildOnlyTheSuperBlocksRead) {
     // axis for a unit impulse on an infinite line).
     EXPECT_NEAR(acc.getValue(Coord(60)), std::pow(std::sqrt(3.0), 3), 1e-5);
     EXPECT_EQ(lazy.builtSuperBlocks(), 1u);
-    EXPECT_EQ(lazy.bytes(), 125u * 512 * sizeof(float) + 4096 * sizeof(std::int32_t));
+    // It holds the prefilter's leaves in the voxel's super-block, and a slot per leaf.
+    size_t leaves = 0;
+    for (int o = leaf - 16; o <= leaf + 16; o += 8)
+        leaves += floorDiv(o, kSuper) == floorDiv(60, kSuper) ? 1 : 0;
+    EXPECT_EQ(lazy.bytes(),
+              leaves * leaves * leaves * 512 * sizeof(float) + kSlots * sizeof(std::int32_t));
     // Far from both: the background, and nothing built.
     EXPECT_EQ(acc.getValue(Coord(1000)), 0.f);
     EXPECT_EQ(acc.probeLeaf(Coord(1000)), nullptr);
@@ -99,7 +118,9 @@ TEST(BSplineCoefficients, BuildOnlyTheSuperBlocksRead) {
     for (int d = -12; d <= 12; ++d)
         EXPECT_EQ(acc.getValue(Coord(60 + d, 61, 58)), acc.getValue(Coord(1980 + d, 1981, 1978)))
             << d;
-    EXPECT_EQ(lazy.builtSuperBlocks(), 2u);
+    // The line x = 48..72 at (y, z) = (61, 58) near each voxel (y and z in the voxel's
+    // super-block).
+    EXPECT_EQ(lazy.builtSuperBlocks(), supersAlong(48, 72) + supersAlong(1968, 1992));
 }
 
 TEST(BSplineCoefficients, ConcurrentFirstReadsGetTheSameCoefficients) {

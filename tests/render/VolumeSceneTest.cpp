@@ -160,29 +160,34 @@ TEST_F(VolumeSceneTest, SparseTableEqualsTheNeighbourhoodOfEveryBlock) {
 TEST_F(VolumeSceneTest, TablesFollowTheDataNotTheBox) {
     // Three voxels 800 apart: an active box of 1601^3 voxels, 8.1 million blocks. A dense
     // block table would hold at least 12 bytes per block (a range and a slot): 97 MB. The
-    // sparse one holds the super-blocks near the three leaves, each with its blocks (12 bytes)
-    // and the candidate blocks' fine ranges and bricks, plus 12 bytes per super-block.
+    // sparse one holds 12 bytes per super-block, the first-use state of the chunks of the
+    // super-blocks near the three leaves, and for each chunk read its blocks (12 bytes) and
+    // the candidate blocks' fine ranges and bricks.
     auto grid = openvdb::FloatGrid::create(0.f);
     for (int c : {0, 800, 1600})
         grid->tree().setValueOn(Coord(c), 1.f);
     const VolumeScene scene(grid);
     const double blocks = std::pow(1616.0 / 8, 3);
     const double supers = std::pow(1616.0 / 128 + 1, 3);
-    const size_t perSuper = 4096 * 12,
+    constexpr int chunkBlocks = 1 << (3 * VolumeScene::ChunkLog2),
+                  chunks = 1 << (3 * (VolumeScene::SuperLog2 - VolumeScene::ChunkLog2));
+    const size_t perChunk = chunkBlocks * 12,
                  perCandidate = (VolumeScene::SubCount + 1) * 8 + 9 * 9 * 9 * 4;
     // Each voxel sits at a super-block corner: its leaf's neighbour blocks reach 8 super-blocks
-    // (fewer at the table's edge); each leaf makes 27 candidate blocks.
-    const double bound = supers * 12 + 3 * 8 * perSuper + 3 * 27 * perCandidate;
+    // (fewer at the table's edge), and 8 chunks; each leaf makes 27 candidate blocks. A
+    // chunk's first-use state is a few pointers (64 bytes allowed).
+    const double busyBytes = 3 * 8 * (12 + chunks * 64.0);
+    const double bound = supers * 12 + busyBytes + 3 * 8 * (perChunk + 64) + 3 * 27 * perCandidate;
     // Nothing is built before a read; reading every block around the three leaves builds
-    // their super-blocks.
+    // their chunks.
     const size_t before = scene.tableBytes();
-    EXPECT_LE(double(before), std::pow(std::ceil(1616.0 / 128) + 1, 3) * 12 + 3 * 8 * 64);
+    EXPECT_LE(double(before), std::pow(std::ceil(1616.0 / 128) + 1, 3) * 12 + busyBytes);
     for (int c : {0, 800, 1600})
         for (int i = -8; i <= 8; i += 8)
             for (int j = -8; j <= 8; j += 8)
                 for (int k = -8; k <= 8; k += 8)
                     scene.blockRange(Coord(c + i, c + j, c + k));
-    EXPECT_GT(scene.tableBytes(), before + 3 * perSuper);
+    EXPECT_GE(scene.tableBytes(), before + 3 * 8 * perChunk);
     EXPECT_LE(double(scene.tableBytes()), bound);
     EXPECT_LT(double(scene.tableBytes()), blocks * 12 / 50);
 }

@@ -114,8 +114,7 @@ TEST(ValueRange, TheRecordIsStampedOnlyWhereTheValuesReadBackAsMeasured) {
 
     // Another value type carries none, even one it was given.
     auto colour = openvdb::Vec3SGrid::create();
-    colour->insertMeta(volume::kValueRangeMetaName,
-                       openvdb::Vec2SMetadata(openvdb::Vec2s(0, 1)));
+    colour->insertMeta(volume::kValueRangeMetaName, openvdb::Vec2SMetadata(openvdb::Vec2s(0, 1)));
     volume::stampValueRange(*colour);
     EXPECT_EQ(colour->getMetadata<openvdb::Vec2SMetadata>(volume::kValueRangeMetaName), nullptr);
 

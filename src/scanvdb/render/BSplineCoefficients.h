@@ -32,18 +32,22 @@ namespace scanvdb::render {
 /// tested against, and the form for a caller that wants an OpenVDB grid.
 openvdb::FloatGrid::Ptr prefilterBSpline(const openvdb::FloatGrid& grid);
 
-/// The coefficients prefilterBSpline() computes, built per super-block (128^3 voxels, an
-/// OpenVDB level-1 node) when something first reads there: a render of a large grid computes
-/// and holds them only around the leaves its rays reach, and its first frame does not wait
-/// for the whole grid. Read them through a CoefficientAccessor.
+/// The coefficients prefilterBSpline() computes, built per super-block (32^3 voxels) when
+/// something first reads there: a render of a large grid computes and holds them only around
+/// the leaves its rays reach, and its first frame does not wait for the whole grid. Read them
+/// through a CoefficientAccessor.
 /// @warning Construction is not thread-safe; once built, leaf(), buildAll() and the counts may
 /// be called from any number of threads: each super-block is built once, by the first caller
 /// (callers that arrive meanwhile join its parallel loops, tbb::collaborative_call_once), and
 /// what a caller gets does not depend on the order.
 class BSplineCoefficients {
 public:
-    /// Voxels per edge of a super-block, as a power of two.
-    static constexpr int SuperLog2 = 7;
+    /// Voxels per edge of a super-block, as a power of two. Each is computed on a window two
+    /// leaves wider on every side (64^3 voxels for 32^3), so a smaller one costs more per
+    /// coefficient but builds less beyond where rays go: on the MRI head's first frame and on
+    /// the Visible-Human-size grid, 32^3 built less than 128^3 did, in less time
+    /// (docs/BENCHMARKS.md, "First-use builds").
+    static constexpr int SuperLog2 = 5;
 
     /// Notes which super-blocks hold coefficients other than the background (a walk of the
     /// leaf origins and of the tiles); computes none. The grid must outlive this.

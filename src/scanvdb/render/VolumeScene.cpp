@@ -190,15 +190,20 @@ void VolumeScene::buildSuperTable() {
             mSupers[s].constant = Range{v, v};
         }
     }
-    mLazy = std::make_unique<Lazy[]>(mBusy.size());
+    mLazy = std::make_unique<Lazy[]>(mBusy.size() * ChunksPerSuper);
 }
 
-const VolumeScene::Tables& VolumeScene::buildTables(std::int32_t busy) const {
-    Lazy& lazy = mLazy[size_t(busy)];
+const VolumeScene::Tables& VolumeScene::buildTables(size_t chunk) const {
+    Lazy& lazy = mLazy[chunk];
     tbb::collaborative_call_once(lazy.once, [&] {
         auto t = std::make_unique<Tables>();
-        const openvdb::Coord origin = timesPow2(mBusy[size_t(busy)], SuperLog2 + BlockLog2);
-        buildSuperRanges(origin, t->ranges);
+        constexpr int L = SuperLog2 - ChunkLog2, Mask = (1 << L) - 1;
+        const int c = int(chunk % ChunksPerSuper);
+        const openvdb::Coord origin =
+            timesPow2(mBusy[chunk / ChunksPerSuper], SuperLog2 + BlockLog2) +
+            timesPow2(openvdb::Coord(c >> (2 * L), (c >> L) & Mask, c & Mask),
+                      ChunkLog2 + BlockLog2);
+        buildChunkRanges(origin, t->ranges);
         buildSubRanges(origin, *t);
         mTableBytes.fetch_add(sizeof(Tables) + t->sub.size() * sizeof(Range) +
                                   t->bricks.size() * sizeof(float),
@@ -247,12 +252,12 @@ std::vector<char> VolumeScene::markBusySupers() const {
     return busy;
 }
 
-void VolumeScene::buildSuperRanges(const openvdb::Coord& superOrigin, Range* out) const {
-    // Raw ranges of the super-block's blocks and the ring of blocks around it; blocks outside
-    // the table are left out of the widening (as an empty range).
-    constexpr int S = 1 << SuperLog2, R = S + 2;
+void VolumeScene::buildChunkRanges(const openvdb::Coord& chunkOrigin, Range* out) const {
+    // Raw ranges of the chunk's blocks and the ring of blocks around it; blocks outside the
+    // table are left out of the widening (as an empty range).
+    constexpr int S = 1 << ChunkLog2, R = S + 2;
     std::vector<Range> raw(size_t(R) * R * R, Range{FLT_MAX, -FLT_MAX});
-    const openvdb::Coord b0 = superOrigin >> size_t(BlockLog2);
+    const openvdb::Coord b0 = chunkOrigin >> size_t(BlockLog2);
     tbb::parallel_for(0, R, [&](int i) {
         auto acc = mGrid->getConstAccessor();
         for (int j = 0; j < R; ++j)
@@ -273,22 +278,22 @@ void VolumeScene::buildSuperRanges(const openvdb::Coord& superOrigin, Range* out
                 // Blocks outside the table are never read; keep their entry well-formed.
                 if (!inTable(b0 + openvdb::Coord(i, j, k)))
                     w = mOutside;
-                out[(size_t(i) << (2 * SuperLog2)) | (size_t(j) << SuperLog2) | size_t(k)] = w;
+                out[(size_t(i) << (2 * ChunkLog2)) | (size_t(j) << ChunkLog2) | size_t(k)] = w;
             }
     });
 }
 
-void VolumeScene::buildSubRanges(const openvdb::Coord& superOrigin, Tables& t) const {
+void VolumeScene::buildSubRanges(const openvdb::Coord& chunkOrigin, Tables& t) const {
     // Only blocks some iso-value could straddle get fine ranges (the others are skipped whole).
-    constexpr int Mask = (1 << SuperLog2) - 1;
+    constexpr int Mask = (1 << ChunkLog2) - 1;
     std::vector<openvdb::Coord> origins; // of the slots' blocks, in slot order
-    for (int b = 0; b < SuperBlocks; ++b) {
+    for (int b = 0; b < ChunkBlocks; ++b) {
         t.slot[b] = -1;
         if (!(t.ranges[b].min < t.ranges[b].max))
             continue;
         t.slot[b] = std::int32_t(origins.size());
-        const openvdb::Coord local(b >> (2 * SuperLog2), (b >> SuperLog2) & Mask, b & Mask);
-        origins.push_back(superOrigin + timesPow2(local, BlockLog2));
+        const openvdb::Coord local(b >> (2 * ChunkLog2), (b >> ChunkLog2) & Mask, b & Mask);
+        origins.push_back(chunkOrigin + timesPow2(local, BlockLog2));
     }
     t.sub.resize(origins.size() * (SubCount + 1));
     // Bricks while the budget lasts: reserved before they are filled, so that threads building
@@ -318,7 +323,8 @@ void VolumeScene::buildSubRanges(const openvdb::Coord& superOrigin, Tables& t) c
 }
 
 std::size_t VolumeScene::tableBytes() const {
-    return mSupers.size() * sizeof(Super) + mBusy.size() * (sizeof(openvdb::Coord) + sizeof(Lazy)) +
+    return mSupers.size() * sizeof(Super) +
+           mBusy.size() * (sizeof(openvdb::Coord) + ChunksPerSuper * sizeof(Lazy)) +
            mTableBytes.load(std::memory_order_relaxed);
 }
 

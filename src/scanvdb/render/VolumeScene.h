@@ -6,8 +6,9 @@
 /// (B-spline coefficients, a gradient grid).
 ///
 /// Everything here is iso-independent, so changing the iso-value costs no rebuild. The block
-/// tables and the B-spline coefficients are built per super-block when a ray first reaches it,
-/// so a render builds them where its rays go and its first frame waits for no more.
+/// tables and the B-spline coefficients are built per 32^3 chunk when a ray first reaches it,
+/// so a render builds them (and a grid read with its leaves on disk decodes them) where its
+/// rays go, and its first frame waits for no more.
 
 #include <openvdb/openvdb.h>
 #include <tbb/collaborative_call_once.h>
@@ -101,7 +102,7 @@ public:
         const Super* s = superOf(ijk);
         if (!s)
             return mOutside;
-        return s->busy < 0 ? s->constant : tables(*s).ranges[localIndex(ijk)];
+        return s->busy < 0 ? s->constant : tables(*s, ijk).ranges[localIndex(ijk)];
     }
 
     /// blockRange() of the block holding @a ijk, with its subRanges() into @a sub, from one
@@ -112,7 +113,7 @@ public:
             *sub = nullptr;
             return s ? s->constant : mOutside;
         }
-        const Tables& t = tables(*s);
+        const Tables& t = tables(*s, ijk);
         const size_t i = localIndex(ijk);
         *sub = t.subRanges(t.slot[i]);
         return t.ranges[i];
@@ -150,13 +151,13 @@ public:
     /// trilinear cell of the block reads its 2^3 corners from here: no tree lookups, and no
     /// slow path at the block's far faces (where a third of the cells cross into the next
     /// leaf). These are the voxels the fine ranges are computed from, kept while the bricks
-    /// built so far fit the brick budget (the constructor's): past it a super-block keeps
+    /// built so far fit the brick budget (the constructor's): past it a chunk keeps
     /// none, nullptr there, and the march reads the leaves (the same values, more slowly).
     const float* marchBrick(const openvdb::Coord& ijk) const {
         const Super* s = superOf(ijk);
         if (!s || s->busy < 0)
             return nullptr;
-        const Tables& t = tables(*s);
+        const Tables& t = tables(*s, ijk);
         const std::int32_t slot = t.slot[localIndex(ijk)];
         return slot < 0 || t.bricks.empty()
                    ? nullptr
@@ -185,44 +186,53 @@ public:
     std::size_t tableBytes() const;
 
     /// Blocks per edge of a super-block (2^SuperLog2): the unit of the two-level block table,
-    /// the 128^3 voxels of an OpenVDB level-1 internal node.
+    /// the 128^3 voxels of an OpenVDB level-1 internal node, so that the dense table of them
+    /// stays small beside the leaves on sparse grids.
     static constexpr int SuperLog2 = 4;
+    /// Blocks per edge of a chunk (2^ChunkLog2): the unit in which a busy super-block's tables
+    /// are built on first use. Small, so that a render builds little beyond where its rays go
+    /// (a chunk's ranges read its leaves and the ring of leaves around it): on the
+    /// Visible-Human-size grid, 128^3 units built (and decoded) whole super-blocks behind the
+    /// surface the rays stop at (docs/BENCHMARKS.md).
+    static constexpr int ChunkLog2 = 2;
 
 private:
-    static constexpr int SuperBlocks = 1 << (3 * SuperLog2);
+    static constexpr int ChunkBlocks = 1 << (3 * ChunkLog2);
+    static constexpr int ChunksPerSuper = 1 << (3 * (SuperLog2 - ChunkLog2));
     /// A super-block of the table: a constant range (no leaf and no tile boundary within a
     /// block of it, so all its blocks share one value; busy < 0), or the busy-th of the
-    /// super-blocks whose Tables are built on first use.
+    /// super-blocks whose chunks' Tables are built on first use.
     struct Super {
         std::int32_t busy;
         Range constant;
     };
-    /// A busy super-block's tables: per block (localIndex()) its range and its slot (-1, or
-    /// the place of its SubCount fine ranges and their union in sub, and of its march brick in
-    /// bricks, which is empty where the budget was spent).
+    /// A chunk's tables: per block (localIndex()) its range and its slot (-1, or the place of
+    /// its SubCount fine ranges and their union in sub, and of its march brick in bricks, which
+    /// is empty where the budget was spent).
     struct Tables {
-        Range ranges[SuperBlocks];
-        std::int32_t slot[SuperBlocks];
+        Range ranges[ChunkBlocks];
+        std::int32_t slot[ChunkBlocks];
         std::vector<Range> sub;
         std::vector<float> bricks;
         const Range* subRanges(std::int32_t s) const {
             return s < 0 ? nullptr : &sub[size_t(s) * (SubCount + 1)];
         }
     };
-    /// The first-use state of a busy super-block.
+    /// The first-use state of a chunk of a busy super-block.
     struct Lazy {
         tbb::collaborative_once_flag once;
         std::unique_ptr<Tables> tables;
         std::atomic<const Tables*> ready{nullptr};
     };
-    /// The tables of busy super-block @a s, built now if no call has yet.
-    const Tables& tables(const Super& s) const {
-        Lazy& lazy = mLazy[size_t(s.busy)];
-        if (const Tables* t = lazy.ready.load(std::memory_order_acquire))
+    /// The tables of the chunk holding voxel @a ijk of busy super-block @a s, built now if no
+    /// call has yet.
+    const Tables& tables(const Super& s, const openvdb::Coord& ijk) const {
+        const size_t chunk = size_t(s.busy) * ChunksPerSuper + chunkIndex(ijk);
+        if (const Tables* t = mLazy[chunk].ready.load(std::memory_order_acquire))
             return *t;
-        return buildTables(s.busy);
+        return buildTables(chunk);
     }
-    const Tables& buildTables(std::int32_t busy) const;
+    const Tables& buildTables(size_t chunk) const;
     /// Block @a b (block coordinates) lies in the block table.
     bool inTable(const openvdb::Coord& b) const {
         return b.x() >= mBlockMin.x() && b.y() >= mBlockMin.y() && b.z() >= mBlockMin.z() &&
@@ -246,12 +256,19 @@ private:
         return &mSupers[superIndex(
             openvdb::Coord(b.x() >> SuperLog2, b.y() >> SuperLog2, b.z() >> SuperLog2))];
     }
-    /// Position of voxel @a ijk's block within its super-block (x slowest, z fastest).
+    /// Position of voxel @a ijk's block within its chunk (x slowest, z fastest).
     static size_t localIndex(const openvdb::Coord& ijk) {
-        constexpr int Mask = (1 << SuperLog2) - 1;
+        constexpr int Mask = (1 << ChunkLog2) - 1;
         const int lx = (ijk.x() >> BlockLog2) & Mask, ly = (ijk.y() >> BlockLog2) & Mask,
                   lz = (ijk.z() >> BlockLog2) & Mask;
-        return (size_t(lx) << (2 * SuperLog2)) | (size_t(ly) << SuperLog2) | size_t(lz);
+        return (size_t(lx) << (2 * ChunkLog2)) | (size_t(ly) << ChunkLog2) | size_t(lz);
+    }
+    /// Position of voxel @a ijk's chunk within its super-block (x slowest, z fastest).
+    static size_t chunkIndex(const openvdb::Coord& ijk) {
+        constexpr int L = SuperLog2 - ChunkLog2, Shift = BlockLog2 + ChunkLog2, Mask = (1 << L) - 1;
+        const int cx = (ijk.x() >> Shift) & Mask, cy = (ijk.y() >> Shift) & Mask,
+                  cz = (ijk.z() >> Shift) & Mask;
+        return (size_t(cx) << (2 * L)) | (size_t(cy) << L) | size_t(cz);
     }
     void measureValueRange();
     /// Throws scanvdb::Error for a grid whose coordinates reach beyond +-2^30, or whose
@@ -259,8 +276,8 @@ private:
     void requireRenderableExtent() const;
     void buildSuperTable();
     std::vector<char> markBusySupers() const;
-    void buildSuperRanges(const openvdb::Coord& super, Range* out) const;
-    void buildSubRanges(const openvdb::Coord& super, Tables& t) const;
+    void buildChunkRanges(const openvdb::Coord& chunkOrigin, Range* out) const;
+    void buildSubRanges(const openvdb::Coord& chunkOrigin, Tables& t) const;
 
     openvdb::FloatGrid::ConstPtr mGrid;
     openvdb::CoordBBox mIndexBounds;
@@ -270,7 +287,8 @@ private:
     /// The block table covers blocks [mBlockMin, mBlockEnd) in super-blocks from mSuperMin.
     openvdb::Coord mBlockMin, mBlockEnd, mSuperMin, mSuperDim;
     std::vector<Super> mSupers;
-    /// Super-block coordinates of the busy super-blocks, and their first-use state.
+    /// Super-block coordinates of the busy super-blocks, and the first-use state of their
+    /// chunks (ChunksPerSuper per busy super-block, in chunkIndex() order).
     std::vector<openvdb::Coord> mBusy;
     std::unique_ptr<Lazy[]> mLazy;
     /// The brick budget, the bytes of bricks kept so far, and of all tables built so far.
