@@ -6,6 +6,7 @@
 #include "Progress.h"
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/core/MappedFile.h>
 #include <scanvdb/core/OutputSet.h>
 #include <scanvdb/output/ImageWriter.h>
 #include <scanvdb/render/BSplineCoefficients.h>
@@ -291,11 +292,19 @@ void run(const RenderOptions& o) {
     // The bar appears only for renders that last: a short one would just flicker.
     ProgressBar bar("render");
     const auto start = std::chrono::steady_clock::now();
+    // A grid whose leaves stay on disk is decoded from OpenVDB's mapping of the file as rays
+    // reach it; those pages are the file's, in the page cache, but count in this process's
+    // resident set until let go (every quarter second; the progress calls are serial).
+    double released = 0.0;
     const render::ProgressFn progress = [&](double f) {
         const double s =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         if (s > 0.5)
             bar.update(long(f * 1000.0), 1000);
+        if (read.range && s - released > 0.25) {
+            core::releaseMappedPages(o.input);
+            released = s;
+        }
     };
 
     render::RenderStats stats;

@@ -31,4 +31,14 @@ private:
     std::size_t mSize = 0;
 };
 
+/// Lets go of this process's resident pages of every read-only mapping of the file at @a path,
+/// whoever made it (OpenVDB's delayed loading maps a .vdb and decodes leaves from there), as
+/// MappedFile::release() does for its own: the pages stay in the page cache, and a later read
+/// through the mapping faults them back in with the same bytes. The mappings are found in
+/// /proc/self/maps by the file's device and inode. Returns the bytes of mapping it went over
+/// (0 when the file or /proc cannot be read: nothing is released, nothing fails).
+/// @warning Safe while other threads read the mappings (they fault the pages back in); the
+/// file must not be written meanwhile, as for any mapping of it.
+std::size_t releaseMappedPages(const std::filesystem::path& path);
+
 } // namespace scanvdb::core
