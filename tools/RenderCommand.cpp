@@ -329,6 +329,10 @@ void run(const RenderOptions& o) {
     const double writeSeconds = since(writeStart), runSeconds = since(runStart);
     if (o.stats) {
         const render::BSplineCoefficients& coefficients = scene.bsplineCoefficients();
+        // Leaves decoded: all of them for an eager read, those the render reached for a lazy one.
+        std::size_t leaves = 0, decoded = 0;
+        for (auto leaf = scene.grid().tree().cbeginLeaf(); leaf; ++leaf, ++leaves)
+            decoded += leaf->buffer().isOutOfCore() ? 0 : 1;
         const nlohmann::json j = {{"rays", stats.rays},
                                   {"hits", stats.hits},
                                   {"entered_inside", stats.enteredInside},
@@ -346,6 +350,8 @@ void run(const RenderOptions& o) {
                                   {"bspline_superblocks_built", coefficients.builtSuperBlocks()},
                                   {"bspline_mib", double(coefficients.bytes()) / (1 << 20)},
                                   {"table_mib", double(scene.tableBytes()) / (1 << 20)},
+                                  {"leaves", leaves},
+                                  {"leaves_decoded", decoded},
                                   {"write_s", writeSeconds},
                                   {"run_s", runSeconds},
                                   {"mrays_per_s", stats.mraysPerSecond()},

@@ -100,8 +100,37 @@ for key in ("rays", "hits", "trace_s", "mrays_per_s", "samples_per_ray", "zero_g
 parts = [j[k] for k in ("read_s", "scene_s", "setup_s", "trace_s", "write_s")]
 assert all(p >= 0 for p in parts) and sum(parts) <= j["run_s"] * 1.0001 + 1e-6, j
 assert j["rays"] == 32 * 32 and 0 < j["hits"] < j["rays"], j
+assert j["leaves"] == 4 and 0 < j["leaves_decoded"] <= 4, j
 PY
 [ -s "$T/aov.exr" ] || fail "no AOV file"
+
+# A file scanvdb wrote records its value range: a render decodes only the leaves its rays
+# reach (a zoomed view of the middle of a bar 32 leaves long; cd2 normals, since the automatic
+# normal's noise estimate samples leaves all over a small grid). Saved as half floats, it
+# records none, and every leaf is read.
+python3 -c "
+import struct, sys
+nx, ny, nz = 256, 8, 8
+vals = [float(i % 7) / 6.0 for k in range(nz) for j in range(ny) for i in range(nx)]
+open(sys.argv[1], 'wb').write(struct.pack('<%df' % len(vals), *vals))
+" "$T/bar.raw"
+for half in "" --half; do
+    "$SCANVDB" convert --raw 256,8,8 --type f32 $half "$T/bar.raw" -o "$T/bar$half.vdb" \
+        --threshold none >/dev/null || fail "bar$half convert"
+    "$SCANVDB" render "$T/bar$half.vdb" -o "$T/bar$half.png" --iso 0.5 --size 32x32 --zoom 8 \
+        --gradient cd2 --stats 2> "$T/bar$half.txt" || fail "bar$half render"
+done
+python3 - "$T" <<'PY' || fail "leaves decoded where rays reach"
+import json, sys
+read = lambda name: json.loads(open(sys.argv[1] + "/" + name).read().splitlines()[0])
+lazy, eager = read("bar.txt"), read("bar--half.txt")
+# The view holds under 64 of the bar's 256 voxels (8 leaves); beyond them a render decodes at
+# most the B-spline window of their 32^3 super-blocks (rounding out to 4 leaves, then 2 more)
+# on each side: 8 + 2 * 6 = 20.
+assert lazy["leaves"] == 32 and 4 <= lazy["leaves_decoded"] <= 20, lazy
+assert lazy["hits"] > 0, lazy
+assert eager["leaves"] == 32 and eager["leaves_decoded"] == 32, eager
+PY
 
 # --background R,G,B,A: misses take that colour and alpha (sRGB-encoded), hits are opaque;
 # the stats' hit count is the number of opaque pixels.
