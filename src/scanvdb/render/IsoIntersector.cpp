@@ -54,7 +54,7 @@ private:
 
 IsoIntersector::IsoIntersector(const VolumeScene& scene, const IsoSettings& settings)
     : mScene(&scene), mMap(scene.grid().transform().baseMap()), mSettings(settings),
-      mAcc(scene.grid().getConstAccessor()), mLinear(scene), mTopoAcc(scene.dilatedTopology()) {
+      mAcc(scene.grid().getConstAccessor()), mLinear(scene) {
     if (!(mSettings.step > 0.0) || !std::isfinite(mSettings.step))
         mSettings.step = 0.5;
     mSettings.step = std::max(mSettings.step, 1e-3);
@@ -63,15 +63,20 @@ IsoIntersector::IsoIntersector(const VolumeScene& scene, const IsoSettings& sett
         mSettings.refineFilter == FilterKind::BSpline) {
         mCoeffAcc = std::make_unique<CoefficientAccessor>(scene.bsplineCoefficients());
     }
+    if (mSettings.march == March::Hdda)
+        mTopoAcc = std::make_unique<openvdb::tree::ValueAccessor<const openvdb::BoolTree>>(
+            scene.dilatedTopology());
 }
 
 IsoIntersector::IsoIntersector(const IsoIntersector& other)
     : mScene(other.mScene), mMap(other.mMap), mSettings(other.mSettings),
-      mAcc(other.mScene->grid().getConstAccessor()), mLinear(other.mLinear),
-      mTopoAcc(other.mScene->dilatedTopology()) {
+      mAcc(other.mScene->grid().getConstAccessor()), mLinear(other.mLinear) {
     if (other.mCoeffAcc) {
         mCoeffAcc = std::make_unique<CoefficientAccessor>(mScene->bsplineCoefficients());
     }
+    if (other.mTopoAcc)
+        mTopoAcc = std::make_unique<openvdb::tree::ValueAccessor<const openvdb::BoolTree>>(
+            mScene->dilatedTopology());
 }
 
 IsoIntersector::~IsoIntersector() = default;
@@ -214,7 +219,7 @@ void IsoIntersector::collectSpans(const IndexRay& ray, double t0, double t1) {
         constexpr double Shift = 1.0;
         Ray iray(ray.origin - Shift * ray.dir, ray.dir, t0 + Shift, t1 + Shift);
         Hdda hdda;
-        hdda.hits(iray, mTopoAcc, mSpans);
+        hdda.hits(iray, *mTopoAcc, mSpans);
         for (auto& span : mSpans) {
             span.t0 = std::max(span.t0 - Shift, t0);
             span.t1 = std::min(span.t1 - Shift, t1);

@@ -164,7 +164,8 @@ private:
     FloatAccessor mAcc;
     LinearSampler mLinear;
     std::unique_ptr<CoefficientAccessor> mCoeffAcc;
-    openvdb::tree::ValueAccessor<const openvdb::BoolTree> mTopoAcc;
+    /// For March::Hdda only (the scene builds the dilated topology on first use).
+    std::unique_ptr<openvdb::tree::ValueAccessor<const openvdb::BoolTree>> mTopoAcc;
     std::vector<Ray::TimeSpan> mSpans;
     int mCount = 0;
     MarchCounts mCounts;

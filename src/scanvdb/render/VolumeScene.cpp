@@ -64,7 +64,6 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, const SceneOptions& 
     } else {
         measureValueRange();
     }
-    mTopology = std::make_unique<openvdb::BoolTree>(mGrid->tree(), false, openvdb::TopologyCopy());
     mIndexBounds = mGrid->evalActiveVoxelBoundingBox();
     if (mGrid->empty() || mIndexBounds.empty()) {
         mIndexBounds = openvdb::CoordBBox();
@@ -72,9 +71,6 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, const SceneOptions& 
         return;
     }
     requireRenderableExtent();
-    openvdb::tools::dilateActiveValues(*mTopology, filterApron(FilterKind::CatmullRom),
-                                       openvdb::tools::NN_FACE_EDGE_VERTEX,
-                                       openvdb::tools::IGNORE_TILES);
     mWorldBounds = voxelWorldBounds(mGrid->transform(), mIndexBounds);
     // The bricks copy the candidate blocks' voxels (1.4x a leaf's bytes each): kept while they
     // are a small part of the memory of the grid's leaves, else the march reads the leaves
@@ -329,6 +325,19 @@ std::size_t VolumeScene::tableBytes() const {
 }
 
 VolumeScene::~VolumeScene() = default;
+
+const openvdb::BoolTree& VolumeScene::dilatedTopology() const {
+    tbb::collaborative_call_once(mTopologyOnce, [this] {
+        auto topology =
+            std::make_unique<openvdb::BoolTree>(mGrid->tree(), false, openvdb::TopologyCopy());
+        if (!empty())
+            openvdb::tools::dilateActiveValues(*topology, filterApron(FilterKind::CatmullRom),
+                                               openvdb::tools::NN_FACE_EDGE_VERTEX,
+                                               openvdb::tools::IGNORE_TILES);
+        mTopology = std::move(topology);
+    });
+    return *mTopology;
+}
 
 double VolumeScene::noiseSigma() const {
     std::call_once(mNoiseOnce, [this] { mNoise = volume::estimateNoise(*mGrid); });

@@ -165,8 +165,9 @@ public:
     }
 
     /// Topology of the active voxels dilated by the widest filter apron (2 voxels), for the
-    /// plain HDDA march (March::Hdda) over active nodes.
-    const openvdb::BoolTree& dilatedTopology() const { return *mTopology; }
+    /// plain HDDA march (March::Hdda) over active nodes; built on first use (a dilation of every
+    /// leaf: the default march never needs it).
+    const openvdb::BoolTree& dilatedTopology() const;
 
     /// Cubic B-spline coefficients of the grid (render/BSplineCoefficients.h), each super-block
     /// built when a reader first reaches it.
@@ -295,7 +296,8 @@ private:
     std::size_t mBrickBudget = 0;
     mutable std::atomic<std::size_t> mBrickBytes{0}, mTableBytes{0};
     Range mOutside{0.f, 0.f};
-    std::unique_ptr<openvdb::BoolTree> mTopology;
+    mutable tbb::collaborative_once_flag mTopologyOnce;
+    mutable std::unique_ptr<openvdb::BoolTree> mTopology;
     mutable std::once_flag mBSplineOnce, mGradientOnce, mNoiseOnce;
     mutable double mNoise = 0.0;
     mutable std::unique_ptr<BSplineCoefficients> mBSpline;
