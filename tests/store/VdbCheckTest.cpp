@@ -15,13 +15,17 @@
 #include <openvdb/tools/LevelSetSphere.h>
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <iostream>
 #include <iterator>
+#include <mutex>
 #include <random>
+#include <utility>
+#include <vector>
 
 using namespace scanvdb;
 namespace fs = std::filesystem;
@@ -279,4 +283,39 @@ TEST(VdbCheck, BloscBlockSizesMustMatch) {
     spit(bad, bytes);
     const std::string e = readError(bad);
     EXPECT_NE(e.find("uncompressed block of 12 bytes where 4 belong"), std::string::npos) << e;
+}
+
+TEST(VdbCheck, TheChecksumIsZlibsCrcOfEveryByteButItsOwn) {
+    // More than two of the steps the sum is split into (kReadBehindStep), with the hole in the
+    // second: the parallel sum, combined, against one serial zlib crc32 over the same bytes.
+    const std::size_t size = 2 * store::kReadBehindStep + 12345, hole = store::kReadBehindStep + 77,
+                      holeLength = 45;
+    std::vector<unsigned char> bytes(size);
+    std::mt19937 rng(5);
+    for (auto& b : bytes)
+        b = static_cast<unsigned char>(rng());
+    uLong serial = crc32(0L, Z_NULL, 0);
+    serial = crc32(serial, bytes.data(), uInt(hole));
+    serial = crc32(serial, bytes.data() + hole + holeLength, uInt(size - hole - holeLength));
+    char want[9];
+    std::snprintf(want, sizeof(want), "%08lx", serial);
+    std::vector<std::pair<std::size_t, std::size_t>> told;
+    std::mutex m;
+    const std::string got =
+        store::crcHex(bytes.data(), size, hole, holeLength, [&](std::size_t a, std::size_t b) {
+            std::lock_guard<std::mutex> lock(m);
+            told.emplace_back(a, b);
+        });
+    EXPECT_EQ(got, std::string(want));
+    // Every byte but the hole was told, once.
+    std::sort(told.begin(), told.end());
+    std::size_t covered = 0, at = 0;
+    for (const auto& [a, b] : told) {
+        if (at == hole)
+            at += holeLength;
+        EXPECT_EQ(a, at);
+        covered += b - a;
+        at = b;
+    }
+    EXPECT_EQ(covered, size - holeLength);
 }

@@ -78,6 +78,8 @@ struct VdbCheckSummary {
 /// that maps the file can let go of those pages (core::MappedFile::release) so that a pass over
 /// a large file does not keep all of it resident. A pass may still read there (the walk reads
 /// a grid's table before the grid); that only faults the page back in.
+/// @warning The checksum sums its steps in parallel: it may call it from several threads at
+/// once, in any order.
 using ReadBehind = std::function<void(std::size_t from, std::size_t to)>;
 /// How far a pass moves on between calls of its ReadBehind, and how much it keeps behind.
 constexpr std::size_t kReadBehindStep = std::size_t(64) << 20;

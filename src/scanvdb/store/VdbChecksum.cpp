@@ -4,11 +4,13 @@
 #include <scanvdb/core/MappedFile.h>
 #include <scanvdb/store/VdbCheck.h>
 
+#include <tbb/parallel_for.h>
 #include <zlib.h>
 
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <vector>
 
 namespace scanvdb::store {
 
@@ -18,19 +20,28 @@ namespace {
 
 std::uint32_t crc32Of(const unsigned char* data, std::size_t size, std::size_t holeOffset,
                       std::size_t holeLength, const ReadBehind& readBehind) {
-    uLong crc = crc32(0L, Z_NULL, 0);
-    auto add = [&](const unsigned char* p, std::size_t n) {
-        while (n > 0) {
-            const uInt chunk = uInt(std::min<std::size_t>(n, kReadBehindStep));
-            crc = crc32(crc, p, chunk);
-            if (readBehind)
-                readBehind(std::size_t(p - data), std::size_t(p - data) + chunk);
-            p += chunk;
-            n -= chunk;
-        }
+    // The bytes but the hole, in steps of kReadBehindStep, summed in parallel and combined in
+    // order (zlib's crc32_combine), each step told to readBehind once summed.
+    struct Step {
+        std::size_t from, to;
     };
-    add(data, holeOffset);
-    add(data + holeOffset + holeLength, size - holeOffset - holeLength);
+    std::vector<Step> steps;
+    auto split = [&](std::size_t from, std::size_t to) {
+        for (std::size_t p = from; p < to; p += kReadBehindStep)
+            steps.push_back(Step{p, std::min(to, p + kReadBehindStep)});
+    };
+    split(0, holeOffset);
+    split(holeOffset + holeLength, size);
+    std::vector<uLong> sums(steps.size());
+    tbb::parallel_for(std::size_t(0), steps.size(), [&](std::size_t i) {
+        const Step& s = steps[i];
+        sums[i] = crc32(crc32(0L, Z_NULL, 0), data + s.from, uInt(s.to - s.from));
+        if (readBehind)
+            readBehind(s.from, s.to);
+    });
+    uLong crc = crc32(0L, Z_NULL, 0);
+    for (std::size_t i = 0; i < steps.size(); ++i)
+        crc = crc32_combine(crc, sums[i], z_off_t(steps[i].to - steps[i].from));
     return std::uint32_t(crc);
 }
 
