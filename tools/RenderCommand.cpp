@@ -242,7 +242,10 @@ void run(const RenderOptions& o) {
     auto since = [](Clock::time_point t) {
         return std::chrono::duration<double>(Clock::now() - t).count();
     };
-    store::FloatGridRead read = store::readVdbFloatGrid(o.input, o.grid);
+    // A coarse copy reads every voxel: then all now (a delayed read of every leaf would leave
+    // every page of the file's mapping in the resident set as well).
+    store::FloatGridRead read = store::readVdbFloatGrid(
+        o.input, o.grid, o.lod > 0 ? store::LeafLoading::Now : store::LeafLoading::WhenTouched);
     openvdb::FloatGrid::Ptr grid = std::move(read.grid);
     if (grid->empty() || grid->activeVoxelCount() == 0)
         throw Error(o.input, "grid '" + grid->getName() + "' is empty: nothing to render");

@@ -49,7 +49,9 @@ store::FloatGridRead loadGrid(const ViewOptions& o) {
         if (!scanInputArguments(o).empty())
             throw Error(o.inputs[0], "scan options (" + scanInputArguments(o)[0] +
                                          " ...) do not apply to a .vdb file");
-        return store::readVdbFloatGrid(o.inputs[0], o.grid);
+        // The preview's coarse copy reads every voxel: all now, and the recorded range spares
+        // the scene its pass over them.
+        return store::readVdbFloatGrid(o.inputs[0], o.grid, store::LeafLoading::Now);
     }
     if (!o.grid.empty())
         throw Error("--grid", "only applies to a .vdb input");

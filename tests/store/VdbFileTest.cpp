@@ -154,6 +154,12 @@ TEST(VdbFile, TheLeavesOfAFileThatRecordsItsRangeAreReadWhenTouched) {
         EXPECT_EQ(lazyStats.samples, eagerStats.samples);
         EXPECT_GT(lazyStats.samples, 0u);
     }
+    // Asked for all leaves now, with the range still given.
+    const store::FloatGridRead now = store::readVdbFloatGrid(path, "", store::LeafLoading::Now);
+    ASSERT_TRUE(now.range.has_value());
+    EXPECT_EQ(now.range->first, truth.min);
+    EXPECT_EQ(leavesOnDisk(*now.grid).first, 0u);
+    EXPECT_TRUE(sameVoxels(*now.grid, *grid));
     const std::size_t stillOnDisk = leavesOnDisk(*lazy.grid).first;
     EXPECT_GE(stillOnDisk, leaves / 2); // the second blob's, at least
     EXPECT_LT(stillOnDisk, leaves);

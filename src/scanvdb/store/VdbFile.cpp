@@ -172,7 +172,8 @@ openvdb::GridPtrVec readVdb(const std::filesystem::path& path, VdbCheckSummary* 
     return grids;
 }
 
-FloatGridRead readVdbFloatGrid(const std::filesystem::path& path, const std::string& name) {
+FloatGridRead readVdbFloatGrid(const std::filesystem::path& path, const std::string& name,
+                               LeafLoading loading) {
     openvdb::initialize();
     core::requireReadable(path);
     // OpenVDB trusts every size in the file: check them all first. The check also proves that
@@ -192,7 +193,7 @@ FloatGridRead readVdbFloatGrid(const std::filesystem::path& path, const std::str
             recorded = volume::recordedValueRange(*head);
     });
     openvdb::GridBase::Ptr grid;
-    withVdbFile(path, /*delayLoad=*/recorded.has_value(),
+    withVdbFile(path, /*delayLoad=*/recorded.has_value() && loading == LeafLoading::WhenTouched,
                 [&](openvdb::io::File& file) { grid = file.readGrid(chosen); });
     FloatGridRead read;
     read.grid = openvdb::gridPtrCast<openvdb::FloatGrid>(grid);

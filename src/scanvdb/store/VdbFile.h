@@ -51,14 +51,23 @@ void writeVdb(const std::filesystem::path& path, const openvdb::GridPtrVec& grid
 /// scanvdb::Error naming the file when it is missing, not a VDB file, truncated or corrupt.
 openvdb::GridPtrVec readVdb(const std::filesystem::path& path, VdbCheckSummary* check = nullptr);
 
+/// When readVdbFloatGrid() decodes the leaves of a file that records its range.
+enum class LeafLoading {
+    /// As they are first read (a render that reaches part of the grid).
+    WhenTouched,
+    /// All at once, now (a caller that reads every voxel anyway: a coarse copy).
+    Now
+};
+
 /// A float grid as readVdbFloatGrid() read it.
 struct FloatGridRead {
     openvdb::FloatGrid::Ptr grid;
     /// The smallest and largest of its values (volume/ValueRange.h), all finite, when the file
-    /// records them and its checksum proves it is the file scanvdb wrote. Then the grid's leaf
-    /// buffers were left on disk: each is decoded from the memory-mapped file when first read
-    /// (OpenVDB's delayed loading; the mapping lives as long as the grid). Unset: the file
-    /// records no range it can trust, and every voxel was read.
+    /// records them and its checksum proves it is the file scanvdb wrote. Then, with
+    /// LeafLoading::WhenTouched, the grid's leaf buffers were left on disk: each is decoded from
+    /// the memory-mapped file when first read (OpenVDB's delayed loading; the mapping lives as
+    /// long as the grid). Unset: the file records no range it can trust, and every voxel was
+    /// read.
     std::optional<std::pair<float, float>> range;
 };
 
@@ -66,8 +75,10 @@ struct FloatGridRead {
 /// after checkVdbFile() checked every byte of the file (and scanvdb's checksum), with only that
 /// grid read: a render of a file with other grids (a colour grid beside the density) holds none
 /// of them. Its voxels are read when they are first touched if the file records their range
-/// (see FloatGridRead), else now. Throws scanvdb::Error naming the file as readVdb() does.
-FloatGridRead readVdbFloatGrid(const std::filesystem::path& path, const std::string& name = {});
+/// (see FloatGridRead) and @a loading allows, else now. Throws scanvdb::Error naming the file
+/// as readVdb() does.
+FloatGridRead readVdbFloatGrid(const std::filesystem::path& path, const std::string& name = {},
+                               LeafLoading loading = LeafLoading::WhenTouched);
 
 /// One grid of a file as readVdbOutline() reads it: all but its voxel values.
 struct VdbGridOutline {
