@@ -116,8 +116,8 @@ TEST(VdbFile, TheLeavesOfAFileThatRecordsItsRangeAreReadWhenTouched) {
     const store::FloatGridRead lazy = store::readVdbFloatGrid(path);
     const volume::ValueScan truth = volume::scanValues(*grid);
     ASSERT_TRUE(lazy.range.has_value());
-    EXPECT_EQ(lazy.range->first, truth.min);
-    EXPECT_EQ(lazy.range->second, truth.max);
+    EXPECT_EQ(lazy.range->min, truth.min);
+    EXPECT_EQ(lazy.range->max, truth.max);
     EXPECT_EQ(truth.min, -0.25f);
     const auto [onDisk, leaves] = leavesOnDisk(*lazy.grid);
     EXPECT_GT(leaves, 8u);
@@ -157,7 +157,7 @@ TEST(VdbFile, TheLeavesOfAFileThatRecordsItsRangeAreReadWhenTouched) {
     // Asked for all leaves now, with the range still given.
     const store::FloatGridRead now = store::readVdbFloatGrid(path, "", store::LeafLoading::Now);
     ASSERT_TRUE(now.range.has_value());
-    EXPECT_EQ(now.range->first, truth.min);
+    EXPECT_EQ(now.range->min, truth.min);
     EXPECT_EQ(leavesOnDisk(*now.grid).first, 0u);
     EXPECT_TRUE(sameVoxels(*now.grid, *grid));
     const std::size_t stillOnDisk = leavesOnDisk(*lazy.grid).first;

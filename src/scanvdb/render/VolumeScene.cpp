@@ -55,8 +55,8 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, const SceneOptions& 
     const float background = mGrid->background();
     mOutside = Range{background, background};
     if (options.valueRange) {
-        mMin = options.valueRange->first;
-        mMax = options.valueRange->second;
+        mMin = options.valueRange->min;
+        mMax = options.valueRange->max;
         if (!(std::isfinite(mMin) && std::isfinite(mMax) && mMin <= background &&
               background <= mMax))
             throw Error(mGrid->getName(), "the value range given for the grid does not hold its "

@@ -10,6 +10,8 @@
 /// so a render builds them (and a grid read with its leaves on disk decodes them) where its
 /// rays go, and its first frame waits for no more.
 
+#include <scanvdb/volume/ValueRange.h>
+
 #include <openvdb/openvdb.h>
 #include <tbb/collaborative_call_once.h>
 
@@ -19,7 +21,6 @@
 #include <memory>
 #include <mutex>
 #include <optional>
-#include <utility>
 #include <vector>
 
 namespace scanvdb::render {
@@ -47,7 +48,7 @@ struct SceneOptions {
     /// no leaf value before the first ray, so a grid read with its leaves left on disk stays
     /// so where no ray goes; unset, the scene measures them in one pass over every value and
     /// refuses any that is not finite.
-    std::optional<std::pair<float, float>> valueRange;
+    std::optional<volume::ValueRange> valueRange;
 };
 
 /// @warning Construction is not thread-safe; once built, every const method (including the

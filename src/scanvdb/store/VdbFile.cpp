@@ -4,7 +4,6 @@
 #include <scanvdb/core/OutputSet.h>
 #include <scanvdb/store/VdbCheck.h>
 #include <scanvdb/store/VdbChecksum.h>
-#include <scanvdb/volume/ValueRange.h>
 
 #include <openvdb/io/File.h>
 #include <openvdb/io/GridDescriptor.h>
@@ -183,7 +182,7 @@ FloatGridRead readVdbFloatGrid(const std::filesystem::path& path, const std::str
     // only the chosen grid: its leaves left on disk when the file's record of its range can be
     // trusted, for a reader that must know the range before it reads a voxel.
     std::string chosen;
-    std::optional<volume::ValueScan> recorded;
+    std::optional<volume::ValueRange> recorded;
     withVdbFile(path, /*delayLoad=*/false, [&](openvdb::io::File& file) {
         openvdb::GridPtrVecPtr heads = file.readAllGridMetadata();
         const openvdb::FloatGrid::Ptr head =
@@ -199,8 +198,7 @@ FloatGridRead readVdbFloatGrid(const std::filesystem::path& path, const std::str
     read.grid = openvdb::gridPtrCast<openvdb::FloatGrid>(grid);
     if (!read.grid)
         throw Error(path.string(), "cannot read VDB: the chosen grid did not read as a float grid");
-    if (recorded)
-        read.range = std::make_pair(recorded->min, recorded->max);
+    read.range = recorded;
     return read;
 }
 

@@ -6,12 +6,12 @@
 #include <openvdb/openvdb.h>
 #include <scanvdb/core/NameTable.h>
 #include <scanvdb/store/VdbCheck.h>
+#include <scanvdb/volume/ValueRange.h>
 
 #include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace scanvdb::core {
@@ -68,7 +68,7 @@ struct FloatGridRead {
     /// the memory-mapped file when first read (OpenVDB's delayed loading; the mapping lives as
     /// long as the grid). Unset: the file records no range it can trust, and every voxel was
     /// read.
-    std::optional<std::pair<float, float>> range;
+    std::optional<volume::ValueRange> range;
 };
 
 /// The float grid findFloatGrid() would choose (by @a name, else "density", else the first),

@@ -56,8 +56,7 @@ private:
 };
 
 ViewSession::ViewSession(openvdb::FloatGrid::ConstPtr grid, int maxConcurrent,
-                         std::string defaultWindow,
-                         std::optional<std::pair<float, float>> valueRange)
+                         std::string defaultWindow, std::optional<volume::ValueRange> valueRange)
     : mScene(std::make_unique<render::VolumeScene>(grid, render::SceneOptions{{}, {}, valueRange})),
       mMaxConcurrent(std::max(1, maxConcurrent)), mDefaultWindow(std::move(defaultWindow)) {
     if (!mDefaultWindow.empty())

@@ -11,6 +11,7 @@
 /// (FrameBusy), so a burst of requests can neither pile up work nor starve the newest.
 
 #include <scanvdb/view/FrameRequest.h>
+#include <scanvdb/volume/ValueRange.h>
 
 #include <condition_variable>
 #include <cstdint>
@@ -20,7 +21,6 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
 
 namespace scanvdb::view {
@@ -57,7 +57,7 @@ public:
     /// @param valueRange the grid's range from a trusted record (render::SceneOptions)
     explicit ViewSession(openvdb::FloatGrid::ConstPtr grid, int maxConcurrent = 2,
                          std::string defaultWindow = {},
-                         std::optional<std::pair<float, float>> valueRange = std::nullopt);
+                         std::optional<volume::ValueRange> valueRange = std::nullopt);
     ~ViewSession();
 
     const render::VolumeScene& scene() const { return *mScene; }

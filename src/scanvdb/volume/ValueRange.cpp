@@ -78,17 +78,14 @@ void stampValueRange(openvdb::GridBase& grid) {
         grid.insertMeta(kValueRangeMetaName, openvdb::Vec2SMetadata(openvdb::Vec2s(s.min, s.max)));
 }
 
-std::optional<ValueScan> recordedValueRange(const openvdb::GridBase& grid) {
+std::optional<ValueRange> recordedValueRange(const openvdb::GridBase& grid) {
     const auto meta = grid.getMetadata<openvdb::Vec2SMetadata>(kValueRangeMetaName);
     if (!meta)
         return std::nullopt;
     const openvdb::Vec2s v = meta->value();
     if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !(v[0] <= v[1]))
         return std::nullopt;
-    ValueScan s;
-    s.min = v[0];
-    s.max = v[1];
-    return s;
+    return ValueRange{v[0], v[1]};
 }
 
 } // namespace scanvdb::volume

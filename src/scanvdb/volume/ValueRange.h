@@ -16,10 +16,14 @@
 
 namespace scanvdb::volume {
 
-/// Smallest and largest value, and whether every value is finite (NaN and infinities are left
-/// out of the range).
-struct ValueScan {
+/// Smallest and largest of a grid's values.
+struct ValueRange {
     float min = 0.f, max = 0.f;
+};
+
+/// The range of the finite values, and whether every value is finite (NaN and infinities are
+/// left out of the range).
+struct ValueScan : ValueRange {
     bool finite = true;
 };
 
@@ -42,6 +46,6 @@ void stampValueRange(openvdb::GridBase& grid);
 /// The range @a grid's metadata records, when it records one. Only a reader that knows the
 /// file is the one scanvdb wrote (its checksum verified) may trust it: a tool that rewrites
 /// the voxels may keep the metadata as it was.
-std::optional<ValueScan> recordedValueRange(const openvdb::GridBase& grid);
+std::optional<ValueRange> recordedValueRange(const openvdb::GridBase& grid);
 
 } // namespace scanvdb::volume
