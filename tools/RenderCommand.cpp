@@ -244,8 +244,10 @@ void run(const RenderOptions& o) {
     };
     // A coarse copy reads every voxel: then all now (a delayed read of every leaf would leave
     // every page of the file's mapping in the resident set as well).
-    store::FloatGridRead read = store::readVdbFloatGrid(
-        o.input, o.grid, o.lod > 0 ? store::LeafLoading::Now : store::LeafLoading::WhenTouched);
+    const store::LeafLoading loading =
+        o.lod > 0 ? store::LeafLoading::Now : store::LeafLoading::WhenTouched;
+    store::FloatGridRead read = store::readVdbFloatGrid(o.input, o.grid, loading);
+    const bool leavesOnDisk = read.range && loading == store::LeafLoading::WhenTouched;
     openvdb::FloatGrid::Ptr grid = std::move(read.grid);
     if (grid->empty() || grid->activeVoxelCount() == 0)
         throw Error(o.input, "grid '" + grid->getName() + "' is empty: nothing to render");
@@ -304,7 +306,7 @@ void run(const RenderOptions& o) {
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         if (s > 0.5)
             bar.update(long(f * 1000.0), 1000);
-        if (read.range && s - released > 0.25) {
+        if (leavesOnDisk && s - released > 0.25) {
             core::releaseMappedPages(o.input);
             released = s;
         }
