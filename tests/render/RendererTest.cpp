@@ -10,6 +10,8 @@
 
 #include <scanvdb/analysis/AnalyticScene.h>
 
+#include "support/TestGrids.h"
+
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
@@ -267,15 +269,7 @@ TEST_F(RendererTest, ARenderBuildsOnlyTheSuperBlocksItsRaysReach) {
     // the first builds its coefficients and tables and none of the second's, and a view of
     // the second then builds those. (The second blob lies 600 voxels off every ray of the
     // first view, whatever its direction.)
-    auto grid = blob();
-    std::vector<openvdb::FloatTree::LeafNodeType*> copies;
-    for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
-        copies.push_back(new openvdb::FloatTree::LeafNodeType(*leaf));
-        copies.back()->setOrigin(leaf->origin() + Coord(600)); // 600 = 75 leaves
-    }
-    for (auto* leaf : copies)
-        grid->tree().addLeaf(leaf);
-    const VolumeScene scene(grid);
+    const VolumeScene scene(scanvdb::test::blobAndCopy(600)); // 600 = 75 leaves
     const BSplineCoefficients& coefficients = scene.bsplineCoefficients();
     auto boxOf = [](double c) {
         return openvdb::BBoxd(openvdb::Vec3d(c - 12.5), openvdb::Vec3d(c + 12.5));

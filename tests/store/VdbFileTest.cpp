@@ -10,8 +10,7 @@
 #include <scanvdb/store/VdbFile.h>
 #include <scanvdb/volume/ValueRange.h>
 
-#include <scanvdb/analysis/AnalyticScene.h>
-
+#include "support/TestGrids.h"
 #include "support/TestSupport.h"
 
 #include <openvdb/openvdb.h>
@@ -54,14 +53,7 @@ std::pair<std::size_t, std::size_t> leavesOnDisk(const openvdb::FloatGrid& g) {
 /// Two Gaussian blobs 600 voxels apart on every axis, with a negative inactive voxel (the
 /// smallest value) in the first.
 openvdb::FloatGrid::Ptr twoBlobs() {
-    auto grid = analysis::makeGaussianBlob(5.0, {12, 12, 12}, openvdb::Coord(25));
-    std::vector<openvdb::FloatTree::LeafNodeType*> copies;
-    for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
-        copies.push_back(new openvdb::FloatTree::LeafNodeType(*leaf));
-        copies.back()->setOrigin(leaf->origin() + openvdb::Coord(600));
-    }
-    for (auto* leaf : copies)
-        grid->tree().addLeaf(leaf);
+    auto grid = test::blobAndCopy(600);
     grid->tree().setValueOff(openvdb::Coord(1, 2, 3), -0.25f);
     grid->setName("density");
     return grid;
