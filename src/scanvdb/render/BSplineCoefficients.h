@@ -46,7 +46,7 @@ public:
     /// leaves wider on every side (64^3 voxels for 32^3), so a smaller one costs more per
     /// coefficient but builds less beyond where rays go: on the MRI head's first frame and on
     /// the Visible-Human-size grid, 32^3 built less than 128^3 did, in less time
-    /// (docs/BENCHMARKS.md, "First-use builds").
+    /// (docs/BENCHMARKS.md, "Lazy reads").
     static constexpr int SuperLog2 = 5;
 
     /// Notes which super-blocks hold coefficients other than the background (a walk of the
