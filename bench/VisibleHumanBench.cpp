@@ -247,12 +247,9 @@ Phases convertRgb(const io::SourceOptions& so, const ConvertBenchOptions& opt) {
     volume::stampBuildMetadata(*density, *src, build, volume::UpAxis::Z);
     ph.build = secondsSince(t0);
     t0 = std::chrono::steady_clock::now();
-    auto openChannel = [&so](io::ChannelChoice c) {
-        io::SourceOptions channel = so;
-        channel.channel = c;
-        return io::openSource(channel);
-    };
-    auto color = volume::buildColorGrid(*density, openChannel, build.mapping, true);
+    io::SourceOptions colorOpt = so;
+    colorOpt.channel = io::ChannelChoice::Rgb;
+    auto color = volume::buildColorGrid(*density, *io::openSource(colorOpt), build.mapping, true);
     color->setSaveFloatAsHalf(true);
     volume::stampProvenance(*color, volume::UpAxis::Z);
     ph.color = secondsSince(t0);
@@ -311,7 +308,7 @@ int runVisibleHumanBench(const ConvertBenchOptions& opt) {
     row("decode only, once (floor)", decode.medianSeconds);
     row("open (every slice's header)", p.open);
     row("density: decode (luma) + band + leaves", p.build);
-    row("color: decode R, G, B + fill", p.color);
+    row("color: decode RGB + fill", p.color);
     row("write (density float, color half, blosc)", p.write);
     row("scanvdb convert --rgb, total", conv.medianSeconds);
     const double slabKiB = 2.0 * 8.0 * double(nx) * ny * sizeof(float) / 1024.0;

@@ -93,6 +93,9 @@ io::SourceOptions sourceOptions(const ScanInputOptions& o) {
         if (o.headerBytes)
             throw Error("--header-bytes", "only applies with --raw X,Y,Z");
     }
+    if (o.channel == io::ChannelChoice::Rgb)
+        throw Error("--channel", "picks the one channel of the density; --rgb adds the colour "
+                                 "grid 'color'");
     if ((den || !o.raw.empty()) && o.channel != io::ChannelChoice::Auto)
         throw Error("--channel", std::string("only applies to colour images; ") +
                                      (den ? "a .den file" : "a raw volume") +

@@ -30,7 +30,7 @@ if [ $rc -ne 0 ]; then echo "FAIL: blender colour check (rc=$rc)"; tail -20 "$tm
 den=/usr/share/doc/libvolpack1-dev/examples/brainsmall.den
 $py "$here/tests/cli/lib/write_stack.py" "$den" "$tmp/grey" >/dev/null
 o=$tmp/out/o.vdb
-expect_error "a grey stack" "has no channel g" -- convert "$tmp/grey" --rgb -o "$o"
+expect_error "a grey stack" "holds no colour: it has 1 channel(s), R, G and B need 3" -- convert "$tmp/grey" --rgb -o "$o"
 expect_error "a .den volume" "holds no colour (--rgb needs a slice stack or mosaic" -- convert "$den" --rgb -o "$o"
 expect_error "with --slab" "--rgb: adds the colour of a whole colour scan" -- convert "$tmp/colour" --rgb --slab 0/2 -o "$o"
 exit $fail

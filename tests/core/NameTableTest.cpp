@@ -60,7 +60,7 @@ TEST(NameTable, EveryEnumNamesEveryValueOnce) {
     expectComplete(store::kCompressionNames, store::Compression::None);
     expectComplete(io::kSampleTypeNames, io::SampleType::Float);
     expectComplete(io::kEndianNames, io::Endian::Big);
-    expectComplete(io::kChannelNames, io::ChannelChoice::Luma);
+    expectComplete(io::kChannelNames, io::ChannelChoice::Rgb);
     expectComplete(io::kWorldFrameNames, io::WorldFrame::RAS);
     expectComplete(volume::kUpAxisNames, volume::UpAxis::Y);
 }

@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <random>
 
 using namespace scanvdb;
 namespace fs = std::filesystem;
@@ -177,6 +178,65 @@ TEST(Readers, ColourChannelsAndLuma) {
     EXPECT_FLOAT_EQ(v[0], float(0.2126 * 10 + 0.7152 * 20 + 0.0722 * 30));
     EXPECT_NE(errorOf([&] { io::ImageFile(p.string(), io::ChannelChoice::A); }).find("no alpha"),
               std::string::npos);
+}
+
+TEST(Readers, RgbDeliversTheThreeSingleChannelReadsAsPlanes) {
+    // An RGBA mosaic of 2x2 tiles (8-bit) and a stack of two RGB slices (16-bit) of random
+    // pixels: opened for Rgb, each slice is three planes equal to what the R, G and B
+    // sources read one channel at a time.
+    test::ScratchDir dir("rgbplanes");
+    std::mt19937 rng(7);
+    auto write = [&](const fs::path& p, int w, int h, int channels, OIIO::TypeDesc type) {
+        std::vector<unsigned short> px(std::size_t(w) * h * channels);
+        for (auto& v : px)
+            v = static_cast<unsigned short>(rng() % (type == OIIO::TypeDesc::UINT8 ? 256 : 65536));
+        std::vector<unsigned char> bytes(px.begin(), px.end());
+        auto out = OIIO::ImageOutput::create(p.string());
+        OIIO::ImageSpec spec(w, h, channels, type);
+        ASSERT_TRUE(out->open(p.string(), spec));
+        ASSERT_TRUE(type == OIIO::TypeDesc::UINT8
+                        ? out->write_image(OIIO::TypeDesc::UINT8, bytes.data())
+                        : out->write_image(OIIO::TypeDesc::UINT16, px.data()));
+        ASSERT_TRUE(out->close());
+    };
+    write(dir / "m.png", 10, 6, 4, OIIO::TypeDesc::UINT8);
+    fs::create_directories(dir / "stack");
+    write(dir / "stack" / "s0.png", 5, 4, 3, OIIO::TypeDesc::UINT16);
+    write(dir / "stack" / "s1.png", 5, 4, 3, OIIO::TypeDesc::UINT16);
+
+    io::SourceOptions mosaic;
+    mosaic.inputs = {(dir / "m.png").string()};
+    mosaic.mosaic.columns = 2;
+    mosaic.mosaic.rows = 2;
+    io::SourceOptions stack;
+    stack.inputs = {(dir / "stack").string()};
+    for (io::SourceOptions so : {mosaic, stack}) {
+        so.channel = io::ChannelChoice::Rgb;
+        auto rgb = io::openSource(so);
+        const io::VolumeInfo& info = rgb->info();
+        ASSERT_EQ(info.channels, 3);
+        const std::size_t n = info.sliceVoxels();
+        std::vector<float> planes(3 * n * std::size_t(info.nz));
+        rgb->readSlices(0, info.nz, planes.data());
+        const io::ChannelChoice one[3] = {io::ChannelChoice::R, io::ChannelChoice::G,
+                                          io::ChannelChoice::B};
+        for (int c = 0; c < 3; ++c) {
+            so.channel = one[c];
+            auto single = io::openSource(so);
+            ASSERT_EQ(single->info().channels, 1);
+            std::vector<float> v(n * std::size_t(info.nz));
+            single->readSlices(0, info.nz, v.data());
+            for (int k = 0; k < info.nz; ++k)
+                for (std::size_t p = 0; p < n; ++p)
+                    ASSERT_EQ(planes[(3 * std::size_t(k) + std::size_t(c)) * n + p],
+                              v[std::size_t(k) * n + p])
+                        << info.format << " channel " << c << " slice " << k << " voxel " << p;
+        }
+    }
+    write(dir / "grey.png", 4, 4, 1, OIIO::TypeDesc::UINT8);
+    const std::string e =
+        errorOf([&] { io::ImageFile((dir / "grey.png").string(), io::ChannelChoice::Rgb); });
+    EXPECT_NE(e.find("holds no colour: it has 1 channel(s)"), std::string::npos) << e;
 }
 
 TEST(Readers, MissingFileNamesIt) {

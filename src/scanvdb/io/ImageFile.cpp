@@ -47,9 +47,10 @@ OIIO::TypeDesc readFormatOf(SampleType type) {
     }
 }
 
+/// @a pixels pixels of @a stride interleaved samples each to floats: their luma, or each
+/// sample to a plane of its own (planes @a pixels floats apart).
 template <typename T>
-void convertRows(const unsigned char* raw, std::size_t pixels, int stride, int channel, bool luma,
-                 float* out) {
+void convertRows(const unsigned char* raw, std::size_t pixels, int stride, bool luma, float* out) {
     const T* src = reinterpret_cast<const T*>(raw);
     if (luma) {
         for (std::size_t p = 0; p < pixels; ++p) {
@@ -57,9 +58,12 @@ void convertRows(const unsigned char* raw, std::size_t pixels, int stride, int c
             out[p] =
                 float(0.2126 * double(px[0]) + 0.7152 * double(px[1]) + 0.0722 * double(px[2]));
         }
-    } else {
+        return;
+    }
+    for (int c = 0; c < stride; ++c) {
+        float* plane = out + std::size_t(c) * pixels;
         for (std::size_t p = 0; p < pixels; ++p)
-            out[p] = float(src[p * stride + channel]);
+            plane[p] = float(src[p * stride + c]);
     }
 }
 
@@ -67,7 +71,8 @@ void convertRows(const unsigned char* raw, std::size_t pixels, int stride, int c
 
 struct ImageFile::Impl {
     std::unique_ptr<OIIO::ImageInput> input;
-    int channel = 0; ///< channel read when not luma
+    int channel = 0; ///< first channel read when not luma
+    int count = 1;   ///< channels read from it when not luma
     bool luma = false;
 };
 
@@ -128,6 +133,12 @@ ImageFile::ImageFile(const std::string& path, ChannelChoice channel)
                         "luma needs an RGB image; it has " + std::to_string(n) + " channel(s)");
         mImpl->luma = true;
         break;
+    case ChannelChoice::Rgb:
+        if (n < 3)
+            throw Error(path, "holds no colour: it has " + std::to_string(n) +
+                                  " channel(s), R, G and B need 3");
+        mImpl->count = 3;
+        break;
     }
 }
 
@@ -138,7 +149,7 @@ ImageFile& ImageFile::operator=(ImageFile&&) noexcept = default;
 void ImageFile::readRows(int y0, int rows, float* out) {
     const OIIO::TypeDesc format = readFormatOf(mType);
     const int chBegin = mImpl->luma ? 0 : mImpl->channel;
-    const int chCount = mImpl->luma ? 3 : 1;
+    const int chCount = mImpl->luma ? 3 : mImpl->count;
     const std::size_t pixels = std::size_t(rows) * std::size_t(mWidth);
     // One scratch buffer per thread, reused across files: a stack opens one file per slice.
     thread_local std::vector<unsigned char> scratch;
@@ -165,19 +176,19 @@ void ImageFile::readRows(int y0, int rows, float* out) {
     const bool luma = mImpl->luma;
     switch (mType) {
     case SampleType::UInt8:
-        convertRows<uint8_t>(raw, pixels, chCount, 0, luma, out);
+        convertRows<uint8_t>(raw, pixels, chCount, luma, out);
         break;
     case SampleType::UInt16:
-        convertRows<uint16_t>(raw, pixels, chCount, 0, luma, out);
+        convertRows<uint16_t>(raw, pixels, chCount, luma, out);
         break;
     case SampleType::Int16:
-        convertRows<int16_t>(raw, pixels, chCount, 0, luma, out);
+        convertRows<int16_t>(raw, pixels, chCount, luma, out);
         break;
     case SampleType::UInt32:
-        convertRows<uint32_t>(raw, pixels, chCount, 0, luma, out);
+        convertRows<uint32_t>(raw, pixels, chCount, luma, out);
         break;
     default:
-        convertRows<float>(raw, pixels, chCount, 0, luma, out);
+        convertRows<float>(raw, pixels, chCount, luma, out);
         break;
     }
 }

@@ -4,8 +4,9 @@
 /// @brief One 2D image read through OpenImageIO, as stored numeric values of one channel.
 ///
 /// Mosaic and stack readers share this: it opens any format OIIO reads, reports size and
-/// sample type, and reads a band of rows of one channel (or Rec. 709 luma of RGB) as floats
-/// holding the stored values (255 stays 255; mapping to [0,1] is the converter's job).
+/// sample type, and reads a band of rows of one channel (or Rec. 709 luma of RGB, or R, G and
+/// B together) as floats holding the stored values (255 stays 255; mapping to [0,1] is the
+/// converter's job).
 
 #include <scanvdb/core/NameTable.h>
 #include <scanvdb/io/VolumeSource.h>
@@ -15,16 +16,24 @@
 
 namespace scanvdb::io {
 
-enum class ChannelChoice { Auto, R, G, B, A, Luma };
+/// Which samples of a pixel are read. Rgb is the one choice of three samples per pixel
+/// (channelCount()): a colour grid's R, G and B from one decode of each image.
+enum class ChannelChoice { Auto, R, G, B, A, Luma, Rgb };
 
-inline constexpr core::NameTable<ChannelChoice, 6> kChannelNames{"channel",
+inline constexpr core::NameTable<ChannelChoice, 7> kChannelNames{"channel",
                                                                  "channel",
                                                                  {{{ChannelChoice::Auto, "auto"},
                                                                    {ChannelChoice::R, "r"},
                                                                    {ChannelChoice::G, "g"},
                                                                    {ChannelChoice::B, "b"},
                                                                    {ChannelChoice::A, "a"},
-                                                                   {ChannelChoice::Luma, "luma"}}}};
+                                                                   {ChannelChoice::Luma, "luma"},
+                                                                   {ChannelChoice::Rgb, "rgb"}}}};
+
+/// Samples per pixel that @a channel reads: 3 for Rgb, 1 for the others.
+constexpr int channelCount(ChannelChoice channel) {
+    return channel == ChannelChoice::Rgb ? 3 : 1;
+}
 
 class ImageFile {
 public:
@@ -41,8 +50,8 @@ public:
     const std::string& path() const { return mPath; }
 
     /// Reads rows [y0, y0 + rows) (row 0 = top of the image) of the chosen channel into
-    /// @a out (rows * width floats, row-major, top row first). Throws scanvdb::Error on a
-    /// truncated or corrupt file.
+    /// @a out (rows * width floats, row-major, top row first; for Rgb, three such planes, R
+    /// then G then B). Throws scanvdb::Error on a truncated or corrupt file.
     void readRows(int y0, int rows, float* out);
 
 private:

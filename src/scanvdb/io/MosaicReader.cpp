@@ -83,7 +83,8 @@ MosaicReader::MosaicReader(const std::string& path, const MosaicLayout& layout,
     : mImage(path, channel) {
     mLayout = resolveMosaicLayout(layout, mImage.width(), mImage.height(), path);
     // One row of tiles is held at a time, as floats plus the decoder's scratch copy.
-    core::requireMemory(double(mLayout.tileHeight) * double(mImage.width()) * 16.0,
+    core::requireMemory(double(mLayout.tileHeight) * double(mImage.width()) * 16.0 *
+                            channelCount(channel),
                         "a row of " + std::to_string(mImage.width()) + "x" +
                             std::to_string(mLayout.tileHeight) + " pixels of tiles",
                         path, "mosaic");
@@ -91,6 +92,7 @@ MosaicReader::MosaicReader(const std::string& path, const MosaicLayout& layout,
     mInfo.ny = mLayout.tileHeight;
     mInfo.nz = mLayout.slices;
     mInfo.type = mImage.type();
+    mInfo.channels = channelCount(channel);
     mInfo.format = "mosaic";
     mInfo.description = std::to_string(mLayout.columns) + "x" + std::to_string(mLayout.rows) +
                         " tiles of " + std::to_string(mLayout.tileWidth) + "x" +
@@ -102,23 +104,29 @@ void MosaicReader::loadTileRow(int tileRow) {
     if (tileRow == mBandRow)
         return;
     const int th = mLayout.tileHeight;
-    mBand.resize(std::size_t(th) * std::size_t(mImage.width()));
+    mBand.resize(std::size_t(th) * std::size_t(mImage.width()) * std::size_t(mInfo.channels));
     mImage.readRows(tileRow * (th + mLayout.gutter), th, mBand.data());
     mBandRow = tileRow;
 }
 
 void MosaicReader::readSlices(int k0, int count, float* out) {
     const int tw = mLayout.tileWidth, th = mLayout.tileHeight, w = mImage.width();
+    const std::size_t bandPlane = std::size_t(th) * std::size_t(w);
     for (int s = k0; s < k0 + count; ++s) {
         if (s < 0 || s >= mInfo.nz)
             throw Error(path(), "slice " + std::to_string(s) + " out of range");
         loadTileRow(s / mLayout.columns);
         const int x0 = (s % mLayout.columns) * (tw + mLayout.gutter);
-        float* slice = out + std::size_t(s - k0) * mInfo.sliceVoxels();
-        for (int row = 0; row < th; ++row) {
-            // Image row 0 is the top: it becomes j = ny - 1 so the slice stays upright.
-            const float* src = mBand.data() + std::size_t(row) * w + x0;
-            std::memcpy(slice + std::size_t(th - 1 - row) * tw, src, sizeof(float) * tw);
+        for (int c = 0; c < mInfo.channels; ++c) {
+            float* slice =
+                out + (std::size_t(s - k0) * std::size_t(mInfo.channels) + std::size_t(c)) *
+                          mInfo.sliceVoxels();
+            for (int row = 0; row < th; ++row) {
+                // Image row 0 is the top: it becomes j = ny - 1 so the slice stays upright.
+                const float* src = mBand.data() + std::size_t(c) * bandPlane +
+                                   std::size_t(row) * std::size_t(w) + std::size_t(x0);
+                std::memcpy(slice + std::size_t(th - 1 - row) * tw, src, sizeof(float) * tw);
+            }
         }
     }
 }

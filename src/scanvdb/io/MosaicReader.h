@@ -41,7 +41,7 @@ private:
     ImageFile mImage;
     MosaicLayout mLayout;
     VolumeInfo mInfo;
-    std::vector<float> mBand; ///< one row of tiles, the image's full width
+    std::vector<float> mBand; ///< one row of tiles, the image's full width (a plane per channel)
     int mBandRow = -1;
 };
 

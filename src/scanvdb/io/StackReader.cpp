@@ -187,6 +187,7 @@ StackReader::StackReader(const std::vector<std::string>& files, ChannelChoice ch
     mInfo.ny = first.height();
     mInfo.nz = int(mFiles.size());
     mInfo.type = first.type();
+    mInfo.channels = channelCount(channel);
     mInfo.format = "stack";
     mInfo.description = std::to_string(mFiles.size()) + " slice files";
     for (std::size_t k = 1; k < mFiles.size(); ++k) {
@@ -206,14 +207,19 @@ StackReader::StackReader(const std::vector<std::string>& files, ChannelChoice ch
 
 void StackReader::readSlices(int k0, int count, float* out) {
     const int nx = mInfo.nx, ny = mInfo.ny;
+    const std::size_t plane = mInfo.sliceVoxels();
     for (int k = k0; k < k0 + count; ++k) {
         ImageFile image(mFiles.at(std::size_t(k)), mChannel);
-        float* slice = out + std::size_t(k - k0) * mInfo.sliceVoxels();
+        float* slice = out + std::size_t(k - k0) * std::size_t(mInfo.channels) * plane;
         image.readRows(0, ny, slice);
-        // Image row 0 is the top: reverse the rows in place so that j = 0 is the bottom.
-        for (int a = 0, b = ny - 1; a < b; ++a, --b)
-            std::swap_ranges(slice + std::size_t(a) * nx, slice + std::size_t(a + 1) * nx,
-                             slice + std::size_t(b) * nx);
+        // Image row 0 is the top: reverse each plane's rows in place so that j = 0 is the
+        // bottom.
+        for (int c = 0; c < mInfo.channels; ++c) {
+            float* p = slice + std::size_t(c) * plane;
+            for (int a = 0, b = ny - 1; a < b; ++a, --b)
+                std::swap_ranges(p + std::size_t(a) * nx, p + std::size_t(a + 1) * nx,
+                                 p + std::size_t(b) * nx);
+        }
     }
 }
 

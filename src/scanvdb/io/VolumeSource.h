@@ -56,6 +56,10 @@ struct VolumeInfo {
     double rescaleSlope = 1.0; ///< physical = stored * slope + intercept (applied)
     double rescaleIntercept = 0.0;
 
+    /// Samples per voxel that readSlices() delivers: 1, or 3 for an image scan opened for its
+    /// colour (ChannelChoice::Rgb).
+    int channels = 1;
+
     std::size_t sliceVoxels() const { return std::size_t(nx) * std::size_t(ny); }
 };
 
@@ -68,7 +72,8 @@ public:
     virtual const std::string& path() const = 0;
 
     /// Reads slices [k0, k0 + count) as their stored numeric values (no normalisation), into
-    /// @a out, which holds count * nx * ny floats laid out i fastest, then j, then slice.
+    /// @a out, which holds count * channels * nx * ny floats laid out i fastest, then j, then
+    /// channel (a plane each), then slice.
     /// Slices are requested in increasing order; readers may rely on that to stream.
     /// Throws scanvdb::Error naming the file (and slice) on a read failure.
     virtual void readSlices(int k0, int count, float* out) = 0;

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <map>
+#include <string>
 #include <vector>
 
 namespace scanvdb::volume {
@@ -21,11 +22,12 @@ float srgbDecode(float v) {
     return v <= 0.04045f ? v / 12.92f : float(std::pow((double(v) + 0.055) / 1.055, 2.4));
 }
 
-Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density, const ChannelSourceFactory& open,
+Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density, io::VolumeSource& rgb,
                               const ValueMapping& mapping, bool srgb) {
-    std::unique_ptr<io::VolumeSource> channels[3] = {
-        open(io::ChannelChoice::R), open(io::ChannelChoice::G), open(io::ChannelChoice::B)};
-    const io::VolumeInfo& info = channels[0]->info();
+    const io::VolumeInfo& info = rgb.info();
+    if (info.channels != 3)
+        throw Error(rgb.path(), "was not opened for its colour: it delivers " +
+                                    std::to_string(info.channels) + " channel(s), not R, G, B");
     auto grid = Vec3SGrid::create(openvdb::Vec3s(0.f));
     grid->setName("color");
     grid->setTransform(density.constTransformPtr()->copy());
@@ -46,7 +48,8 @@ Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density, const ChannelSo
     }
     const std::size_t n = info.sliceVoxels();
     constexpr int kLayer = int(Vec3Leaf::DIM);
-    std::vector<float> slab[3];
+    // One layer's slices, each three planes (R, G, B).
+    std::vector<float> slab;
     for (const auto& layer : layers) {
         // Named copies, not structured bindings: lambdas capture them (C++17).
         const int z0 = layer.first;
@@ -54,17 +57,14 @@ Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density, const ChannelSo
         if (z0 < 0 || z0 >= info.nz)
             continue; // active voxels come from the slices only
         const int count = std::min(kLayer, info.nz - z0);
-        for (int c = 0; c < 3; ++c)
-            slab[c].resize(n * std::size_t(count));
-        if (channels[0]->concurrentSlices()) {
-            // One file per slice: the three channels' slices decode in parallel.
-            tbb::parallel_for(0, 3 * count, [&](int t) {
-                const int c = t / count, k = t % count;
-                channels[c]->readSlices(z0 + k, 1, slab[c].data() + std::size_t(k) * n);
+        slab.resize(3 * n * std::size_t(count));
+        if (rgb.concurrentSlices()) {
+            // One file per slice: the slices decode in parallel.
+            tbb::parallel_for(0, count, [&](int k) {
+                rgb.readSlices(z0 + k, 1, slab.data() + 3 * n * std::size_t(k));
             });
         } else {
-            for (int c = 0; c < 3; ++c)
-                channels[c]->readSlices(z0, count, slab[c].data());
+            rgb.readSlices(z0, count, slab.data());
         }
         tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t l) {
             Vec3Leaf& leaf = *leaves[l];
@@ -73,12 +73,12 @@ Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density, const ChannelSo
                 if (ijk.x() < 0 || ijk.y() < 0 || ijk.x() >= info.nx || ijk.y() >= info.ny ||
                     ijk.z() >= z0 + count)
                     continue;
-                const std::size_t p = std::size_t(ijk.z() - z0) * n +
+                const std::size_t p = 3 * n * std::size_t(ijk.z() - z0) +
                                       std::size_t(ijk.y()) * std::size_t(info.nx) +
                                       std::size_t(ijk.x());
                 openvdb::Vec3s rgb;
                 for (int c = 0; c < 3; ++c) {
-                    const float stored = slab[c][p];
+                    const float stored = slab[p + std::size_t(c) * n];
                     if (stored >= 0.f && stored < float(table.size()) &&
                         stored == std::floor(stored)) {
                         rgb[c] = table[std::size_t(stored)];

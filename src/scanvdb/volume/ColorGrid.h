@@ -5,29 +5,22 @@
 /// scalar `density`, with the same sparsity, so that Blender's Principled Volume (Color
 /// Attribute `color`) shows the scan's own colours.
 
-#include <scanvdb/io/ImageFile.h>
 #include <scanvdb/io/VolumeSource.h>
 #include <scanvdb/volume/GridBuilder.h>
 
 #include <openvdb/openvdb.h>
 
-#include <functional>
-#include <memory>
-
 namespace scanvdb::volume {
-
-/// Opens the scan again, reading one channel.
-using ChannelSourceFactory = std::function<std::unique_ptr<io::VolumeSource>(io::ChannelChoice)>;
 
 /// The grid `color` (Vec3 of R, G, B: each stored value mapped by @a mapping, e.g. 8-bit to
 /// [0, 1], then, when @a srgb, decoded from the sRGB curve to the linear values renderers
 /// shade with) active exactly where @a density is active, with the same transform. Its
-/// inactive voxels are (0, 0, 0). Slices are read once more, channel by channel, one leaf
-/// layer at a time (three slabs in memory; a stack's slices and channels decode in parallel).
-/// Throws scanvdb::Error naming the file when the scan has no R, G and B channels or a slice cannot
-/// be read.
-openvdb::Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density,
-                                       const ChannelSourceFactory& open,
+/// inactive voxels are (0, 0, 0). @a rgb is the scan opened again for its colour
+/// (io::ChannelChoice::Rgb): each slice decodes once more for all three channels, one leaf
+/// layer at a time (one slab of three planes in memory; a stack's slices decode in
+/// parallel). Throws scanvdb::Error naming the file when @a rgb does not deliver three
+/// channels or a slice cannot be read.
+openvdb::Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density, io::VolumeSource& rgb,
                                        const ValueMapping& mapping, bool srgb);
 
 /// The sRGB transfer curve undone: an encoded value in [0, 1] to linear.
