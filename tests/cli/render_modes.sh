@@ -101,6 +101,16 @@ parts = [j[k] for k in ("read_s", "scene_s", "setup_s", "trace_s", "write_s")]
 assert all(p >= 0 for p in parts) and sum(parts) <= j["run_s"] * 1.0001 + 1e-6, j
 assert j["rays"] == 32 * 32 and 0 < j["hits"] < j["rays"], j
 assert j["leaves"] == 4 and 0 < j["leaves_decoded"] <= 4, j
+# The phong render made B-spline coefficients where its rays went.
+assert j["bspline_superblocks"] >= j["bspline_superblocks_built"] > 0 and j["bspline_mib"] > 0, j
+PY
+# An x-ray samples the grid trilinearly: it makes no coefficients, and its stats say none.
+"$SCANVDB" render "$T/vol.vdb" -o "$T/x.png" --mode xray --size 32x32 --stats 2> "$T/xstats.txt"
+python3 - "$T/xstats.txt" <<'PY' || fail "--stats of an x-ray"
+import json, sys
+j = json.loads(open(sys.argv[1]).read().splitlines()[0])
+assert j["bspline_superblocks"] is None and j["bspline_superblocks_built"] is None, j
+assert j["bspline_mib"] is None and j["rays"] == 32 * 32, j
 PY
 [ -s "$T/aov.exr" ] || fail "no AOV file"
 

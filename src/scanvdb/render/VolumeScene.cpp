@@ -345,8 +345,10 @@ double VolumeScene::noiseSigma() const {
 }
 
 const BSplineCoefficients& VolumeScene::bsplineCoefficients() const {
-    std::call_once(mBSplineOnce,
-                   [this] { mBSpline = std::make_unique<BSplineCoefficients>(*mGrid); });
+    std::call_once(mBSplineOnce, [this] {
+        mBSpline = std::make_unique<BSplineCoefficients>(*mGrid);
+        mBSplineMade.store(mBSpline.get());
+    });
     return *mBSpline;
 }
 

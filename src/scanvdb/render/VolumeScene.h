@@ -173,6 +173,9 @@ public:
     /// Cubic B-spline coefficients of the grid (render/BSplineCoefficients.h), each super-block
     /// built when a reader first reaches it.
     const BSplineCoefficients& bsplineCoefficients() const;
+    /// The coefficients when a reader has asked for them (bsplineCoefficients()), else nullptr:
+    /// statistics read them without building what a render did not use (an x-ray never does).
+    const BSplineCoefficients* bsplineCoefficientsIfMade() const { return mBSplineMade.load(); }
 
     /// Estimated deviation of the noise on the grid's values (volume::estimateNoise()), measured
     /// once on first use; GradientKind::Auto weighs it against the gradient at each hit.
@@ -302,6 +305,7 @@ private:
     mutable std::once_flag mBSplineOnce, mGradientOnce, mNoiseOnce;
     mutable double mNoise = 0.0;
     mutable std::unique_ptr<BSplineCoefficients> mBSpline;
+    mutable std::atomic<const BSplineCoefficients*> mBSplineMade{nullptr};
     mutable openvdb::Vec3SGrid::Ptr mGradient;
 };
 

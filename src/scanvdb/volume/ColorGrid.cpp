@@ -76,19 +76,19 @@ Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density, io::VolumeSourc
                 const std::size_t p = 3 * n * std::size_t(ijk.z() - z0) +
                                       std::size_t(ijk.y()) * std::size_t(info.nx) +
                                       std::size_t(ijk.x());
-                openvdb::Vec3s rgb;
+                openvdb::Vec3s colour;
                 for (int c = 0; c < 3; ++c) {
                     const float stored = slab[p + std::size_t(c) * n];
                     if (stored >= 0.f && stored < float(table.size()) &&
                         stored == std::floor(stored)) {
-                        rgb[c] = table[std::size_t(stored)];
+                        colour[c] = table[std::size_t(stored)];
                         continue;
                     }
-                    rgb[c] = float(double(stored) * mapping.scale + mapping.offset);
+                    colour[c] = float(double(stored) * mapping.scale + mapping.offset);
                     if (srgb)
-                        rgb[c] = srgbDecode(rgb[c]);
+                        colour[c] = srgbDecode(colour[c]);
                 }
-                it.setValue(rgb);
+                it.setValue(colour);
             }
         });
     }
