@@ -1,5 +1,7 @@
 /// One image through OIIO as ImageFile reads mosaic and stack slices: the first byte picks the
-/// file name's extension (OIIO chooses its reader by it first), the rest is the file.
+/// file name's extension (OIIO chooses its reader by it first; byte % 6) and whether the image
+/// is read as the density reads it or as the colour pass does (R, G and B planes; byte / 6
+/// odd), the rest is the file.
 
 #include "FuzzSupport.h"
 
@@ -18,13 +20,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (size < 1)
         return 0;
     static const char* const kExtensions[] = {".png", ".tif", ".jpg", ".bmp", ".gif", ".exr"};
-    const char* ext = kExtensions[data[0] % (sizeof(kExtensions) / sizeof(*kExtensions))];
+    constexpr std::size_t kCount = sizeof(kExtensions) / sizeof(*kExtensions);
+    const char* ext = kExtensions[data[0] % kCount];
+    const io::ChannelChoice channel =
+        (data[0] / kCount) % 2 ? io::ChannelChoice::Rgb : io::ChannelChoice::Auto;
     const std::string path = fuzz::writeScratch(std::string("slice") + ext, data + 1, size - 1);
     try {
-        io::ImageFile image(path, io::ChannelChoice::Auto);
+        io::ImageFile image(path, channel);
         if (std::size_t(image.width()) * std::size_t(image.height()) > fuzz::kMaxSamples)
             return 0;
-        std::vector<float> rows(std::size_t(image.width()) * 16);
+        std::vector<float> rows(std::size_t(image.width()) * 16 *
+                                std::size_t(io::channelCount(channel)));
         for (int y = 0; y < image.height(); y += 16) {
             const int n = std::min(16, image.height() - y);
             image.readRows(y, n, rows.data());

@@ -40,9 +40,10 @@ void spit(const fs::path& p, const std::vector<unsigned char>& prefix,
     out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
 }
 
-void writeImage(const fs::path& p, int w, int h, const std::vector<unsigned char>& px) {
+void writeImage(const fs::path& p, int w, int h, const std::vector<unsigned char>& px,
+                int channels = 1) {
     auto out = OIIO::ImageOutput::create(p.string());
-    OIIO::ImageSpec spec(w, h, 1, OIIO::TypeDesc::UINT8);
+    OIIO::ImageSpec spec(w, h, channels, OIIO::TypeDesc::UINT8);
     if (!out || !out->open(p.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, px.data()))
         throw std::runtime_error("cannot write " + p.string());
     out->close();
@@ -81,12 +82,21 @@ int main(int argc, char** argv) {
         for (int i = 0; i < cx; ++i)
             slice[j * cx + i] = crop(i, j, cz / 2);
 
-    // FuzzImage: [extension index] + file (0 .png, 1 .tif, 2 .jpg, 3 .bmp).
+    // FuzzImage: [extension index] + file (0 .png, 1 .tif, 2 .jpg, 3 .bmp); the slice in grey
+    // read as the density reads it, and in colour (the slice, its negative and its half in R,
+    // G and B) read as the colour pass reads it (extension index + 6).
     const char* exts[] = {".png", ".tif", ".jpg", ".bmp"};
+    std::vector<unsigned char> colour;
+    for (unsigned char v : slice)
+        colour.insert(colour.end(), {v, static_cast<unsigned char>(255 - v),
+                                     static_cast<unsigned char>(v / 2)});
     for (unsigned char e = 0; e < 4; ++e) {
         const fs::path img = scratch / (std::string("slice") + exts[e]);
         writeImage(img, cx, cy, slice);
         spit(out / "FuzzImage" / (std::string("slice") + exts[e]), {e}, slurp(img));
+        writeImage(img, cx, cy, colour, 3);
+        spit(out / "FuzzImage" / (std::string("rgb") + exts[e]),
+             {static_cast<unsigned char>(e + 6)}, slurp(img));
     }
     // FuzzMosaic: [flags, tile w, tile h, slices] + a 4x2 mosaic of the crop's slices.
     std::vector<unsigned char> mosaic(std::size_t(4 * cx) * 2 * cy);
