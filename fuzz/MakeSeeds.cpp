@@ -88,8 +88,8 @@ int main(int argc, char** argv) {
     const char* exts[] = {".png", ".tif", ".jpg", ".bmp"};
     std::vector<unsigned char> colour;
     for (unsigned char v : slice)
-        colour.insert(colour.end(), {v, static_cast<unsigned char>(255 - v),
-                                     static_cast<unsigned char>(v / 2)});
+        colour.insert(colour.end(),
+                      {v, static_cast<unsigned char>(255 - v), static_cast<unsigned char>(v / 2)});
     for (unsigned char e = 0; e < 4; ++e) {
         const fs::path img = scratch / (std::string("slice") + exts[e]);
         writeImage(img, cx, cy, slice);

@@ -15,10 +15,12 @@
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <array>
 #include <string>
 #include <type_traits>
 #include <utility>
+#include <vector>
 
 namespace scanvdb::cli {
 
@@ -57,17 +59,24 @@ Enum parseAnyCase(const core::NameTable<Enum, N>& table, const std::string& name
 }
 
 /// Adds option @a flag that stores into @a target the value named by @a table; its choices and
-/// its --help text come from the table. @a target may be a std::optional<Enum>, which then
-/// tells whether the option was given.
+/// its --help text come from the table, less the values in @a withheld (ones the library takes
+/// from its own callers but a user has no use for, such as io::ChannelChoice::Rgb, which only
+/// the colour pass asks for). @a target may be a std::optional<Enum>, which then tells whether
+/// the option was given.
 template <typename Target, typename Enum, std::size_t N>
 CLI::Option* addEnumOption(CLI::App* app, const std::string& flag, Target& target,
-                           const core::NameTable<Enum, N>& table, const std::string& help) {
+                           const core::NameTable<Enum, N>& table, const std::string& help,
+                           const std::vector<Enum>& withheld = {}) {
+    std::vector<std::string> offered;
+    for (const auto& [value, spelled] : table.entries())
+        if (std::find(withheld.begin(), withheld.end(), value) == withheld.end())
+            offered.emplace_back(spelled);
     CLI::Option* option =
         app->add_option_function<std::string>(
                flag,
                [&target, &table](const std::string& name) { target = parseAnyCase(table, name); },
                help)
-            ->check(CLI::IsMember(table.names(), CLI::ignore_case));
+            ->check(CLI::IsMember(offered, CLI::ignore_case));
     if constexpr (std::is_same_v<Target, Enum>)
         option->default_str(table.name(target));
     return option;

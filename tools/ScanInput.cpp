@@ -22,7 +22,8 @@ void addScanInputOptions(CLI::App& cmd, ScanInputOptions& o) {
     mosaic->add_option("--gutter", o.gutter, "Pixels between adjacent tiles")
         ->check(wholeNumberIn(0, 1000000));
     addEnumOption(c, "--channel", o.channel, io::kChannelNames,
-                  "Channel of colour images (auto: the gray channel, luma for RGB)");
+                  "Channel of colour images (auto: the gray channel, luma for RGB)",
+                  {io::ChannelChoice::Rgb});
     auto* raw = c->add_option_group("raw", "Raw volume");
     raw->add_option("--raw", o.raw, "Raw volume dimensions X,Y,Z");
     addEnumOption(raw, "--type", o.rawType, io::kSampleTypeNames,
@@ -93,9 +94,6 @@ io::SourceOptions sourceOptions(const ScanInputOptions& o) {
         if (o.headerBytes)
             throw Error("--header-bytes", "only applies with --raw X,Y,Z");
     }
-    if (o.channel == io::ChannelChoice::Rgb)
-        throw Error("--channel", "picks the one channel of the density; --rgb adds the colour "
-                                 "grid 'color'");
     if ((den || !o.raw.empty()) && o.channel != io::ChannelChoice::Auto)
         throw Error("--channel", std::string("only applies to colour images; ") +
                                      (den ? "a .den file" : "a raw volume") +

@@ -69,7 +69,7 @@ refuse "--channel with a raw volume" "--channel: only applies to colour images" 
   "$exe" convert "$tmp/r16.u8" --raw 16,16,16 --channel r -o "$out"
 refuse "--channel with a .den file" "--channel: only applies to colour images" -- \
   "$exe" convert "$den" --channel g -o "$out"
-refuse "--channel rgb" "--channel: picks the one channel of the density; --rgb adds" -- \
+refuse "--channel rgb is not offered (the colour pass's own choice)" "--channel: rgb not in {auto,r,g,b,a,luma}" -- \
   "$exe" convert "$den" --channel rgb -o "$out"
 refuse "--tile with a .den file" "--tile/--tiles: only apply to a mosaic image" -- \
   "$exe" convert "$den" --tile 16x16 -o "$out"
