@@ -17,9 +17,9 @@ namespace scanvdb::volume {
 /// shade with) active exactly where @a density is active, with the same transform. Its
 /// inactive voxels are (0, 0, 0). @a rgb is the scan opened again for its colour
 /// (io::ChannelChoice::Rgb): each slice decodes once more for all three channels, one leaf
-/// layer at a time (one slab of three planes in memory; a stack's slices decode in
-/// parallel). Throws scanvdb::Error naming the file when @a rgb does not deliver three
-/// channels or a slice cannot be read.
+/// layer at a time (one slab of three planes in memory, as bytes for an 8-bit scan; a stack's
+/// slices decode in parallel). Throws scanvdb::Error naming the file when @a rgb does not deliver
+/// three channels or a slice cannot be read.
 openvdb::Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density, io::VolumeSource& rgb,
                                        const ValueMapping& mapping, bool srgb);
 
