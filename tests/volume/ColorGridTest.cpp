@@ -41,9 +41,8 @@ void checkStack(OIIO::TypeDesc type, double maximum) {
         const fs::path p = dir / ("s" + std::to_string(k) + ".png");
         auto out = OIIO::ImageOutput::create(p.string());
         ASSERT_TRUE(out->open(p.string(), OIIO::ImageSpec(W, H, 3, type)));
-        ASSERT_TRUE(type == OIIO::TypeDesc::UINT8
-                        ? out->write_image(type, bytes.data())
-                        : out->write_image(type, px.data()));
+        ASSERT_TRUE(type == OIIO::TypeDesc::UINT8 ? out->write_image(type, bytes.data())
+                                                  : out->write_image(type, px.data()));
         ASSERT_TRUE(out->close());
     }
     // The density: every voxel of a checkerboard, so some are active and some not.
@@ -72,8 +71,8 @@ void checkStack(OIIO::TypeDesc type, double maximum) {
                 ASSERT_EQ(got.isValueOn(ijk), acc.isValueOn(ijk)) << ijk;
                 for (int ch = 0; ch < 3; ++ch) {
                     const double stored =
-                        pixels[std::size_t(k)][(std::size_t(H - 1 - j) * W + std::size_t(i)) * 3 +
-                                               std::size_t(ch)];
+                        pixels[std::size_t(k)]
+                              [(std::size_t(H - 1 - j) * W + std::size_t(i)) * 3 + std::size_t(ch)];
                     const double want = acc.isValueOn(ijk) ? linearOf(stored / maximum) : 0.0;
                     ASSERT_NEAR(c[ch], want, 1e-6) << ijk << " channel " << ch;
                 }
@@ -95,9 +94,10 @@ TEST(ColorGrid, ASourceNotOpenedForColourIsRefused) {
     for (int k = 0; k < 2; ++k) {
         const fs::path p = dir / ("s" + std::to_string(k) + ".png");
         auto out = OIIO::ImageOutput::create(p.string());
-        ASSERT_TRUE(out->open(p.string(), OIIO::ImageSpec(2, 2, 3, OIIO::TypeDesc::UINT8)) &&
-                    out->write_image(OIIO::TypeDesc::UINT8, std::vector<unsigned char>(12, 9).data()) &&
-                    out->close());
+        ASSERT_TRUE(
+            out->open(p.string(), OIIO::ImageSpec(2, 2, 3, OIIO::TypeDesc::UINT8)) &&
+            out->write_image(OIIO::TypeDesc::UINT8, std::vector<unsigned char>(12, 9).data()) &&
+            out->close());
     }
     io::SourceOptions so;
     so.inputs = {dir.path().string()};
