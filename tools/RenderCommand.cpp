@@ -333,42 +333,42 @@ void run(const RenderOptions& o) {
     outputs.commit();
     const double writeSeconds = since(writeStart), runSeconds = since(runStart);
     if (o.stats) {
-        // Coefficients only where the render made them: null counts for a mode that never does.
-        const render::BSplineCoefficients* coefficients = scene.bsplineCoefficientsIfMade();
-        auto count = [&](auto of) {
-            return coefficients ? nlohmann::json(of(*coefficients)) : nullptr;
-        };
+        // Coefficients only where the render made them: null for a mode that never does.
+        nlohmann::json superBlocks = nullptr, superBlocksBuilt = nullptr, bsplineMiB = nullptr;
+        if (const render::BSplineCoefficients* c = scene.bsplineCoefficientsIfMade()) {
+            superBlocks = c->superBlocks();
+            superBlocksBuilt = c->builtSuperBlocks();
+            bsplineMiB = double(c->bytes()) / (1 << 20);
+        }
         // Leaves decoded: all of them for an eager read, those the render reached for a lazy one.
         std::size_t leaves = 0, decoded = 0;
         for (auto leaf = scene.grid().tree().cbeginLeaf(); leaf; ++leaf, ++leaves)
             decoded += leaf->buffer().isOutOfCore() ? 0 : 1;
-        const nlohmann::json j = {
-            {"rays", stats.rays},
-            {"hits", stats.hits},
-            {"entered_inside", stats.enteredInside},
-            {"samples", stats.samples},
-            {"zero_gradients", stats.zeroGradients},
-            {"block_steps", stats.march.blockSteps},
-            {"subblock_steps", stats.march.subBlockSteps},
-            {"cubic_samples", stats.march.cubicSamples},
-            {"cubic_loads", stats.march.cubicLoads},
-            {"read_s", readSeconds},
-            {"scene_s", sceneSeconds},
-            {"setup_s", stats.setupSeconds},
-            {"trace_s", stats.traceSeconds},
-            {"bspline_superblocks", count([](const auto& c) { return c.superBlocks(); })},
-            {"bspline_superblocks_built",
-             count([](const auto& c) { return c.builtSuperBlocks(); })},
-            {"bspline_mib", count([](const auto& c) { return double(c.bytes()) / (1 << 20); })},
-            {"table_mib", double(scene.tableBytes()) / (1 << 20)},
-            {"leaves", leaves},
-            {"leaves_decoded", decoded},
-            {"write_s", writeSeconds},
-            {"run_s", runSeconds},
-            {"mrays_per_s", stats.mraysPerSecond()},
-            {"samples_per_ray", stats.samplesPerRay()},
-            {"mode", render::kModeNames.name(o.mode)},
-            {"frames", range ? range->count() : 1}};
+        const nlohmann::json j = {{"rays", stats.rays},
+                                  {"hits", stats.hits},
+                                  {"entered_inside", stats.enteredInside},
+                                  {"samples", stats.samples},
+                                  {"zero_gradients", stats.zeroGradients},
+                                  {"block_steps", stats.march.blockSteps},
+                                  {"subblock_steps", stats.march.subBlockSteps},
+                                  {"cubic_samples", stats.march.cubicSamples},
+                                  {"cubic_loads", stats.march.cubicLoads},
+                                  {"read_s", readSeconds},
+                                  {"scene_s", sceneSeconds},
+                                  {"setup_s", stats.setupSeconds},
+                                  {"trace_s", stats.traceSeconds},
+                                  {"bspline_superblocks", superBlocks},
+                                  {"bspline_superblocks_built", superBlocksBuilt},
+                                  {"bspline_mib", bsplineMiB},
+                                  {"table_mib", double(scene.tableBytes()) / (1 << 20)},
+                                  {"leaves", leaves},
+                                  {"leaves_decoded", decoded},
+                                  {"write_s", writeSeconds},
+                                  {"run_s", runSeconds},
+                                  {"mrays_per_s", stats.mraysPerSecond()},
+                                  {"samples_per_ray", stats.samplesPerRay()},
+                                  {"mode", render::kModeNames.name(o.mode)},
+                                  {"frames", range ? range->count() : 1}};
         std::cerr << j.dump() << "\n";
     }
 }

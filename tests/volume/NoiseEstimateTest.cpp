@@ -49,8 +49,8 @@ TEST_F(NoiseEstimateTest, ReadsBackTheNoiseAddedToEveryScene) {
 TEST_F(NoiseEstimateTest, ASignalNearTheSamplingLimitAlongTwoAxesIsNotNoise) {
     // 0.1 sin(2 pi x / 3.4 + 0.5) + 0.1 sin(2 pi y / 3.4 + 1) + z / 40 over 48^3, with
     // Marschner-Lobb's 3.4 samples per period: a fourth difference along x or y reads it as
-    // noise of about 0.07 (far above any noise added here), along z as none. Pooling the
-    // axes read it as 0.033.
+    // noise of about 0.07 (far above any noise added here), along z as none. A median of
+    // the three axes pooled, the estimate's former rule, lands among the x and y runs.
     auto make = [](double sigma) {
         auto grid = openvdb::FloatGrid::create(0.f);
         auto acc = grid->getAccessor();
