@@ -1,7 +1,7 @@
 /// One image through OIIO as ImageFile reads mosaic and stack slices: the first byte picks the
 /// file name's extension (OIIO chooses its reader by it first; byte % 6) and whether the image
-/// is read as the density reads it or as the colour pass does (R, G and B planes; byte / 6
-/// odd), the rest is the file.
+/// is read as the density reads it or as the colour pass does (R, G and B planes, as bytes
+/// for an 8-bit image; byte / 6 odd), the rest is the file.
 
 #include "FuzzSupport.h"
 
@@ -27,13 +27,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string path = fuzz::writeScratch(std::string("slice") + ext, data + 1, size - 1);
     try {
         io::ImageFile image(path, channel);
-        if (std::size_t(image.width()) * std::size_t(image.height()) > fuzz::kMaxSamples)
+        const std::size_t channels = std::size_t(io::channelCount(channel));
+        if (std::size_t(image.width()) * std::size_t(image.height()) > fuzz::kMaxSamples / channels)
             return 0;
-        std::vector<float> rows(std::size_t(image.width()) * 16 *
-                                std::size_t(io::channelCount(channel)));
+        // An 8-bit image read for its colour decodes to bytes, as the colour pass reads it.
+        const bool bytes =
+            channel == io::ChannelChoice::Rgb && image.type() == io::SampleType::UInt8;
+        std::vector<float> rows(std::size_t(image.width()) * 16 * channels);
+        std::vector<std::uint8_t> byteRows(bytes ? rows.size() : 0);
         for (int y = 0; y < image.height(); y += 16) {
             const int n = std::min(16, image.height() - y);
-            image.readRows(y, n, rows.data());
+            if (bytes)
+                image.readRows(y, n, byteRows.data());
+            else
+                image.readRows(y, n, rows.data());
         }
     } catch (const Error&) {
     }

@@ -29,6 +29,20 @@ template <typename F> std::string errorOf(F&& f) {
     return "";
 }
 
+/// Writes an image of random samples 0..@a maximum, stored as they are in @a type.
+void writeRandomImage(const fs::path& p, int w, int h, int channels, OIIO::TypeDesc type,
+                      std::mt19937& rng, unsigned maximum) {
+    std::vector<unsigned short> px(std::size_t(w) * h * channels);
+    for (auto& v : px)
+        v = static_cast<unsigned short>(rng() % (maximum + 1));
+    const std::vector<unsigned char> bytes(px.begin(), px.end());
+    auto out = OIIO::ImageOutput::create(p.string());
+    ASSERT_TRUE(out->open(p.string(), OIIO::ImageSpec(w, h, channels, type)));
+    ASSERT_TRUE(type == OIIO::TypeDesc::UINT8 ? out->write_image(type, bytes.data())
+                                              : out->write_image(type, px.data()));
+    ASSERT_TRUE(out->close());
+}
+
 } // namespace
 
 TEST(Readers, NaturalOrder) {
@@ -187,17 +201,7 @@ TEST(Readers, RgbDeliversTheThreeSingleChannelReadsAsPlanes) {
     test::ScratchDir dir("rgbplanes");
     std::mt19937 rng(7);
     auto write = [&](const fs::path& p, int w, int h, int channels, OIIO::TypeDesc type) {
-        std::vector<unsigned short> px(std::size_t(w) * h * channels);
-        for (auto& v : px)
-            v = static_cast<unsigned short>(rng() % (type == OIIO::TypeDesc::UINT8 ? 256 : 65536));
-        std::vector<unsigned char> bytes(px.begin(), px.end());
-        auto out = OIIO::ImageOutput::create(p.string());
-        OIIO::ImageSpec spec(w, h, channels, type);
-        ASSERT_TRUE(out->open(p.string(), spec));
-        ASSERT_TRUE(type == OIIO::TypeDesc::UINT8
-                        ? out->write_image(OIIO::TypeDesc::UINT8, bytes.data())
-                        : out->write_image(OIIO::TypeDesc::UINT16, px.data()));
-        ASSERT_TRUE(out->close());
+        writeRandomImage(p, w, h, channels, type, rng, type == OIIO::TypeDesc::UINT8 ? 255 : 65535);
     };
     write(dir / "m.png", 10, 6, 4, OIIO::TypeDesc::UINT8);
     fs::create_directories(dir / "stack");
@@ -237,6 +241,59 @@ TEST(Readers, RgbDeliversTheThreeSingleChannelReadsAsPlanes) {
     const std::string e =
         errorOf([&] { io::ImageFile((dir / "grey.png").string(), io::ChannelChoice::Rgb); });
     EXPECT_NE(e.find("holds no colour: it has 1 channel(s)"), std::string::npos) << e;
+}
+
+TEST(Readers, ByteSlicesAreTheFloatReadNarrowed) {
+    // Random 8-bit RGB slices as a stack (its own byte decode) and as a mosaic (the default
+    // narrowing of the float read): each byte read equals the float read of the same source,
+    // for Rgb and for one channel; a luma read and a 16-bit scan are refused.
+    test::ScratchDir dir("byteslices");
+    std::mt19937 rng(11);
+    auto write = [&](const fs::path& p, int w, int h, int channels, OIIO::TypeDesc type) {
+        writeRandomImage(p, w, h, channels, type, rng, 255); // 0-255 in either type
+    };
+    fs::create_directories(dir / "stack");
+    for (int k = 0; k < 3; ++k)
+        write(dir / "stack" / ("s" + std::to_string(k) + ".png"), 7, 5, 3, OIIO::TypeDesc::UINT8);
+    write(dir / "m.png", 14, 10, 3, OIIO::TypeDesc::UINT8);
+    io::SourceOptions stack;
+    stack.inputs = {(dir / "stack").string()};
+    io::SourceOptions mosaic;
+    mosaic.inputs = {(dir / "m.png").string()};
+    mosaic.mosaic.columns = 2;
+    mosaic.mosaic.rows = 2;
+    for (io::SourceOptions so : {stack, mosaic}) {
+        for (io::ChannelChoice channel : {io::ChannelChoice::Rgb, io::ChannelChoice::G}) {
+            so.channel = channel;
+            auto source = io::openSource(so);
+            const io::VolumeInfo& info = source->info();
+            ASSERT_EQ(info.type, io::SampleType::UInt8);
+            const std::size_t n =
+                std::size_t(info.channels) * info.sliceVoxels() * std::size_t(info.nz);
+            std::vector<float> floats(n);
+            source->readSlices(0, info.nz, floats.data());
+            std::vector<std::uint8_t> bytes(n, 0);
+            // Two calls, the second from slice 1, as the colour pass reads one at a time.
+            source->readByteSlices(0, 1, bytes.data());
+            source->readByteSlices(1, info.nz - 1, bytes.data() + n / std::size_t(info.nz));
+            std::size_t nonzero = 0;
+            for (std::size_t q = 0; q < n; ++q) {
+                ASSERT_EQ(float(bytes[q]), floats[q]) << info.format << " sample " << q;
+                nonzero += bytes[q] != 0;
+            }
+            EXPECT_GT(nonzero, n * 9 / 10) << info.format; // random 0-255: 1 in 256 is 0
+        }
+    }
+    std::vector<std::uint8_t> slice(7 * 5);
+    for (io::SourceOptions luma : {stack, mosaic}) {
+        luma.channel = io::ChannelChoice::Luma;
+        EXPECT_THROW(io::openSource(luma)->readByteSlices(0, 1, slice.data()), std::logic_error);
+    }
+    fs::create_directories(dir / "deep");
+    write(dir / "deep" / "s0.png", 7, 5, 1, OIIO::TypeDesc::UINT16);
+    io::SourceOptions deep;
+    deep.inputs = {(dir / "deep").string()};
+    EXPECT_THROW(io::openSource(deep)->readByteSlices(0, 1, slice.data()), std::logic_error);
 }
 
 TEST(Readers, MissingFileNamesIt) {

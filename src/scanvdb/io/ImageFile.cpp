@@ -7,6 +7,8 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cstdint>
+#include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 namespace scanvdb::io {
@@ -47,23 +49,25 @@ OIIO::TypeDesc readFormatOf(SampleType type) {
     }
 }
 
-/// @a pixels pixels of @a stride interleaved samples each to floats: their luma, or each
-/// sample to a plane of its own (planes @a pixels floats apart).
-template <typename T>
-void convertRows(const unsigned char* raw, std::size_t pixels, int stride, bool luma, float* out) {
+/// @a pixels pixels of @a stride interleaved samples each to @a Out: their luma (floats
+/// only), or each sample to a plane of its own (planes @a pixels samples apart).
+template <typename T, typename Out>
+void convertRows(const unsigned char* raw, std::size_t pixels, int stride, bool luma, Out* out) {
     const T* src = reinterpret_cast<const T*>(raw);
-    if (luma) {
-        for (std::size_t p = 0; p < pixels; ++p) {
-            const T* px = src + p * stride;
-            out[p] =
-                float(0.2126 * double(px[0]) + 0.7152 * double(px[1]) + 0.0722 * double(px[2]));
+    if constexpr (std::is_same_v<Out, float>) {
+        if (luma) {
+            for (std::size_t p = 0; p < pixels; ++p) {
+                const T* px = src + p * stride;
+                out[p] =
+                    float(0.2126 * double(px[0]) + 0.7152 * double(px[1]) + 0.0722 * double(px[2]));
+            }
+            return;
         }
-        return;
     }
     for (int c = 0; c < stride; ++c) {
-        float* plane = out + std::size_t(c) * pixels;
+        Out* plane = out + std::size_t(c) * pixels;
         for (std::size_t p = 0; p < pixels; ++p)
-            plane[p] = float(src[p * stride + c]);
+            plane[p] = Out(src[p * stride + c]);
     }
 }
 
@@ -74,6 +78,9 @@ struct ImageFile::Impl {
     int channel = 0; ///< first channel read when not luma
     int count = 1;   ///< channels read from it when not luma
     bool luma = false;
+    /// The rows decoded, interleaved, in the stored type: freed with the file, since a
+    /// buffer kept per thread stays allocated for the rest of the process.
+    std::vector<unsigned char> scratch;
 };
 
 ImageFile::ImageFile(const std::string& path, ChannelChoice channel)
@@ -146,13 +153,12 @@ ImageFile::~ImageFile() = default;
 ImageFile::ImageFile(ImageFile&&) noexcept = default;
 ImageFile& ImageFile::operator=(ImageFile&&) noexcept = default;
 
-void ImageFile::readRows(int y0, int rows, float* out) {
+const unsigned char* ImageFile::decodeRows(int y0, int rows) {
     const OIIO::TypeDesc format = readFormatOf(mType);
     const int chBegin = mImpl->luma ? 0 : mImpl->channel;
     const int chCount = mImpl->luma ? 3 : mImpl->count;
     const std::size_t pixels = std::size_t(rows) * std::size_t(mWidth);
-    // One scratch buffer per thread, reused across files: a stack opens one file per slice.
-    thread_local std::vector<unsigned char> scratch;
+    std::vector<unsigned char>& scratch = mImpl->scratch;
     scratch.resize(pixels * chCount * format.size());
     const OIIO::ImageSpec& spec = mImpl->input->spec();
     core::StderrCapture capture;
@@ -172,7 +178,13 @@ void ImageFile::readRows(int y0, int rows, float* out) {
                                std::to_string(y0 + rows - 1) +
                                " (truncated or corrupt image?): " + why);
     }
-    const unsigned char* raw = scratch.data();
+    return scratch.data();
+}
+
+void ImageFile::readRows(int y0, int rows, float* out) {
+    const unsigned char* raw = decodeRows(y0, rows);
+    const std::size_t pixels = std::size_t(rows) * std::size_t(mWidth);
+    const int chCount = mImpl->luma ? 3 : mImpl->count;
     const bool luma = mImpl->luma;
     switch (mType) {
     case SampleType::UInt8:
@@ -191,6 +203,14 @@ void ImageFile::readRows(int y0, int rows, float* out) {
         convertRows<float>(raw, pixels, chCount, luma, out);
         break;
     }
+}
+
+void ImageFile::readRows(int y0, int rows, std::uint8_t* out) {
+    if (mType != SampleType::UInt8 || mImpl->luma)
+        throw std::logic_error("ImageFile::readRows() as bytes of an image that is not 8-bit or "
+                               "is read as luma");
+    const unsigned char* raw = decodeRows(y0, rows);
+    convertRows<uint8_t>(raw, std::size_t(rows) * std::size_t(mWidth), mImpl->count, false, out);
 }
 
 } // namespace scanvdb::io

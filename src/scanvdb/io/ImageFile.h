@@ -11,6 +11,7 @@
 #include <scanvdb/core/NameTable.h>
 #include <scanvdb/io/VolumeSource.h>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -53,8 +54,15 @@ public:
     /// @a out (rows * width floats, row-major, top row first; for Rgb, three such planes, R
     /// then G then B). Throws scanvdb::Error on a truncated or corrupt file.
     void readRows(int y0, int rows, float* out);
+    /// The same rows as bytes, for an 8-bit image not read as luma (whose samples are whole
+    /// numbers 0-255). Throws std::logic_error for any other.
+    void readRows(int y0, int rows, std::uint8_t* out);
 
 private:
+    /// Decodes rows [y0, y0 + rows) of the channels read, interleaved, in the stored type, into
+    /// this file's scratch buffer, and returns it.
+    const unsigned char* decodeRows(int y0, int rows);
+
     struct Impl;
     std::unique_ptr<Impl> mImpl;
     std::string mPath;

@@ -205,22 +205,36 @@ StackReader::StackReader(const std::vector<std::string>& files, ChannelChoice ch
     }
 }
 
-void StackReader::readSlices(int k0, int count, float* out) {
-    const int nx = mInfo.nx, ny = mInfo.ny;
-    const std::size_t plane = mInfo.sliceVoxels();
+namespace {
+
+/// Slices [k0, k0 + count) of @a files decoded into @a out as StackReader::readSlices() lays
+/// them out, each image's rows reversed so that j = 0 is the bottom.
+template <typename Sample>
+void readStackSlices(const std::vector<std::string>& files, ChannelChoice channel,
+                     const VolumeInfo& info, int k0, int count, Sample* out) {
+    const int nx = info.nx, ny = info.ny;
+    const std::size_t plane = info.sliceVoxels();
     for (int k = k0; k < k0 + count; ++k) {
-        ImageFile image(mFiles.at(std::size_t(k)), mChannel);
-        float* slice = out + std::size_t(k - k0) * std::size_t(mInfo.channels) * plane;
+        ImageFile image(files.at(std::size_t(k)), channel);
+        Sample* slice = out + std::size_t(k - k0) * std::size_t(info.channels) * plane;
         image.readRows(0, ny, slice);
-        // Image row 0 is the top: reverse each plane's rows in place so that j = 0 is the
-        // bottom.
-        for (int c = 0; c < mInfo.channels; ++c) {
-            float* p = slice + std::size_t(c) * plane;
+        for (int c = 0; c < info.channels; ++c) {
+            Sample* p = slice + std::size_t(c) * plane;
             for (int a = 0, b = ny - 1; a < b; ++a, --b)
                 std::swap_ranges(p + std::size_t(a) * nx, p + std::size_t(a + 1) * nx,
                                  p + std::size_t(b) * nx);
         }
     }
+}
+
+} // namespace
+
+void StackReader::readSlices(int k0, int count, float* out) {
+    readStackSlices(mFiles, mChannel, mInfo, k0, count, out);
+}
+
+void StackReader::readByteSlices(int k0, int count, std::uint8_t* out) {
+    readStackSlices(mFiles, mChannel, mInfo, k0, count, out);
 }
 
 } // namespace scanvdb::io

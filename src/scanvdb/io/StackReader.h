@@ -31,6 +31,8 @@ public:
 
     /// Thread-safe for disjoint slices: every call opens its own files.
     void readSlices(int k0, int count, float* out) override;
+    /// Decodes straight to bytes (ImageFile::readRows()), no floats on the way.
+    void readByteSlices(int k0, int count, std::uint8_t* out) override;
     bool concurrentSlices() const override { return true; }
 
 private:

@@ -78,6 +78,14 @@ public:
     /// Throws scanvdb::Error naming the file (and slice) on a read failure.
     virtual void readSlices(int k0, int count, float* out) = 0;
 
+    /// Reads slices as readSlices() does, as bytes: for a source of 8-bit samples
+    /// (info().type is UInt8) that delivers them as stored (not luma, which has fractions),
+    /// at a quarter of the memory of floats. The default reads floats one slice at a time and
+    /// narrows them; a reader that decodes bytes anyway overrides it to skip the floats.
+    /// Throws std::logic_error when info().type is not UInt8 or a sample is not a whole number
+    /// 0-255, scanvdb::Error as readSlices() does.
+    virtual void readByteSlices(int k0, int count, std::uint8_t* out);
+
     /// True when readSlices() may run concurrently for disjoint slices (a stack: one file per
     /// slice, so decoding parallelises); false for sources read front to back.
     virtual bool concurrentSlices() const { return false; }
