@@ -247,9 +247,7 @@ Phases convertRgb(const io::SourceOptions& so, const ConvertBenchOptions& opt) {
     volume::stampBuildMetadata(*density, *src, build, volume::UpAxis::Z);
     ph.build = secondsSince(t0);
     t0 = std::chrono::steady_clock::now();
-    io::SourceOptions colorOpt = so;
-    colorOpt.channel = io::ChannelChoice::Rgb;
-    auto color = volume::buildColorGrid(*density, *io::openSource(colorOpt), build.mapping, true);
+    auto color = volume::buildScanColorGrid(*density, so, build.mapping);
     color->setSaveFloatAsHalf(true);
     volume::stampProvenance(*color, volume::UpAxis::Z);
     ph.color = secondsSince(t0);

@@ -136,20 +136,13 @@ std::string addLevelSet(const ConvertOptions& o, const openvdb::FloatGrid& densi
 std::string addColor(const ConvertOptions& o, const io::SourceOptions& srcOpt, io::SampleType type,
                      const volume::BuildOptions& build, const openvdb::FloatGrid& density,
                      openvdb::GridPtrVec& grids) {
-    io::SourceOptions colorOpt = srcOpt;
-    colorOpt.channel = io::ChannelChoice::Rgb;
-    const std::unique_ptr<io::VolumeSource> rgb = io::openSource(colorOpt);
-    // Integer images mapped to [0, 1] are sRGB encoded; float images hold linear values.
-    const volume::ValueMapping d = volume::defaultMapping(type);
-    const bool srgb = io::isIntegerType(type) && build.mapping.scale == d.scale &&
-                      build.mapping.offset == d.offset;
-    openvdb::Vec3SGrid::Ptr color = volume::buildColorGrid(density, *rgb, build.mapping, srgb);
+    openvdb::Vec3SGrid::Ptr color = volume::buildScanColorGrid(density, srcOpt, build.mapping);
     color->setSaveFloatAsHalf(true);
     volume::stampProvenance(*color, o.up);
     grids.push_back(color);
     char buf[120];
     std::snprintf(buf, sizeof(buf), "grid 'color': RGB%s, %llu active voxels (half float)\n",
-                  srgb ? " (linear, from sRGB)" : "",
+                  volume::mapsToSrgb(type, build.mapping) ? " (linear, from sRGB)" : "",
                   (unsigned long long)color->activeVoxelCount());
     return buf;
 }

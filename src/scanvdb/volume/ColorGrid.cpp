@@ -4,12 +4,15 @@
 
 #include <openvdb/tools/Prune.h>
 
+#include <tbb/blocked_range.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -37,63 +40,79 @@ float component(float stored, const std::vector<float>& table, const ValueMappin
     return srgb ? srgbDecode(c) : c;
 }
 
-/// Fills the leaves of each 8-slice layer of @a layers from one read of its slices, held as
-/// @a Sample (floats; bytes for an 8-bit scan, a quarter of the memory, each slice read as
-/// floats into a scratch of its thread first, since that is what readSlices() delivers).
+/// Slice @a z of @a rgb into @a out (three planes of @a Sample: floats, or bytes for an 8-bit
+/// scan, a quarter of the memory).
+template <typename Sample> void readSlice(io::VolumeSource& rgb, int z, std::vector<Sample>& out) {
+    out.resize(3 * rgb.info().sliceVoxels());
+    if constexpr (std::is_same_v<Sample, float>)
+        rgb.readSlices(z, 1, out.data());
+    else
+        rgb.readByteSlices(z, 1, out.data());
+}
+
+/// Sets the colour of every active voxel of slice @a z in @a leaves (the leaves of the layer
+/// that holds it) from @a slice, that slice's three planes.
+template <typename Sample>
+void fillPlane(const io::VolumeInfo& info, int z, const Sample* slice,
+               const std::vector<Vec3Leaf*>& leaves, std::size_t from, std::size_t to,
+               const std::vector<float>& table, const ValueMapping& mapping, bool srgb) {
+    constexpr int kDim = int(Vec3Leaf::DIM);
+    const std::size_t n = info.sliceVoxels();
+    for (std::size_t l = from; l < to; ++l) {
+        Vec3Leaf& leaf = *leaves[l];
+        const openvdb::Coord o = leaf.origin();
+        const int lz = z - o.z();
+        for (int x = std::max(0, -o.x()); x < kDim && o.x() + x < info.nx; ++x) {
+            for (int y = std::max(0, -o.y()); y < kDim && o.y() + y < info.ny; ++y) {
+                const openvdb::Index offset = Vec3Leaf::coordToOffset(openvdb::Coord(x, y, lz));
+                if (!leaf.isValueOn(offset))
+                    continue;
+                const std::size_t p =
+                    std::size_t(o.y() + y) * std::size_t(info.nx) + std::size_t(o.x() + x);
+                openvdb::Vec3s colour;
+                for (int c = 0; c < 3; ++c)
+                    colour[c] =
+                        component(float(slice[p + std::size_t(c) * n]), table, mapping, srgb);
+                leaf.setValueOnly(offset, colour);
+            }
+        }
+    }
+}
+
+/// Fills the leaves of each 8-slice layer of @a layers one slice at a time: a slice is read
+/// into a buffer of its thread and sets its plane of every leaf of the layer, so that no more
+/// than one slice per thread is held, whatever the scan's depth of leaves.
 template <typename Sample>
 void fillLayers(io::VolumeSource& rgb, const std::map<int, std::vector<Vec3Leaf*>>& layers,
                 const std::vector<float>& table, const ValueMapping& mapping, bool srgb) {
     const io::VolumeInfo& info = rgb.info();
-    const std::size_t n = info.sliceVoxels();
     constexpr int kLayer = int(Vec3Leaf::DIM);
-    constexpr bool kFloat = std::is_same_v<Sample, float>;
-    // One layer's slices, each three planes (R, G, B).
-    std::vector<Sample> slab;
-    tbb::enumerable_thread_specific<std::vector<float>> scratch;
-    auto readSlice = [&](int z0, int z) {
-        Sample* out = slab.data() + 3 * n * std::size_t(z - z0);
-        if constexpr (kFloat) {
-            rgb.readSlices(z, 1, out);
-        } else {
-            std::vector<float>& floats = scratch.local();
-            floats.resize(3 * n);
-            rgb.readSlices(z, 1, floats.data());
-            for (std::size_t q = 0; q < 3 * n; ++q)
-                out[q] = Sample(floats[q]); // 0-255, whole numbers
-        }
-    };
+    tbb::enumerable_thread_specific<std::vector<Sample>> slices;
     for (const auto& layer : layers) {
         // Named copies, not structured bindings: lambdas capture them (C++17).
         const int z0 = layer.first;
         const auto& leaves = layer.second;
         if (z0 < 0 || z0 >= info.nz)
             continue; // active voxels come from the slices only
-        const int count = std::min(kLayer, info.nz - z0);
-        slab.resize(3 * n * std::size_t(count));
+        const int z1 = std::min(z0 + kLayer, info.nz);
         if (rgb.concurrentSlices()) {
-            // One file per slice: the slices decode in parallel.
-            tbb::parallel_for(z0, z0 + count, [&](int z) { readSlice(z0, z); });
+            // One file per slice: the slices decode in parallel, each filling its own plane.
+            tbb::parallel_for(z0, z1, [&](int z) {
+                std::vector<Sample>& slice = slices.local();
+                readSlice(rgb, z, slice);
+                fillPlane(info, z, slice.data(), leaves, 0, leaves.size(), table, mapping, srgb);
+            });
         } else {
-            for (int z = z0; z < z0 + count; ++z)
-                readSlice(z0, z);
-        }
-        tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t l) {
-            Vec3Leaf& leaf = *leaves[l];
-            for (auto it = leaf.beginValueOn(); it; ++it) {
-                const openvdb::Coord ijk = it.getCoord();
-                if (ijk.x() < 0 || ijk.y() < 0 || ijk.x() >= info.nx || ijk.y() >= info.ny ||
-                    ijk.z() >= z0 + count)
-                    continue;
-                const std::size_t p = 3 * n * std::size_t(ijk.z() - z0) +
-                                      std::size_t(ijk.y()) * std::size_t(info.nx) +
-                                      std::size_t(ijk.x());
-                openvdb::Vec3s colour;
-                for (int c = 0; c < 3; ++c)
-                    colour[c] =
-                        component(float(slab[p + std::size_t(c) * n]), table, mapping, srgb);
-                it.setValue(colour);
+            std::vector<Sample>& slice = slices.local();
+            for (int z = z0; z < z1; ++z) {
+                readSlice(rgb, z, slice);
+                tbb::parallel_for(tbb::blocked_range<std::size_t>(0, leaves.size()),
+                                  [&](const tbb::blocked_range<std::size_t>& r) {
+                                      fillPlane(info, z, slice.data(), leaves, r.begin(), r.end(),
+                                                table, mapping, srgb);
+                                  });
             }
-        });
+        }
     }
 }
 
@@ -128,6 +147,19 @@ Vec3SGrid::Ptr buildColorGrid(const openvdb::FloatGrid& density, io::VolumeSourc
     else
         fillLayers<float>(rgb, layers, table, mapping, srgb);
     return grid;
+}
+
+bool mapsToSrgb(io::SampleType type, const ValueMapping& mapping) {
+    const ValueMapping d = defaultMapping(type);
+    return io::isIntegerType(type) && mapping.scale == d.scale && mapping.offset == d.offset;
+}
+
+Vec3SGrid::Ptr buildScanColorGrid(const openvdb::FloatGrid& density, const io::SourceOptions& scan,
+                                  const ValueMapping& mapping) {
+    io::SourceOptions colour = scan;
+    colour.channel = io::ChannelChoice::Rgb;
+    const std::unique_ptr<io::VolumeSource> rgb = io::openSource(colour);
+    return buildColorGrid(density, *rgb, mapping, mapsToSrgb(rgb->info().type, mapping));
 }
 
 } // namespace scanvdb::volume
