@@ -505,7 +505,10 @@ void Walker::internalTopology(int log2Dim) {
                 std::memcpy(words, mData + mPos, sizeof(words));
                 mPos += sizeof(words);
                 mLeafActive.push_back(countLeaf(childOrigin, words));
-                mLeafOrigins.push_back(childOrigin);
+                // Only leaves that store their origin in their buffer have it checked: a
+                // value leaf's is not kept (12 bytes a leaf of a grid of millions).
+                if (mLayout.leaf != ValueLayout::Leaf::Values)
+                    mLeafOrigins.push_back(childOrigin);
                 ++mSummary.leaves;
                 mSummary.treeBytes += 512 * mLayout.size + 128;
             }

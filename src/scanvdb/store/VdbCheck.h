@@ -82,7 +82,10 @@ struct VdbCheckSummary {
 /// once, in any order.
 using ReadBehind = std::function<void(std::size_t from, std::size_t to)>;
 /// How far a pass moves on between calls of its ReadBehind, and how much it keeps behind.
-constexpr std::size_t kReadBehindStep = std::size_t(64) << 20;
+/// Small, since the pages of the steps in flight count in the resident set beside whatever
+/// the process holds (a convert checks its output while the grids it wrote are still in
+/// memory); large enough that the calls cost nothing beside reading the step.
+constexpr std::size_t kReadBehindStep = std::size_t(8) << 20;
 
 /// Checks a whole .vdb file held in memory. Throws scanvdb::Error(@a name, ...) on a file
 /// OpenVDB would misread: not a VDB file, a format this check does not know, a truncated or

@@ -145,6 +145,7 @@ private:
     ValueLayout mLayout;
     /// Per leaf in file (= buffer) order: its active voxels, from the topology's value mask.
     std::vector<std::uint16_t> mLeafActive;
+    /// Per leaf, for layouts whose buffers repeat the leaf's origin (empty for value leaves).
     std::vector<std::tuple<int, int, int>> mLeafOrigins;
     std::tuple<int, int, int> mOrigin{0, 0, 0}; ///< of the internal node being walked
     /// The grid's delayed-load metadata (io/DelayedLoadMetadata.h), decoded: per leaf, the

@@ -7,6 +7,7 @@
 #include <openvdb/tools/Prune.h>
 #include <openvdb/tree/LeafManager.h>
 
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_group.h>
 
@@ -217,6 +218,14 @@ private:
     std::vector<float> mTable;
     std::vector<std::unique_ptr<SliceData>> mSlices; ///< by slice index; null when not held
     std::vector<std::unique_ptr<SliceData>> mPool;
+    /// Per-thread scratch of fill() and computeBand(), a slice or four each: owned by the
+    /// pipeline (not thread_local), so that it is freed with it before the next pass of a
+    /// convert (the colour grid, the write) runs beside gigabytes of grid.
+    struct BandScratch {
+        std::vector<uint8_t> zflags, flags, band, tmp;
+    };
+    tbb::enumerable_thread_specific<std::vector<float>> mStored;
+    tbb::enumerable_thread_specific<BandScratch> mBandScratch;
     float mMin = std::numeric_limits<float>::infinity();
     float mMax = -std::numeric_limits<float>::infinity();
 };
@@ -304,7 +313,7 @@ void SlabPipeline::fill(int k0, int k1) {
     if (mSource.concurrentSlices()) {
         // Each slice is read into a per-thread buffer, in parallel, and stored compactly.
         tbb::parallel_for(k0, k1, [&](int k) {
-            thread_local std::vector<float> stored;
+            std::vector<float>& stored = mStored.local();
             stored.resize(n);
             mSource.readSlices(k, 1, stored.data());
             store(k, stored.data());
@@ -336,7 +345,9 @@ void SlabPipeline::computeBand(int kBegin, int kEnd) {
         // The 3x3x3 neighbourhood holds a value <= upper and one >= lower exactly when the OR
         // of the voxels' flags over it is 3: the OR along z over k-1..k+1 first, then 3x3 in
         // the slice. Transient per-thread buffers (a byte per voxel): only the band is kept.
-        thread_local std::vector<uint8_t> zflags, flags, band, tmp;
+        BandScratch& scratch = mBandScratch.local();
+        std::vector<uint8_t>&zflags = scratch.zflags, &flags = scratch.flags, &band = scratch.band,
+        &tmp = scratch.tmp;
         zflags.resize(n);
         const uint8_t* a = slice(std::max(0, k - 1)).flags.data();
         const uint8_t* b = s.flags.data();
