@@ -26,6 +26,18 @@ expect_fail() {
 echo "not a vdb" > "$T/bad.vdb"
 expect_fail "bad.vdb" "$T/bad.vdb" -o "$T/out.png"
 expect_fail "no such file" "$T/missing.vdb" -o "$T/out.png"
+# A FIFO nobody writes would block the open for ever: refused at once (the timeout turns a
+# hang into a failure here).
+mkfifo "$T/fifo.vdb"
+for cmd in render info; do
+    timeout 20 "$SCANVDB" "$cmd" "$T/fifo.vdb" $([ "$cmd" = render ] && echo -o "$T/out.png") \
+        2> "$T/err.txt" >/dev/null
+    rc=$?
+    [ "$rc" -ne 124 ] || fail "$cmd of a FIFO hangs"
+    [ "$rc" -ne 0 ] || fail "$cmd of a FIFO succeeded"
+    head -n 1 "$T/err.txt" | grep -q "fifo.vdb: is not a regular file" ||
+        fail "$cmd of a FIFO: '$(head -n 1 "$T/err.txt")'"
+done
 expect_fail "nope" "$T/vol.vdb" -o "$T/out.png" --grid nope
 expect_fail "directory" "$T/vol.vdb" -o "$T/no/such/dir/out.png"
 expect_fail "format" "$T/vol.vdb" -o "$T/out.xyz"

@@ -374,6 +374,9 @@ void requireReadable(const fs::path& path, bool allowDirectory) {
             return;
         throw Error(name, "is a directory, expected a file");
     }
+    // A FIFO or a device would block the open below, or stream without end: only files.
+    if (!fs::is_regular_file(path, ec))
+        throw Error(name, "is not a regular file (a device, FIFO or socket?)");
     std::ifstream probe(path, std::ios::binary);
     if (!probe)
         throw Error(name, "cannot be opened for reading: " + std::string(std::strerror(errno)));
