@@ -72,12 +72,9 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, const SceneOptions& 
     }
     requireRenderableExtent();
     mWorldBounds = voxelWorldBounds(mGrid->transform(), mIndexBounds);
-    // The bricks copy the candidate blocks' voxels (1.4x a leaf's bytes each): kept while they
-    // are a small part of the memory of the grid's leaves, else the march reads the leaves
-    // (the same values, more slowly).
-    const size_t leafBytes =
-        mGrid->tree().leafCount() * openvdb::FloatTree::LeafNodeType::SIZE * sizeof(float);
-    mBrickBudget = options.brickBudget.value_or(std::max(kBrickBudgetFloor, leafBytes / 4));
+    // The bricks copy the candidate blocks' voxels (1.4x a leaf's bytes each): kept up to a
+    // fixed budget, past which the march reads the leaves (the same values, more slowly).
+    mBrickBudget = options.brickBudget.value_or(kBrickBudget);
     buildSuperTable();
 }
 
