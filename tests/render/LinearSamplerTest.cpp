@@ -28,7 +28,7 @@ TEST_F(LinearSamplerTest, EqualsTheFiltersTrilinearOnEveryPath) {
     grid->tree().addTile(1, Coord(-24, -24, -24), 0.4f, true);
     grid->tree().addTile(2, Coord(128, 0, 0), 0.7f, true);
     const auto acc = grid->getConstAccessor();
-    for (std::size_t budget : {VolumeScene::kBrickBudget, std::size_t(0)}) {
+    for (std::size_t budget : {VolumeScene::kBrickBudgetFloor, std::size_t(0)}) {
         const VolumeScene scene(grid, SceneOptions{{}, budget, {}});
         LinearSampler sampler(scene);
         std::mt19937 rng(9);

@@ -72,9 +72,15 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, const SceneOptions& 
     }
     requireRenderableExtent();
     mWorldBounds = voxelWorldBounds(mGrid->transform(), mIndexBounds);
-    // The bricks copy the candidate blocks' voxels (1.4x a leaf's bytes each): kept up to a
-    // fixed budget, past which the march reads the leaves (the same values, more slowly).
-    mBrickBudget = options.brickBudget.value_or(kBrickBudget);
+    // The bricks copy the candidate blocks' voxels (1.4x a leaf's bytes each): kept while they
+    // are a small part of the leaf memory the process holds, else the march reads the leaves
+    // (the same values, more slowly). A grid read lazily holds none of its leaves yet: the
+    // leaves a frame decodes are a fraction of all, so a share of all would be too much.
+    std::size_t resident = 0;
+    for (auto leaf = mGrid->tree().cbeginLeaf(); leaf; ++leaf)
+        if (!leaf->buffer().isOutOfCore())
+            resident += openvdb::FloatTree::LeafNodeType::SIZE * sizeof(float);
+    mBrickBudget = options.brickBudget.value_or(std::max(kBrickBudgetFloor, resident / 4));
     buildSuperTable();
 }
 

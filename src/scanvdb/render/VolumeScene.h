@@ -38,8 +38,10 @@ struct SceneOptions {
     /// of a grid passes its full-resolution grid's box, so that a preview and the final
     /// picture frame the volume alike.
     std::optional<openvdb::BBoxd> framing;
-    /// The most bytes of march bricks kept (see VolumeScene::marchBrick()); unset:
-    /// VolumeScene::kBrickBudget. Tests pass 0 to take the path a large grid takes.
+    /// The most bytes of march bricks kept (see VolumeScene::marchBrick()); unset: the larger of
+    /// VolumeScene::kBrickBudgetFloor and a quarter of the memory of the grid's leaves that are
+    /// in memory (not those a lazy read left on disk). Tests pass 0 to take the path a large
+    /// grid takes.
     std::optional<std::size_t> brickBudget;
     /// The smallest and largest of every value of the grid (background, tiles, every leaf
     /// value), all of them finite, as a trusted record gives them (a file whose checksum
@@ -142,12 +144,11 @@ public:
         return sub;
     }
 
-    /// The most bytes of bricks kept by default, whatever the grid (see marchBrick()): all of
-    /// them on small grids, the blocks rays reach first on large ones. A fixed sum rather
-    /// than a share of the grid: on a grid read lazily a share of all its leaves is several
-    /// times what a frame decodes, and bricks filled past this cost a first frame more time
-    /// than they save (docs/BENCHMARKS.md, "Lazy reads").
-    static constexpr std::size_t kBrickBudget = std::size_t(256) << 20;
+    /// Bricks always kept up to this many bytes, whatever the grid (see marchBrick()). On a
+    /// grid read lazily it is the whole budget: bricks filled past it for leaves that a frame
+    /// decodes cost the first frame more time than they save (docs/BENCHMARKS.md, "Lazy
+    /// reads").
+    static constexpr std::size_t kBrickBudgetFloor = std::size_t(256) << 20;
     /// Voxels per edge of a march brick: a block and the next voxel above on each axis.
     static constexpr int BrickDim = (1 << BlockLog2) + 1;
     /// The voxel values [o, o + BrickDim) of the block holding voxel @a ijk (o its origin; x
