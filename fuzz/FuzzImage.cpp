@@ -33,8 +33,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         // An 8-bit image read for its colour decodes to bytes, as the colour pass reads it.
         const bool bytes =
             channel == io::ChannelChoice::Rgb && image.type() == io::SampleType::UInt8;
-        std::vector<float> rows(std::size_t(image.width()) * 16 * channels);
-        std::vector<std::uint8_t> byteRows(bytes ? rows.size() : 0);
+        const std::size_t samples = std::size_t(image.width()) * 16 * channels;
+        std::vector<float> rows(bytes ? 0 : samples);
+        std::vector<std::uint8_t> byteRows(bytes ? samples : 0);
         for (int y = 0; y < image.height(); y += 16) {
             const int n = std::min(16, image.height() - y);
             if (bytes)

@@ -341,9 +341,8 @@ void run(const RenderOptions& o) {
             bsplineMiB = double(c->bytes()) / (1 << 20);
         }
         // Leaves decoded: all of them for an eager read, those the render reached for a lazy one.
-        std::size_t leaves = 0, decoded = 0;
-        for (auto leaf = scene.grid().tree().cbeginLeaf(); leaf; ++leaf, ++leaves)
-            decoded += leaf->buffer().isOutOfCore() ? 0 : 1;
+        const std::size_t leaves = scene.grid().tree().leafCount();
+        const std::size_t decoded = render::leavesInMemory(scene.grid().tree());
         const nlohmann::json j = {{"rays", stats.rays},
                                   {"hits", stats.hits},
                                   {"entered_inside", stats.enteredInside},

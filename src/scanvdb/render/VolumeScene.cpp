@@ -76,10 +76,8 @@ VolumeScene::VolumeScene(openvdb::FloatGrid::ConstPtr grid, const SceneOptions& 
     // are a small part of the leaf memory the process holds, else the march reads the leaves
     // (the same values, more slowly). A grid read lazily holds none of its leaves yet: the
     // leaves a frame decodes are a fraction of all, so a share of all would be too much.
-    std::size_t resident = 0;
-    for (auto leaf = mGrid->tree().cbeginLeaf(); leaf; ++leaf)
-        if (!leaf->buffer().isOutOfCore())
-            resident += openvdb::FloatTree::LeafNodeType::SIZE * sizeof(float);
+    const std::size_t resident =
+        leavesInMemory(mGrid->tree()) * openvdb::FloatTree::LeafNodeType::SIZE * sizeof(float);
     mBrickBudget = options.brickBudget.value_or(std::max(kBrickBudgetFloor, resident / 4));
     buildSuperTable();
 }
@@ -93,6 +91,13 @@ void VolumeScene::measureValueRange() {
         volume::requireFinite(*mGrid, "");
     mMin = scan.min;
     mMax = scan.max;
+}
+
+std::size_t leavesInMemory(const openvdb::FloatTree& tree) {
+    std::size_t n = 0;
+    for (auto leaf = tree.cbeginLeaf(); leaf; ++leaf)
+        n += leaf->buffer().isOutOfCore() ? 0 : 1;
+    return n;
 }
 
 openvdb::BBoxd voxelWorldBounds(const openvdb::math::Transform& xform,

@@ -32,6 +32,10 @@ class BSplineCoefficients;
 openvdb::BBoxd voxelWorldBounds(const openvdb::math::Transform& xform,
                                 const openvdb::CoordBBox& index);
 
+/// Leaves of @a tree whose values are in memory: all of them for a grid read whole, those
+/// decoded so far for one read with its leaves left on disk (OpenVDB's delayed loading).
+std::size_t leavesInMemory(const openvdb::FloatTree& tree);
+
 /// How a VolumeScene is built; every field may stay unset.
 struct SceneOptions {
     /// The box cameras fit (VolumeScene::framingBounds()); unset: the world bounds. A coarse copy
@@ -146,8 +150,8 @@ public:
 
     /// Bricks always kept up to this many bytes, whatever the grid (see marchBrick()). On a
     /// grid read lazily it is the whole budget: bricks filled past it for leaves that a frame
-    /// decodes cost the first frame more time than they save (docs/BENCHMARKS.md, "Lazy
-    /// reads").
+    /// decodes cost the first frame more time than they save (docs/BENCHMARKS.md, "Brick
+    /// budget").
     static constexpr std::size_t kBrickBudgetFloor = std::size_t(256) << 20;
     /// Voxels per edge of a march brick: a block and the next voxel above on each axis.
     static constexpr int BrickDim = (1 << BlockLog2) + 1;

@@ -346,8 +346,10 @@ void SlabPipeline::computeBand(int kBegin, int kEnd) {
         // of the voxels' flags over it is 3: the OR along z over k-1..k+1 first, then 3x3 in
         // the slice. Transient per-thread buffers (a byte per voxel): only the band is kept.
         BandScratch& scratch = mBandScratch.local();
-        std::vector<uint8_t>&zflags = scratch.zflags, &flags = scratch.flags, &band = scratch.band,
-        &tmp = scratch.tmp;
+        std::vector<uint8_t>& zflags = scratch.zflags;
+        std::vector<uint8_t>& flags = scratch.flags;
+        std::vector<uint8_t>& band = scratch.band;
+        std::vector<uint8_t>& tmp = scratch.tmp;
         zflags.resize(n);
         const uint8_t* a = slice(std::max(0, k - 1)).flags.data();
         const uint8_t* b = s.flags.data();
