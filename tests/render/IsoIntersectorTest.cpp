@@ -436,3 +436,28 @@ TEST_F(IsoIntersectorTest, MarchCountsAreTheBlocksTheRayCrosses) {
     // A copy starts from zero.
     EXPECT_EQ(IsoIntersector(isect).counts().blockSteps, 0u);
 }
+
+TEST_F(IsoIntersectorTest, EachMarchPositionIsSampledOnce) {
+    // Stripes along x (0 at even x, 1 at odd x): every block and sub-block straddles iso 0.5,
+    // but a ray along y through even-x voxel centres reads only zeros (the trilinear weight
+    // of the odd neighbours is exactly 0 there), so it misses after sampling every march
+    // position. Along an axis the positions fall on every sub-block face, which the spans on
+    // both sides hold: each must still be sampled once.
+    auto grid = openvdb::FloatGrid::create(0.f);
+    auto acc = grid->getAccessor();
+    for (int i = 0; i < 16; ++i)
+        for (int j = 0; j < 32; ++j)
+            for (int k = 0; k < 16; ++k)
+                acc.setValueOn(Coord(i, j, k), float(i % 2));
+    const VolumeScene scene(grid);
+    IsoSettings s;
+    s.iso = 0.5f;
+    s.refine = Refine::Exact;
+    IsoIntersector isect(scene, s);
+    int samples = 0;
+    const Ray ray(Vec3d(4.0, -5.0, 6.0), Vec3d(0.0, 1.0, 0.0));
+    EXPECT_FALSE(isect.intersect(ray, &samples));
+    // The box runs from y = -0.5 to 31.5: positions u = 0, 0.5, ..., 32, that is 65.
+    EXPECT_EQ(samples, 65);
+    EXPECT_GT(isect.counts().subBlockSteps, 0u);
+}

@@ -81,8 +81,10 @@ IsoIntersector::IsoIntersector(const IsoIntersector& other)
 
 IsoIntersector::~IsoIntersector() = default;
 
-std::optional<IsoHit> IsoIntersector::intersect(const Ray& worldRay, int* samples) {
+std::optional<IsoHit> IsoIntersector::intersect(const Ray& worldRay, int* samples,
+                                                const Ray::TimeSpan* reach) {
     mCount = 0;
+    mNextSample = 0.0;
     struct CountOnExit {
         int* out;
         const int& count;
@@ -130,6 +132,7 @@ std::optional<IsoHit> IsoIntersector::intersect(const Ray& worldRay, int* sample
         mScene->blockRange(openvdb::Coord::floor(ray.origin)).max >= iso) {
         if (sample(mSettings.marchFilter, ray.origin) >= iso)
             return makeHit(0.0, true);
+        mNextSample = 1.0; // the march's first sample (u = 0) is this one
     }
 
     const bool exactCells =
@@ -138,7 +141,16 @@ std::optional<IsoHit> IsoIntersector::intersect(const Ray& worldRay, int* sample
     if (mSettings.march == March::Fixed) {
         t = marchSpan(ray, t0, t1, t1, (t1 - t0) / mSettings.fixedSteps);
     } else if (mSettings.march == March::HddaRange && !exactCells) {
-        t = marchRanges(ray, t1, mSettings.step / ray.speed);
+        double uStart = 0.0, uStop = t1;
+        if (reach) {
+            // A voxel of slack, and far more than the rounding of parameters this large.
+            const double slack = 1.0 / ray.speed + 1e-9 * (std::abs(reach->t0) +
+                                                           std::abs(reach->t1) + std::abs(tBase));
+            uStart = std::max(0.0, reach->t0 - tBase - slack);
+            uStop = std::min(t1, reach->t1 - tBase + slack);
+        }
+        if (uStart <= uStop)
+            t = marchRanges(ray, t1, mSettings.step / ray.speed, uStart, uStop);
     } else {
         collectSpans(ray, t0, t1);
         const double dt = mSettings.step / ray.speed;
@@ -242,7 +254,8 @@ void IsoIntersector::collectSpans(const IndexRay& ray, double t0, double t1) {
     }
 }
 
-std::optional<double> IsoIntersector::marchRanges(const IndexRay& ray, double tEnd, double dt) {
+std::optional<double> IsoIntersector::marchRanges(const IndexRay& ray, double tEnd, double dt,
+                                                  double uStart, double uStop) {
     constexpr int BlockLog2 = VolumeScene::BlockLog2, SubLog2 = VolumeScene::SubLog2;
     constexpr int M = VolumeScene::SubPerBlock;
     if (!(dt > 0.0))
@@ -250,7 +263,7 @@ std::optional<double> IsoIntersector::marchRanges(const IndexRay& ray, double tE
     const float iso = mSettings.iso;
     // Sub-block ranges bound the trilinear interpolant only (cubics overshoot their voxels).
     const bool fine = mSettings.marchFilter == FilterKind::Linear;
-    for (CellWalk<BlockLog2> blocks(ray.origin, ray.dir, 0.0, tEnd); blocks.valid();
+    for (CellWalk<BlockLog2> blocks(ray.origin, ray.dir, uStart, uStop); blocks.valid();
          blocks.step()) {
         const openvdb::Coord origin = scaled(blocks.cell(), BlockLog2);
         const VolumeScene::Range* sub = nullptr;
@@ -294,13 +307,17 @@ std::optional<double> IsoIntersector::marchSpan(const IndexRay& ray, double a, d
         return std::nullopt;
     const float iso = mSettings.iso;
     const FilterKind kind = mSettings.marchFilter;
-    for (double i = std::max(0.0, std::ceil(a / dt));; i += 1.0) {
+    // A sample on the face between two spans belongs to both (on an axis-aligned view every
+    // sub-block face holds one): take it once. The same point gives the same value, which was
+    // below iso or the march would have stopped there.
+    for (double i = std::max(mNextSample, std::ceil(a / dt));; i += 1.0) {
         double tb = i * dt;
         const bool last = tb >= tEnd;
         if (last)
             tb = tEnd;
         if (tb > b)
             break;
+        mNextSample = i + 1.0;
         const float fb = sample(kind, ray.origin + tb * ray.dir);
         if (fb >= iso) {
             const double ta = i > 0.0 ? std::min((i - 1.0) * dt, tb) : tb;

@@ -96,6 +96,14 @@ struct MarchCounts {
     }
 };
 
+/// True when IsoIntersector::intersect() uses its @a reach argument under @a s: the range
+/// march on trilinear samples (the default), whose entry sample and block walk both skip only
+/// blocks whose range lies below iso.
+inline bool usesReach(const IsoSettings& s) {
+    return s.march == March::HddaRange && s.marchFilter == FilterKind::Linear &&
+           !(s.refine == Refine::Exact && s.refineFilter == FilterKind::Linear);
+}
+
 /// @warning Not thread-safe (it owns accessors and scratch space): copy one per thread.
 class IsoIntersector {
 public:
@@ -107,6 +115,8 @@ public:
     ~IsoIntersector();
 
     const IsoSettings& settings() const { return mSettings; }
+    /// usesReach(settings()).
+    bool usesReach() const { return render::usesReach(mSettings); }
     /// Counts since construction (a copy starts from zero).
     const MarchCounts& counts() const { return mCounts; }
 
@@ -115,7 +125,12 @@ public:
     /// Never throws; nullopt on a miss. Non-finite voxels read as far below iso.
     /// @param samples if given, incremented by the number of filter evaluations (a cell of the
     ///        exact trilinear walk counts as one).
-    std::optional<IsoHit> intersect(const Ray& worldRay, int* samples = nullptr);
+    /// @param reach if given, world ray parameters outside which the ray meets no block whose
+    ///        range reaches the iso-value (TileSpans::span()): the range march walks its blocks
+    ///        from a voxel before it to a voxel after it. What it leaves out is blocks that it
+    ///        skips anyway, so the hit is the same; other marches ignore it.
+    std::optional<IsoHit> intersect(const Ray& worldRay, int* samples = nullptr,
+                                    const Ray::TimeSpan* reach = nullptr);
 
     /// The 4^3 block of @a kind's data around @a cell (see sampleBlock()) when the one-block
     /// cache of cubic samples holds it, else nullptr. After an exact refinement onto a cubic
@@ -144,7 +159,9 @@ private:
     void collectSpans(const IndexRay& ray, double t0, double t1);
     /// HddaRange: a DDA over blocks, and inside each candidate block (for the trilinear
     /// march) a DDA over its sub-blocks, marching only where the iso-value can be reached.
-    std::optional<double> marchRanges(const IndexRay& ray, double tEnd, double dt);
+    /// Its blocks are walked over [@a uStart, @a uStop] (within [0, @a tEnd]).
+    std::optional<double> marchRanges(const IndexRay& ray, double tEnd, double dt, double uStart,
+                                      double uStop);
     /// The march samples at u = i * dt (and the last at @a tEnd), the same positions for any
     /// skipping, that lie in [a, b]; the first at/above iso is refined.
     std::optional<double> marchSpan(const IndexRay& ray, double a, double b, double tEnd,
@@ -168,6 +185,8 @@ private:
     std::unique_ptr<openvdb::tree::ValueAccessor<const openvdb::BoolTree>> mTopoAcc;
     std::vector<Ray::TimeSpan> mSpans;
     int mCount = 0;
+    /// Index of the first march sample of this ray not taken yet (marchSpan()).
+    double mNextSample = 0.0;
     MarchCounts mCounts;
     /// The 4^3 block of the last cubic sample's cell, and which filter's data it holds.
     openvdb::Coord mCubicCell{std::numeric_limits<int>::max()};

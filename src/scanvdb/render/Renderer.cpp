@@ -358,7 +358,12 @@ PixelSample shadePixel(PixelContext& ctx, double px, double py, RenderStats* sta
             normal = n;
     } else if (IsoIntersector* iso = ctx.isoIntersector()) {
         int samples = 0;
-        hit = iso->intersect(ray, &samples);
+        std::optional<Ray::TimeSpan> reach;
+        if (const TileSpans* spans = ctx.tileSpans())
+            reach = spans->span(px, py);
+        // No block that can reach the iso-value lies in the pixel's tile: the ray misses.
+        if (!ctx.tileSpans() || reach)
+            hit = iso->intersect(ray, &samples, reach ? &*reach : nullptr);
         if (stats)
             stats->samples += std::uint64_t(std::max(samples, 0));
         if (GradientSampler* gradient = ctx.gradientSampler(); hit && gradient) {
@@ -438,27 +443,46 @@ Film renderImage(const VolumeScene& scene, const Camera& camera, const RenderSet
     const std::size_t total = film.pixelCount();
     std::atomic<std::size_t> done{0};
     std::mutex progressMutex;
+    // Tile bounds for the iso march: drawn from the block tables built so far, which a first
+    // pass over one pixel in kTile^2 builds where rays go (on a first frame none are built).
+    const bool bounded = settings.tileSpans && isIsoMode(settings.mode) && !settings.levelSet &&
+                         isoInRange(scene, settings.iso.iso) && usesReach(settings.iso);
+    constexpr int T = TileSpans::kTile;
+    std::optional<TileSpans> spans;
+
+    // Shades the pixels of @a r (those of the first pass only once), then reports progress.
+    auto shadeBlock = [&](const tbb::blocked_range2d<int>& r, bool firstPass) {
+        std::optional<PixelContext>& ctx = contexts.local();
+        if (!ctx)
+            ctx.emplace(probe);
+        ctx->setTileSpans(spans ? &*spans : nullptr);
+        RenderStats& st = localStats.local();
+        std::size_t n = 0;
+        for (int y = r.rows().begin(); y != r.rows().end(); ++y) {
+            const bool firstRow = bounded && y % T == 0;
+            for (int x = r.cols().begin(); x != r.cols().end(); ++x) {
+                if (firstRow && x % T == 0 ? !firstPass : firstPass)
+                    continue;
+                film.set(x, y, shadePixel(*ctx, x + 0.5, y + 0.5, &st));
+                ++n;
+            }
+        }
+        const std::size_t now = done.fetch_add(n) + n;
+        if (progress) {
+            std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
+            if (lock)
+                progress(double(now) / double(std::max<std::size_t>(total, 1)));
+        }
+    };
 
     const auto start = std::chrono::steady_clock::now();
+    if (bounded) {
+        tbb::parallel_for(tbb::blocked_range2d<int>(0, height, tile * T, 0, width, tile * T),
+                          [&](const tbb::blocked_range2d<int>& r) { shadeBlock(r, true); });
+        spans.emplace(scene, camera, settings.iso.iso);
+    }
     tbb::parallel_for(tbb::blocked_range2d<int>(0, height, tile, 0, width, tile),
-                      [&](const tbb::blocked_range2d<int>& r) {
-                          std::optional<PixelContext>& ctx = contexts.local();
-                          if (!ctx)
-                              ctx.emplace(probe);
-                          RenderStats& st = localStats.local();
-                          for (int y = r.rows().begin(); y != r.rows().end(); ++y) {
-                              for (int x = r.cols().begin(); x != r.cols().end(); ++x)
-                                  film.set(x, y, shadePixel(*ctx, x + 0.5, y + 0.5, &st));
-                          }
-                          const std::size_t n =
-                              std::size_t(r.rows().size()) * std::size_t(r.cols().size());
-                          const std::size_t now = done.fetch_add(n) + n;
-                          if (progress) {
-                              std::unique_lock<std::mutex> lock(progressMutex, std::try_to_lock);
-                              if (lock)
-                                  progress(double(now) / double(std::max<std::size_t>(total, 1)));
-                          }
-                      });
+                      [&](const tbb::blocked_range2d<int>& r) { shadeBlock(r, false); });
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 

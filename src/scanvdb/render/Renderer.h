@@ -23,6 +23,7 @@
 #include <scanvdb/render/LevelSetPath.h>
 #include <scanvdb/render/LinearSampler.h>
 #include <scanvdb/render/Shading.h>
+#include <scanvdb/render/TileSpans.h>
 #include <scanvdb/render/VolumeScene.h>
 
 #include <array>
@@ -93,6 +94,10 @@ struct RenderSettings {
     /// Keep the depth, point and normal planes in the film (Film::hasAovs()); a picture that
     /// is only shown or written as colour leaves them out. The colour is the same either way.
     bool aovs = true;
+    /// Bound each iso ray by its image tile's TileSpans (render/TileSpans.h) where the march
+    /// can use them (IsoIntersector::usesReach()). The picture is the same either way; off,
+    /// every ray walks from its box entry (tests and the benchmark compare the two).
+    bool tileSpans = true;
 };
 
 /// Counters of one render. Sums of integers, so they are the same for any thread count.
@@ -174,6 +179,9 @@ public:
     LinearSampler* linearSampler() { return mLinear ? &*mLinear : nullptr; }
     /// Voxel lookups of the slice modes.
     const openvdb::FloatGrid::ConstAccessor& accessor() const { return mAccessor; }
+    /// The frame's tile bounds for the iso march (nullptr: none, every ray walks its box).
+    const TileSpans* tileSpans() const { return mTileSpans; }
+    void setTileSpans(const TileSpans* spans) { mTileSpans = spans; }
 
 private:
     const VolumeScene& mScene;
@@ -187,6 +195,7 @@ private:
     std::optional<LevelSetPath> mLevelSet;
     std::optional<LinearSampler> mLinear;
     openvdb::FloatGrid::ConstAccessor mAccessor;
+    const TileSpans* mTileSpans = nullptr;
 };
 
 /// The sample of raster position (@a px, @a py) (pixel centres at +0.5): colour, AOVs and the

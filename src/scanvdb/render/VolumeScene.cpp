@@ -326,6 +326,52 @@ void VolumeScene::buildSubRanges(const openvdb::Coord& chunkOrigin, Tables& t) c
                       });
 }
 
+void VolumeScene::visitRangeBoxes(
+    const std::function<void(const openvdb::CoordBBox&, const Range&)>& visit) const {
+    if (empty())
+        return;
+    const openvdb::CoordBBox table(timesPow2(mBlockMin, BlockLog2),
+                                   timesPow2(mBlockEnd, BlockLog2).offsetBy(-1));
+    const Range unknown{-FLT_MAX, FLT_MAX};
+    constexpr int L = SuperLog2 - ChunkLog2, Mask = (1 << L) - 1;
+    constexpr int ChunkVoxels = 1 << (ChunkLog2 + BlockLog2), BlockVoxels = 1 << BlockLog2;
+    for (size_t s = 0; s < mSupers.size(); ++s) {
+        const Super& super = mSupers[s];
+        const openvdb::Coord superOrigin = timesPow2(superCoord(s), SuperLog2 + BlockLog2);
+        if (super.busy < 0) {
+            openvdb::CoordBBox box(superOrigin,
+                                   superOrigin.offsetBy((1 << (SuperLog2 + BlockLog2)) - 1));
+            box.intersect(table);
+            visit(box, super.constant);
+            continue;
+        }
+        for (int c = 0; c < ChunksPerSuper; ++c) {
+            const openvdb::Coord chunkOrigin =
+                superOrigin + timesPow2(openvdb::Coord(c >> (2 * L), (c >> L) & Mask, c & Mask),
+                                        ChunkLog2 + BlockLog2);
+            const Tables* t = mLazy[size_t(super.busy) * ChunksPerSuper + size_t(c)].ready.load(
+                std::memory_order_acquire);
+            if (!t) {
+                openvdb::CoordBBox box(chunkOrigin, chunkOrigin.offsetBy(ChunkVoxels - 1));
+                box.intersect(table);
+                if (!box.empty())
+                    visit(box, unknown);
+                continue;
+            }
+            for (int b = 0; b < ChunkBlocks; ++b) {
+                const openvdb::Coord o =
+                    chunkOrigin +
+                    timesPow2(openvdb::Coord(b >> (2 * ChunkLog2),
+                                             (b >> ChunkLog2) & ((1 << ChunkLog2) - 1),
+                                             b & ((1 << ChunkLog2) - 1)),
+                              BlockLog2);
+                if (table.isInside(o))
+                    visit(openvdb::CoordBBox(o, o.offsetBy(BlockVoxels - 1)), t->ranges[b]);
+            }
+        }
+    }
+}
+
 std::size_t VolumeScene::tableBytes() const {
     return mSupers.size() * sizeof(Super) +
            mBusy.size() * (sizeof(openvdb::Coord) + ChunksPerSuper * sizeof(Lazy)) +

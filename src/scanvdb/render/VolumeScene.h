@@ -18,6 +18,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -147,6 +148,15 @@ public:
         blockRange(ijk, &sub);
         return sub;
     }
+
+    /// Calls @a visit(box, range) for index boxes (of voxels) that together cover the block
+    /// table, each with a range that holds every blockRange() within it: each block of the
+    /// chunks built so far, each chunk not built yet (its range not known: all floats), and the
+    /// table part of each super-block of one constant range. It builds and reads nothing, so it
+    /// costs a frame's bounds (render/TileSpans.h) no leaf decode: they see what earlier rays
+    /// built, and treat the rest as able to hold any value.
+    void visitRangeBoxes(
+        const std::function<void(const openvdb::CoordBBox& box, const Range& range)>& visit) const;
 
     /// Bricks always kept up to this many bytes, whatever the grid (see marchBrick()). On a
     /// grid read lazily it is the whole budget: bricks filled past it for leaves that a frame
