@@ -384,6 +384,17 @@ int runRenderBench(const RenderBenchOptions& o) {
                   << fmt((double(r.stats.samples) - cubic) / rays, 2) << " | "
                   << fmt(cubic / rays, 2) << " | " << fmt(double(m.cubicLoads) / rays, 2) << " | "
                   << fmt(r.traceSeconds / rays * 1e9, 0) << " |\n";
+        // Hits and misses apart: a hit ray pays its march to the surface and the refinement.
+        const double hits = std::max(1.0, double(r.stats.hits));
+        const double misses = std::max(1.0, rays - double(r.stats.hits));
+        std::cout << "\n| rays (" << o.threads.front()
+                  << " thread) | count | samples per ray (march and cubic) | skipped by their "
+                     "tile |\n|---|---:|---:|---:|\n"
+                  << "| hit | " << r.stats.hits << " | "
+                  << fmt(double(r.stats.hitSamples) / hits, 1) << " | 0 |\n"
+                  << "| missed | " << r.stats.rays - r.stats.hits << " | "
+                  << fmt(double(r.stats.samples - r.stats.hitSamples) / misses, 2) << " | "
+                  << r.stats.skippedRays << " |\n";
     }
     bool identical = true;
     for (const Run& r : runs)

@@ -348,6 +348,8 @@ void run(const RenderOptions& o) {
                                   {"entered_inside", stats.enteredInside},
                                   {"samples", stats.samples},
                                   {"zero_gradients", stats.zeroGradients},
+                                  {"hit_samples", stats.hitSamples},
+                                  {"skipped_rays", stats.skippedRays},
                                   {"block_steps", stats.march.blockSteps},
                                   {"subblock_steps", stats.march.subBlockSteps},
                                   {"cubic_samples", stats.march.cubicSamples},

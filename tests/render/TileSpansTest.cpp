@@ -160,6 +160,10 @@ void expectSameRender(const VolumeScene& scene, const Camera& camera, float iso,
     EXPECT_EQ(with.hits, without.hits) << what;
     EXPECT_EQ(with.enteredInside, without.enteredInside) << what;
     EXPECT_EQ(with.samples, without.samples) << what;
+    EXPECT_EQ(with.hitSamples, without.hitSamples) << what;
+    EXPECT_EQ(without.skippedRays, 0u) << what;
+    // A skipped ray is a miss that took no sample.
+    EXPECT_LE(with.skippedRays + without.hits, without.rays) << what;
     EXPECT_LE(with.march.blockSteps, without.march.blockSteps) << what;
     if (stepsWith)
         *stepsWith = with.march.blockSteps;

@@ -61,6 +61,8 @@ void RenderStats::add(const RenderStats& o) {
     enteredInside += o.enteredInside;
     samples += o.samples;
     zeroGradients += o.zeroGradients;
+    hitSamples += o.hitSamples;
+    skippedRays += o.skippedRays;
     march.add(o.march);
     traceSeconds += o.traceSeconds;
     setupSeconds += o.setupSeconds;
@@ -364,8 +366,13 @@ PixelSample shadePixel(PixelContext& ctx, double px, double py, RenderStats* sta
         // No block that can reach the iso-value lies in the pixel's tile: the ray misses.
         if (!ctx.tileSpans() || reach)
             hit = iso->intersect(ray, &samples, reach ? &*reach : nullptr);
-        if (stats)
+        if (stats) {
             stats->samples += std::uint64_t(std::max(samples, 0));
+            if (hit)
+                stats->hitSamples += std::uint64_t(std::max(samples, 0));
+            if (ctx.tileSpans() && !reach)
+                ++stats->skippedRays;
+        }
         if (GradientSampler* gradient = ctx.gradientSampler(); hit && gradient) {
             const openvdb::Coord cell = openvdb::Coord::floor(hit->index);
             normal = gradient->normal(hit->index, iso->cachedCubicBlock(FilterKind::BSpline, cell));

@@ -110,6 +110,11 @@ struct RenderStats {
     std::uint64_t samples = 0;
     /// Hits whose gradient vanished; their normal falls back to facing the viewer.
     std::uint64_t zeroGradients = 0;
+    /// Of the samples, those of rays that hit (the rest were taken by rays that missed).
+    std::uint64_t hitSamples = 0;
+    /// Iso rays whose image tile no block reaching the iso-value covers (TileSpans): they
+    /// missed without a march.
+    std::uint64_t skippedRays = 0;
     /// What the iso march did (IsoIntersector::counts()), summed over the threads.
     MarchCounts march;
     /// Wall time of the tracing loop alone (no I/O, no scene set-up).
