@@ -34,7 +34,9 @@ double illinois(Func g, double x0, double g0, double x1, double g1, double tol, 
 /// direction components; bounded by a step count so it always terminates.
 template <int Log2> class CellWalk {
 public:
-    CellWalk(const openvdb::Vec3d& origin, const openvdb::Vec3d& dir, double t0, double t1);
+    /// @a invDir: 1 / @a dir per axis (multiplied where a DDA divides, once per ray).
+    CellWalk(const openvdb::Vec3d& origin, const openvdb::Vec3d& dir, const openvdb::Vec3d& invDir,
+             double t0, double t1);
     /// The current cell and its span; false once past t1.
     bool valid() const { return mT < mT1 && mSteps >= 0; }
     const openvdb::Coord& cell() const { return mCell; }
@@ -201,6 +203,8 @@ bool IsoIntersector::toIndex(const Ray& worldRay, IndexRay& ray) const {
     ray.origin = mScene->grid().transform().worldToIndex(eye);
     ray.dir = mMap->applyInverseJacobian(dir);
     ray.speed = ray.dir.length();
+    for (int a = 0; a < 3; ++a)
+        ray.invDir[a] = ray.dir[a] != 0.0 ? 1.0 / ray.dir[a] : 0.0; // 0: the walks never use it
     return ray.origin.isFinite() && ray.dir.isFinite() && ray.speed > 0.0;
 }
 
@@ -239,8 +243,8 @@ void IsoIntersector::collectSpans(const IndexRay& ray, double t0, double t1) {
         return;
     }
     const float iso = mSettings.iso;
-    for (CellWalk<VolumeScene::BlockLog2> walk(ray.origin, ray.dir, t0, t1); walk.valid();
-         walk.step()) {
+    for (CellWalk<VolumeScene::BlockLog2> walk(ray.origin, ray.dir, ray.invDir, t0, t1);
+         walk.valid(); walk.step()) {
         const VolumeScene::Range r =
             mScene->blockRange(scaled(walk.cell(), VolumeScene::BlockLog2));
         if (!(r.min < iso && r.max >= iso))
@@ -263,7 +267,7 @@ std::optional<double> IsoIntersector::marchRanges(const IndexRay& ray, double tE
     const float iso = mSettings.iso;
     // Sub-block ranges bound the trilinear interpolant only (cubics overshoot their voxels).
     const bool fine = mSettings.marchFilter == FilterKind::Linear;
-    for (CellWalk<BlockLog2> blocks(ray.origin, ray.dir, uStart, uStop); blocks.valid();
+    for (CellWalk<BlockLog2> blocks(ray.origin, ray.dir, ray.invDir, uStart, uStop); blocks.valid();
          blocks.step()) {
         const openvdb::Coord origin = scaled(blocks.cell(), BlockLog2);
         const VolumeScene::Range* sub = nullptr;
@@ -283,7 +287,8 @@ std::optional<double> IsoIntersector::marchRanges(const IndexRay& ray, double tE
             continue;
         }
         const openvdb::Coord first = scaled(blocks.cell(), BlockLog2 - SubLog2);
-        for (CellWalk<SubLog2> cells(ray.origin, ray.dir, a, b); cells.valid(); cells.step()) {
+        for (CellWalk<SubLog2> cells(ray.origin, ray.dir, ray.invDir, a, b); cells.valid();
+             cells.step()) {
             ++mCounts.subBlockSteps;
             // Rounding may put the walk's cell just outside the block: clamp (the ranges'
             // one-voxel slack covers such samples).
@@ -330,7 +335,7 @@ std::optional<double> IsoIntersector::marchSpan(const IndexRay& ray, double a, d
 }
 
 std::optional<double> IsoIntersector::walkCells(const IndexRay& ray, double t0, double t1) {
-    for (CellWalk<0> walk(ray.origin, ray.dir, t0, t1); walk.valid(); walk.step()) {
+    for (CellWalk<0> walk(ray.origin, ray.dir, ray.invDir, t0, t1); walk.valid(); walk.step()) {
         if (auto t = cellRoot(ray, walk.cell(), walk.tEnter(), walk.tExit()))
             return t;
     }
@@ -512,8 +517,8 @@ double illinois(Func g, double x0, double g0, double x1, double g1, double tol, 
 }
 
 template <int Log2>
-CellWalk<Log2>::CellWalk(const openvdb::Vec3d& origin, const openvdb::Vec3d& dir, double t0,
-                         double t1)
+CellWalk<Log2>::CellWalk(const openvdb::Vec3d& origin, const openvdb::Vec3d& dir,
+                         const openvdb::Vec3d& invDir, double t0, double t1)
     : mT(t0), mT1(t1), mSteps(0) {
     constexpr double size = double(1 << Log2);
     const openvdb::Vec3d p = origin + t0 * dir;
@@ -526,12 +531,12 @@ CellWalk<Log2>::CellWalk(const openvdb::Vec3d& origin, const openvdb::Vec3d& dir
         mCell[a] = int(cf);
         if (dir[a] > 0.0) {
             mStep[a] = 1;
-            mDelta[a] = size / dir[a];
-            mNext[a] = t0 + ((cf + 1.0) * size - p[a]) / dir[a];
+            mDelta[a] = size * invDir[a];
+            mNext[a] = t0 + ((cf + 1.0) * size - p[a]) * invDir[a];
         } else if (dir[a] < 0.0) {
             mStep[a] = -1;
-            mDelta[a] = -size / dir[a];
-            mNext[a] = t0 + (cf * size - p[a]) / dir[a];
+            mDelta[a] = -size * invDir[a];
+            mNext[a] = t0 + (cf * size - p[a]) * invDir[a];
         } else {
             mStep[a] = 0;
             mDelta[a] = Inf;

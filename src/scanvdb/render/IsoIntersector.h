@@ -145,6 +145,8 @@ private:
     /// The ray in index space: p(t) = mOrigin + t * mDir, t the world ray's parameter.
     struct IndexRay {
         openvdb::Vec3d origin, dir;
+        /// 1 / dir per axis (0 where dir is 0), for the DDAs.
+        openvdb::Vec3d invDir;
         double speed;
     };
 
