@@ -115,8 +115,6 @@ public:
     ~IsoIntersector();
 
     const IsoSettings& settings() const { return mSettings; }
-    /// usesReach(settings()).
-    bool usesReach() const { return render::usesReach(mSettings); }
     /// Counts since construction (a copy starts from zero).
     const MarchCounts& counts() const { return mCounts; }
 

@@ -95,8 +95,8 @@ struct RenderSettings {
     /// is only shown or written as colour leaves them out. The colour is the same either way.
     bool aovs = true;
     /// Bound each iso ray by its image tile's TileSpans (render/TileSpans.h) where the march
-    /// can use them (IsoIntersector::usesReach()). The picture is the same either way; off,
-    /// every ray walks from its box entry (tests and the benchmark compare the two).
+    /// can use them (usesReach()). The picture is the same either way; off, every ray walks
+    /// from its box entry (tests/render/TileSpansTest.cpp compares the two).
     bool tileSpans = true;
 };
 
