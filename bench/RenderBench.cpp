@@ -396,6 +396,21 @@ int runRenderBench(const RenderBenchOptions& o) {
                   << fmt(double(r.stats.samples - r.stats.hitSamples) / misses, 2) << " | "
                   << r.stats.skippedRays << " |\n";
     }
+    {
+        // The tile bounds against none, in this run: the same picture, the speed-up.
+        render::RenderSettings unbounded = settings;
+        unbounded.tileSpans = false;
+        const Run plain = renderRepeated(scene, camera, unbounded, o.threads.front(), o.repeats);
+        const Run& r = runs.front();
+        const double rays = std::max(1.0, double(r.stats.rays));
+        std::cout << "\nWithout tile bounds (RenderSettings::tileSpans off), " << o.threads.front()
+                  << " thread: trace " << fmt(plain.traceSeconds, 4) << " s, "
+                  << fmt(double(plain.stats.march.blockSteps) / rays, 2)
+                  << " block steps per ray; with them " << fmt(r.traceSeconds, 4) << " s, "
+                  << fmt(double(r.stats.march.blockSteps) / rays, 2) << ": "
+                  << fmt(plain.traceSeconds / std::max(1e-12, r.traceSeconds), 2)
+                  << "x. Same picture: " << (sameFilm(plain.film, r.film) ? "yes" : "NO") << ".\n";
+    }
     bool identical = true;
     for (const Run& r : runs)
         identical = identical && sameFilm(r.film, runs.front().film);
