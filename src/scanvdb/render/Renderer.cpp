@@ -452,8 +452,7 @@ Film renderImage(const VolumeScene& scene, const Camera& camera, const RenderSet
     std::mutex progressMutex;
     // Tile bounds for the iso march: drawn from the block tables built so far, which a first
     // pass over one pixel in kTile^2 builds where rays go (on a first frame none are built).
-    const bool bounded = settings.tileSpans && isIsoMode(settings.mode) && !settings.levelSet &&
-                         isoInRange(scene, settings.iso.iso) && usesReach(settings.iso);
+    const bool bounded = settings.tileSpans && probe.tracesIso() && usesReach(settings.iso);
     constexpr int T = TileSpans::kTile;
     std::optional<TileSpans> spans;
 

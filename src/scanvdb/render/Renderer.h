@@ -179,6 +179,8 @@ public:
     /// intersector with (in the shaded modes) its gradient sampler.
     LevelSetPath* levelSetPath() { return mLevelSet ? &*mLevelSet : nullptr; }
     IsoIntersector* isoIntersector() { return mIso ? &*mIso : nullptr; }
+    /// True when this context traces with the iso-surface intersector (isoIntersector()).
+    bool tracesIso() const { return mIso.has_value(); }
     GradientSampler* gradientSampler() { return mGradient ? &*mGradient : nullptr; }
     /// The x-ray and MIP modes' samples (nullptr in the other modes).
     LinearSampler* linearSampler() { return mLinear ? &*mLinear : nullptr; }

@@ -201,12 +201,7 @@ const VolumeScene::Tables& VolumeScene::buildTables(size_t chunk) const {
     Lazy& lazy = mLazy[chunk];
     tbb::collaborative_call_once(lazy.once, [&] {
         auto t = std::make_unique<Tables>();
-        constexpr int L = SuperLog2 - ChunkLog2, Mask = (1 << L) - 1;
-        const int c = int(chunk % ChunksPerSuper);
-        const openvdb::Coord origin =
-            timesPow2(mBusy[chunk / ChunksPerSuper], SuperLog2 + BlockLog2) +
-            timesPow2(openvdb::Coord(c >> (2 * L), (c >> L) & Mask, c & Mask),
-                      ChunkLog2 + BlockLog2);
+        const openvdb::Coord origin = chunkOrigin(chunk);
         buildChunkRanges(origin, t->ranges);
         buildSubRanges(origin, *t);
         mTableBytes.fetch_add(sizeof(Tables) + t->sub.size() * sizeof(Range) +
@@ -216,6 +211,21 @@ const VolumeScene::Tables& VolumeScene::buildTables(size_t chunk) const {
         lazy.ready.store(lazy.tables.get(), std::memory_order_release);
     });
     return *lazy.ready.load(std::memory_order_acquire);
+}
+
+openvdb::Coord VolumeScene::chunkOrigin(size_t chunk) const {
+    constexpr int L = SuperLog2 - ChunkLog2, Mask = (1 << L) - 1;
+    const int c = int(chunk % ChunksPerSuper);
+    return timesPow2(mBusy[chunk / ChunksPerSuper], SuperLog2 + BlockLog2) +
+           timesPow2(openvdb::Coord(c >> (2 * L), (c >> L) & Mask, c & Mask),
+                     ChunkLog2 + BlockLog2);
+}
+
+openvdb::Coord VolumeScene::blockOrigin(const openvdb::Coord& chunkOrigin, int b) {
+    constexpr int Mask = (1 << ChunkLog2) - 1;
+    return chunkOrigin +
+           timesPow2(openvdb::Coord(b >> (2 * ChunkLog2), (b >> ChunkLog2) & Mask, b & Mask),
+                     BlockLog2);
 }
 
 std::vector<char> VolumeScene::markBusySupers() const {
@@ -289,15 +299,13 @@ void VolumeScene::buildChunkRanges(const openvdb::Coord& chunkOrigin, Range* out
 
 void VolumeScene::buildSubRanges(const openvdb::Coord& chunkOrigin, Tables& t) const {
     // Only blocks some iso-value could straddle get fine ranges (the others are skipped whole).
-    constexpr int Mask = (1 << ChunkLog2) - 1;
     std::vector<openvdb::Coord> origins; // of the slots' blocks, in slot order
     for (int b = 0; b < ChunkBlocks; ++b) {
         t.slot[b] = -1;
         if (!(t.ranges[b].min < t.ranges[b].max))
             continue;
         t.slot[b] = std::int32_t(origins.size());
-        const openvdb::Coord local(b >> (2 * ChunkLog2), (b >> ChunkLog2) & Mask, b & Mask);
-        origins.push_back(chunkOrigin + timesPow2(local, BlockLog2));
+        origins.push_back(blockOrigin(chunkOrigin, b));
     }
     t.sub.resize(origins.size() * (SubCount + 1));
     // Bricks while the budget lasts: reserved before they are filled, so that threads building
@@ -333,12 +341,11 @@ void VolumeScene::visitRangeBoxes(
     const openvdb::CoordBBox table(timesPow2(mBlockMin, BlockLog2),
                                    timesPow2(mBlockEnd, BlockLog2).offsetBy(-1));
     const Range unknown{-FLT_MAX, FLT_MAX};
-    constexpr int L = SuperLog2 - ChunkLog2, Mask = (1 << L) - 1;
     constexpr int ChunkVoxels = 1 << (ChunkLog2 + BlockLog2), BlockVoxels = 1 << BlockLog2;
     for (size_t s = 0; s < mSupers.size(); ++s) {
         const Super& super = mSupers[s];
-        const openvdb::Coord superOrigin = timesPow2(superCoord(s), SuperLog2 + BlockLog2);
         if (super.busy < 0) {
+            const openvdb::Coord superOrigin = timesPow2(superCoord(s), SuperLog2 + BlockLog2);
             openvdb::CoordBBox box(superOrigin,
                                    superOrigin.offsetBy((1 << (SuperLog2 + BlockLog2)) - 1));
             box.intersect(table);
@@ -346,25 +353,18 @@ void VolumeScene::visitRangeBoxes(
             continue;
         }
         for (int c = 0; c < ChunksPerSuper; ++c) {
-            const openvdb::Coord chunkOrigin =
-                superOrigin + timesPow2(openvdb::Coord(c >> (2 * L), (c >> L) & Mask, c & Mask),
-                                        ChunkLog2 + BlockLog2);
-            const Tables* t = mLazy[size_t(super.busy) * ChunksPerSuper + size_t(c)].ready.load(
-                std::memory_order_acquire);
+            const size_t chunk = size_t(super.busy) * ChunksPerSuper + size_t(c);
+            const openvdb::Coord origin = chunkOrigin(chunk);
+            const Tables* t = mLazy[chunk].ready.load(std::memory_order_acquire);
             if (!t) {
-                openvdb::CoordBBox box(chunkOrigin, chunkOrigin.offsetBy(ChunkVoxels - 1));
+                openvdb::CoordBBox box(origin, origin.offsetBy(ChunkVoxels - 1));
                 box.intersect(table);
                 if (!box.empty())
                     visit(box, unknown);
                 continue;
             }
             for (int b = 0; b < ChunkBlocks; ++b) {
-                const openvdb::Coord o =
-                    chunkOrigin +
-                    timesPow2(openvdb::Coord(b >> (2 * ChunkLog2),
-                                             (b >> ChunkLog2) & ((1 << ChunkLog2) - 1),
-                                             b & ((1 << ChunkLog2) - 1)),
-                              BlockLog2);
+                const openvdb::Coord o = blockOrigin(origin, b);
                 if (table.isInside(o))
                     visit(openvdb::CoordBBox(o, o.offsetBy(BlockVoxels - 1)), t->ranges[b]);
             }

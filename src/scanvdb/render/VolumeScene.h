@@ -256,6 +256,10 @@ private:
         return buildTables(chunk);
     }
     const Tables& buildTables(size_t chunk) const;
+    /// Voxel origin of chunk @a chunk of the busy super-blocks (its index in mLazy).
+    openvdb::Coord chunkOrigin(size_t chunk) const;
+    /// Voxel origin of block @a b (localIndex() order) of the chunk at @a chunkOrigin.
+    static openvdb::Coord blockOrigin(const openvdb::Coord& chunkOrigin, int b);
     /// Block @a b (block coordinates) lies in the block table.
     bool inTable(const openvdb::Coord& b) const {
         return b.x() >= mBlockMin.x() && b.y() >= mBlockMin.y() && b.z() >= mBlockMin.z() &&
