@@ -56,11 +56,12 @@ inline void catmullRomWeights(double t, double w[4], double dw[4] = nullptr) {
 /// Uniform cubic B-spline weights of the coefficients at offsets -1, 0, 1, 2 around fraction
 /// @a t, and their derivatives.
 inline void bsplineWeights(double t, double w[4], double dw[4] = nullptr) {
+    constexpr double sixth = 1.0 / 6.0;
     const double s = 1.0 - t, t2 = t * t, t3 = t2 * t;
-    w[0] = s * s * s / 6.0;
-    w[1] = (3.0 * t3 - 6.0 * t2 + 4.0) / 6.0;
-    w[2] = (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) / 6.0;
-    w[3] = t3 / 6.0;
+    w[0] = s * s * s * sixth;
+    w[1] = (3.0 * t3 - 6.0 * t2 + 4.0) * sixth;
+    w[2] = (-3.0 * t3 + 3.0 * t2 + 3.0 * t + 1.0) * sixth;
+    w[3] = t3 * sixth;
     if (!dw)
         return;
     dw[0] = -0.5 * s * s;
@@ -75,32 +76,52 @@ inline void bsplineWeights(double t, double w[4], double dw[4] = nullptr) {
 /// arguments so that the loops unroll and the value-only form, the refinement's inner loop,
 /// does no gradient work; the sums are taken in the same order either way, so both forms give
 /// the same value to the last bit.
+///
+/// The sums run over whole rows along z first (y, then x), keeping the N values of a row
+/// apart, and meet the z weights last: the innermost work is then N independent lanes, which
+/// the compiler turns into vector arithmetic, where contracting each row to one number first
+/// made every step wait for the one before.
 template <int N, bool Grad>
 inline double tensorProduct(const float* block, const double* wx, const double* wy,
                             const double* wz, const double* dwx, const double* dwy,
                             const double* dwz, openvdb::Vec3d* grad) {
-    double value = 0.0, gx = 0.0, gy = 0.0, gz = 0.0;
+    // Along y, per x plane: sy[i][k] = sum_j wy[j] block[i][j][k], and with dwy into dy.
+    double sy[N][N], dy[N][N];
     for (int i = 0; i < N; ++i) {
-        double sv = 0.0, sdz = 0.0, sdy = 0.0;
+        for (int k = 0; k < N; ++k) {
+            sy[i][k] = 0.0;
+            if constexpr (Grad)
+                dy[i][k] = 0.0;
+        }
         for (int j = 0; j < N; ++j) {
             const float* row = block + (i * N + j) * N;
-            double r = 0.0, rd = 0.0;
             for (int k = 0; k < N; ++k) {
-                r += wz[k] * row[k];
+                const double v = row[k];
+                sy[i][k] += wy[j] * v;
                 if constexpr (Grad)
-                    rd += dwz[k] * row[k];
-            }
-            sv += wy[j] * r;
-            if constexpr (Grad) {
-                sdy += dwy[j] * r;
-                sdz += wy[j] * rd;
+                    dy[i][k] += dwy[j] * v;
             }
         }
-        value += wx[i] * sv;
+    }
+    // Along x: the row of values, and for the gradient its x and y derivatives.
+    double s[N] = {}, sx[N] = {}, syy[N] = {};
+    for (int i = 0; i < N; ++i) {
+        for (int k = 0; k < N; ++k) {
+            s[k] += wx[i] * sy[i][k];
+            if constexpr (Grad) {
+                sx[k] += dwx[i] * sy[i][k];
+                syy[k] += wx[i] * dy[i][k];
+            }
+        }
+    }
+    // Along z.
+    double value = 0.0, gx = 0.0, gy = 0.0, gz = 0.0;
+    for (int k = 0; k < N; ++k) {
+        value += wz[k] * s[k];
         if constexpr (Grad) {
-            gx += dwx[i] * sv;
-            gy += wx[i] * sdy;
-            gz += wx[i] * sdz;
+            gx += wz[k] * sx[k];
+            gy += wz[k] * syy[k];
+            gz += dwz[k] * s[k];
         }
     }
     if constexpr (Grad)
