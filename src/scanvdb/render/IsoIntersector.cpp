@@ -24,10 +24,15 @@ inline openvdb::Coord scaled(const openvdb::Coord& c, int log2) {
 
 constexpr double Inf = std::numeric_limits<double>::infinity();
 
-/// First root in [x0, x1] of a function increasing through zero there (g(x0) < 0 <= g(x1)),
-/// by the Illinois variant of regula falsi, to an absolute tolerance @a tol.
+/// A root in [x0, x1] of a function that crosses zero upwards there (g(x0) < 0 <= g(x1)): the
+/// first where g is monotone on the interval. Returns the bracket's upper end (g >= 0) once
+/// the bracket is at most @a tol wide, or after @a maxIter steps. Regula falsi with the
+/// Anderson-Bjorck scaling: when one end stays twice in a row, its value is scaled by 1 - g(new) /
+/// g(replaced) (by one half, as in the Illinois variant, where that is not positive). On the smooth
+/// refinement filters it converges in fewer steps than Illinois's constant half
+/// (docs/BENCHMARKS.md, "Root search").
 template <typename Func>
-double illinois(Func g, double x0, double g0, double x1, double g1, double tol, int maxIter);
+double andersonBjorck(Func g, double x0, double g0, double x1, double g1, double tol, int maxIter);
 
 /// A 3D DDA over cubic cells of edge 2^Log2 voxels along an index ray, visiting each cell the
 /// ray crosses in [t0, t1] with its entry and exit parameters, in order. Robust to zero
@@ -414,7 +419,7 @@ std::optional<double> IsoIntersector::cellRoot(const IndexRay& ray, const openvd
     for (int i = 1; i < n; ++i) {
         const double x1 = cuts[i], y1 = g(x1);
         if (y1 >= 0.0)
-            return ta + illinois(g, x0, y0, x1, y1, tol, 100);
+            return ta + andersonBjorck(g, x0, y0, x1, y1, tol, 100);
         x0 = x1;
         y0 = y1;
     }
@@ -480,14 +485,14 @@ double IsoIntersector::refine(const IndexRay& ray, double a, double b, float fb,
         }
         return b;
     default:
-        return illinois(f, a, ga, b, gb, 1e-6 / ray.speed, 60);
+        return andersonBjorck(f, a, ga, b, gb, 1e-6 / ray.speed, 60);
     }
 }
 
 namespace {
 
 template <typename Func>
-double illinois(Func g, double x0, double g0, double x1, double g1, double tol, int maxIter) {
+double andersonBjorck(Func g, double x0, double g0, double x1, double g1, double tol, int maxIter) {
     if (g1 == 0.0)
         return x1;
     int side = 0;
@@ -500,16 +505,20 @@ double illinois(Func g, double x0, double g0, double x1, double g1, double tol, 
         if (gx >= 0.0) {
             if (gx == 0.0)
                 return x;
+            if (side == 1) {
+                const double m = 1.0 - gx / g1;
+                g0 *= m > 0.0 ? m : 0.5;
+            }
             x1 = x;
             g1 = gx;
-            if (side == 1)
-                g0 *= 0.5;
             side = 1;
         } else {
+            if (side == -1) {
+                const double m = 1.0 - gx / g0;
+                g1 *= m > 0.0 ? m : 0.5;
+            }
             x0 = x;
             g0 = gx;
-            if (side == -1)
-                g1 *= 0.5;
             side = -1;
         }
     }

@@ -30,7 +30,8 @@ namespace scanvdb::render {
 /// How a crossing bracketed by two march samples is refined.
 /// None: the first sample at/above iso. Bisect: 10 halvings (error <= bracket/1024). Secant:
 /// one linear interpolation between the bracketing values. Exact: the root of the refine
-/// filter to ~1e-6 voxel (Illinois), or for Linear the exact cubic root per cell.
+/// filter to ~1e-6 voxel (regula falsi, Anderson-Bjorck), or for Linear the exact cubic root per
+/// cell.
 enum class Refine { None, Bisect, Secant, Exact };
 
 /// Fixed: fixedSteps equal steps across the clipped box (the course project's march,
