@@ -13,8 +13,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <map>
 #include <random>
 #include <string>
+#include <tuple>
+#include <vector>
 
 using namespace scanvdb::render;
 using openvdb::Coord;
@@ -286,4 +289,79 @@ TEST_F(VolumeSceneTest, RefusesBoxesTooSparseOrTooFarOut) {
     tile->tree().addTile(3, Coord(0), 1.f, true);
     const VolumeScene tiled(tile);
     EXPECT_EQ(tiled.indexBounds(), openvdb::CoordBBox(Coord(0), Coord(4095)));
+}
+
+TEST_F(VolumeSceneTest, MarchBricksStayWithinTheBudgetAWholeChunkAtATime) {
+    // Random voxels over a 160^3 box: 125 chunks of 32^3 voxels, most with blocks that an
+    // iso-value can straddle (the ones that get fine ranges and, within the budget, bricks).
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> at(0, 159);
+    std::uniform_real_distribution<float> v(0.f, 1.f);
+    auto grid = openvdb::FloatGrid::create(0.f);
+    for (int n = 0; n < 4000; ++n)
+        grid->tree().setValueOn(Coord(at(rng), at(rng), at(rng)), v(rng));
+    constexpr int BrickDim = VolumeScene::BrickDim;
+    constexpr size_t BrickBytes = size_t(BrickDim) * BrickDim * BrickDim * sizeof(float);
+    constexpr int ChunkVoxels = 1 << (VolumeScene::ChunkLog2 + VolumeScene::BlockLog2);
+    std::vector<Coord> blocks;
+    for (int x = -8; x < 168; x += 8)
+        for (int y = -8; y < 168; y += 8)
+            for (int z = -8; z < 168; z += 8)
+                blocks.emplace_back(x, y, z);
+    // Per scene: the candidate blocks, those with a brick, and per chunk whether some block
+    // has a brick and some candidate has none (a chunk keeps all its bricks or none).
+    struct Kept {
+        size_t candidates = 0, bricks = 0, splitChunks = 0;
+    };
+    auto kept = [&](const VolumeScene& scene) {
+        Kept k;
+        std::map<std::tuple<int, int, int>, std::pair<bool, bool>> chunks;
+        auto acc = grid->getConstAccessor();
+        for (const Coord& c : blocks) {
+            if (!scene.subRanges(c))
+                continue;
+            ++k.candidates;
+            const float* brick = scene.marchBrick(c);
+            auto& chunk = chunks[{c.x() >> 5, c.y() >> 5, c.z() >> 5}];
+            (brick ? chunk.first : chunk.second) = true;
+            if (!brick)
+                continue;
+            ++k.bricks;
+            // A brick holds its block's voxels and the next one above on each axis.
+            for (int i = 0; i < BrickDim; ++i)
+                for (int j = 0; j < BrickDim; ++j)
+                    for (int l = 0; l < BrickDim; ++l)
+                        EXPECT_EQ(brick[(i * BrickDim + j) * BrickDim + l],
+                                  acc.getValue(c.offsetBy(i, j, l)))
+                            << c;
+        }
+        for (const auto& [origin, has] : chunks)
+            k.splitChunks += has.first && has.second;
+        return k;
+    };
+    static_assert(ChunkVoxels == 32, "the chunk key above shifts by 5");
+
+    // The default budget (the floor, on a grid this small) keeps every brick.
+    const VolumeScene whole(grid);
+    const Kept all = kept(whole);
+    ASSERT_GT(all.candidates, 1000u);
+    EXPECT_EQ(all.bricks, all.candidates);
+    // A third of what they need: whole chunks are kept while they fit, never more bytes than
+    // the budget, and the rest march from the leaves. Built from many threads at once too.
+    const size_t budget = all.candidates * BrickBytes / 3;
+    const VolumeScene serial(grid, SceneOptions{{}, budget, {}});
+    const VolumeScene parallel(grid, SceneOptions{{}, budget, {}});
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks.size(), 16),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                          for (size_t i = r.begin(); i != r.end(); ++i)
+                              (void)parallel.marchBrick(blocks[(i * 7919) % blocks.size()]);
+                      });
+    for (const VolumeScene* scene : {&serial, &parallel}) {
+        const Kept part = kept(*scene);
+        EXPECT_EQ(part.candidates, all.candidates);
+        EXPECT_LE(part.bricks * BrickBytes, budget);
+        // Chunks are a few dozen bricks at most: the budget is filled but for the last one.
+        EXPECT_GT(part.bricks * BrickBytes, budget - size_t(64) * BrickBytes);
+        EXPECT_EQ(part.splitChunks, 0u);
+    }
 }
