@@ -5,6 +5,7 @@
 #include "ErrorReport.h"
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/core/MappingFault.h>
 #include <scanvdb/core/OutputSet.h>
 #include <scanvdb/core/Version.h>
 
@@ -31,6 +32,9 @@ int main(int argc, char** argv) {
     // Temporaries go when the run is interrupted; a file-size limit fails a write instead of
     // killing the process.
     scanvdb::core::installSignalCleanup();
+    // An input that another program shortens while it is mapped ends the run in one line naming
+    // it, not in a bus error.
+    scanvdb::core::installMappingFaultReport("scanvdb");
     // An exception that escapes where it cannot be caught (a worker thread, a destructor) still
     // ends in one line, no temporaries and exit 1, not in "terminate called...".
     std::set_terminate([] {

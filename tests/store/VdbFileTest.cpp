@@ -6,6 +6,7 @@
 /// read's; a file whose record cannot be trusted is read whole.
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/core/MappingFault.h>
 #include <scanvdb/render/Renderer.h>
 #include <scanvdb/store/VdbFile.h>
 #include <scanvdb/volume/ValueRange.h>
@@ -155,6 +156,40 @@ TEST(VdbFile, TheLeavesOfAFileThatRecordsItsRangeAreReadWhenTouched) {
     const std::size_t stillOnDisk = leavesOnDisk(*lazy.grid).first;
     EXPECT_GE(stillOnDisk, leaves / 2); // the second blob's, at least
     EXPECT_LT(stillOnDisk, leaves);
+}
+
+TEST(VdbFile, AFileShortenedWhileItsLeavesWaitOnDiskEndsTheRunInOneLine) {
+    // OpenVDB decodes a delayed leaf from its own mapping of the file (as a render of a file
+    // that records its range does): once another program has cut the file short, that read
+    // faults (SIGBUS). The handler names the file and ends the run with exit status 1. The
+    // death test forks; the child opens the file with OpenVDB itself, which starts no threads
+    // (a forked child must not rely on the parent's thread pool), and the parent checks that
+    // the file is left as it was cut.
+    openvdb::initialize();
+    test::ScratchDir dir("vdbfile-shortened");
+    const auto path = dir / "blobs.vdb";
+    store::writeVdb(path, {twoBlobs()}, openvdb::MetaMap(), store::VdbWriteOptions{});
+    const std::uintmax_t cut = 4096;
+    ASSERT_GT(std::filesystem::file_size(path), 4 * cut);
+    EXPECT_EXIT(
+        {
+            core::installMappingFaultReport("prog");
+            openvdb::io::File file(path.string());
+            file.setCopyMaxBytes(0); // mapped in place, as store::readVdbFloatGrid() opens it
+            file.open(/*delayLoad=*/true);
+            const auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("density"));
+            file.close();
+            if (!grid || !grid->tree().cbeginLeaf()->buffer().isOutOfCore())
+                std::_Exit(2); // the leaves were read at once: nothing to fault
+            std::filesystem::resize_file(path, cut);
+            float sum = 0.f;
+            for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf)
+                sum += leaf->buffer().data()[0];
+            std::_Exit(sum == 12345.f ? 3 : 4); // not reached
+        },
+        ::testing::ExitedWithCode(1),
+        "^prog: .*blobs\\.vdb: the file became shorter while it was being read");
+    EXPECT_EQ(std::filesystem::file_size(path), cut);
 }
 
 TEST(VdbFile, AFileWhoseRangeCannotBeTrustedIsReadWhole) {
