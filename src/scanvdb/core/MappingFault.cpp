@@ -7,6 +7,7 @@
 #include <scanvdb/core/OutputSet.h>
 
 #include <algorithm>
+#include <atomic>
 #include <csignal>
 #include <cstdint>
 #include <cstring>
@@ -102,10 +103,18 @@ void writeAll(const char* text) {
     }
 }
 
+/// Set by the first thread to report a fault: threads reading the same mapping fault together,
+/// and the run ends in one line.
+std::atomic<bool> gReporting{false};
+
 extern "C" void onBusError(int sig, siginfo_t* info, void*) {
     char path[4096];
     if (info && info->si_code == BUS_ADRERR &&
         mappedPath(reinterpret_cast<std::uintptr_t>(info->si_addr), path, sizeof(path))) {
+        if (gReporting.exchange(true)) {
+            for (;;)
+                ::pause(); // the first thread's _exit ends this one too
+        }
         removeAllTemporaries();
         writeAll(gProgram);
         writeAll(": ");

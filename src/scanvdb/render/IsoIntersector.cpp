@@ -30,7 +30,7 @@ constexpr double Inf = std::numeric_limits<double>::infinity();
 /// Anderson-Bjorck scaling: when one end stays twice in a row, its value is scaled by 1 - g(new) /
 /// g(replaced) (by one half, as in the Illinois variant, where that is not positive). On the smooth
 /// refinement filters it converges in fewer steps than Illinois's constant half
-/// (docs/BENCHMARKS.md, "Root search").
+/// (docs/BENCHMARKS.md, "Before and after: the root search").
 template <typename Func>
 double andersonBjorck(Func g, double x0, double g0, double x1, double g1, double tol, int maxIter);
 

@@ -77,10 +77,10 @@ inline void bsplineWeights(double t, double w[4], double dw[4] = nullptr) {
 /// does no gradient work; the sums are taken in the same order either way, so both forms give
 /// the same value to the last bit.
 ///
-/// The sums run over whole rows along z first (y, then x), keeping the N values of a row
-/// apart, and meet the z weights last: the innermost work is then N independent lanes, which
-/// the compiler turns into vector arithmetic, where contracting each row to one number first
-/// made every step wait for the one before.
+/// The sums run along y, then along x, over whole rows of N values along z, which stay apart
+/// until the z weights meet them last: the innermost work is N independent lanes, which the
+/// compiler turns into vector arithmetic, where reducing each row to one number first made
+/// every add wait for the one before.
 template <int N, bool Grad>
 inline double tensorProduct(const float* block, const double* wx, const double* wy,
                             const double* wz, const double* dwx, const double* dwy,
