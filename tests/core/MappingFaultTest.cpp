@@ -11,10 +11,13 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <unistd.h>
 
@@ -72,6 +75,39 @@ TEST(MappingFault, AReadPastAShrunkFilesEndIsOneLineNamingTheFile) {
     EXPECT_FALSE(fs::exists(target));
     // The file is what the "other program" left: the handler only reads.
     EXPECT_EQ(fs::file_size(input), 10u);
+}
+
+TEST(MappingFault, ThreadsThatFaultTogetherEndTheRunInOneLine) {
+    // Worker threads decoding leaves fault on the same shortened file at once: each enters the
+    // handler, and the run still ends in one line. The handler of the first reads
+    // /proc/self/maps before it writes, long enough for the others to be in it too.
+    test::ScratchDir dir("mapping-fault-threads");
+    const fs::path input = dir / "input.bin";
+    writePages(input, 16);
+    // One line and nothing else: no newline inside the match, and the end of stderr after it.
+    const std::string line = "^prog: [^\n]*input\\.bin: the file became shorter while it "
+                             "was being read [^\n]*\n$";
+    EXPECT_EXIT(
+        {
+            core::installMappingFaultReport("prog");
+            const core::MappedFile mapped(input);
+            const std::size_t page = std::size_t(::sysconf(_SC_PAGESIZE));
+            fs::resize_file(input, 10);
+            std::atomic<int> ready{0};
+            std::vector<std::thread> threads;
+            for (int t = 0; t < 4; ++t)
+                threads.emplace_back([&, t] {
+                    ++ready;
+                    while (ready.load() < 4) {
+                    }
+                    volatile unsigned char byte = mapped.data()[(2 + 3 * std::size_t(t)) * page];
+                    (void)byte;
+                });
+            for (auto& th : threads)
+                th.join();
+            std::_Exit(0); // not reached
+        },
+        ::testing::ExitedWithCode(1), line);
 }
 
 TEST(MappingFault, AnyOtherBusErrorStillKills) {
