@@ -461,3 +461,46 @@ TEST_F(IsoIntersectorTest, EachMarchPositionIsSampledOnce) {
     EXPECT_EQ(samples, 65);
     EXPECT_GT(isect.counts().subBlockSteps, 0u);
 }
+
+TEST_F(IsoIntersectorTest, TheRootIsExactWhereTheSlopeIsBelowTheValuesRounding) {
+    // A ramp along x far from zero, shallower than a float step of its values: 1000 + (x - 20)
+    // / 1024. A float near 1000 moves in steps of 2^-14, so a float sample of the ramp stays
+    // equal to the iso-value over 1/16 voxel. Every voxel value is exact in float, and the
+    // cubic filters reproduce a linear ramp exactly, so the surface is the plane where the
+    // ramp in double equals the float iso-value: x = 20 + (iso - 1000) * 1024 = 20.125. The
+    // root search must find it to its 1e-6 voxel, which it can only do on samples it keeps in
+    // double (as a float they leave the root undefined over the 1/16 voxel).
+    auto grid =
+        openvdb::FloatGrid::create(1000.f); // the ramp's value at x = 20: no step at the box
+    auto acc = grid->getAccessor();
+    for (int i = 0; i < 48; ++i)
+        for (int j = 0; j < 48; ++j)
+            for (int k = 0; k < 48; ++k)
+                acc.setValueOn(Coord(i, j, k), float(1000.0 + (i - 20) / 1024.0));
+    const VolumeScene scene(grid);
+    const float iso = 1000.0001f;
+    const double root = 20.0 + (double(iso) - 1000.0) * 1024.0;
+    ASSERT_EQ(root, 20.125);
+    for (const FilterKind filter : {FilterKind::BSpline, FilterKind::CatmullRom}) {
+        SCOPED_TRACE(kFilterNames.name(filter));
+        IsoSettings s;
+        s.iso = iso;
+        s.refineFilter = filter;
+        IsoIntersector isect(scene, s);
+        double worst = 0.0;
+        int hits = 0;
+        for (int r = 0; r < 40; ++r) {
+            // Axis rays and oblique ones, over the box's middle (the ramp's prefilter is exact
+            // there: the box's faces are 20 voxels away or the values meet the background).
+            const Vec3d dir = Vec3d(1.0, 0.02 * (r % 7) - 0.06, 0.015 * (r % 5) - 0.03).unitSafe();
+            const Ray ray(Vec3d(-3.0, 16.0 + 0.37 * r, 30.0 - 0.29 * r), dir);
+            const auto hit = isect.intersect(ray);
+            if (!hit)
+                continue;
+            ++hits;
+            worst = std::max(worst, std::abs(hit->index.x() - root));
+        }
+        EXPECT_EQ(hits, 40);
+        EXPECT_LT(worst, 1.5e-6) << "the root is off by " << worst << " voxel";
+    }
+}

@@ -76,14 +76,14 @@ float sampleValue(const CoefficientAccessor& acc, const openvdb::Vec3d& p) {
     return float(evaluate(FilterKind::BSpline, acc, p, nullptr));
 }
 
-float sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t) {
+double sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t) {
     if (kind == FilterKind::Linear)
-        return float(kernels::trilinear(block, t.x(), t.y(), t.z()));
+        return kernels::trilinear(block, t.x(), t.y(), t.z());
     double wx[4], wy[4], wz[4];
     cubicWeights(kind, t.x(), wx);
     cubicWeights(kind, t.y(), wy);
     cubicWeights(kind, t.z(), wz);
-    return float(kernels::tensorValue<4>(block, wx, wy, wz));
+    return kernels::tensorValue<4>(block, wx, wy, wz);
 }
 
 openvdb::Vec3d sampleBlockGradient(FilterKind kind, const float* block, const openvdb::Vec3d& t) {

@@ -55,9 +55,11 @@ void loadBlock(const CoefficientAccessor& acc, const openvdb::Coord& base, int n
 
 /// Value of the reconstruction at fraction @a t (each in [0, 1]) of a cell, from the cell's
 /// block as loadBlock() reads it: 2^3 from the cell for Linear, 4^3 from the cell - (1,1,1) for
-/// the cubics. Equals sampleValue() at that point; lets a caller that samples one cell many
-/// times (a root search) load its block once.
-float sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t);
+/// the cubics. In double: sampleValue() at that point is this value rounded to float. Lets a
+/// caller that samples one cell many times (a root search) load its block once, and keeps the
+/// precision a root search needs where the values change by less than a float's step over
+/// the tolerance (IsoIntersectorTest, TheRootIsExactWhereTheSlopeIsBelowTheValuesRounding).
+double sampleBlock(FilterKind kind, const float* block, const openvdb::Vec3d& t);
 
 /// Analytic index-space gradient of the reconstruction at fraction @a t of a cell, from the
 /// cell's block as sampleBlock() takes it. Equals sampleGradient() at that point; lets the

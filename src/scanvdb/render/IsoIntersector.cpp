@@ -27,10 +27,11 @@ constexpr double Inf = std::numeric_limits<double>::infinity();
 /// A root in [x0, x1] of a function that crosses zero upwards there (g(x0) < 0 <= g(x1)): the
 /// first where g is monotone on the interval. Returns the bracket's upper end (g >= 0) once
 /// the bracket is at most @a tol wide, or after @a maxIter steps. Regula falsi with the
-/// Anderson-Bjorck scaling: when one end stays twice in a row, its value is scaled by 1 - g(new) /
-/// g(replaced) (by one half, as in the Illinois variant, where that is not positive). On the smooth
-/// refinement filters it converges in fewer steps than Illinois's constant half
-/// (docs/BENCHMARKS.md, "Before and after: the root search").
+/// Anderson-Bjorck scaling: when one end stays twice in a row, its value is scaled by
+/// 1 - g(new) / g(replaced) (by one half, as in the Illinois variant, where that is not
+/// positive). Each new point keeps an eighth of the tolerance from both ends, so that once one end
+/// has converged the next point lands across the root and closes the bracket, instead of the far
+/// end creeping in (docs/BENCHMARKS.md, "Before and after: the root search").
 template <typename Func>
 double andersonBjorck(Func g, double x0, double g0, double x1, double g1, double tol, int maxIter);
 
@@ -173,7 +174,7 @@ std::optional<IsoHit> IsoIntersector::intersect(const Ray& worldRay, int* sample
     return makeHit(*t, false);
 }
 
-float IsoIntersector::sample(FilterKind kind, const openvdb::Vec3d& p) {
+double IsoIntersector::sample(FilterKind kind, const openvdb::Vec3d& p) {
     ++mCount;
     switch (kind) {
     case FilterKind::Linear:
@@ -187,7 +188,7 @@ float IsoIntersector::sample(FilterKind kind, const openvdb::Vec3d& p) {
 }
 
 template <typename Accessor>
-float IsoIntersector::sampleCubic(FilterKind kind, const Accessor& acc, const openvdb::Vec3d& p) {
+double IsoIntersector::sampleCubic(FilterKind kind, const Accessor& acc, const openvdb::Vec3d& p) {
     const openvdb::Vec3d fl(std::floor(p.x()), std::floor(p.y()), std::floor(p.z()));
     const openvdb::Coord cell(int(fl.x()), int(fl.y()), int(fl.z()));
     ++mCounts.cubicSamples;
@@ -328,7 +329,7 @@ std::optional<double> IsoIntersector::marchSpan(const IndexRay& ray, double a, d
         if (tb > b)
             break;
         mNextSample = i + 1.0;
-        const float fb = sample(kind, ray.origin + tb * ray.dir);
+        const double fb = sample(kind, ray.origin + tb * ray.dir);
         if (fb >= iso) {
             const double ta = i > 0.0 ? std::min((i - 1.0) * dt, tb) : tb;
             return refine(ray, ta, tb, fb, 0.0, tEnd);
@@ -426,7 +427,7 @@ std::optional<double> IsoIntersector::cellRoot(const IndexRay& ray, const openvd
     return std::nullopt;
 }
 
-double IsoIntersector::refine(const IndexRay& ray, double a, double b, float fb, double tMin,
+double IsoIntersector::refine(const IndexRay& ray, double a, double b, double fb, double tMin,
                               double tMax) {
     const Refine mode = mSettings.refine;
     if (mode == Refine::None)
@@ -438,17 +439,17 @@ double IsoIntersector::refine(const IndexRay& ray, double a, double b, float fb,
     }
     const float iso = mSettings.iso;
     const FilterKind kind = mSettings.refineFilter;
-    auto f = [&](double t) { return double(sample(kind, ray.origin + t * ray.dir)) - iso; };
+    auto f = [&](double t) { return sample(kind, ray.origin + t * ray.dir) - iso; };
 
     // The march bracket holds a crossing of the march filter; the refine filter's surface is
     // near it but may lie just outside: widen the bracket in quarter-voxel steps up to 4
     // voxels, and keep the march filter's bracket if that finds none.
-    double ga = 0.0, gb = double(fb) - iso;
+    double ga = 0.0, gb = fb - iso;
     bool bracketed = true;
     if (kind == mSettings.marchFilter) {
         // The sample before the crossing may have been skipped (its value was known to be
         // below iso): take it now.
-        ga = double(sample(kind, ray.origin + a * ray.dir)) - iso;
+        ga = sample(kind, ray.origin + a * ray.dir) - iso;
         bracketed = ga < 0.0;
     } else {
         ga = f(a);
@@ -501,6 +502,7 @@ double andersonBjorck(Func g, double x0, double g0, double x1, double g1, double
         double x = denom != 0.0 ? x0 - g0 * (x1 - x0) / denom : 0.5 * (x0 + x1);
         if (!(x > std::min(x0, x1) && x < std::max(x0, x1)))
             x = 0.5 * (x0 + x1);
+        x = std::clamp(x, std::min(x0, x1) + 0.125 * tol, std::max(x0, x1) - 0.125 * tol);
         const double gx = g(x);
         if (gx >= 0.0) {
             if (gx == 0.0)

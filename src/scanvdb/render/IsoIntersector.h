@@ -149,11 +149,13 @@ private:
         double speed;
     };
 
-    float sample(FilterKind kind, const openvdb::Vec3d& indexPos);
+    /// The march or refine filter's value at @a indexPos, in double: the cubics' root search
+    /// needs more than a float's precision where the slope is shallow (see refine()).
+    double sample(FilterKind kind, const openvdb::Vec3d& indexPos);
     /// A cubic filter's value, reusing the 4^3 block of the last cell sampled, read through
     /// @a acc (the grid's accessor, or the B-spline coefficients').
     template <typename Accessor>
-    float sampleCubic(FilterKind kind, const Accessor& acc, const openvdb::Vec3d& indexPos);
+    double sampleCubic(FilterKind kind, const Accessor& acc, const openvdb::Vec3d& indexPos);
     bool clipToBox(const IndexRay& ray, double& t0, double& t1) const;
     /// @a worldRay in index space (same parameter); false if it is degenerate.
     bool toIndex(const Ray& worldRay, IndexRay& ray) const;
@@ -172,7 +174,7 @@ private:
                                    double tb);
     /// Refines the crossing bracketed by march samples at @a a (below iso) and @a b (value
     /// @a fb at/above iso) within [tMin, tMax].
-    double refine(const IndexRay& ray, double a, double b, float fb, double tMin, double tMax);
+    double refine(const IndexRay& ray, double a, double b, double fb, double tMin, double tMax);
 
     const VolumeScene* mScene;
     /// The grid's map, held once: Transform::baseMap() returns a shared pointer by value, an
