@@ -302,7 +302,7 @@ TEST_F(VolumeSceneTest, MarchBricksStayWithinTheBudgetAWholeChunkAtATime) {
         grid->tree().setValueOn(Coord(at(rng), at(rng), at(rng)), v(rng));
     constexpr int BrickDim = VolumeScene::BrickDim;
     constexpr size_t BrickBytes = size_t(BrickDim) * BrickDim * BrickDim * sizeof(float);
-    constexpr int ChunkVoxels = 1 << (VolumeScene::ChunkLog2 + VolumeScene::BlockLog2);
+    constexpr int ChunkShift = VolumeScene::ChunkLog2 + VolumeScene::BlockLog2; // voxel -> chunk
     std::vector<Coord> blocks;
     for (int x = -8; x < 168; x += 8)
         for (int y = -8; y < 168; y += 8)
@@ -322,7 +322,7 @@ TEST_F(VolumeSceneTest, MarchBricksStayWithinTheBudgetAWholeChunkAtATime) {
                 continue;
             ++k.candidates;
             const float* brick = scene.marchBrick(c);
-            auto& chunk = chunks[{c.x() >> 5, c.y() >> 5, c.z() >> 5}];
+            auto& chunk = chunks[{c.x() >> ChunkShift, c.y() >> ChunkShift, c.z() >> ChunkShift}];
             (brick ? chunk.first : chunk.second) = true;
             if (!brick)
                 continue;
@@ -339,7 +339,6 @@ TEST_F(VolumeSceneTest, MarchBricksStayWithinTheBudgetAWholeChunkAtATime) {
             k.splitChunks += has.first && has.second;
         return k;
     };
-    static_assert(ChunkVoxels == 32, "the chunk key above shifts by 5");
 
     // The default budget (the floor, on a grid this small) keeps every brick.
     const VolumeScene whole(grid);
