@@ -45,7 +45,7 @@ struct Case {
     double unit = 1.0;
     std::unique_ptr<render::Camera> camera;
     /// Analytic scenes: one truth. Head: one reference render per filter (index by filter).
-    std::array<std::vector<PixelTruth>, 3> truth;
+    std::array<std::vector<PixelTruth>, render::kFilterNames.entries().size()> truth;
 };
 
 /// One line of the table.

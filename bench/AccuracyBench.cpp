@@ -91,7 +91,9 @@ namespace {
 namespace fs = std::filesystem;
 using render::FilterKind;
 
-constexpr FilterKind kFilters[] = {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline};
+constexpr FilterKind kFilters[] = {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline,
+                                   FilterKind::Smooth};
+using Floors = std::array<std::optional<analysis::FloorResult>, std::size(kFilters)>;
 
 render::CameraSettings viewFor(const std::string& name, int size) {
     render::CameraSettings cs;
@@ -161,8 +163,9 @@ std::vector<PixelTruth> referenceTruth(const Case& c, FilterKind filter) {
     return out;
 }
 
+/// Where @a f's entries sit in Case::truth and Floors: its place in kFilters.
 int filterIndex(FilterKind f) {
-    return f == FilterKind::Linear ? 0 : f == FilterKind::CatmullRom ? 1 : 2;
+    return int(std::find(std::begin(kFilters), std::end(kFilters), f) - std::begin(kFilters));
 }
 
 /// One intersection setting on one scene: timed pass, then the scoring pass.
@@ -262,9 +265,8 @@ void prepare(Case& c, const AccuracyBenchOptions& o) {
 }
 
 /// Each filter's reconstruction floor at the true surface points @a pts (analytic scenes).
-std::array<std::optional<analysis::FloorResult>, 3>
-floorsOf(const Case& c, const std::vector<Vec3d>& pts, ReportTables& tables) {
-    std::array<std::optional<analysis::FloorResult>, 3> floors;
+Floors floorsOf(const Case& c, const std::vector<Vec3d>& pts, ReportTables& tables) {
+    Floors floors;
     for (FilterKind f : kFilters) {
         floors[filterIndex(f)] = analysis::computeFloor(f, *c.analytic, *c.volume, pts);
         tables.addFloor(c.name, *floors[filterIndex(f)], pts.size());
@@ -353,7 +355,7 @@ Row peerRow(const Case& c, const fs::path& work, ReportTables& tables, double* i
 void runScene(Case& c, const AccuracyBenchOptions& o, const fs::path& work, bool havePeer,
               ReportTables& tables, std::vector<Row>& rows) {
     prepare(c, o);
-    std::array<std::optional<analysis::FloorResult>, 3> floors;
+    Floors floors;
     std::vector<Vec3d> pts;
     if (c.analytic) {
         pts = analysis::surfacePoints(c.analytic->truth, c.analytic->interior, o.floorPoints);

@@ -53,7 +53,7 @@ TEST(NameTable, EveryEnumNamesEveryValueOnce) {
     expectComplete(render::kModeNames, render::Mode::Phong);
     expectComplete(render::kRefineNames, render::Refine::Exact);
     expectComplete(render::kMarchNames, render::March::HddaRange);
-    expectComplete(render::kFilterNames, render::FilterKind::BSpline);
+    expectComplete(render::kFilterNames, render::FilterKind::Smooth);
     expectComplete(render::kGradientNames, render::GradientKind::HandFD);
     expectComplete(render::kProjectionNames, render::Projection::Perspective);
     expectComplete(render::kSweepParameterNames, render::Sweep::Parameter::Azimuth);

@@ -153,7 +153,10 @@ TEST_F(ExactHitsTest, AxisRaysOntoASampledPlane) {
             for (int k = 0; k < 16; ++k)
                 acc.setValueOn(Coord(i, j, k), float(0.5 + 0.25 * (j - 5.3)));
     const VolumeScene scene(grid);
-    for (auto kind : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline}) {
+    for (auto kind :
+         {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline, FilterKind::Smooth}) {
+        // The smoothing B-spline reproduces a linear field exactly, as the interpolating
+        // filters do.
         const double tol = kind == FilterKind::BSpline ? 1e-3 : 1e-5;
         for (const IsoSettings& s : exactSettings(0.5f, kind)) {
             SCOPED_TRACE(nameOf(s));

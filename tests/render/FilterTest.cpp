@@ -42,6 +42,7 @@ openvdb::FloatGrid::Ptr makeNoise(int n, unsigned seed) {
 TEST_F(FilterTest, ApronIsTheSupportBeyondTheCell) {
     EXPECT_EQ(filterApron(FilterKind::Linear), 1);
     EXPECT_EQ(filterApron(FilterKind::BSpline), 2);
+    EXPECT_EQ(filterApron(FilterKind::Smooth), 2);
 }
 
 TEST_F(FilterTest, InterpolatingFiltersReproduceVoxelValues) {
@@ -69,12 +70,12 @@ TEST_F(FilterTest, InterpolatingFiltersReproduceVoxelValues) {
     EXPECT_LT(worstCR, 1e-6);
     // Prefiltered in double, stored in float: a few float ulps of the O(1) coefficients.
     EXPECT_LT(worstBS, 2e-6);
-    // Without the prefilter the B-spline smooths: it must NOT reproduce the noise.
+    // The smoothing B-spline (no prefilter) must NOT reproduce the noise.
     double unfiltered = 0;
     for (int i = 2; i < 18; ++i) {
         const Coord ijk(i, 7, 9);
         unfiltered = std::max(unfiltered,
-                              double(std::abs(sampleValue(FilterKind::BSpline, acc, ijk.asVec3d()) -
+                              double(std::abs(sampleValue(FilterKind::Smooth, acc, ijk.asVec3d()) -
                                               acc.getValue(ijk))));
     }
     EXPECT_GT(unfiltered, 0.05);
@@ -88,7 +89,8 @@ TEST_F(FilterTest, AnalyticGradientMatchesFiniteDifferenceOfValue) {
     auto coeff = coeffGrid->getConstAccessor();
     std::mt19937 rng(3);
     std::uniform_real_distribution<double> pos(2.1, 13.9);
-    for (auto kind : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline}) {
+    for (auto kind :
+         {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline, FilterKind::Smooth}) {
         const auto& a = kind == FilterKind::BSpline ? coeff : acc;
         double worst = 0;
         for (int n = 0; n < 200; ++n) {
@@ -111,6 +113,77 @@ TEST_F(FilterTest, AnalyticGradientMatchesFiniteDifferenceOfValue) {
         // float values differenced over 2e-3: ~1e-7 / 2e-3 = 5e-5 of noise, O(h^2) bias.
         EXPECT_LT(worst, 3e-4) << kFilterNames.name(kind);
     }
+}
+
+TEST_F(FilterTest, SmoothAddsAThirdOfAVoxelSquaredPerQuadraticAxis) {
+    // The cubic B-spline kernel has unit sum, zero mean and variance 1/3 per axis, and the
+    // smoothing filter weighs the voxels themselves: a quadratic a x^2 reads as a (x^2 + 1/3)
+    // and every linear term is kept. So f = 0.01 (x^2 + 2 y^2 - z^2) + 0.3 x - 0.2 z + 1 reads
+    // as f + 0.01 (1 + 2 - 1) / 3 everywhere two voxels inside the data, and its analytic
+    // gradient is f's exactly.
+    auto field = [](const Vec3d& p) {
+        return 0.01 * (p.x() * p.x() + 2 * p.y() * p.y() - p.z() * p.z()) + 0.3 * p.x() -
+               0.2 * p.z() + 1.0;
+    };
+    auto grid = openvdb::FloatGrid::create(0.f);
+    auto acc = grid->getAccessor();
+    for (int i = -8; i <= 8; ++i)
+        for (int j = -8; j <= 8; ++j)
+            for (int k = -8; k <= 8; ++k)
+                acc.setValueOn(Coord(i, j, k), float(field(Vec3d(i, j, k))));
+    const FloatAccessor read = grid->getConstAccessor();
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> pos(-5.9, 5.9);
+    double worstValue = 0, worstGrad = 0, worstInterpolating = 0;
+    for (int n = 0; n < 300; ++n) {
+        const Vec3d p(pos(rng), pos(rng), pos(rng));
+        float value = 0;
+        const Vec3d g = sampleGradient(FilterKind::Smooth, read, p, &value);
+        const Vec3d truth(0.02 * p.x() + 0.3, 0.04 * p.y(), -0.02 * p.z() - 0.2);
+        worstValue = std::max(worstValue, std::abs(value - (field(p) + 0.02 / 3.0)));
+        worstGrad = std::max(worstGrad, (g - truth).length());
+        // Catmull-Rom reproduces quadratics: the shift is the smoothing's, not the cubics'.
+        worstInterpolating = std::max(
+            worstInterpolating, std::abs(sampleValue(FilterKind::CatmullRom, read, p) - field(p)));
+    }
+    // Values up to ~2.9 stored in float: a few ulps.
+    EXPECT_LT(worstValue, 2e-6);
+    EXPECT_LT(worstGrad, 2e-6);
+    EXPECT_LT(worstInterpolating, 2e-6);
+}
+
+TEST_F(FilterTest, SmoothLeavesWhiteNoiseTheNormOfItsWeights) {
+    // At a voxel the B-spline's weights are 1/6, 4/6, 1/6 per axis, whose squares sum to 1/2:
+    // white noise of deviation s reads with deviation s sqrt(1/8) = 0.354 s there. The
+    // prefiltered B-spline interpolates, so it reads the noise back whole.
+    std::mt19937 rng(5);
+    std::normal_distribution<float> noise(0.f, 1.f);
+    auto grid = openvdb::FloatGrid::create(0.f);
+    auto acc = grid->getAccessor();
+    const int n = 48;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+            for (int k = 0; k < n; ++k)
+                acc.setValueOn(Coord(i, j, k), noise(rng));
+    const FloatAccessor read = grid->getConstAccessor();
+    const auto coeffGrid = prefilterBSpline(*grid);
+    const FloatAccessor coeff = coeffGrid->getConstAccessor();
+    double sumSmooth = 0, sumPre = 0, sumRaw = 0;
+    long count = 0;
+    for (int i = 2; i < n - 2; ++i)
+        for (int j = 2; j < n - 2; ++j)
+            for (int k = 2; k < n - 2; ++k) {
+                const Vec3d p(i, j, k);
+                const double raw = read.getValue(Coord(i, j, k));
+                sumSmooth += std::pow(double(sampleValue(FilterKind::Smooth, read, p)), 2);
+                sumPre += std::pow(double(sampleValue(FilterKind::BSpline, coeff, p)), 2);
+                sumRaw += raw * raw;
+                ++count;
+            }
+    const double raw = std::sqrt(sumRaw / count);
+    // 85,000 values, correlated over the kernel's 27 voxels: the ratio is good to about 1%.
+    EXPECT_NEAR(std::sqrt(sumSmooth / count) / raw, std::sqrt(0.125), 0.01);
+    EXPECT_NEAR(std::sqrt(sumPre / count) / raw, 1.0, 1e-5);
 }
 
 TEST_F(FilterTest, CubicFiltersBeatTrilinearOnSmoothField) {

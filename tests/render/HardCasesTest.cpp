@@ -38,7 +38,8 @@ std::vector<RenderSettings> allSettings(float iso, double step = 0.5) {
     int n = 0;
     for (auto m : {March::Fixed, March::Hdda, March::HddaRange})
         for (auto r : {Refine::None, Refine::Bisect, Refine::Secant, Refine::Exact})
-            for (auto f : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline}) {
+            for (auto f : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline,
+                           FilterKind::Smooth}) {
                 RenderSettings s;
                 s.mode = (n % 3 == 0) ? Mode::Iso : (n % 3 == 1) ? Mode::Normals : Mode::Phong;
                 s.iso.iso = iso;

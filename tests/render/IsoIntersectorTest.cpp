@@ -297,7 +297,8 @@ TEST_F(IsoIntersectorTest, HardCasesTerminateWithoutNaN) {
     std::vector<IsoSettings> all;
     for (auto m : {March::Fixed, March::Hdda, March::HddaRange})
         for (auto r : {Refine::None, Refine::Bisect, Refine::Secant, Refine::Exact})
-            for (auto f : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline}) {
+            for (auto f : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline,
+                           FilterKind::Smooth}) {
                 IsoSettings s;
                 s.march = m;
                 s.refine = r;

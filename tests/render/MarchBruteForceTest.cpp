@@ -151,7 +151,8 @@ TEST_F(MarchBruteForceTest, SkippingMarchesFindTheBruteForceFirstHit) {
     const std::vector<WorldRay> rays = blobRays(scene);
     const float iso = 0.5f;
     const double step = 0.5; // voxels, the marches' step (Fixed: box length / 256, shorter)
-    for (auto filter : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline}) {
+    for (auto filter :
+         {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline, FilterKind::Smooth}) {
         std::vector<BruteForce> truth;
         for (const WorldRay& r : rays)
             truth.push_back(bruteForce(scene, filter, iso, r, 0.02));
@@ -203,7 +204,8 @@ TEST_F(MarchBruteForceTest, TheLeafPathFindsWhatTheBrickPathFinds) {
         EXPECT_EQ(fromLeaves.marchBrick(leaf->origin()), nullptr);
     }
     EXPECT_GT(bricks, 10);
-    for (auto filter : {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline}) {
+    for (auto filter :
+         {FilterKind::Linear, FilterKind::CatmullRom, FilterKind::BSpline, FilterKind::Smooth}) {
         SCOPED_TRACE(kFilterNames.name(filter));
         IsoSettings s;
         s.iso = 0.5f;

@@ -29,6 +29,7 @@ std::vector<NormalOperator> standardNormalOperators() {
     add("analytic-lin", GradientKind::Analytic, FilterKind::Linear);
     add("analytic-cr", GradientKind::Analytic, FilterKind::CatmullRom);
     add("analytic-bs", GradientKind::Analytic, FilterKind::BSpline);
+    add("analytic-smooth", GradientKind::Analytic, FilterKind::Smooth);
     add("grid-lin", GradientKind::Precomputed, FilterKind::Linear);
     add("handfd-lin", GradientKind::HandFD, FilterKind::Linear);
     add("handfd8-lin", GradientKind::HandFD, FilterKind::Linear, true);

@@ -67,7 +67,7 @@ public:
         return out;
     }
 
-    const std::array<Entry, N>& entries() const { return mEntries; }
+    constexpr const std::array<Entry, N>& entries() const { return mEntries; }
     const char* parameter() const { return mParameter; }
 
 private:

@@ -1,6 +1,7 @@
 /// @file Filter.cpp
-/// @brief Trilinear, Catmull-Rom and cubic B-spline reconstruction, their analytic gradients,
-/// and the block loads they read (from a grid or from B-spline coefficients).
+/// @brief Trilinear, Catmull-Rom and cubic B-spline (prefiltered or smoothing) reconstruction,
+/// their analytic gradients, and the block loads they read (from a grid or from B-spline
+/// coefficients).
 
 #include <scanvdb/render/Filter.h>
 
@@ -41,7 +42,8 @@ double evaluate(FilterKind kind, const Accessor& acc, const openvdb::Vec3d& p,
                 openvdb::Vec3d* grad);
 
 /// The weights (and derivative weights, when @a dw is given) of cubic filter @a kind along
-/// one axis: the one place that picks Catmull-Rom or B-spline weights.
+/// one axis: the one place that picks Catmull-Rom or B-spline weights (BSpline and Smooth share
+/// the B-spline's; they differ in what they weigh, coefficients or voxels).
 inline void cubicWeights(FilterKind kind, double t, double w[4], double dw[4] = nullptr) {
     if (kind == FilterKind::CatmullRom) {
         catmullRomWeights(t, w, dw);

@@ -16,14 +16,23 @@
 
 namespace scanvdb::render {
 
-enum class FilterKind { Linear, CatmullRom, BSpline };
+/// Linear: trilinear. CatmullRom: the interpolating Catmull-Rom tricubic. BSpline: the cubic
+/// B-spline of prefiltered coefficients, which interpolates the voxels. Smooth: the same cubic
+/// B-spline of the voxel values themselves, which does not interpolate them: a low-pass whose
+/// kernel has variance 1/3 voxel^2 per axis, so it reproduces linear fields, adds 1/3 to the
+/// second derivative term of each axis (x^2 reads as x^2 + 1/3), moves a surface of mean
+/// curvature k (the sum of the principal curvatures, per voxel) by about k/6 voxel, and leaves
+/// white noise with 0.354 of its deviation at the voxels. The surface for noisy data, where an
+/// interpolating filter reproduces the noise (docs/BENCHMARKS.md, "Speed against error").
+enum class FilterKind { Linear, CatmullRom, BSpline, Smooth };
 
-inline constexpr core::NameTable<FilterKind, 3> kFilterNames{
+inline constexpr core::NameTable<FilterKind, 4> kFilterNames{
     "filter",
     "filter",
     {{{FilterKind::Linear, "linear"},
       {FilterKind::CatmullRom, "catmullrom"},
-      {FilterKind::BSpline, "bspline"}}}};
+      {FilterKind::BSpline, "bspline"},
+      {FilterKind::Smooth, "smooth"}}}};
 
 /// Index-space half width of the filter's support, in voxels beyond the cell (1 for Linear,
 /// 2 for the cubics): the apron that min/max acceleration structures must include.

@@ -43,7 +43,7 @@ struct GradientSettings {
     /// then unused.
     GradientKind kind = GradientKind::Auto;
     /// CD*, Precomputed, HandFD: how grid-point gradients are interpolated to the hit (Linear
-    /// or CatmullRom; BSpline reads as CatmullRom). Analytic: whose analytic gradient.
+    /// or CatmullRom; BSpline and Smooth read as CatmullRom). Analytic: whose analytic gradient.
     FilterKind filter = FilterKind::CatmullRom;
     /// HandFD only: store each grid-point normal in 8 bits per axis as the course project did
     /// (docs/ORIGINS.md)

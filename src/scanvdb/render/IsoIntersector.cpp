@@ -180,6 +180,7 @@ double IsoIntersector::sample(FilterKind kind, const openvdb::Vec3d& p) {
     case FilterKind::Linear:
         return mLinear.sample(p);
     case FilterKind::CatmullRom:
+    case FilterKind::Smooth:
         return sampleCubic(kind, mAcc, p);
     case FilterKind::BSpline:
         return sampleCubic(kind, *mCoeffAcc, p);
