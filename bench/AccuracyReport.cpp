@@ -70,27 +70,36 @@ void ReportTables::addNormals(const std::string& scene, const std::string& op,
 
 namespace {
 
-/// The goals column: the default within 1.5x of the best floor; against the peer, a tenth of
-/// its error (where the floor allows it), not worse, and faster.
+/// The goals column: the default's distance and normal each within 1.5x of the best filter's
+/// floor; against the peer, a tenth of its error (where the floor allows it), not worse, and
+/// faster.
 std::string goals(const Case& c, const Row& def, const std::optional<Row>& peer, double bestFloorD,
-                  double renderMrays) {
-    std::ostringstream goals;
+                  double bestFloorN, double renderMrays) {
+    std::vector<std::string> parts;
+    auto mark = [&](const std::string& what, bool met) {
+        parts.push_back(what + ": " + (met ? "met" : "MISSED"));
+    };
     if (c.analytic) {
-        const double ratio = def.dist.mean() / bestFloorD;
-        goals << (ratio <= 1.5 ? "floor x1.5: met" : "floor x1.5: MISSED (x" + fmt(ratio) + ")");
+        auto within = [&](const char* what, double ratio) {
+            parts.push_back(std::string(what) +
+                            " x1.5: " + (ratio <= 1.5 ? "met" : "MISSED (x" + fmt(ratio) + ")"));
+        };
+        within("floor", def.dist.mean() / bestFloorD);
+        within("normal floor", def.normal.mean() / bestFloorN);
     }
     if (peer && peer->dist.count()) {
         const bool floorAllows = c.analytic && bestFloorD * 10 < peer->dist.mean();
-        const bool tenth = def.dist.mean() <= 0.1 * peer->dist.mean() &&
-                           def.normal.mean() <= 0.1 * peer->normal.mean();
-        const bool notWorse =
-            def.dist.mean() <= peer->dist.mean() && def.normal.mean() <= peer->normal.mean();
         if (floorAllows)
-            goals << "; 1/10 of peer: " << (tenth ? "met" : "MISSED");
-        goals << "; not worse than peer: " << (notWorse ? "met" : "MISSED");
-        goals << "; faster: " << (renderMrays > peer->mrays() ? "met" : "MISSED");
+            mark("1/10 of peer", def.dist.mean() <= 0.1 * peer->dist.mean() &&
+                                     def.normal.mean() <= 0.1 * peer->normal.mean());
+        mark("not worse than peer",
+             def.dist.mean() <= peer->dist.mean() && def.normal.mean() <= peer->normal.mean());
+        mark("faster", renderMrays > peer->mrays());
     }
-    return goals.str();
+    std::string out;
+    for (const std::string& p : parts)
+        out += (out.empty() ? "" : "; ") + p;
+    return out;
 }
 
 } // namespace
@@ -105,7 +114,7 @@ void ReportTables::addSummary(const Case& c, const Row& def, const std::optional
             << (c.analytic ? fmt(bestFloorN) : "n/a") << " | "
             << (peer ? fmt(peer->normal.mean()) : "-") << " | " << fmt(renderMrays) << " | "
             << (peer ? fmt(peer->mrays()) : "-") << " | " << (peer ? fmt(isoSeconds) : "-") << " | "
-            << goals(c, def, peer, bestFloorD, renderMrays) << " |\n";
+            << goals(c, def, peer, bestFloorD, bestFloorN, renderMrays) << " |\n";
 }
 
 void markPareto(std::vector<Row>& rows) {
