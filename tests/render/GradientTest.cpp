@@ -199,6 +199,39 @@ TEST_F(GradientTest, AutoFollowsTheNoiseOfTheData) {
     }
 }
 
+TEST_F(GradientTest, AutoWithTheSmoothingFilterIsThatFiltersGradient) {
+    // With the smoothing filter, auto is that filter's own analytic gradient: the same normal
+    // as the filter's gradient taken through Filter.h and carried to world space by hand. On
+    // the thin shell, whose prefiltered B-spline rings across its 1.2 voxels, that normal is
+    // the better one at the true surface (the study: 3.2 against auto's 6.8 degrees).
+    const scanvdb::analysis::AnalyticScene shell = scanvdb::analysis::makeThinShell();
+    const VolumeScene scene(shell.grid);
+    GradientSampler smooth(scene, GradientSettings{GradientKind::Auto, FilterKind::Smooth}),
+        defaultAuto(scene, GradientSettings{});
+    EXPECT_EQ(smooth.blockFilter(), FilterKind::Smooth);
+    EXPECT_EQ(defaultAuto.blockFilter(), FilterKind::BSpline);
+    const FloatAccessor acc = shell.grid->getConstAccessor();
+    const auto& xform = shell.grid->transform();
+    const std::vector<Vec3d> pts =
+        scanvdb::analysis::surfacePoints(shell.truth, shell.interior, 600);
+    ASSERT_GT(pts.size(), 500u);
+    double sumSmooth = 0, sumDefault = 0;
+    int count = 0;
+    for (const Vec3d& w : pts) {
+        const Vec3d p = xform.worldToIndex(w);
+        const Vec3d g = xform.baseMap()->applyIJT(sampleGradient(FilterKind::Smooth, acc, p), p);
+        const auto a = smooth.normal(p), b = defaultAuto.normal(p);
+        ASSERT_TRUE(a && b && g.length() > 0);
+        EXPECT_LT((*a + g / g.length()).length(), 1e-12) << p;
+        const Vec3d truth = -shell.truth.gradient(w).unitSafe();
+        sumSmooth += angleDeg(*a, truth);
+        sumDefault += angleDeg(*b, truth);
+        ++count;
+    }
+    EXPECT_LT(sumSmooth / count, 0.6 * (sumDefault / count))
+        << "smooth " << sumSmooth / count << " auto " << sumDefault / count;
+}
+
 TEST_F(GradientTest, BlockShortcutsGiveTheSameNormalsAsTheLookups) {
     // CD2-linear reads one 4^3 block instead of 48 lookups, and the B-spline gradient may take
     // the coefficient block a root search left behind: both must give, to the last bit, what
@@ -209,7 +242,8 @@ TEST_F(GradientTest, BlockShortcutsGiveTheSameNormalsAsTheLookups) {
     grid->tree().addTile(1, Coord(-40, -40, -40), 0.3f, true);
     VolumeScene scene(grid);
     GradientSettings lin{GradientKind::CD2, FilterKind::Linear};
-    GradientSampler cd2(scene, lin), hand(scene, lin), bs(scene, GradientSettings{});
+    GradientSampler cd2(scene, lin), hand(scene, lin), bs(scene, GradientSettings{}),
+        smooth(scene, GradientSettings{GradientKind::Auto, FilterKind::Smooth});
     const auto& xform = grid->transform();
     const CoefficientAccessor coeffs(scene.bsplineCoefficients());
     std::mt19937 rng(5);
@@ -247,6 +281,13 @@ TEST_F(GradientTest, BlockShortcutsGiveTheSameNormalsAsTheLookups) {
         if (own) {
             EXPECT_EQ(*reused, *own) << p;
             ++compared;
+        }
+        // The smoothing filter's gradient takes the voxels' block.
+        loadBlock(grid->getConstAccessor(), c.offsetBy(-1), 4, block);
+        const auto reusedSmooth = smooth.normal(p, block), ownSmooth = smooth.normal(p);
+        ASSERT_EQ(bool(reusedSmooth), bool(ownSmooth)) << p;
+        if (ownSmooth) {
+            EXPECT_EQ(*reusedSmooth, *ownSmooth) << p;
         }
     }
     EXPECT_GT(compared, 1000);

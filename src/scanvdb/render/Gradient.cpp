@@ -35,6 +35,12 @@ openvdb::Vec3d handDifference(const FloatAccessor& acc, const openvdb::Coord& ij
 GradientSampler::GradientSampler(const VolumeScene& scene, const GradientSettings& settings)
     : mScene(&scene), mMap(scene.grid().transform().baseMap()), mSettings(settings),
       mAcc(scene.grid().getConstAccessor()) {
+    // Auto with the smoothing filter is that filter's analytic gradient, which reads the
+    // voxels: it needs no B-spline coefficients.
+    if (mSettings.kind == GradientKind::Auto && mSettings.filter == FilterKind::Smooth)
+        mSettings.kind = GradientKind::Analytic;
+    if (mSettings.kind == GradientKind::Analytic)
+        mBlockFilter = mSettings.filter;
     if ((mSettings.kind == GradientKind::Analytic && mSettings.filter == FilterKind::BSpline) ||
         mSettings.kind == GradientKind::Auto) {
         mCoeffAcc = std::make_unique<CoefficientAccessor>(scene.bsplineCoefficients());
@@ -81,14 +87,14 @@ openvdb::Vec3d GradientSampler::gridPointGradient(const openvdb::Coord& ijk) {
 }
 
 openvdb::Vec3d GradientSampler::indexGradient(GradientKind kind, FilterKind filter,
-                                              const openvdb::Vec3d& p, const float* bsplineBlock) {
+                                              const openvdb::Vec3d& p, const float* block) {
     openvdb::Vec3d g(0);
     const openvdb::Vec3d fl(std::floor(p.x()), std::floor(p.y()), std::floor(p.z()));
     const openvdb::Vec3d t = p - fl;
     const openvdb::Coord cell(int(fl.x()), int(fl.y()), int(fl.z()));
     if (kind == GradientKind::Analytic) {
-        if (bsplineBlock && filter == FilterKind::BSpline)
-            return sampleBlockGradient(filter, bsplineBlock, t);
+        if (block && filter == mBlockFilter && filter != FilterKind::Linear)
+            return sampleBlockGradient(filter, block, t);
         if (mCoeffAcc && filter == FilterKind::BSpline)
             return sampleGradient(*mCoeffAcc, p);
         return sampleGradient(filter, mAcc, p);
@@ -146,17 +152,16 @@ GradientKind GradientSampler::autoChoice(const openvdb::Vec3d& p) {
                : GradientKind::CD2;
 }
 
-std::optional<openvdb::Vec3d> GradientSampler::normal(const openvdb::Vec3d& p,
-                                                      const float* bsplineBlock) {
+std::optional<openvdb::Vec3d> GradientSampler::normal(const openvdb::Vec3d& p, const float* block) {
     if (!p.isFinite())
         return std::nullopt;
     openvdb::Vec3d g;
     if (mSettings.kind == GradientKind::Auto) {
-        g = indexGradient(GradientKind::Analytic, FilterKind::BSpline, p, bsplineBlock);
+        g = indexGradient(GradientKind::Analytic, FilterKind::BSpline, p, block);
         if (!autoTakesBSpline(g))
             g = indexGradient(GradientKind::CD2, FilterKind::Linear, p);
     } else {
-        g = indexGradient(mSettings.kind, mSettings.filter, p, bsplineBlock);
+        g = indexGradient(mSettings.kind, mSettings.filter, p, block);
     }
     // Below float resolution of the data's range per voxel the direction is rounding noise
     // (a cubic's derivative weights sum to zero only up to rounding on a plateau).

@@ -39,8 +39,11 @@ inline constexpr core::NameTable<GradientKind, 7> kGradientNames{
 constexpr double kAutoGradientPerNoise = 200.0;
 
 struct GradientSettings {
-    /// Auto: chosen per hit from the noise of the data (kAutoGradientPerNoise); @a filter is
-    /// then unused.
+    /// Auto: chosen per hit from the noise of the data (kAutoGradientPerNoise), whatever
+    /// @a filter is, except with the smoothing filter: then the analytic gradient of that
+    /// filter, the normal of the surface it reconstructs. A caller picks that filter for data
+    /// it wants smoothed, and there its own gradient is the best normal of the study (thin
+    /// shell, noisy sphere: docs/BENCHMARKS.md, "Normals study").
     GradientKind kind = GradientKind::Auto;
     /// CD*, Precomputed, HandFD: how grid-point gradients are interpolated to the hit (Linear
     /// or CatmullRom; BSpline and Smooth read as CatmullRom). Analytic: whose analytic gradient.
@@ -65,12 +68,16 @@ public:
     /// transpose of the transform's Jacobian, so anisotropic voxels get correct normals
     /// (except HandFD, which by design ignores the voxel spacing as the course project did
     /// (docs/ORIGINS.md)). nullopt when the gradient is zero or non-finite; never NaN.
-    /// @param bsplineBlock the 4^3 B-spline coefficients around @a indexPos's cell (as
-    ///        sampleBlock() takes them), when the caller holds them: a root search on the
-    ///        B-spline ends in the hit's cell (IsoIntersector::cachedCubicBlock()), and the
-    ///        B-spline gradient then needs no second load. Same normal either way.
+    /// @param block the 4^3 block of blockFilter()'s data around @a indexPos's cell (as
+    ///        sampleBlock() takes it), when the caller holds it: a root search on a cubic ends
+    ///        in the hit's cell (IsoIntersector::cachedCubicBlock()), and that cubic's gradient
+    ///        then needs no second load. Same normal either way.
     std::optional<openvdb::Vec3d> normal(const openvdb::Vec3d& indexPos,
-                                         const float* bsplineBlock = nullptr);
+                                         const float* block = nullptr);
+
+    /// The cubic whose 4^3 block normal() can use: the one whose analytic gradient it takes
+    /// (the prefiltered B-spline for Auto, except with the smoothing filter).
+    FilterKind blockFilter() const { return mBlockFilter; }
 
     /// The operator Auto picks at @a indexPos (Analytic or CD2), for tests and the bench;
     /// the kind itself for the other kinds.
@@ -86,9 +93,9 @@ private:
     /// least kAutoGradientPerNoise noise deviations.
     bool autoTakesBSpline(const openvdb::Vec3d& g) const { return g.length() >= mAutoThreshold; }
     /// Index-space gradient of operator @a kind interpolated by @a filter at @a p
-    /// (@a bsplineBlock: see normal()).
+    /// (@a block: blockFilter()'s, see normal()).
     openvdb::Vec3d indexGradient(GradientKind kind, FilterKind filter, const openvdb::Vec3d& p,
-                                 const float* bsplineBlock = nullptr);
+                                 const float* block = nullptr);
 
     const VolumeScene* mScene;
     /// The grid's map, held once (Transform::baseMap() copies a shared pointer per call).
@@ -99,6 +106,7 @@ private:
     std::unique_ptr<openvdb::Vec3SGrid::ConstAccessor> mGradAcc;
     /// Auto: the gradient magnitude (per voxel) below which CD2-linear is used.
     double mAutoThreshold = 0.0;
+    FilterKind mBlockFilter = FilterKind::BSpline;
 };
 
 } // namespace scanvdb::render

@@ -375,7 +375,8 @@ PixelSample shadePixel(PixelContext& ctx, double px, double py, RenderStats* sta
         }
         if (GradientSampler* gradient = ctx.gradientSampler(); hit && gradient) {
             const openvdb::Coord cell = openvdb::Coord::floor(hit->index);
-            normal = gradient->normal(hit->index, iso->cachedCubicBlock(FilterKind::BSpline, cell));
+            normal =
+                gradient->normal(hit->index, iso->cachedCubicBlock(gradient->blockFilter(), cell));
         }
     }
     if (!hit)
