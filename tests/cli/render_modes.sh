@@ -112,6 +112,17 @@ j = json.loads(open(sys.argv[1]).read().splitlines()[0])
 assert j["bspline_superblocks"] is None and j["bspline_superblocks_built"] is None, j
 assert j["bspline_mib"] is None and j["rays"] == 32 * 32, j
 PY
+# The smoothing filter and its automatic normal read the voxels themselves: a phong render
+# with it makes no coefficients either, and finds the same object.
+"$SCANVDB" render "$T/vol.vdb" -o "$T/s.png" --iso 0.5 --size 32x32 --filter smooth --stats \
+    2> "$T/sstats.txt"
+python3 - "$T/sstats.txt" "$T/stats.txt" <<'PY' || fail "--stats of a smooth render"
+import json, sys
+j = json.loads(open(sys.argv[1]).read().splitlines()[0])
+d = json.loads(open(sys.argv[2]).read().splitlines()[0])
+assert j["bspline_superblocks"] is None and j["bspline_superblocks_built"] is None, j
+assert 0 < j["hits"] < j["rays"] and abs(j["hits"] - d["hits"]) < 0.2 * d["hits"], (j, d)
+PY
 [ -s "$T/aov.exr" ] || fail "no AOV file"
 
 # A file scanvdb wrote records its value range: a render decodes only the leaves its rays
