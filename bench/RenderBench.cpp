@@ -255,6 +255,37 @@ void reportMarchModes(const render::VolumeScene& scene, const render::RenderSett
     }
 }
 
+/// The smoothing filter (--filter smooth, with its own normal) against the default on the face
+/// view: how far behind the default's hits its hits lie, in voxels of the smallest edge, over
+/// the pixels both hit (docs/RENDER.md quotes this for the MRI head).
+void reportSmoothing(const render::VolumeScene& scene, const render::Camera& camera,
+                     const render::Film& defaultFilm, const render::RenderSettings& settings) {
+    render::RenderSettings smooth = settings;
+    smooth.iso.refineFilter = render::FilterKind::Smooth;
+    smooth.gradient.filter = render::FilterKind::Smooth;
+    const render::Film film = render::renderImage(scene, camera, smooth);
+    const openvdb::Vec3d voxel = scene.grid().voxelSize();
+    const double unit = std::min({voxel.x(), voxel.y(), voxel.z()});
+    std::vector<double> behind;
+    std::size_t onlyOne = 0;
+    for (int y = 0; y < film.height(); ++y)
+        for (int x = 0; x < film.width(); ++x) {
+            const bool a = defaultFilm.hit(x, y), b = film.hit(x, y);
+            onlyOne += a != b;
+            if (a && b)
+                behind.push_back((film.get(x, y).z - defaultFilm.get(x, y).z) / unit);
+        }
+    const double middle = median(behind);
+    const auto farther =
+        std::count_if(behind.begin(), behind.end(), [](double d) { return std::abs(d) > 1.0; });
+    std::cout
+        << "\nThe smoothing filter (`--filter smooth`) against the default, face view: of the "
+        << behind.size() << " pixels both hit, its hits lie a median " << fmt(middle, 2)
+        << " voxel behind the default's, and "
+        << fmt(100.0 * double(farther) / double(std::max<std::size_t>(1, behind.size())), 1)
+        << "% of them more than a voxel away; " << onlyOne << " pixels hit in one only.\n";
+}
+
 /// `scanvdb render` as a user runs it, process start to PNG written, with its parts from
 /// --stats; the start (loading the shared libraries) is the wall time outside the run.
 void reportEndToEnd(const fs::path& vdbPath, const RenderBenchOptions& o,
@@ -483,6 +514,7 @@ int runRenderBench(const RenderBenchOptions& o) {
               << "| re-render, azimuth 30 elevation 15 | " << fmt(camRun.traceSeconds, 4) << " |\n";
     reportViews(scene, settings, o, iso2lsSeconds >= 0.0 ? &ls : nullptr);
     reportMarchModes(scene, settings, o);
+    reportSmoothing(scene, camera, runs.front().film, settings);
     reportEndToEnd(vdbPath, o, peerPerIso);
     std::cout << "\nPictures for 1 and 2 threads identical: " << (identical ? "yes" : "NO")
               << "; images in " << o.workDir << " (scanvdb.png, peer.png).\n";
