@@ -39,8 +39,6 @@ GradientSampler::GradientSampler(const VolumeScene& scene, const GradientSetting
     // voxels: it needs no B-spline coefficients.
     if (mSettings.kind == GradientKind::Auto && mSettings.filter == FilterKind::Smooth)
         mSettings.kind = GradientKind::Analytic;
-    if (mSettings.kind == GradientKind::Analytic)
-        mBlockFilter = mSettings.filter;
     if ((mSettings.kind == GradientKind::Analytic && mSettings.filter == FilterKind::BSpline) ||
         mSettings.kind == GradientKind::Auto) {
         mCoeffAcc = std::make_unique<CoefficientAccessor>(scene.bsplineCoefficients());
@@ -93,7 +91,7 @@ openvdb::Vec3d GradientSampler::indexGradient(GradientKind kind, FilterKind filt
     const openvdb::Vec3d t = p - fl;
     const openvdb::Coord cell(int(fl.x()), int(fl.y()), int(fl.z()));
     if (kind == GradientKind::Analytic) {
-        if (block && filter == mBlockFilter && filter != FilterKind::Linear)
+        if (block && filter == blockFilter() && filter != FilterKind::Linear)
             return sampleBlockGradient(filter, block, t);
         if (mCoeffAcc && filter == FilterKind::BSpline)
             return sampleGradient(*mCoeffAcc, p);

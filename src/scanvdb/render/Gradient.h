@@ -77,7 +77,9 @@ public:
 
     /// The cubic whose 4^3 block normal() can use: the one whose analytic gradient it takes
     /// (the prefiltered B-spline for Auto, except with the smoothing filter).
-    FilterKind blockFilter() const { return mBlockFilter; }
+    FilterKind blockFilter() const {
+        return mSettings.kind == GradientKind::Analytic ? mSettings.filter : FilterKind::BSpline;
+    }
 
     /// The operator Auto picks at @a indexPos (Analytic or CD2), for tests and the bench;
     /// the kind itself for the other kinds.
@@ -106,7 +108,6 @@ private:
     std::unique_ptr<openvdb::Vec3SGrid::ConstAccessor> mGradAcc;
     /// Auto: the gradient magnitude (per voxel) below which CD2-linear is used.
     double mAutoThreshold = 0.0;
-    FilterKind mBlockFilter = FilterKind::BSpline;
 };
 
 } // namespace scanvdb::render
