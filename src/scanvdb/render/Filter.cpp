@@ -175,9 +175,8 @@ void loadBlockFrom(const Accessor& acc, const openvdb::Coord& base, int n, float
 template <typename Accessor>
 double evaluate(FilterKind kind, const Accessor& acc, const openvdb::Vec3d& p,
                 openvdb::Vec3d* grad) {
-    const openvdb::Vec3d fl(std::floor(p.x()), std::floor(p.y()), std::floor(p.z()));
-    const openvdb::Vec3d t = p - fl;
-    const openvdb::Coord cell(int(fl.x()), int(fl.y()), int(fl.z()));
+    openvdb::Vec3d t;
+    const openvdb::Coord cell = kernels::cellOf(p, t);
     if (kind == FilterKind::Linear) {
         float block[8];
         loadBlock(acc, cell, 2, block);

@@ -87,9 +87,8 @@ openvdb::Vec3d GradientSampler::gridPointGradient(const openvdb::Coord& ijk) {
 openvdb::Vec3d GradientSampler::indexGradient(GradientKind kind, FilterKind filter,
                                               const openvdb::Vec3d& p, const float* block) {
     openvdb::Vec3d g(0);
-    const openvdb::Vec3d fl(std::floor(p.x()), std::floor(p.y()), std::floor(p.z()));
-    const openvdb::Vec3d t = p - fl;
-    const openvdb::Coord cell(int(fl.x()), int(fl.y()), int(fl.z()));
+    openvdb::Vec3d t;
+    const openvdb::Coord cell = kernels::cellOf(p, t);
     if (kind == GradientKind::Analytic) {
         if (block && filter == blockFilter() && filter != FilterKind::Linear)
             return sampleBlockGradient(filter, block, t);

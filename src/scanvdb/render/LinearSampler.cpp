@@ -5,8 +5,6 @@
 
 #include <scanvdb/render/Kernels.h>
 
-#include <cmath>
-
 namespace scanvdb::render {
 
 LinearSampler::LinearSampler(const VolumeScene& scene)
@@ -16,10 +14,10 @@ LinearSampler::LinearSampler(const LinearSampler& other)
     : mScene(other.mScene), mAcc(other.mScene->grid().getConstAccessor()) {}
 
 float LinearSampler::sample(const openvdb::Vec3d& p) {
-    const double fx = std::floor(p.x()), fy = std::floor(p.y()), fz = std::floor(p.z());
-    const openvdb::Coord c{int(fx), int(fy), int(fz)};
-    const double u = p.x() - fx, v = p.y() - fy, w = p.z() - fz;
     using namespace kernels;
+    openvdb::Vec3d t;
+    const openvdb::Coord c = cellOf(p, t);
+    const double u = t.x(), v = t.y(), w = t.z();
     float b[8];
     const openvdb::Coord origin = leafOrigin(c);
     if (origin != mBlockOrigin) {
