@@ -37,6 +37,32 @@ find_package(ZLIB REQUIRED)
 find_path(TEEM_INCLUDE_DIR teem/nrrd.h REQUIRED)
 find_library(TEEM_LIBRARY teem REQUIRED)
 
+# The instruction set: x86-64-v2 (SSE4.2, 2009 on) where the machine that builds can run it,
+# as scripts/setup.sh builds scanvdb on the machine that runs it. Its rounding instruction makes
+# every sample's floor() one instruction instead of a branchy sequence, a tenth off the trace;
+# x86-64-v3 (AVX2, FMA) gains nothing more on this code and would round differently (fused
+# multiply-adds), so pictures stay the same to the last bit on every CPU. Set SCANVDB_ARCH to
+# an empty string for a binary that runs on any x86-64 (docs/BUILDING.md, "Instruction set").
+if(NOT DEFINED SCANVDB_ARCH)
+  set(arch_default "")
+  if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$")
+    include(CheckCXXSourceRuns)
+    set(CMAKE_REQUIRED_FLAGS -march=x86-64-v2)
+    check_cxx_source_runs(
+      "int main() { return __builtin_cpu_supports(\"sse4.2\") && __builtin_cpu_supports(\"popcnt\") ? 0 : 1; }"
+      SCANVDB_HOST_RUNS_X86_64_V2)
+    unset(CMAKE_REQUIRED_FLAGS)
+    if(SCANVDB_HOST_RUNS_X86_64_V2)
+      set(arch_default x86-64-v2)
+    endif()
+  endif()
+  set(SCANVDB_ARCH "${arch_default}" CACHE STRING "-march= of every target (empty: the compiler's default)")
+endif()
+if(SCANVDB_ARCH)
+  add_compile_options(-march=${SCANVDB_ARCH})
+endif()
+message(STATUS "scanvdb instruction set: ${SCANVDB_ARCH}")
+
 set(SCANVDB_WARNINGS -Wall -Wextra)
 # Options added after the build type's flags (the last -O wins): SCANVDB_CODE_FLAGS to the code
 # that ships (the library, the analysis library, the CLI, make_samples, the bench),

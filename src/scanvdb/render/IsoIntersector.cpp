@@ -322,7 +322,7 @@ std::optional<double> IsoIntersector::marchSpan(const IndexRay& ray, double a, d
     // A sample on the face between two spans belongs to both (on an axis-aligned view every
     // sub-block face holds one): take it once. The same point gives the same value, which was
     // below iso or the march would have stopped there.
-    for (double i = std::max(mNextSample, kernels::ceilWhole(a / dt));; i += 1.0) {
+    for (double i = std::max(mNextSample, std::ceil(a / dt));; i += 1.0) {
         double tb = i * dt;
         const bool last = tb >= tEnd;
         if (last)
@@ -539,7 +539,7 @@ CellWalk<Log2>::CellWalk(const openvdb::Vec3d& origin, const openvdb::Vec3d& dir
     const openvdb::Vec3d q = origin + std::min(t0 + nudge, 0.5 * (t0 + t1)) * dir;
     long total = 0;
     for (int a = 0; a < 3; ++a) {
-        const double cf = kernels::floorInt(q[a] / size);
+        const double cf = std::floor(q[a] / size);
         mCell[a] = int(cf);
         if (dir[a] > 0.0) {
             mStep[a] = 1;
@@ -555,7 +555,7 @@ CellWalk<Log2>::CellWalk(const openvdb::Vec3d& origin, const openvdb::Vec3d& dir
             mNext[a] = Inf;
         }
         const double pEnd = (origin + t1 * dir)[a];
-        total += long(std::abs(kernels::floorInt(pEnd / size) - cf)) + 1;
+        total += long(std::abs(std::floor(pEnd / size) - cf)) + 1;
     }
     mSteps = int(std::min<long>(total + 3, std::numeric_limits<int>::max()));
 }

@@ -14,7 +14,6 @@
 #include <openvdb/openvdb.h>
 
 #include <cmath>
-#include <cstdint>
 
 namespace scanvdb::render::kernels {
 
@@ -40,31 +39,15 @@ inline openvdb::Coord leafOrigin(const openvdb::Coord& ijk) {
     return openvdb::Coord(ijk.x() & ~kLeafMask, ijk.y() & ~kLeafMask, ijk.z() & ~kLeafMask);
 }
 
-/// floor(@a x) as an int, for @a x within int range. Written out rather than through
-/// std::floor: without SSE4.1's rounding instruction (the x86-64 baseline that Debian builds
-/// for) std::floor is a range check and a branch per call, on each axis of every sample.
-inline int floorInt(double x) {
-    const int i = int(x); // toward zero: one too high for a negative non-integer
-    return i - int(x < double(i));
-}
-
-/// ceil(@a x), written out as floorInt() is (a march's first sample index). Any double of
-/// magnitude 2^52 or more is whole already, and is returned as it is, as are infinities and NaN.
-inline double ceilWhole(double x) {
-    if (!(std::abs(x) < 0x1p52))
-        return x;                             // already a whole number (or not finite)
-    const double c = double(std::int64_t(x)); // toward zero: one too low for a positive fraction
-    return c + double(c < x);
-}
-
 /// The cell holding index-space point @a p (its lower corner, floor() per axis), with @a p's
-/// fraction inside it in @a frac: p - floor(p) to the last bit, in [0, 1) but for a negative
-/// coordinate within an ulp of a whole number, where the subtraction rounds to 1. For
-/// coordinates within int range, as every cell of a grid is.
+/// fraction inside it, p - floor(p), in @a frac: the first step of every sample. For
+/// coordinates within int range, as every cell of a grid is. On x86-64, std::floor is one
+/// instruction from SSE4.1 on (the build's default, docs/BUILDING.md) and a range check and a
+/// branch per axis without it.
 inline openvdb::Coord cellOf(const openvdb::Vec3d& p, openvdb::Vec3d& frac) {
-    const openvdb::Coord c(floorInt(p.x()), floorInt(p.y()), floorInt(p.z()));
-    frac = openvdb::Vec3d(p.x() - double(c.x()), p.y() - double(c.y()), p.z() - double(c.z()));
-    return c;
+    const double fx = std::floor(p.x()), fy = std::floor(p.y()), fz = std::floor(p.z());
+    frac = openvdb::Vec3d(p.x() - fx, p.y() - fy, p.z() - fz);
+    return openvdb::Coord(int(fx), int(fy), int(fz));
 }
 
 /// Catmull-Rom weights of the samples at offsets -1, 0, 1, 2 around fraction @a t, and their
