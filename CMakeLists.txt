@@ -37,12 +37,13 @@ find_package(ZLIB REQUIRED)
 find_path(TEEM_INCLUDE_DIR teem/nrrd.h REQUIRED)
 find_library(TEEM_LIBRARY teem REQUIRED)
 
-# The instruction set: x86-64-v2 (SSE4.2, 2009 on) where the machine that builds can run it,
-# as scripts/setup.sh builds scanvdb on the machine that runs it. Its rounding instruction makes
-# every sample's floor() one instruction instead of a branchy sequence, a tenth off the trace;
-# x86-64-v3 (AVX2, FMA) gains nothing more on this code and would round differently (fused
-# multiply-adds), so pictures stay the same to the last bit on every CPU. Set SCANVDB_ARCH to
-# an empty string for a binary that runs on any x86-64 (docs/BUILDING.md, "Instruction set").
+# The instruction set: x86-64-v2 (SSE4.2) where the machine that builds can run it, as
+# scripts/setup.sh builds scanvdb on the machine that runs it. Its rounding instruction makes
+# every sample's floor() one instruction instead of a branchy sequence (docs/BENCHMARKS.md
+# measures the gain); x86-64-v3 (AVX2, FMA) gains nothing more on this code and would round
+# differently (fused multiply-adds), so pictures stay the same to the last bit on every CPU.
+# Set SCANVDB_ARCH to an empty string for a binary that runs on any x86-64 (docs/BUILDING.md,
+# "Instruction set").
 if(NOT DEFINED SCANVDB_ARCH)
   set(arch_default "")
   if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64)$")
