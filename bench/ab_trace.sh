@@ -15,6 +15,7 @@ views=(
   "oblique512|--size 512x512 --azimuth 35 --elevation 25"
   "face512-persp|--size 512x512 --fov 40"
   "oblique1024-persp|--size 1024x1024 --azimuth 35 --elevation 25 --fov 40"
+  "face1024|--size 1024x1024"
 )
 trace() { # trace BIN VIEW TAG ARGS...: prints the trace seconds of one render to a PNG
   local bin=$1 view=$2 tag=$3
