@@ -253,8 +253,24 @@ void BSplineCoefficients::build(Super& s) const {
                 leaves.push_back(owned.back().get());
                 windowSlot.push_back((i * W + j) * W + k);
             }
-    for (int axis : {2, 1, 0})
-        prefilterAxis(leaves, axis);
+    // Each pass filters only the lines that the passes after it read: the last (along x) the
+    // rows through the super-block itself, the one along y the rows at the super-block's z
+    // (across the whole window in x, which the x pass reads), the first (along z) every row.
+    // A line's recursion reads its own samples only, so the coefficients kept are the very
+    // numbers that filtering the whole window in every pass gives, for about 0.6 of the work.
+    auto inCore = [](int slot) { return slot >= kReach && slot < kReach + S; };
+    std::vector<Leaf*> alongY, alongX;
+    for (size_t n = 0; n < leaves.size(); ++n) {
+        const int w = windowSlot[n], j = (w / W) % W, k = w % W;
+        if (!inCore(k))
+            continue;
+        alongY.push_back(leaves[n]);
+        if (inCore(j))
+            alongX.push_back(leaves[n]);
+    }
+    prefilterAxis(leaves, 2);
+    prefilterAxis(alongY, 1);
+    prefilterAxis(alongX, 0);
     // Keep the super-block's own leaves.
     auto inside = [&](int w, int* local) {
         const int i = w / (W * W) - kReach, j = (w / W) % W - kReach, k = w % W - kReach;
