@@ -2,6 +2,9 @@
 
 #include <scanvdb/core/Memory.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -31,14 +34,28 @@ Film::Film(int width, int height, bool aovs)
     core::requireMemory(double(n) * ((aovs ? 12 : 5) * sizeof(float) + 1),
                         "an image of " + std::to_string(mWidth) + "x" + std::to_string(mHeight), "",
                         "width");
-    mRgba.assign(4 * n, 0.f);
+    mRgba.resize(4 * n);
+    mValue.resize(n);
+    mHit.resize(n);
     if (aovs) {
-        mZ.assign(n, std::numeric_limits<float>::infinity());
-        mP.assign(3 * n, 0.f);
-        mN.assign(3 * n, 0.f);
+        mZ.resize(n);
+        mP.resize(3 * n);
+        mN.resize(3 * n);
     }
-    mValue.assign(n, 0.f);
-    mHit.assign(n, 0);
+    // Rows of pixels in parallel: each thread's first touch faults in its own pages.
+    const float inf = std::numeric_limits<float>::infinity();
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 16384),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          const std::size_t a = r.begin(), m = r.size();
+                          std::fill_n(mRgba.begin() + 4 * a, 4 * m, 0.f);
+                          std::fill_n(mValue.begin() + a, m, 0.f);
+                          std::fill_n(mHit.begin() + a, m, std::uint8_t(0));
+                          if (mAovs) {
+                              std::fill_n(mZ.begin() + a, m, inf);
+                              std::fill_n(mP.begin() + 3 * a, 3 * m, 0.f);
+                              std::fill_n(mN.begin() + 3 * a, 3 * m, 0.f);
+                          }
+                      });
 }
 
 void Film::set(int x, int y, const PixelSample& s) {

@@ -14,6 +14,9 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
+#include <new>
+#include <utility>
 #include <vector>
 
 namespace scanvdb::render {
@@ -85,8 +88,19 @@ private:
     int mWidth = 0, mHeight = 0;
     double mPixelAspect = 1.0;
     bool mAovs = true;
-    std::vector<float> mRgba, mZ, mP, mN, mValue;
-    std::vector<std::uint8_t> mHit;
+    /// Allocates without value-initialising, so that the constructor can fill the planes in
+    /// parallel: the first touch of a large film's pages is what its set-up costs.
+    template <typename T> struct UninitAllocator : std::allocator<T> {
+        template <typename U> struct rebind { using other = UninitAllocator<U>; };
+        template <typename U> void construct(U* p) { ::new (static_cast<void*>(p)) U; }
+        template <typename U, typename... Args> void construct(U* p, Args&&... args) {
+            ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+        }
+    };
+    template <typename T> using Plane = std::vector<T, UninitAllocator<T>>;
+
+    Plane<float> mRgba, mZ, mP, mN, mValue;
+    Plane<std::uint8_t> mHit;
 };
 
 } // namespace scanvdb::render
