@@ -62,4 +62,15 @@ struct LargeVdbBenchOptions {
 
 int runLargeVdbBench(const LargeVdbBenchOptions& options);
 
+/// Options of `scanvdb_bench png` (see PngBench.cpp and docs/BENCHMARKS.md).
+struct PngBenchOptions {
+    std::vector<std::string> images; ///< 8-bit pictures to re-encode
+    int repeats = 5;                 ///< encodes per setting (the least time kept)
+    /// Instead: two pictures to compare pixel by pixel (exit 0 when their pixels are equal),
+    /// for A/B runs of binaries that encode differently (bench/ab_trace.sh).
+    std::vector<std::string> samePixels;
+};
+
+int runPngBench(const PngBenchOptions& options);
+
 } // namespace scanvdb::bench

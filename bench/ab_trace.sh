@@ -2,11 +2,14 @@
 # Before and after: the trace time of two scanvdb binaries on the same views, run alternately
 # (A, B, A, B, ...) so that a shared machine's drift falls on both, with the least of the runs
 # kept for each (docs/BENCHMARKS.md quotes its output). It also checks that both draw the same
-# pictures: the PNGs and the EXRs (depth, normals, position) of each view must be identical
-# to the byte but for the EXR header's capture date, or it says which differ.
+# pictures: the EXRs (colour, depth, normals, position) of each view must be identical to the
+# byte but for the header's capture date, and the PNGs identical to the byte or, where the
+# binaries compress PNGs differently, in their pixels (scanvdb_bench png --same-pixels, from
+# the build directory beside this script); otherwise it says which differ.
 # Usage: bench/ab_trace.sh BIN_A BIN_B HEAD.vdb [RUNS (default 5)] [THREADS (default 1)]
 set -euo pipefail
 a=$1 b=$2 vdb=$3 runs=${4:-5} threads=${5:-1}
+bench=$(dirname "$0")/../build/scanvdb_bench
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 views=(
@@ -58,6 +61,8 @@ for entry in "${views[@]}"; do
   printf '| %s | %.4f | %.4f | %s |\n' "$view" "$bestA" "$bestB" "$ratio"
   pictures "$a" "$view" A "${args[@]}"
   pictures "$b" "$view" B "${args[@]}"
-  cmp -s "$work/$view-A.png" "$work/$view-B.png" || echo "ab_trace: $view: the PNGs differ"
+  cmp -s "$work/$view-A.png" "$work/$view-B.png" ||
+    "$bench" png --same-pixels "$work/$view-A.png" "$work/$view-B.png" >/dev/null ||
+    echo "ab_trace: $view: the PNGs differ"
   same_exr "$work/$view-A.exr" "$work/$view-B.exr" || echo "ab_trace: $view: the EXRs differ"
 done

@@ -59,6 +59,15 @@ int main(int argc, char** argv) {
     l->add_option("--vdb", large.vdb, "The large .vdb")->required();
     l->add_option("--work", large.workDir, "Scratch directory for the picture");
     l->add_option("--size", large.size, "Picture edge");
+    scanvdb::bench::PngBenchOptions png;
+    auto* p = app.add_subcommand("png", "PNG encoding time and size: OpenImageIO's defaults "
+                                        "against the settings scanvdb ships");
+    auto* images = p->add_option("--image", png.images, "A picture to re-encode (repeatable)");
+    p->add_option("--repeats", png.repeats, "Encodes per setting (least time kept)");
+    p->add_option("--same-pixels", png.samePixels,
+                  "Two pictures: exit 0 when their pixels are equal, 1 otherwise")
+        ->expected(2)
+        ->excludes(images);
     try {
         app.parse(argc, argv);
         openvdb::initialize();
@@ -74,6 +83,10 @@ int main(int argc, char** argv) {
             return scanvdb::bench::runRenderBench(ren);
         if (*l)
             return scanvdb::bench::runLargeVdbBench(large);
+        if (*p && png.images.empty() && png.samePixels.empty())
+            throw CLI::RequiredError("--image or --same-pixels");
+        if (*p)
+            return scanvdb::bench::runPngBench(png);
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
     } catch (const std::exception& e) {

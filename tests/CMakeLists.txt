@@ -24,6 +24,9 @@ target_sources(OptionParsingTest PRIVATE ${PROJECT_SOURCE_DIR}/tools/OptionParsi
 target_include_directories(OptionParsingTest PRIVATE ${PROJECT_SOURCE_DIR}/tools)
 target_link_libraries(OptionParsingTest PRIVATE CLI11::CLI11)
 
+# The PNG check inflates the files itself, apart from OpenImageIO and libpng.
+target_link_libraries(ImageWriterTest PRIVATE ZLIB::ZLIB)
+
 # The structure stays as docs/BUILDING.md draws it: includes follow the layers, and the
 # tree is formatted as .clang-format says.
 add_test(NAME structure.layers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layers.sh)

@@ -168,6 +168,16 @@ opaque = sum(1 for r in rows for x in range(w) if r[4 * x + 3] == 255)
 assert opaque == hits and len(miss) == w * h - hits, (opaque, len(miss), hits)
 assert all(list(m) == [srgb(0.2), srgb(0.4), srgb(0.6), 0] for m in miss), miss[:3]
 PY
+# Half transparent: PNG keeps the colour apart from alpha (it is not divided by alpha).
+"$SCANVDB" render "$T/vol.vdb" -o "$T/bg.png" --force --iso 0.5 --size 32x32 \
+    --background 0.2,0.4,0.6,0.5
+python3 - "$T" <<PY || fail "--background alpha 0.5"
+import sys; sys.path.insert(0, '$T'); from png import read_png
+w, h, ch, rows = read_png('$T/bg.png')
+srgb = lambda v: round(255 * (12.92 * v if v <= 0.0031308 else 1.055 * v ** (1 / 2.4) - 0.055))
+miss = [list(r[4 * x:4 * x + 4]) for r in rows for x in range(w) if r[4 * x + 3] != 255]
+assert miss and all(m == [srgb(0.2), srgb(0.4), srgb(0.6), 128] for m in miss), miss[:3]
+PY
 "$SCANVDB" render "$T/vol.vdb" -o "$T/bg.png" --force --background 0.2,0.4,0.6,1.5 2> "$T/err.txt" \
     && fail "alpha 1.5 accepted"
 grep -q "alpha must lie in \[0, 1\]" "$T/err.txt" || fail "alpha error: $(cat "$T/err.txt")"

@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 
 /// Frame @a f: four colour blocks that move with f (few colours, so the GIF palette holds
-/// them exactly).
+/// them exactly), one of them half transparent.
 render::Film frameFilm(int f, int w = 16, int h = 12) {
     render::Film film(w, h);
     const float levels[4][3] = {
@@ -31,8 +31,11 @@ render::Film frameFilm(int f, int w = 16, int h = 12) {
     for (int y = 0; y < h; ++y)
         for (int x = 0; x < w; ++x) {
             render::PixelSample s;
-            const float* c = levels[((x + f) / 4 + y / 6) % 4];
-            s.rgba = {c[0], c[1], c[2], 1.f};
+            const int block = ((x + f) / 4 + y / 6) % 4;
+            const float* c = levels[block];
+            // One block half transparent, as a background of alpha 0.5 is: the GIF keeps its
+            // colour whether it comes straight from the film or from PNG or EXR frames.
+            s.rgba = {c[0], c[1], c[2], block == 3 ? 0.5f : 1.f};
             s.hit = true;
             film.set(x, y, s);
         }

@@ -9,9 +9,15 @@
 
 #include <OpenImageIO/imageio.h>
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
 
 using namespace scanvdb;
 namespace fs = std::filesystem;
@@ -61,8 +67,12 @@ TEST(ImageWriter, ExrKeepsTheFloatsAndMatrices) {
     OIIO::ImageSpec spec;
     const auto px = readFloats(dir / "a.exr", spec);
     ASSERT_EQ(spec.nchannels, 4);
-    for (std::size_t i = 0; i < px.size(); ++i)
-        EXPECT_EQ(px[i], film.rgba()[i]);
+    // EXR's colour is associated with alpha: the film's colour times its alpha (the misses of
+    // testFilm() have colour and alpha 0; the hits alpha 1).
+    for (std::size_t i = 0; i < px.size(); ++i) {
+        const float alpha = film.rgba()[i | 3];
+        EXPECT_EQ(px[i], i % 4 == 3 ? alpha : film.rgba()[i] * alpha) << i;
+    }
     float w2c[16];
     ASSERT_TRUE(spec.getattribute("worldtocamera", OIIO::TypeMatrix44, w2c));
     EXPECT_FLOAT_EQ(w2c[13], 6.5f); // row 3, column 1: the layout is kept
@@ -85,6 +95,137 @@ TEST(ImageWriter, PngIsSrgbEncodedBytes) {
                 continue;
             EXPECT_EQ(px[(y * 5 + x) * 4], (x * 37 + y * 91) % 256);
             EXPECT_EQ(px[(y * 5 + x) * 4 + 3], 255);
+        }
+    }
+}
+
+namespace {
+
+/// A PNG read without OpenImageIO or libpng: its header, the zlib stream of its IDAT chunks,
+/// and the rows inflated, each still led by its filter type byte.
+struct RawPng {
+    std::uint32_t width = 0, height = 0;
+    int bitDepth = 0, colourType = 0;
+    std::vector<unsigned char> zlib, rows;
+};
+
+std::uint32_t bigEndian(const unsigned char* p) {
+    return std::uint32_t(p[0]) << 24 | std::uint32_t(p[1]) << 16 | std::uint32_t(p[2]) << 8 | p[3];
+}
+
+RawPng parsePng(const std::vector<unsigned char>& file) {
+    RawPng png;
+    static const unsigned char signature[8] = {137, 'P', 'N', 'G', 13, 10, 26, 10};
+    EXPECT_TRUE(file.size() > 8 && std::equal(signature, signature + 8, file.begin()));
+    for (std::size_t at = 8; at + 12 <= file.size();) {
+        const std::uint32_t length = bigEndian(&file[at]);
+        const std::string type(file.begin() + std::ptrdiff_t(at) + 4,
+                               file.begin() + std::ptrdiff_t(at) + 8);
+        const unsigned char* data = &file[at + 8];
+        if (at + 12 + length > file.size())
+            break;
+        if (type == "IHDR") {
+            png.width = bigEndian(data);
+            png.height = bigEndian(data + 4);
+            png.bitDepth = data[8];
+            png.colourType = data[9];
+        } else if (type == "IDAT") {
+            png.zlib.insert(png.zlib.end(), data, data + length);
+        }
+        at += 12 + length;
+    }
+    png.rows.resize(std::size_t(png.height) * (1 + std::size_t(png.width) * 4));
+    uLongf size = uLongf(png.rows.size());
+    EXPECT_EQ(uncompress(png.rows.data(), &size, png.zlib.data(), uLong(png.zlib.size())), Z_OK);
+    EXPECT_EQ(size, png.rows.size());
+    return png;
+}
+
+/// The PNG row filter type (0 none .. 4 Paeth) of a one-filter libpng PNG_FILTER_* bit.
+int filterType(int rowFilter) {
+    for (int type = 0; type < 5; ++type)
+        if (rowFilter == 0x08 << type)
+            return type;
+    ADD_FAILURE() << "not a single filter: " << rowFilter;
+    return -1;
+}
+
+/// zlib's FLEVEL (the header's compression class, 0 fastest .. 3 best) for a level 1-9.
+int zlibClass(int level) {
+    return level < 2 ? 0 : level < 6 ? 1 : level == 6 ? 2 : 3;
+}
+
+/// Checks that @a file is an 8-bit RGBA PNG of @a film compressed with @a e: every row uses its
+/// filter, the zlib stream its level, and the unfiltered rows are the film's display bytes
+/// (colour through the sRGB curve, alpha only clamped and rounded).
+void expectPng(const std::vector<unsigned char>& file, const render::Film& film,
+               output::PngEncoding e) {
+    const RawPng png = parsePng(file);
+    ASSERT_EQ(png.width, std::uint32_t(film.width()));
+    ASSERT_EQ(png.height, std::uint32_t(film.height()));
+    ASSERT_EQ(png.bitDepth, 8);
+    ASSERT_EQ(png.colourType, 6); // RGBA
+    ASSERT_GE(png.zlib.size(), 2u);
+    EXPECT_EQ(png.zlib[1] >> 6, zlibClass(e.zlibLevel));
+    const int type = filterType(e.rowFilter);
+    ASSERT_TRUE(type == 0 || type == 2) << "this check unfilters None and Up only";
+    const std::size_t stride = 1 + std::size_t(film.width()) * 4;
+    std::vector<unsigned char> previous(stride - 1, 0), row(stride - 1);
+    for (int y = 0; y < film.height(); ++y) {
+        const unsigned char* in = &png.rows[std::size_t(y) * stride];
+        ASSERT_EQ(in[0], type) << "row " << y;
+        for (std::size_t i = 0; i + 1 < stride; ++i)
+            row[i] = (unsigned char)(in[1 + i] + (type == 2 ? previous[i] : 0));
+        for (int x = 0; x < film.width(); ++x) {
+            const float* px = film.rgba(x, y);
+            for (int c = 0; c < 3; ++c)
+                ASSERT_EQ(row[std::size_t(x) * 4 + c], output::displayByte(px[c]))
+                    << x << "," << y << " channel " << c;
+            const long alpha = std::lround(std::clamp(px[3], 0.f, 1.f) * 255.f);
+            ASSERT_EQ(row[std::size_t(x) * 4 + 3], alpha) << x << "," << y;
+        }
+        previous = row;
+    }
+}
+
+/// A film with smooth ramps, steps and partial coverage, large enough for zlib to matter.
+render::Film rampFilm() {
+    render::Film film(67, 41);
+    for (int y = 0; y < film.height(); ++y)
+        for (int x = 0; x < film.width(); ++x) {
+            render::PixelSample s;
+            s.hit = true;
+            s.rgba = {float(x) / 66.f, float((x * y) % 17) / 16.f, y < 20 ? 0.2f : 1.3f,
+                      float((x + 3 * y) % 11) / 10.f};
+            film.set(x, y, s);
+        }
+    return film;
+}
+
+} // namespace
+
+TEST(ImageWriter, PngFilesAndFramesUseTheirEncodingAndHoldTheDisplayBytes) {
+    test::ScratchDir dir("imagewriter");
+    const render::Film film = rampFilm();
+    output::writeImage(dir / "ramp.png", film, false);
+    std::ifstream in(dir / "ramp.png", std::ios::binary);
+    const std::vector<unsigned char> file{std::istreambuf_iterator<char>(in), {}};
+    expectPng(file, film, output::kPngFileEncoding);
+    expectPng(output::encodeImage(film, output::MemoryFormat::Png), film,
+              output::kPngFrameEncoding);
+}
+
+TEST(ImageWriter, FloatFilesHoldColourAssociatedWithPartialAlpha) {
+    test::ScratchDir dir("imagewriter");
+    const render::Film film = rampFilm();
+    for (const char* name : {"ramp.exr", "ramp.tif"}) {
+        output::writeImage(dir / name, film, false);
+        OIIO::ImageSpec spec;
+        const auto px = readFloats(dir / name, spec);
+        ASSERT_EQ(px.size(), film.pixelCount() * 4) << name;
+        for (std::size_t i = 0; i < px.size(); ++i) {
+            const float alpha = film.rgba()[i | 3];
+            ASSERT_EQ(px[i], i % 4 == 3 ? alpha : film.rgba()[i] * alpha) << name << " " << i;
         }
     }
 }

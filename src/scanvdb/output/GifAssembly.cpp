@@ -36,7 +36,12 @@ struct Frame {
 Frame readFrame(const std::string& path) {
     core::requireReadable(path);
     core::StderrCapture capture;
-    auto in = OIIO::ImageInput::open(path);
+    // PNG keeps colour apart from alpha, and so does the GIF (which drops alpha): read it so,
+    // where OpenImageIO would multiply the colour by alpha (a transparent background's colour
+    // would turn black).
+    OIIO::ImageSpec config;
+    config.attribute("oiio:UnassociatedAlpha", 1);
+    auto in = OIIO::ImageInput::open(path, &config);
     if (!in)
         readFailure(path, nullptr, capture, "cannot read as an image");
     const OIIO::ImageSpec& spec = in->spec();
@@ -54,8 +59,19 @@ Frame readFrame(const std::string& path) {
     std::vector<std::uint8_t> bytes;
     bool ok;
     if (floats) {
+        // EXR and TIFF hold colour associated with alpha (writeImage() multiplies): divide it
+        // out where alpha is above 0; where it is 0 the colour is gone, and stays black.
+        const bool alpha = channels == 3 && spec.alpha_channel == 3;
+        const int read = alpha ? 4 : channels;
+        std::vector<float> all(pixels * read);
+        ok = in->read_image(0, 0, 0, read, OIIO::TypeDesc::FLOAT, all.data());
         linear.resize(pixels * channels);
-        ok = in->read_image(0, 0, 0, channels, OIIO::TypeDesc::FLOAT, linear.data());
+        for (std::size_t p = 0; p < pixels; ++p) {
+            const float a = alpha ? all[p * 4 + 3] : 1.f;
+            for (int c = 0; c < channels; ++c)
+                linear[p * channels + c] =
+                    a > 0.f && a != 1.f ? all[p * read + c] / a : all[p * read + c];
+        }
     } else {
         bytes.resize(pixels * channels);
         ok = in->read_image(0, 0, 0, channels, OIIO::TypeDesc::UINT8, bytes.data());

@@ -8,6 +8,9 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -53,17 +56,57 @@ std::uint8_t toByte(float v) {
     return std::uint8_t(std::lround(v * 255.f));
 }
 
-/// The film's colour in @a channels channels, display encoded for 8-bit formats.
+/// The film's colour in @a channels channels, display encoded for 8-bit formats. In parallel
+/// over pixel ranges (each byte depends on its own pixel only): the transfer curve's power is
+/// a third of a 512^2 PNG's writing time on one thread.
 std::vector<std::uint8_t> encodeBytes(const render::Film& film, int channels) {
     std::vector<std::uint8_t> out(film.pixelCount() * std::size_t(channels));
     const float* src = film.rgba();
-    for (std::size_t i = 0; i < film.pixelCount(); ++i) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, film.pixelCount(), 4096),
+                      [&](const tbb::blocked_range<std::size_t>& r) {
+                          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+                              for (int c = 0; c < 3; ++c)
+                                  out[i * channels + c] =
+                                      toByte(render::linearToSrgb(src[4 * i + c]));
+                              if (channels == 4)
+                                  out[i * channels + 3] = toByte(src[4 * i + 3]);
+                          }
+                      });
+    return out;
+}
+
+/// The film's RGBA with colour associated with alpha, as EXR and TIFF mean it: the film holds
+/// colour and alpha apart (a miss has the background's colour and alpha as given), so a miss
+/// under a background of alpha A holds its colour times A. Empty when every alpha is 1 (hits
+/// always are), where the film's own RGBA is that already.
+std::vector<float> associatedRgba(const render::Film& film) {
+    const float* src = film.rgba();
+    const std::size_t n = film.pixelCount();
+    std::size_t i = 0;
+    while (i < n && src[4 * i + 3] == 1.f)
+        ++i;
+    if (i == n)
+        return {};
+    std::vector<float> out(src, src + 4 * n);
+    for (; i < n; ++i) {
+        float* px = &out[4 * i];
         for (int c = 0; c < 3; ++c)
-            out[i * channels + c] = toByte(render::linearToSrgb(src[4 * i + c]));
-        if (channels == 4)
-            out[i * channels + 3] = toByte(src[4 * i + 3]);
+            px[c] *= px[3];
     }
     return out;
+}
+
+/// An 8-bit picture of encodeBytes(): sRGB, and colour not associated with alpha, as PNG
+/// stores it. Without the second, OpenImageIO takes the colour as associated and divides it by
+/// alpha: a background of alpha 0.5 came out twice as bright (alpha 0 and 1 it leaves alone).
+void setDisplayBytes(OIIO::ImageSpec& spec) {
+    spec.attribute("oiio:ColorSpace", "sRGB");
+    spec.attribute("oiio:UnassociatedAlpha", 1);
+}
+
+void setPngEncoding(OIIO::ImageSpec& spec, PngEncoding e) {
+    spec.attribute("png:compressionLevel", e.zlibLevel);
+    spec.attribute("png:filter", e.rowFilter);
 }
 
 void setMatrix(OIIO::ImageSpec& spec, const char* name, const Matrix44& m) {
@@ -119,16 +162,21 @@ void writeOne(core::PendingOutput& pending, const render::Film& film,
     if (film.pixelAspect() != 1.0)
         spec.attribute("PixelAspectRatio", float(film.pixelAspect()));
     if (fmt.encoding == Encoding::Byte)
-        spec.attribute("oiio:ColorSpace", "sRGB");
+        setDisplayBytes(spec);
     if (matrices && fmt.matrices)
         setMatrices(spec, *matrices);
-    if (core::lowerExtension(target) == ".exr")
+    const std::string ext = core::lowerExtension(target);
+    if (ext == ".exr")
         spec.attribute("compression", "zip");
+    if (ext == ".png")
+        setPngEncoding(spec, kPngFileEncoding);
     if (!out->open(target.string(), spec))
         fail(target, *out, "cannot open for writing", &file);
     bool ok;
     if (fmt.encoding == Encoding::Float) {
-        ok = out->write_image(OIIO::TypeDesc::FLOAT, film.rgba());
+        const std::vector<float> associated = associatedRgba(film);
+        ok = out->write_image(OIIO::TypeDesc::FLOAT,
+                              associated.empty() ? film.rgba() : associated.data());
     } else {
         const std::vector<std::uint8_t> bytes = encodeBytes(film, fmt.channels);
         ok = out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
@@ -368,12 +416,9 @@ std::vector<unsigned char> encodeImage(const render::Film& film, MemoryFormat fo
     OIIO::ImageSpec spec(film.width(), film.height(), channels, OIIO::TypeDesc::UINT8);
     if (png)
         spec.alpha_channel = 3;
-    // Frames are encoded per request: the fastest zlib level, for a bigger but quicker PNG.
     if (png)
-        spec.attribute("png:compressionLevel", 1);
-    if (png)
-        spec.attribute("png:filter", 0x08); // PNG_FILTER_NONE: no per-row filter search
-    spec.attribute("oiio:ColorSpace", "sRGB");
+        setPngEncoding(spec, kPngFrameEncoding);
+    setDisplayBytes(spec);
     if (!png)
         spec.attribute("Compression", "jpeg:" + std::to_string(std::clamp(jpegQuality, 1, 100)));
     std::vector<unsigned char> bytes;

@@ -115,10 +115,28 @@ private:
 void writeAnimation(const std::string& path, const std::vector<render::Film>& frames, int fps,
                     bool overwrite);
 
+/// How a PNG is compressed: a zlib level (0-9) and the libpng row filter used on every row (a
+/// PNG_FILTER_* bit: 0x08 none, 0x10 sub, 0x20 up, 0x40 average, 0x80 Paeth). Both leave the
+/// pixels as they are; they trade encoding time against file size.
+struct PngEncoding {
+    int zlibLevel;
+    int rowFilter;
+};
+
+/// PNG files: level 3 with the Up filter on every row. OpenImageIO's default (level 6, and
+/// libpng's search for the best of five filters on each row) made renders of the MRI head and
+/// the CT about 13% smaller and took about three times as long to encode; BENCHMARKS.md
+/// ("Writing PNGs") has the table and `scanvdb_bench png`, which measures it.
+inline constexpr PngEncoding kPngFileEncoding{3, 0x20};
+/// PNGs encoded per request (the viewer's frames): the fastest level, for the least time to the
+/// first byte at the cost of size. The Up filter costs about what no filter does and keeps
+/// smooth pictures (x-ray) at about half the size.
+inline constexpr PngEncoding kPngFrameEncoding{1, 0x20};
+
 enum class MemoryFormat { Png, Jpeg };
 
 /// The film encoded in memory (through an OIIO I/O proxy, no file), with the same 8-bit
-/// display encoding as writeImage(): PNG as RGBA (at zlib's fastest level: these are made per
+/// display encoding as writeImage(): PNG as RGBA (kPngFrameEncoding: these are made per
 /// request), JPEG as RGB at @a jpegQuality (1..100).
 /// A PNG holds the same pixels as writeImage()'s .png of the same film.
 std::vector<unsigned char> encodeImage(const render::Film& film, MemoryFormat format,
