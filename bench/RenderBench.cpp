@@ -320,10 +320,12 @@ void reportEndToEnd(const fs::path& vdbPath, const RenderBenchOptions& o,
               << "| process start and exit (shared libraries, options) | " << fmt(median(start), 3)
               << " |\n"
               << "| read the .vdb | " << fmt(median(read), 3) << " |\n"
-              << "| scene build (bounds, ranges, bricks) | " << fmt(median(scene), 3) << " |\n"
-              << "| render set-up (B-spline coefficients, contexts) | " << fmt(median(setup), 3)
+              << "| scene build (bounds; the rest is built on first use) | "
+              << fmt(median(scene), 3) << " |\n"
+              << "| render set-up (noise estimate, contexts, film) | " << fmt(median(setup), 3)
               << " |\n"
-              << "| trace | " << fmt(median(trace), 3) << " |\n"
+              << "| trace (with the first-use builds of coefficients and tables) | "
+              << fmt(median(trace), 3) << " |\n"
               << "| encode and write the PNG | " << fmt(median(write), 3) << " |\n"
               << "| **total (wall)** | **" << fmt(median(wall), 3) << "** |\n";
     if (peerPerIsoSeconds > 0.0) {
