@@ -15,6 +15,7 @@
 #include <scanvdb/io/SourceFactory.h>
 #include <scanvdb/output/ImageWriter.h>
 #include <scanvdb/render/Renderer.h>
+#include <scanvdb/render/TileSpans.h>
 #include <scanvdb/store/VdbFile.h>
 #include <scanvdb/volume/GridBuilder.h>
 
@@ -258,6 +259,64 @@ void reportMarchModes(const render::VolumeScene& scene, const render::RenderSett
 /// The smoothing filter (--filter smooth, with its own normal) against the default on the face
 /// view: how far behind the default's hits its hits lie, in voxels of the smallest edge, over
 /// the pixels both hit (docs/RENDER.md quotes this for the MRI head).
+/// How alike the rays of a packet are: what a tracer that steps the N x N rays of a packet
+/// together (one walk, or one SIMD lane per ray) could save at most. Each pixel of @a camera's
+/// view is traced alone, as renderImage() traces it (tile bounds on, one thread), and its work
+/// counted; per packet, lockstep costs the most any of its rays takes. So Σ work / Σ (N^2 x
+/// max) is the fraction of lanes a lockstep packet keeps busy, and Σ work / Σ max the most
+/// that sharing that step across the packet can save (a shared walk visits at least the
+/// blocks its busiest ray does).
+void reportCoherence(const render::VolumeScene& scene, const render::Camera& camera,
+                     const render::RenderSettings& settings) {
+    const render::TileSpans spans(scene, camera, settings.iso.iso);
+    render::PixelContext ctx(scene, camera, settings);
+    ctx.setTileSpans(settings.tileSpans ? &spans : nullptr);
+    const int w = ctx.width(), h = ctx.height();
+    struct Work {
+        std::uint64_t blocks = 0, subBlocks = 0, samples = 0;
+    };
+    std::vector<Work> work(std::size_t(w) * std::size_t(h));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const render::MarchCounts before = ctx.isoIntersector()->counts();
+            render::RenderStats st;
+            render::shadePixel(ctx, x + 0.5, y + 0.5, &st);
+            const render::MarchCounts& after = ctx.isoIntersector()->counts();
+            work[std::size_t(y) * std::size_t(w) + std::size_t(x)] = {
+                after.blockSteps - before.blockSteps, after.subBlockSteps - before.subBlockSteps,
+                st.samples};
+        }
+    std::cout << "\n### Packet coherence (face view, " << w << "x" << h
+              << ", 1 thread)\n\n| packet | lanes busy: block steps | sub-block steps | samples "
+                 "| most a shared step saves: block steps | sub-block steps | samples |\n"
+                 "|---|---:|---:|---:|---:|---:|---:|\n";
+    for (int n : {2, 4}) {
+        double sum[3] = {0, 0, 0}, max[3] = {0, 0, 0};
+        for (int y0 = 0; y0 + n <= h; y0 += n)
+            for (int x0 = 0; x0 + n <= w; x0 += n) {
+                double most[3] = {0, 0, 0};
+                for (int y = y0; y < y0 + n; ++y)
+                    for (int x = x0; x < x0 + n; ++x) {
+                        const Work& k = work[std::size_t(y) * std::size_t(w) + std::size_t(x)];
+                        const double v[3] = {double(k.blocks), double(k.subBlocks),
+                                             double(k.samples)};
+                        for (int i = 0; i < 3; ++i) {
+                            sum[i] += v[i];
+                            most[i] = std::max(most[i], v[i]);
+                        }
+                    }
+                for (int i = 0; i < 3; ++i)
+                    max[i] += most[i];
+            }
+        std::cout << "| " << n << "x" << n;
+        for (int i = 0; i < 3; ++i)
+            std::cout << " | " << fmt(sum[i] / std::max(1.0, double(n * n) * max[i]), 2);
+        for (int i = 0; i < 3; ++i)
+            std::cout << " | " << fmt(sum[i] / std::max(1.0, max[i]), 2) << "x";
+        std::cout << " |\n";
+    }
+}
+
 void reportSmoothing(const render::VolumeScene& scene, const render::Camera& camera,
                      const render::Film& defaultFilm, const render::RenderSettings& settings) {
     render::RenderSettings smooth = settings;
@@ -517,6 +576,7 @@ int runRenderBench(const RenderBenchOptions& o) {
     reportViews(scene, settings, o, iso2lsSeconds >= 0.0 ? &ls : nullptr);
     reportMarchModes(scene, settings, o);
     reportSmoothing(scene, camera, runs.front().film, settings);
+    reportCoherence(scene, camera, settings);
     reportEndToEnd(vdbPath, o, peerPerIso);
     std::cout << "\nPictures for 1 and 2 threads identical: " << (identical ? "yes" : "NO")
               << "; images in " << o.workDir << " (scanvdb.png, peer.png).\n";
