@@ -91,6 +91,8 @@ private:
     /// Allocates without value-initialising, so that the constructor can fill the planes in
     /// parallel: the first touch of a large film's pages is what its set-up costs.
     template <typename T> struct UninitAllocator : std::allocator<T> {
+        UninitAllocator() = default;
+        template <typename U> UninitAllocator(const UninitAllocator<U>&) noexcept {}
         template <typename U> struct rebind { using other = UninitAllocator<U>; };
         template <typename U> void construct(U* p) { ::new (static_cast<void*>(p)) U; }
         template <typename U, typename... Args> void construct(U* p, Args&&... args) {
