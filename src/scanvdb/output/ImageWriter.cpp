@@ -57,8 +57,8 @@ std::uint8_t toByte(float v) {
 }
 
 /// The film's colour in @a channels channels, display encoded for 8-bit formats. In parallel
-/// over pixel ranges (each byte depends on its own pixel only): the transfer curve's power is
-/// a third of a 512^2 PNG's writing time on one thread.
+/// over pixel ranges (each byte depends on its own pixel only): on one thread the transfer
+/// curve's power was a large part of writing a PNG.
 std::vector<std::uint8_t> encodeBytes(const render::Film& film, int channels) {
     std::vector<std::uint8_t> out(film.pixelCount() * std::size_t(channels));
     const float* src = film.rgba();

@@ -124,13 +124,13 @@ struct PngEncoding {
 };
 
 /// PNG files: level 3 with the Up filter on every row. OpenImageIO's default (level 6, and
-/// libpng's search for the best of five filters on each row) made renders of the MRI head and
-/// the CT about 13% smaller and took about three times as long to encode; BENCHMARKS.md
-/// ("Writing PNGs") has the table and `scanvdb_bench png`, which measures it.
+/// libpng's search for the best of five filters on each row) makes renders a little smaller in
+/// several times the time; docs/BENCHMARKS.md ("Before and after: first frames and files") has
+/// the table of `scanvdb_bench png`, which measures it.
 inline constexpr PngEncoding kPngFileEncoding{3, 0x20};
 /// PNGs encoded per request (the viewer's frames): the fastest level, for the least time to the
 /// first byte at the cost of size. The Up filter costs about what no filter does and keeps
-/// smooth pictures (x-ray) at about half the size.
+/// smooth pictures (x-ray) much smaller.
 inline constexpr PngEncoding kPngFrameEncoding{1, 0x20};
 
 enum class MemoryFormat { Png, Jpeg };
