@@ -113,6 +113,10 @@ void Server::Impl::routes() {
         int yes = 1;
         setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
     });
+    // A response goes out as its headers, then its body. Under Nagle's algorithm a body shorter
+    // than a segment waits for the headers' acknowledgement, which the client delays (40 ms on
+    // Linux): every JPEG frame of a drag came 40 ms late. Send each write at once.
+    http.set_tcp_nodelay(true);
     http.set_payload_max_length(4096);
     // Short keep-alive: an idle browser connection must not hold up a shutdown for long.
     http.set_keep_alive_timeout(2);
