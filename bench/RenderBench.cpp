@@ -256,9 +256,6 @@ void reportMarchModes(const render::VolumeScene& scene, const render::RenderSett
     }
 }
 
-/// The smoothing filter (--filter smooth, with its own normal) against the default on the face
-/// view: how far behind the default's hits its hits lie, in voxels of the smallest edge, over
-/// the pixels both hit (docs/RENDER.md quotes this for the MRI head).
 /// How alike the rays of a packet are: what a tracer that steps the N x N rays of a packet
 /// together (one walk, or one SIMD lane per ray) could save at most. Each pixel of @a camera's
 /// view is traced alone, as renderImage() traces it (tile bounds on, one thread), and its work
@@ -270,6 +267,8 @@ void reportCoherence(const render::VolumeScene& scene, const render::Camera& cam
                      const render::RenderSettings& settings) {
     const render::TileSpans spans(scene, camera, settings.iso.iso);
     render::PixelContext ctx(scene, camera, settings);
+    if (!ctx.isoIntersector())
+        return; // an iso-value outside the grid's values: nothing is traced
     ctx.setTileSpans(settings.tileSpans ? &spans : nullptr);
     const int w = ctx.width(), h = ctx.height();
     struct Work {
@@ -317,6 +316,9 @@ void reportCoherence(const render::VolumeScene& scene, const render::Camera& cam
     }
 }
 
+/// The smoothing filter (--filter smooth, with its own normal) against the default on the face
+/// view: how far behind the default's hits its hits lie, in voxels of the smallest edge, over
+/// the pixels both hit (docs/RENDER.md quotes this for the MRI head).
 void reportSmoothing(const render::VolumeScene& scene, const render::Camera& camera,
                      const render::Film& defaultFilm, const render::RenderSettings& settings) {
     render::RenderSettings smooth = settings;
