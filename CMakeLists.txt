@@ -126,6 +126,20 @@ file(GLOB SCANVDB_TOOL_SOURCES CONFIGURE_DEPENDS tools/*.cpp)
 add_executable(scanvdb ${SCANVDB_TOOL_SOURCES})
 target_link_libraries(scanvdb PRIVATE scanvdb_lib CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_options(scanvdb PRIVATE ${SCANVDB_WARNINGS} ${SCANVDB_CODE_OPTIONS})
+# The executable's allocator (docs/BUILDING.md, "Allocator"): mimalloc, which replaces malloc in
+# the whole process and is asked for 2 MiB pages before any library's constructor allocates
+# (tools/HugePages.cpp). "system" keeps glibc's malloc: the sanitizer build, whose own allocator
+# must see every allocation. The library never chooses an allocator.
+set(SCANVDB_ALLOCATOR "mimalloc" CACHE STRING "Allocator of the scanvdb executable: mimalloc or system")
+set_property(CACHE SCANVDB_ALLOCATOR PROPERTY STRINGS mimalloc system)
+if(SCANVDB_ALLOCATOR STREQUAL "mimalloc")
+  find_package(mimalloc CONFIG REQUIRED)
+  # A library of the executable itself, its malloc comes before glibc's where every library looks.
+  target_link_libraries(scanvdb PRIVATE mimalloc)
+  target_compile_definitions(scanvdb PRIVATE SCANVDB_USE_MIMALLOC)
+elseif(NOT SCANVDB_ALLOCATOR STREQUAL "system")
+  message(FATAL_ERROR "SCANVDB_ALLOCATOR must be mimalloc or system, not '${SCANVDB_ALLOCATOR}'")
+endif()
 
 add_executable(make_samples samples/make_samples.cpp)
 target_link_libraries(make_samples PRIVATE scanvdb_lib CLI11::CLI11 PkgConfig::OIIO)

@@ -20,7 +20,7 @@ ubsan="-fsanitize=undefined -fno-sanitize-recover=all -fsanitize-recover=alignme
 # Debug's own flags are pinned to -g1 (line tables: the reports name file and line) so that
 # nothing of a Release configuration (-O3, NDEBUG) reaches this tree, whatever its cache held
 # before; full -g costs about a third more compile time on 2 cores for no better report.
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DSCANVDB_BUILD_BENCH=OFF -DCMAKE_CXX_COMPILER=clang++ \
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DSCANVDB_BUILD_BENCH=OFF -DSCANVDB_ALLOCATOR=system -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_CXX_FLAGS="$asan" -DCMAKE_CXX_FLAGS_DEBUG="-g1" -DSCANVDB_CODE_FLAGS="$ubsan" \
   -DSCANVDB_TEST_FLAGS="-O1" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 cmake --build build-asan -j"${JOBS:-2}"

@@ -27,6 +27,7 @@ packages=(
   invesalius-examples   # a real head CT (Cranium.inv3), made into DICOM/NIfTI/NRRD samples
   insighttoolkit5-examples  # NIfTI volumes with a label file
   libcpp-httplib-dev    # the viewer's HTTP server
+  libmimalloc-dev       # the executable's allocator, with 2 MiB pages (docs/BUILDING.md)
   chromium chromium-driver python3-selenium  # the viewer's browser test
   parallel              # the split-and-merge test
 )

@@ -40,6 +40,8 @@ foreach(script ${SCANVDB_CLI_TESTS})
            COMMAND bash ${script} $<TARGET_FILE:scanvdb> $<TARGET_FILE:make_samples>)
   set_tests_properties(cli.${name} PROPERTIES TIMEOUT 900)
 endforeach()
+# What the executable's allocator must do depends on the one it was built with.
+set_tests_properties(cli.huge_pages PROPERTIES ENVIRONMENT SCANVDB_ALLOCATOR=${SCANVDB_ALLOCATOR})
 
 # Fuzz inputs under fuzz/ (seeds, and every input that once crashed a reader) replayed through
 # the fuzz targets' code without libFuzzer, so that this build and the sanitizer build check

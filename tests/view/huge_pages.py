@@ -1,0 +1,71 @@
+"""The scanvdb executable's memory comes from mimalloc with 2 MiB pages asked for
+(tools/HugePages.cpp), read from the kernel's own record of a running process: a `scanvdb
+view` that has rendered a frame holds anonymous mappings advised for huge pages ("hg" in
+their VmFlags in /proc/PID/smaps). glibc's malloc never gives that advice (nor does the
+sanitizer build's allocator), and `MIMALLOC_LARGE_OS_PAGES=0` in the environment turns it off.
+
+Usage: huge_pages.py SCANVDB WORKDIR ALLOCATOR (mimalloc or system: what CMake built)
+"""
+
+import os
+import struct
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from viewtest import Viewer, fail  # noqa: E402
+
+exe, work, allocator = os.path.abspath(sys.argv[1]), sys.argv[2], sys.argv[3]
+if allocator not in ("mimalloc", "system"):
+    fail("unknown allocator %r" % allocator)
+N = 48
+raw = os.path.join(work, "ramp.raw")
+with open(raw, "wb") as f:
+    f.write(struct.pack("<%df" % N ** 3, *[(i % N) / (N - 1.0) for i in range(N ** 3)]))
+
+
+def advised_mappings(pid):
+    """Anonymous mappings of PID whose VmFlags carry hg, as (start, end) in hex."""
+    found, head = [], None
+    with open("/proc/%d/smaps" % pid) as smaps:
+        for line in smaps:
+            first = line.split(None, 1)[0]
+            if "-" in first and not first.endswith(":"):
+                parts = line.split()
+                # start-end perms offset dev inode [path]: anonymous when no path follows
+                head = (first, len(parts) < 6)
+            elif first == "VmFlags:" and head and head[1] and "hg" in line.split()[1:]:
+                found.append(head[0])
+    return found
+
+
+def run(env_extra):
+    saved = dict(os.environ)
+    os.environ.update(env_extra)
+    try:
+        v = Viewer(exe, [raw, "--raw", "%d,%d,%d" % (N, N, N), "--type", "f32"], cwd=work)
+    finally:
+        os.environ.clear()
+        os.environ.update(saved)
+    try:
+        st, _, body = v.get("/api/frame", {"mode": "phong", "iso": 0.5, "w": 256, "h": 256})
+        if st != 200 or not body:
+            fail("frame: status %d" % st)
+        return advised_mappings(v.proc.pid)
+    finally:
+        if v.stop() != 0:
+            fail("scanvdb view did not exit 0 on SIGTERM")
+
+
+thp = os.path.isdir("/sys/kernel/mm/transparent_hugepage")
+default = run({})
+off = run({"MIMALLOC_LARGE_OS_PAGES": "0"})
+if allocator == "mimalloc" and thp:
+    if not default:
+        fail("no mapping of the running viewer is advised for huge pages")
+    print("huge pages: %d advised mappings, e.g. %s" % (len(default), default[0]))
+elif default:
+    fail("%s build (transparent huge pages %s) holds advised mappings: %s"
+         % (allocator, "on" if thp else "absent", default[:3]))
+if off:
+    fail("MIMALLOC_LARGE_OS_PAGES=0 still gave advised mappings: %s" % off[:3])
+print("ok")
