@@ -22,45 +22,15 @@ open(sys.argv[1], "wb").write(struct.pack("<%df" % len(vals), *vals))
 PY
 "$SCANVDB" convert --raw 16,12,8 --type f32 "$T/vol.raw" -o "$T/vol.vdb" >/dev/null
 
-# A minimal PNG reader (8-bit, no interlace): width, height, channels, rows.
-cat > "$T/png.py" <<'PY'
-import struct, zlib
-def read_png(path):
-    data = open(path, "rb").read()
-    assert data[:8] == b"\x89PNG\r\n\x1a\n", "not a PNG"
-    pos, idat = 8, b""
-    while pos < len(data):
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        body = data[pos + 8:pos + 8 + n]
-        if kind == b"IHDR":
-            w, h, depth, ctype = struct.unpack(">IIBB", body[:10])
-        elif kind == b"IDAT":
-            idat += body
-        pos += 12 + n
-    assert depth == 8
-    ch = {0: 1, 2: 3, 4: 2, 6: 4}[ctype]
-    raw, stride, rows, prev = zlib.decompress(idat), w * ch, [], bytearray(w * ch)
-    for y in range(h):
-        f, line = raw[y * (stride + 1)], bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for x in range(stride):
-            a = line[x - ch] if x >= ch else 0
-            b, c = prev[x], prev[x - ch] if x >= ch else 0
-            p = a + b - c
-            pred = [0, a, b, (a + b) // 2,
-                    a if abs(p - a) <= abs(p - b) and abs(p - a) <= abs(p - c)
-                    else (b if abs(p - b) <= abs(p - c) else c)][f]
-            line[x] = (line[x] + pred) & 255
-        rows.append(line)
-        prev = line
-    return w, h, ch, rows
-PY
+# The tests' own PNG reader (8-bit, no interlace): width, height, channels, rows.
+PNGDIR="$(cd "$(dirname "$0")/../support" && pwd)"
 
 # Slice z = 3: 16x12 pixels, world +y up, grey linear in the value.
 "$SCANVDB" render "$T/vol.vdb" -o "$T/slice.png" --mode slice --axis z --index 3
-python3 - "$T" <<'PY' || fail "slice PNG does not hold the grid values"
+python3 - "$T" "$PNGDIR" <<'PY' || fail "slice PNG does not hold the grid values"
 import math, struct, sys
-sys.path.insert(0, sys.argv[1])
-from png import read_png
+sys.path.insert(0, sys.argv[2])
+from pngread import read_png_file as read_png
 nx, ny, nz = 16, 12, 8
 v = struct.unpack("<%df" % (nx * ny * nz), open(sys.argv[1] + "/vol.raw", "rb").read())
 lo, hi = min(v), max(min(v), max(v))
@@ -79,7 +49,7 @@ for mode in xray mip iso normals phong; do
     "$SCANVDB" render "$T/vol.vdb" -o "$T/$mode.png" --mode "$mode" --iso 0.5 --size 64x48 \
         --azimuth 30 --elevation 20
     python3 -c "
-import sys; sys.path.insert(0, '$T'); from png import read_png
+import sys; sys.path.insert(0, '$PNGDIR'); from pngread import read_png_file as read_png
 w, h, ch, rows = read_png('$T/$mode.png')
 assert (w, h) == (64, 48)
 assert any(any(r[x] > 40 for x in range(0, len(r), ch)) for r in rows), 'picture is black'
@@ -158,7 +128,7 @@ PY
 "$SCANVDB" render "$T/vol.vdb" -o "$T/bg.png" --iso 0.5 --size 32x32 --stats \
     --background 0.2,0.4,0.6,0 2> "$T/bgstats.txt"
 python3 - "$T" <<PY || fail "--background alpha"
-import json, sys; sys.path.insert(0, '$T'); from png import read_png
+import json, sys; sys.path.insert(0, '$PNGDIR'); from pngread import read_png_file as read_png
 w, h, ch, rows = read_png('$T/bg.png')
 assert ch == 4, ch
 hits = json.loads(open('$T/bgstats.txt').read().splitlines()[0])["hits"]
@@ -172,7 +142,7 @@ PY
 "$SCANVDB" render "$T/vol.vdb" -o "$T/bg.png" --force --iso 0.5 --size 32x32 \
     --background 0.2,0.4,0.6,0.5
 python3 - "$T" <<PY || fail "--background alpha 0.5"
-import sys; sys.path.insert(0, '$T'); from png import read_png
+import sys; sys.path.insert(0, '$PNGDIR'); from pngread import read_png_file as read_png
 w, h, ch, rows = read_png('$T/bg.png')
 srgb = lambda v: round(255 * (12.92 * v if v <= 0.0031308 else 1.055 * v ** (1 / 2.4) - 0.055))
 miss = [list(r[4 * x:4 * x + 4]) for r in rows for x in range(w) if r[4 * x + 3] != 255]

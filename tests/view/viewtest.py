@@ -1,16 +1,18 @@
 """Shared pieces of the `scanvdb view` tests: start and stop the server, fetch over HTTP on
-127.0.0.1, decode PNG frames. Standard library only."""
+127.0.0.1, decode PNG frames (tests/support/pngread.py, shared with the shell tests). Standard
+library only."""
 
 import http.client
 import os
 import select
 import signal
-import struct
 import subprocess
 import sys
 import time
 import urllib.parse
-import zlib
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
+from pngread import read_png  # noqa: E402,F401  (the viewer tests import it from here)
 
 
 def fail(msg):
@@ -75,45 +77,6 @@ class Viewer:
         except subprocess.TimeoutExpired:
             self.proc.kill()
             fail("scanvdb view did not stop within %d s of SIGTERM" % timeout)
-
-
-def read_png(data):
-    """8-bit non-interlaced PNG bytes -> (width, height, channels, rows of bytearrays)."""
-    if data[:8] != b"\x89PNG\r\n\x1a\n":
-        fail("not a PNG")
-    pos, idat = 8, b""
-    while pos < len(data):
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        body = data[pos + 8:pos + 8 + n]
-        if kind == b"IHDR":
-            w, h, depth, ctype, _, _, interlace = struct.unpack(">IIBBBBB", body[:13])
-        elif kind == b"IDAT":
-            idat += body
-        pos += 12 + n
-    if depth != 8 or interlace != 0:
-        fail("unsupported PNG (depth %d, interlace %d)" % (depth, interlace))
-    ch = {0: 1, 2: 3, 4: 2, 6: 4}[ctype]
-    raw, stride, rows, prev = zlib.decompress(idat), w * ch, [], bytearray(w * ch)
-    for y in range(h):
-        f = raw[y * (stride + 1)]
-        line = bytearray(raw[y * (stride + 1) + 1:(y + 1) * (stride + 1)])
-        for x in range(stride):
-            a = line[x - ch] if x >= ch else 0
-            b, c = prev[x], prev[x - ch] if x >= ch else 0
-            if f == 1:
-                line[x] = (line[x] + a) & 255
-            elif f == 2:
-                line[x] = (line[x] + b) & 255
-            elif f == 3:
-                line[x] = (line[x] + (a + b) // 2) & 255
-            elif f == 4:
-                p = a + b - c
-                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                pred = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
-                line[x] = (line[x] + pred) & 255
-        rows.append(line)
-        prev = line
-    return w, h, ch, rows
 
 
 def lit_pixels(png):
