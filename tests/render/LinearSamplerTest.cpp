@@ -1,8 +1,8 @@
 /// @file LinearSamplerTest.cpp
 /// @brief The cached trilinear sampler against the filter's own trilinear (per-sample block
 /// reads through an accessor): the same value to the last bit along rays that cross leaf
-/// faces, tiles, the background and negative coordinates, with the march bricks kept and
-/// without them.
+/// faces, tiles, the background (where a block's widened range is one value and the sampler
+/// reads no corner) and negative coordinates, with the march bricks kept and without them.
 
 #include "scanvdb/render/LinearSampler.h"
 #include <scanvdb/analysis/AnalyticScene.h>

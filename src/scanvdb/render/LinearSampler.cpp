@@ -25,7 +25,16 @@ float LinearSampler::sample(const openvdb::Vec3d& p) {
         mBrick = mScene->marchBrick(c);
         const auto* leaf = mBrick ? nullptr : mAcc.probeConstLeaf(c);
         mLeafData = leaf ? leaf->buffer().data() : nullptr;
+        mConstant = false;
+        if (!mBrick && !mLeafData) {
+            const VolumeScene::Range r = mScene->blockRange(c);
+            mConstant = r.min == r.max;
+            mConstantValue = r.min;
+        }
     }
+    // As trilinear() of eight equal corners computes it (v + 0 * u), so that -0 reads as +0.
+    if (mConstant)
+        return float(double(mConstantValue) + 0.0);
     constexpr int N = VolumeScene::BrickDim;
     // One cache serves both: a block is a leaf, so the leaf origin names the block's brick.
     static_assert(VolumeScene::BlockLog2 == int(Leaf::LOG2DIM), "a range block is one leaf");

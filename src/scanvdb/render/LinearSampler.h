@@ -6,9 +6,11 @@
 ///
 /// A ray's consecutive samples mostly fall in one 8^3 block, so the block's data is found
 /// once: its march brick (VolumeScene::marchBrick(), which holds the far faces too, so every
-/// cell of the block reads its 2^3 corners from it), else its leaf buffer, else a piecewise
-/// read through the accessor. Every path gives the same value as
-/// sampleValue(FilterKind::Linear, ...) at the same point, to the last bit.
+/// cell of the block reads its 2^3 corners from it), else its leaf buffer, else, where the
+/// block's range widened by its neighbours is one value (air, the inside of a tile), that
+/// value without reading a corner, else a piecewise read through the accessor. Every path
+/// gives the same value as sampleValue(FilterKind::Linear, ...) at the same point, to the last
+/// bit: the trilinear lerps of eight equal corners give that value back.
 
 #include "scanvdb/render/Filter.h"
 #include "scanvdb/render/VolumeScene.h"
@@ -36,6 +38,10 @@ private:
     openvdb::Coord mBlockOrigin{std::numeric_limits<int>::max()};
     const float* mBrick = nullptr;
     const float* mLeafData = nullptr;
+    /// Neither: the block's widened range is the one value mConstantValue (x-ray and MIP march
+    /// through air, where the piecewise read was a fifth of their time).
+    bool mConstant = false;
+    float mConstantValue = 0.f;
 };
 
 } // namespace scanvdb::render
