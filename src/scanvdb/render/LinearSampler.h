@@ -13,6 +13,7 @@
 /// bit: the trilinear lerps of eight equal corners give that value back.
 
 #include "scanvdb/render/Filter.h"
+#include "scanvdb/render/Kernels.h"
 #include "scanvdb/render/VolumeScene.h"
 
 #include <limits>
@@ -27,10 +28,36 @@ public:
     LinearSampler(const LinearSampler& other);
     LinearSampler& operator=(const LinearSampler&) = delete;
 
-    /// The trilinear interpolant of the grid at index-space point @a p (finite).
-    float sample(const openvdb::Vec3d& p);
+    /// The trilinear interpolant of the grid at index-space point @a p (finite). Inline where
+    /// the cached block answers (a constant block, a brick): an x-ray calls it for every
+    /// sample, and the call itself showed in its profile (docs/BENCHMARKS.md, "Before and
+    /// after: air in x-ray and MIP").
+    float sample(const openvdb::Vec3d& p) {
+        openvdb::Vec3d t;
+        const openvdb::Coord c = kernels::cellOf(p, t);
+        if (kernels::leafOrigin(c) != mBlockOrigin)
+            enterBlock(c);
+        // As trilinear() of eight equal corners computes it (v + 0 * u): -0 reads as +0.
+        if (mConstant)
+            return float(double(mConstantValue) + 0.0);
+        if (!mBrick)
+            return sampleLeaf(c, t);
+        // The block's brick holds the far faces too: every cell reads it directly.
+        constexpr int N = VolumeScene::BrickDim;
+        const float* q = mBrick + (kernels::inLeaf(c.x()) * N + kernels::inLeaf(c.y())) * N +
+                         kernels::inLeaf(c.z());
+        const float b[8] = {q[0],     q[1],         q[N],         q[N + 1],
+                            q[N * N], q[N * N + 1], q[N * N + N], q[N * N + N + 1]};
+        return float(kernels::trilinear(b, t.x(), t.y(), t.z()));
+    }
 
 private:
+    /// Points the cache at the block holding cell @a c: its brick, else its leaf buffer, else
+    /// whether its widened range is one value.
+    void enterBlock(const openvdb::Coord& c);
+    /// The sample in a block without a brick: from the leaf buffer, or through the accessor.
+    float sampleLeaf(const openvdb::Coord& c, const openvdb::Vec3d& t);
+
     const VolumeScene* mScene;
     FloatAccessor mAcc;
     /// The block of the last sample: its march brick, or else its leaf buffer (both null: a
@@ -38,8 +65,8 @@ private:
     openvdb::Coord mBlockOrigin{std::numeric_limits<int>::max()};
     const float* mBrick = nullptr;
     const float* mLeafData = nullptr;
-    /// Neither: the block's widened range is the one value mConstantValue (x-ray and MIP march
-    /// through air, where the piecewise read was a fifth of their time).
+    /// Neither, and the block's widened range is the one value mConstantValue: x-ray and MIP
+    /// march through air, where every sample would otherwise read its corners piecewise.
     bool mConstant = false;
     float mConstantValue = 0.f;
 };
