@@ -56,16 +56,21 @@ def run(env_extra):
             fail("scanvdb view did not exit 0 on SIGTERM")
 
 
-thp = os.path.isdir("/sys/kernel/mm/transparent_hugepage")
+# The kernel's mode: "[always] madvise never" and the like; absent without THP support.
+mode_file = "/sys/kernel/mm/transparent_hugepage/enabled"
+mode = open(mode_file).read().strip() if os.path.exists(mode_file) else "absent"
+thp = mode != "absent" and "[never]" not in mode
 default = run({})
 off = run({"MIMALLOC_LARGE_OS_PAGES": "0"})
 if allocator == "mimalloc" and thp:
     if not default:
-        fail("no mapping of the running viewer is advised for huge pages")
+        fail("no mapping of the running viewer is advised for huge pages (THP: %s)" % mode)
     print("huge pages: %d advised mappings, e.g. %s" % (len(default), default[0]))
+elif allocator == "mimalloc":
+    # mimalloc may or may not advise memory the kernel will not back with huge pages.
+    print("transparent huge pages are off in this kernel (%s): only the opt-out is checked" % mode)
 elif default:
-    fail("%s build (transparent huge pages %s) holds advised mappings: %s"
-         % (allocator, "on" if thp else "absent", default[:3]))
+    fail("system build holds advised mappings (THP: %s): %s" % (mode, default[:3]))
 if off:
     fail("MIMALLOC_LARGE_OS_PAGES=0 still gave advised mappings: %s" % off[:3])
 print("ok")
