@@ -24,7 +24,7 @@ with open(raw, "wb") as f:
 
 
 def advised_mappings(pid):
-    """Anonymous mappings of PID whose VmFlags carry hg, as (start, end) in hex."""
+    """Anonymous mappings of PID whose VmFlags carry hg, as their "start-end" in hex."""
     found, head = [], None
     with open("/proc/%d/smaps" % pid) as smaps:
         for line in smaps:
@@ -38,14 +38,8 @@ def advised_mappings(pid):
     return found
 
 
-def run(env_extra):
-    saved = dict(os.environ)
-    os.environ.update(env_extra)
-    try:
-        v = Viewer(exe, [raw, "--raw", "%d,%d,%d" % (N, N, N), "--type", "f32"], cwd=work)
-    finally:
-        os.environ.clear()
-        os.environ.update(saved)
+def run(env):
+    v = Viewer(exe, [raw, "--raw", "%d,%d,%d" % (N, N, N), "--type", "f32"], cwd=work, env=env)
     try:
         st, _, body = v.get("/api/frame", {"mode": "phong", "iso": 0.5, "w": 256, "h": 256})
         if st != 200 or not body:

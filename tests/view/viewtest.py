@@ -23,9 +23,11 @@ def fail(msg):
 class Viewer:
     """A running `scanvdb view`; its URL line is read with a bounded wait."""
 
-    def __init__(self, exe, args, cwd=None, timeout=120, host_ok=("127.0.0.1",)):
+    def __init__(self, exe, args, cwd=None, timeout=120, host_ok=("127.0.0.1",), env=None):
+        """env: variables added to this process's environment for the viewer."""
         self.proc = subprocess.Popen([os.path.abspath(exe), "view"] + args, stdout=subprocess.PIPE,
-                                     stderr=subprocess.PIPE, cwd=cwd)
+                                     stderr=subprocess.PIPE, cwd=cwd,
+                                     env=dict(os.environ, **env) if env else None)
         line = b""
         deadline = time.time() + timeout
         while not line.endswith(b"\n"):
