@@ -32,6 +32,7 @@ find_path(NIFTI_INCLUDE_DIR nifti2_io.h PATH_SUFFIXES nifti REQUIRED)
 find_library(NIFTI2_LIBRARY nifti2 REQUIRED)
 find_library(ZNZ_LIBRARY znz REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(hwy CONFIG REQUIRED) # Highway: the SIMD kernels, dispatched at run time
 # Teem's TeemConfig.cmake gives its target 'teem' the Debian build tree's library path: find the
 # library itself (/usr/lib/libteem.so).
 find_path(TEEM_INCLUDE_DIR teem/nrrd.h REQUIRED)
@@ -110,10 +111,13 @@ target_include_directories(scanvdb_lib PUBLIC src ${CMAKE_CURRENT_BINARY_DIR}/ge
 target_link_libraries(scanvdb_lib PUBLIC OpenVDB::openvdb TBB::tbb Threads::Threads
                                   PRIVATE PkgConfig::OIIO PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
                                           gdcmMSFF ${NIFTI2_LIBRARY}
-                                          ${ZNZ_LIBRARY} ${TEEM_LIBRARY} Blosc::blosc ZLIB::ZLIB)
+                                          ${ZNZ_LIBRARY} ${TEEM_LIBRARY} Blosc::blosc ZLIB::ZLIB hwy::hwy)
 target_include_directories(scanvdb_lib PRIVATE ${NIFTI_INCLUDE_DIR} ${TEEM_INCLUDE_DIR})
 target_compile_options(scanvdb_lib PRIVATE ${SCANVDB_WARNINGS} ${SCANVDB_CODE_OPTIONS})
 set_target_properties(scanvdb_lib PROPERTIES OUTPUT_NAME scanvdb)
+# The SIMD kernels give the scalar code's bits on every instruction set only if no multiply and
+# add are fused into one rounding (src/scanvdb/render/SampleRun.h).
+set_source_files_properties(src/scanvdb/render/SampleRun.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # The analytic truth of the accuracy study and the tests (scenes, floors, error statistics):
 # linked by the bench and the tests, never shipped in the library.
@@ -150,7 +154,7 @@ if(SCANVDB_BUILD_BENCH)
   if(SCANVDB_BENCH_SOURCES)
     add_executable(scanvdb_bench ${SCANVDB_BENCH_SOURCES})
     target_link_libraries(scanvdb_bench PRIVATE scanvdb_analysis CLI11::CLI11 PkgConfig::OIIO
-                                                nlohmann_json::nlohmann_json)
+                                                nlohmann_json::nlohmann_json hwy::hwy)
     target_compile_options(scanvdb_bench PRIVATE ${SCANVDB_WARNINGS} ${SCANVDB_CODE_OPTIONS})
   endif()
 endif()

@@ -73,4 +73,12 @@ struct PngBenchOptions {
 
 int runPngBench(const PngBenchOptions& options);
 
+/// Options of `scanvdb_bench runs` (see SampleRunBench.cpp and docs/BENCHMARKS.md).
+struct SampleRunBenchOptions {
+    std::vector<int> lengths{2, 4, 6, 8, 12}; ///< samples per run
+    int repeats = 30;                         ///< timed passes (the least time kept)
+};
+
+int runSampleRunBench(const SampleRunBenchOptions& options);
+
 } // namespace scanvdb::bench

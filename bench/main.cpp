@@ -68,6 +68,11 @@ int main(int argc, char** argv) {
                   "Two pictures: exit 0 when their pixels are equal, 1 otherwise")
         ->expected(2)
         ->excludes(images);
+    scanvdb::bench::SampleRunBenchOptions runs;
+    auto* sr = app.add_subcommand("runs", "SIMD runs of trilinear samples against scalar "
+                                          "samples, by run length, on each instruction set");
+    sr->add_option("--length", runs.lengths, "Samples per run (repeatable)");
+    sr->add_option("--repeats", runs.repeats, "Timed passes (least time kept)");
     try {
         app.parse(argc, argv);
         openvdb::initialize();
@@ -87,6 +92,8 @@ int main(int argc, char** argv) {
             throw CLI::RequiredError("--image or --same-pixels");
         if (*p)
             return scanvdb::bench::runPngBench(png);
+        if (*sr)
+            return scanvdb::bench::runSampleRunBench(runs);
     } catch (const CLI::ParseError& e) {
         return app.exit(e);
     } catch (const std::exception& e) {

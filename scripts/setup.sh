@@ -28,6 +28,7 @@ packages=(
   insighttoolkit5-examples  # NIfTI volumes with a label file
   libcpp-httplib-dev    # the viewer's HTTP server
   libmimalloc-dev       # the executable's allocator, with 2 MiB pages (docs/BUILDING.md)
+  libhwy-dev            # Highway: SIMD kernels with run-time dispatch (render/SampleRun.h)
   chromium chromium-driver python3-selenium  # the viewer's browser test
   parallel              # the split-and-merge test
 )

@@ -24,6 +24,10 @@ target_sources(OptionParsingTest PRIVATE ${PROJECT_SOURCE_DIR}/tools/OptionParsi
 target_include_directories(OptionParsingTest PRIVATE ${PROJECT_SOURCE_DIR}/tools)
 target_link_libraries(OptionParsingTest PRIVATE CLI11::CLI11)
 
+# The SIMD kernels' tests pick each instruction set through Highway's own test hook.
+target_link_libraries(SampleRunTest PRIVATE hwy::hwy)
+target_link_libraries(LinearSamplerTest PRIVATE hwy::hwy)
+
 # The PNG check inflates the files itself, apart from OpenImageIO and libpng.
 target_link_libraries(ImageWriterTest PRIVATE ZLIB::ZLIB)
 

@@ -12,6 +12,7 @@
 #include <scanvdb/render/BSplineCoefficients.h>
 #include <scanvdb/render/FrameRange.h>
 #include <scanvdb/render/Renderer.h>
+#include <scanvdb/render/SampleRun.h>
 #include <scanvdb/render/Window.h>
 #include <scanvdb/store/VdbFile.h>
 #include <scanvdb/volume/CoarseLevel.h>
@@ -369,6 +370,7 @@ void run(const RenderOptions& o) {
                                   {"mrays_per_s", stats.mraysPerSecond()},
                                   {"samples_per_ray", stats.samplesPerRay()},
                                   {"mode", render::kModeNames.name(o.mode)},
+                                  {"simd", render::sampleRunTarget()},
                                   {"frames", range ? range->count() : 1}};
         std::cerr << j.dump() << "\n";
     }

@@ -8,10 +8,10 @@
 namespace scanvdb::render {
 
 LinearSampler::LinearSampler(const VolumeScene& scene)
-    : mScene(&scene), mAcc(scene.grid().getConstAccessor()) {}
+    : mScene(&scene), mAcc(scene.grid().getConstAccessor()), mRuns(sampleRunPays()) {}
 
 LinearSampler::LinearSampler(const LinearSampler& other)
-    : mScene(other.mScene), mAcc(other.mScene->grid().getConstAccessor()) {}
+    : mScene(other.mScene), mAcc(other.mScene->grid().getConstAccessor()), mRuns(other.mRuns) {}
 
 void LinearSampler::enterBlock(const openvdb::Coord& c) {
     // One cache serves both: a block is a leaf, so the leaf origin names the block's brick.
@@ -26,6 +26,33 @@ void LinearSampler::enterBlock(const openvdb::Coord& c) {
         const VolumeScene::Range r = mScene->blockRange(c);
         mConstant = r.min == r.max;
         mConstantValue = r.min;
+    }
+}
+
+void LinearSampler::sampleRun(const RaySteps& steps, int first, int end, float* out) {
+    const openvdb::Vec3d origin(steps.origin[0], steps.origin[1], steps.origin[2]);
+    const openvdb::Vec3d dir(steps.dir[0], steps.dir[1], steps.dir[2]);
+    for (int k = first; k < end;) {
+        const openvdb::Vec3d p = origin + dir * (steps.t0 + (k + 0.5) * steps.dt);
+        openvdb::Vec3d t;
+        const openvdb::Coord c = kernels::cellOf(p, t);
+        if (kernels::leafOrigin(c) != mBlockOrigin)
+            enterBlock(c);
+        // The block's samples on the ray go as one run where it has a brick or one value and
+        // runs pay on this CPU. The run computes p as above, so it takes sample k at least;
+        // should it take none, the scalar sample below keeps the loop going.
+        int took = 0;
+        if (mRuns && (mBrick || mConstant)) {
+            const RunBlock block{{mBlockOrigin.x(), mBlockOrigin.y(), mBlockOrigin.z()},
+                                 mBrick,
+                                 float(double(mConstantValue) + 0.0)};
+            took = render::sampleRun(block, steps, k, end, out + (k - first));
+        }
+        if (took == 0) {
+            out[k - first] = sample(p);
+            took = 1;
+        }
+        k += took;
     }
 }
 

@@ -14,6 +14,7 @@
 
 #include "scanvdb/render/Filter.h"
 #include "scanvdb/render/Kernels.h"
+#include "scanvdb/render/SampleRun.h"
 #include "scanvdb/render/VolumeScene.h"
 
 #include <limits>
@@ -51,6 +52,12 @@ public:
         return float(kernels::trilinear(b, t.x(), t.y(), t.z()));
     }
 
+    /// Samples k = @a first .. @a end - 1 of @a steps, into @a out[0 .. end - first - 1]: the
+    /// same values as sample() at each point (steps.origin + steps.dir * t), several at a time
+    /// with SIMD (render::sampleRun()) wherever the block has a brick or one value and the
+    /// CPU's vectors make that faster (render::sampleRunPays()).
+    void sampleRun(const RaySteps& steps, int first, int end, float* out);
+
 private:
     /// Points the cache at the block holding cell @a c: its brick, else its leaf buffer, else
     /// whether its widened range is one value.
@@ -69,6 +76,8 @@ private:
     /// march through air, where every sample would otherwise read its corners piecewise.
     bool mConstant = false;
     float mConstantValue = 0.f;
+    /// sampleRun() takes runs with SIMD (render/SampleRun.h: where they are faster).
+    bool mRuns;
 };
 
 } // namespace scanvdb::render

@@ -301,13 +301,20 @@ PixelSample shadeMarch(const VolumeScene& scene, LinearSampler& linear,
     const double lengthIndex = (t1 - t0) * indexPerWorld;
     const int n = std::max(1, int(std::ceil(lengthIndex / step - 1e-9)));
     const double dt = (t1 - t0) / n;
+    const RaySteps steps{{eye.x(), eye.y(), eye.z()}, {dir.x(), dir.y(), dir.z()}, t0, dt};
     double sum = 0.0;
     float maxV = -std::numeric_limits<float>::max();
-    for (int k = 0; k < n; ++k) {
-        const openvdb::Vec3d p = indexRay(t0 + (k + 0.5) * dt);
-        const float v = linear.sample(p);
-        sum += settings.window ? double(windowGrey(*settings.window, v)) : double(v);
-        maxV = std::max(maxV, v);
+    // The samples come in chunks, several at a time with SIMD; they are summed one by one in
+    // their order along the ray, so the picture is the same as sample by sample.
+    constexpr int kChunk = 256;
+    float v[kChunk];
+    for (int k0 = 0; k0 < n; k0 += kChunk) {
+        const int m = std::min(kChunk, n - k0);
+        linear.sampleRun(steps, k0, k0 + m, v);
+        for (int j = 0; j < m; ++j) {
+            sum += settings.window ? double(windowGrey(*settings.window, v[j])) : double(v[j]);
+            maxV = std::max(maxV, v[j]);
+        }
     }
     if (stats)
         stats->samples += std::uint64_t(n);
