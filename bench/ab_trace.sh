@@ -6,6 +6,7 @@
 # byte but for the header's capture date, and the PNGs identical to the byte or, where the
 # binaries compress PNGs differently, in their pixels (scanvdb_bench png --same-pixels, from
 # the build directory beside this script); otherwise it says which differ.
+# The views: the iso-surface (`--iso 0.3`, Phong) from several sides, and x-ray and MIP.
 # Usage: bench/ab_trace.sh BIN_A BIN_B HEAD.vdb [RUNS (default 5)] [THREADS (default 1)]
 set -euo pipefail
 a=$1 b=$2 vdb=$3 runs=${4:-5} threads=${5:-1}
@@ -19,6 +20,10 @@ views=(
   "face512-persp|--size 512x512 --fov 40"
   "oblique1024-persp|--size 1024x1024 --azimuth 35 --elevation 25 --fov 40"
   "face1024|--size 1024x1024"
+  "xray512|--size 512x512 --mode xray"
+  "mip512|--size 512x512 --mode mip"
+  "xray1024-oblique|--size 1024x1024 --mode xray --azimuth 35 --elevation 25"
+  "mip1024-persp|--size 1024x1024 --mode mip --fov 40"
 )
 trace() { # trace BIN VIEW TAG ARGS...: prints the trace seconds of one render to a PNG
   local bin=$1 view=$2 tag=$3
