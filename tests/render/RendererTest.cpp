@@ -6,6 +6,7 @@
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/render/BSplineCoefficients.h>
+#include <scanvdb/render/Filter.h>
 #include <scanvdb/render/Renderer.h>
 
 #include <scanvdb/analysis/AnalyticScene.h>
@@ -17,6 +18,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -135,6 +137,72 @@ TEST_F(RendererTest, XRayIsTheDirectSumAndMipTheMax) {
     for (int y = 0; y < 4; ++y)
         for (int x = 0; x < 6; ++x)
             EXPECT_NEAR(linearToSrgb(xray.rgba(x, y)[0]), xray.value(x, y) / peak, 1e-5);
+}
+
+TEST_F(RendererTest, MipSkipsOnlyBlocksThatCannotRaiseItsMaximum) {
+    // Noise under a bright layer at one face (x >= 34 of 0..39): seen from that face, every
+    // block behind the layer cannot raise the maximum, and the MIP skips it; seen from the
+    // other faces it must still find the layer. The truth is the maximum over every step of
+    // the ray, each sampled with the filter's own trilinear (the march's steps: the voxel
+    // cells' box, at most --step apart).
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(0.0, 0.2);
+    auto grid = scanvdb::analysis::sampleField(
+        [&](const openvdb::Vec3d& w) { return u(rng) + 0.8 / (1.0 + std::exp(34.0 - w.x())); },
+        Coord(40), scanvdb::analysis::scaleTranslate({1, 1, 1}));
+    const VolumeScene scene(grid);
+    const auto acc = grid->getConstAccessor();
+    RenderSettings s;
+    s.mode = Mode::Mip;
+    s.iso.step = 0.5;
+    double mostSkipped = 0.0;
+    for (const double azimuth : {90.0, -90.0, 0.0, 35.0}) {
+        CameraSettings cs;
+        cs.width = cs.height = 48;
+        cs.azimuthDeg = azimuth;
+        cs.elevationDeg = azimuth == 35.0 ? 25.0 : 0.0;
+        cs.projection = azimuth == 0.0 ? Projection::Perspective : Projection::Orthographic;
+        const Camera camera(cs, scene.worldBounds());
+        RenderStats stats;
+        const Film mip = renderImage(scene, camera, s, &stats);
+        std::uint64_t steps = 0;
+        int hits = 0;
+        for (int y = 0; y < cs.height; ++y) {
+            for (int x = 0; x < cs.width; ++x) {
+                const Ray world = camera.ray(x + 0.5, y + 0.5);
+                const auto& xform = grid->transform();
+                const openvdb::Vec3d eye = xform.worldToIndex(world.eye());
+                const openvdb::Vec3d dir = xform.worldToIndex(world.eye() + world.dir()) - eye;
+                const Ray ray(eye, dir, 0.0, std::numeric_limits<double>::max());
+                const openvdb::CoordBBox ib = scene.indexBounds();
+                const openvdb::math::BBox<openvdb::Vec3d> cells(
+                    ib.min().asVec3d() - openvdb::Vec3d(0.5),
+                    ib.max().asVec3d() + openvdb::Vec3d(0.5));
+                double t0, t1;
+                if (!ray.intersects(cells, t0, t1) || !(t1 > t0)) {
+                    EXPECT_FALSE(mip.hit(x, y)) << x << "," << y;
+                    continue;
+                }
+                const int n =
+                    std::max(1, int(std::ceil((t1 - t0) * dir.length() / s.iso.step - 1e-9)));
+                const double dt = (t1 - t0) / n;
+                float want = -std::numeric_limits<float>::max();
+                for (int k = 0; k < n; ++k)
+                    want = std::max(want, sampleValue(FilterKind::Linear, acc,
+                                                      eye + dir * (t0 + (k + 0.5) * dt)));
+                steps += std::uint64_t(n);
+                ++hits;
+                ASSERT_TRUE(mip.hit(x, y)) << x << "," << y;
+                ASSERT_EQ(mip.value(x, y), want) << x << "," << y << " azimuth " << azimuth;
+            }
+        }
+        EXPECT_GT(hits, 500) << azimuth;
+        // --stats counts the samples taken.
+        EXPECT_LE(stats.samples, steps);
+        mostSkipped = std::max(mostSkipped, 1.0 - double(stats.samples) / double(steps));
+    }
+    // The view from the layer's side skipped most of what lies behind it.
+    EXPECT_GT(mostSkipped, 0.5);
 }
 
 TEST_F(RendererTest, SamePictureForOneAndTwoThreads) {

@@ -1,7 +1,8 @@
 /// @file SampleRunTest.cpp
 /// @brief The SIMD run of trilinear samples against the scalar trilinear, on every instruction
 /// set the CPU runs (Highway's test hook picks each in turn): the same value to the last bit
-/// at every point, and the run stops exactly where its points leave the block.
+/// at every point, and the run (and runLength(), which only counts) stops exactly where its
+/// points leave the block.
 
 #include "scanvdb/render/SampleRun.h"
 #include "scanvdb/render/Kernels.h"
@@ -73,6 +74,7 @@ int compareRuns(std::uint32_t seed) {
         while (first + want < end && inBlock(block, pointOf(s, first + want)))
             ++want;
         EXPECT_EQ(took, want) << "run " << r;
+        EXPECT_EQ(runLength(block, s, first, end), want) << "run " << r;
         for (int j = 0; j < std::min(took, want); ++j, ++compared) {
             const float truth = scalarSample(block, pointOf(s, first + j));
             if (out[std::size_t(j)] != truth) {

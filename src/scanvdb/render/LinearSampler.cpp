@@ -29,31 +29,29 @@ void LinearSampler::enterBlock(const openvdb::Coord& c) {
     }
 }
 
-void LinearSampler::sampleRun(const RaySteps& steps, int first, int end, float* out) {
-    const openvdb::Vec3d origin(steps.origin[0], steps.origin[1], steps.origin[2]);
-    const openvdb::Vec3d dir(steps.dir[0], steps.dir[1], steps.dir[2]);
-    for (int k = first; k < end;) {
-        const openvdb::Vec3d p = origin + dir * (steps.t0 + (k + 0.5) * steps.dt);
-        openvdb::Vec3d t;
-        const openvdb::Coord c = kernels::cellOf(p, t);
-        if (kernels::leafOrigin(c) != mBlockOrigin)
-            enterBlock(c);
-        // The block's samples on the ray go as one run where it has a brick or one value and
-        // runs pay on this CPU. The run computes p as above, so it takes sample k at least;
-        // should it take none, the scalar sample below keeps the loop going.
-        int took = 0;
-        if (mRuns && (mBrick || mConstant)) {
-            const RunBlock block{{mBlockOrigin.x(), mBlockOrigin.y(), mBlockOrigin.z()},
-                                 mBrick,
-                                 float(double(mConstantValue) + 0.0)};
-            took = render::sampleRun(block, steps, k, end, out + (k - first));
-        }
-        if (took == 0) {
-            out[k - first] = sample(p);
-            took = 1;
-        }
-        k += took;
+int LinearSampler::sampleBlock(const RaySteps& steps, int first, int end, float* out) {
+    const openvdb::Vec3d p = stepPoint(steps, first);
+    openvdb::Vec3d t;
+    const openvdb::Coord c = kernels::cellOf(p, t);
+    if (kernels::leafOrigin(c) != mBlockOrigin)
+        enterBlock(c);
+    // The block's steps go as one run where it has a brick or one value and runs pay on this
+    // CPU. The run computes p as above, so it takes step `first` at least; should it take
+    // none, the scalar sample below still makes progress.
+    if (mRuns && (mBrick || mConstant)) {
+        const RunBlock block{{mBlockOrigin.x(), mBlockOrigin.y(), mBlockOrigin.z()},
+                             mBrick,
+                             float(double(mConstantValue) + 0.0)};
+        if (const int took = render::sampleRun(block, steps, first, end, out))
+            return took;
     }
+    out[0] = sample(p);
+    return 1;
+}
+
+void LinearSampler::sampleRun(const RaySteps& steps, int first, int end, float* out) {
+    for (int k = first; k < end;)
+        k += sampleBlock(steps, k, end, out + (k - first));
 }
 
 float LinearSampler::sampleLeaf(const openvdb::Coord& c, const openvdb::Vec3d& t) {

@@ -52,11 +52,24 @@ public:
         return float(kernels::trilinear(b, t.x(), t.y(), t.z()));
     }
 
+    /// The point of step @a k: the one every sampleRun() lane and every caller computes, in
+    /// the same operations (render/SampleRun.h).
+    static openvdb::Vec3d stepPoint(const RaySteps& steps, int k) {
+        return openvdb::Vec3d(steps.origin[0], steps.origin[1], steps.origin[2]) +
+               openvdb::Vec3d(steps.dir[0], steps.dir[1], steps.dir[2]) *
+                   (steps.t0 + (k + 0.5) * steps.dt);
+    }
+
     /// Samples k = @a first .. @a end - 1 of @a steps, into @a out[0 .. end - first - 1]: the
     /// same values as sample() at each point (steps.origin + steps.dir * t), several at a time
     /// with SIMD (render::sampleRun()) wherever the block has a brick or one value and the
     /// CPU's vectors make that faster (render::sampleRunPays()).
     void sampleRun(const RaySteps& steps, int first, int end, float* out);
+
+    /// As sampleRun(), but only while the points stay in the block of step @a first (< @a end):
+    /// returns how many it took, at least one. A MIP asks block by block, so that it can skip
+    /// the blocks that cannot raise its maximum.
+    int sampleBlock(const RaySteps& steps, int first, int end, float* out);
 
 private:
     /// Points the cache at the block holding cell @a c: its brick, else its leaf buffer, else

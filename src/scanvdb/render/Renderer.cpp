@@ -1,5 +1,7 @@
 #include <scanvdb/render/FrameRange.h>
+#include <scanvdb/render/Kernels.h>
 #include <scanvdb/render/Renderer.h>
+#include <scanvdb/render/SampleRun.h>
 #include <scanvdb/render/Window.h>
 
 #include <scanvdb/core/Error.h>
@@ -304,20 +306,43 @@ PixelSample shadeMarch(const VolumeScene& scene, LinearSampler& linear,
     const RaySteps steps{{eye.x(), eye.y(), eye.z()}, {dir.x(), dir.y(), dir.z()}, t0, dt};
     double sum = 0.0;
     float maxV = -std::numeric_limits<float>::max();
-    // The samples come in chunks, several at a time with SIMD; they are summed one by one in
-    // their order along the ray, so the picture is the same as sample by sample.
+    // The samples come in chunks, several at a time with SIMD (LinearSampler::sampleRun()).
     constexpr int kChunk = 256;
     float v[kChunk];
-    for (int k0 = 0; k0 < n; k0 += kChunk) {
-        const int m = std::min(kChunk, n - k0);
-        linear.sampleRun(steps, k0, k0 + m, v);
-        for (int j = 0; j < m; ++j) {
-            sum += settings.window ? double(windowGrey(*settings.window, v[j])) : double(v[j]);
-            maxV = std::max(maxV, v[j]);
+    int taken = 0;
+    if (settings.mode == Mode::Mip) {
+        // Block by block: a block's range bounds every trilinear sample in it, so a block
+        // whose range does not exceed the maximum so far cannot raise it, and its steps are
+        // skipped: the maximum is the same as over every step.
+        for (int k = 0; k < n;) {
+            openvdb::Vec3d frac;
+            const openvdb::Coord c = kernels::cellOf(LinearSampler::stepPoint(steps, k), frac);
+            if (scene.blockRange(c).max <= maxV) {
+                const openvdb::Coord o = kernels::leafOrigin(c);
+                if (const int m =
+                        runLength(RunBlock{{o.x(), o.y(), o.z()}, nullptr, 0.f}, steps, k, n)) {
+                    k += m;
+                    continue;
+                }
+            }
+            const int m = linear.sampleBlock(steps, k, std::min(n, k + kChunk), v);
+            for (int j = 0; j < m; ++j)
+                maxV = std::max(maxV, v[j]);
+            k += m;
+            taken += m;
         }
+    } else {
+        // Summed one by one in their order along the ray: the same picture as sample by sample.
+        for (int k0 = 0; k0 < n; k0 += kChunk) {
+            const int m = std::min(kChunk, n - k0);
+            linear.sampleRun(steps, k0, k0 + m, v);
+            for (int j = 0; j < m; ++j)
+                sum += settings.window ? double(windowGrey(*settings.window, v[j])) : double(v[j]);
+        }
+        taken = n;
     }
     if (stats)
-        stats->samples += std::uint64_t(n);
+        stats->samples += std::uint64_t(taken);
 
     PixelSample s;
     s.hit = true;

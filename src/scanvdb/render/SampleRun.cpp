@@ -21,7 +21,9 @@ namespace scanvdb::render {
 namespace HWY_NAMESPACE {
 namespace hn = hwy::HWY_NAMESPACE;
 
-int SampleRunImpl(const RunBlock& block, const RaySteps& s, int first, int end, float* out) {
+/// The steps from @a first in the block, and with @a kSample their samples into @a out.
+template <bool kSample>
+HWY_INLINE int RunImpl(const RunBlock& block, const RaySteps& s, int first, int end, float* out) {
     const hn::ScalableTag<double> dd;
     const hn::Rebind<int32_t, decltype(dd)> di;
     const hn::Rebind<float, decltype(dd)> df;
@@ -61,44 +63,55 @@ int SampleRunImpl(const RunBlock& block, const RaySteps& s, int first, int end, 
         if (take == 0)
             break;
 
-        auto v = hn::Set(df, block.value);
-        if (block.brick) {
-            const auto ux = hn::Sub(px, fx), uy = hn::Sub(py, fy), uz = hn::Sub(pz, fz);
-            const auto cell = hn::Add(hn::Add(hn::Mul(hn::And(cx, low), hn::Set(di, N * N)),
-                                              hn::Mul(hn::And(cy, low), hn::Set(di, N))),
-                                      hn::And(cz, low));
-            // The corners come in pairs along z, side by side in memory: one 64-bit gather
-            // reads two, half the gathers of one per corner.
-            const auto bytes = hn::ShiftLeft<2>(hn::PromoteTo(di64, cell));
-            const auto* base = reinterpret_cast<const uint64_t*>(block.brick);
-            decltype(v) b[8];
-            for (int i = 0; i < 8; i += 2) {
-                const auto pair =
-                    hn::GatherOffset(du64, base, hn::Add(bytes, hn::Set(di64, 4 * corner[i])));
-                b[i] = hn::BitCast(df, hn::TruncateTo(du32, pair));
-                b[i + 1] = hn::BitCast(df, hn::TruncateTo(du32, hn::ShiftRight<32>(pair)));
+        if constexpr (kSample) {
+            auto v = hn::Set(df, block.value);
+            if (block.brick) {
+                const auto ux = hn::Sub(px, fx), uy = hn::Sub(py, fy), uz = hn::Sub(pz, fz);
+                const auto cell = hn::Add(hn::Add(hn::Mul(hn::And(cx, low), hn::Set(di, N * N)),
+                                                  hn::Mul(hn::And(cy, low), hn::Set(di, N))),
+                                          hn::And(cz, low));
+                // The corners come in pairs along z, side by side in memory: one 64-bit gather
+                // reads two, half the gathers of one per corner.
+                const auto bytes = hn::ShiftLeft<2>(hn::PromoteTo(di64, cell));
+                const auto* base = reinterpret_cast<const uint64_t*>(block.brick);
+                decltype(v) b[8];
+                for (int i = 0; i < 8; i += 2) {
+                    const auto pair =
+                        hn::GatherOffset(du64, base, hn::Add(bytes, hn::Set(di64, 4 * corner[i])));
+                    b[i] = hn::BitCast(df, hn::TruncateTo(du32, pair));
+                    b[i + 1] = hn::BitCast(df, hn::TruncateTo(du32, hn::ShiftRight<32>(pair)));
+                }
+                // kernels::trilinear(): the corner differences in float, the lerps in double.
+                const auto lerpX = [&](const decltype(v)& a, const decltype(v)& c) {
+                    return hn::Add(hn::PromoteTo(dd, a),
+                                   hn::Mul(hn::PromoteTo(dd, hn::Sub(c, a)), ux));
+                };
+                const auto x00 = lerpX(b[0], b[4]), x01 = lerpX(b[1], b[5]);
+                const auto x10 = lerpX(b[2], b[6]), x11 = lerpX(b[3], b[7]);
+                const auto y0 = hn::Add(x00, hn::Mul(hn::Sub(x10, x00), uy));
+                const auto y1 = hn::Add(x01, hn::Mul(hn::Sub(x11, x01), uy));
+                v = hn::DemoteTo(df, hn::Add(y0, hn::Mul(hn::Sub(y1, y0), uz)));
             }
-            // kernels::trilinear(): the corner differences in float, the lerps in double.
-            const auto lerpX = [&](const decltype(v)& a, const decltype(v)& c) {
-                return hn::Add(hn::PromoteTo(dd, a), hn::Mul(hn::PromoteTo(dd, hn::Sub(c, a)), ux));
-            };
-            const auto x00 = lerpX(b[0], b[4]), x01 = lerpX(b[1], b[5]);
-            const auto x10 = lerpX(b[2], b[6]), x11 = lerpX(b[3], b[7]);
-            const auto y0 = hn::Add(x00, hn::Mul(hn::Sub(x10, x00), uy));
-            const auto y1 = hn::Add(x01, hn::Mul(hn::Sub(x11, x01), uy));
-            v = hn::DemoteTo(df, hn::Add(y0, hn::Mul(hn::Sub(y1, y0), uz)));
-        }
-        if (take == lanes) {
-            hn::StoreU(v, df, out + (k - first));
-        } else {
-            hn::Store(v, df, tail);
-            std::copy(tail, tail + take, out + (k - first));
+            if (take == lanes) {
+                hn::StoreU(v, df, out + (k - first));
+            } else {
+                hn::Store(v, df, tail);
+                std::copy(tail, tail + take, out + (k - first));
+            }
         }
         k += take;
         if (take < lanes) // the next point lies in another block, or the run is done
             break;
     }
     return k - first;
+}
+
+int SampleRunImpl(const RunBlock& block, const RaySteps& s, int first, int end, float* out) {
+    return RunImpl<true>(block, s, first, end, out);
+}
+
+int RunLengthImpl(const RunBlock& block, const RaySteps& s, int first, int end) {
+    return RunImpl<false>(block, s, first, end, nullptr);
 }
 
 const char* SampleRunTargetImpl() {
@@ -117,11 +130,16 @@ HWY_AFTER_NAMESPACE();
 namespace scanvdb::render {
 
 HWY_EXPORT(SampleRunImpl);
+HWY_EXPORT(RunLengthImpl);
 HWY_EXPORT(SampleRunTargetImpl);
 HWY_EXPORT(SampleRunLanesImpl);
 
 int sampleRun(const RunBlock& block, const RaySteps& steps, int first, int end, float* out) {
     return HWY_DYNAMIC_DISPATCH(SampleRunImpl)(block, steps, first, end, out);
+}
+
+int runLength(const RunBlock& block, const RaySteps& steps, int first, int end) {
+    return HWY_DYNAMIC_DISPATCH(RunLengthImpl)(block, steps, first, end);
 }
 
 const char* sampleRunTarget() {

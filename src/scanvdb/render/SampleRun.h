@@ -40,6 +40,12 @@ struct RunBlock {
 /// @warning Thread-safe: it reads the block and writes @a out only.
 int sampleRun(const RunBlock& block, const RaySteps& steps, int first, int end, float* out);
 
+/// How many of the steps from @a first (before @a end) sampleRun() would take in @a block,
+/// without sampling them: where a MIP knows that a block cannot raise its maximum, it skips
+/// the block's steps (the same points, so exactly those).
+/// @warning Thread-safe.
+int runLength(const RunBlock& block, const RaySteps& steps, int first, int end);
+
 /// Whether sampleRun() is faster than scalar samples on this CPU: where a vector holds four
 /// doubles or more (AVX2, AVX-512). With two (SSE), the corner gathers are emulated, and a
 /// run is as fast as scalar samples or, without SSE4's rounding, half as fast (`scanvdb_bench
