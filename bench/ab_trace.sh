@@ -17,13 +17,13 @@ views=(
   "face512|--size 512x512"
   "side512|--size 512x512 --azimuth 90"
   "oblique512|--size 512x512 --azimuth 35 --elevation 25"
-  "face512-persp|--size 512x512 --fov 40"
-  "oblique1024-persp|--size 1024x1024 --azimuth 35 --elevation 25 --fov 40"
+  "face512-persp|--size 512x512 --camera persp --fov 40"
+  "oblique1024-persp|--size 1024x1024 --azimuth 35 --elevation 25 --camera persp --fov 40"
   "face1024|--size 1024x1024"
   "xray512|--size 512x512 --mode xray"
   "mip512|--size 512x512 --mode mip"
   "xray1024-oblique|--size 1024x1024 --mode xray --azimuth 35 --elevation 25"
-  "mip1024-persp|--size 1024x1024 --mode mip --fov 40"
+  "mip1024-persp|--size 1024x1024 --mode mip --camera persp --fov 40"
 )
 trace() { # trace BIN VIEW TAG ARGS...: prints the trace seconds of one render to a PNG
   local bin=$1 view=$2 tag=$3

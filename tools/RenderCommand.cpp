@@ -44,8 +44,9 @@ struct RenderOptions {
     std::string diffuse = "0.82,0.64,0.45", specular = "1,1,1", background = "0,0,0";
     double shininess = 40.0, ambient = 0.1;
     render::Projection camera = render::Projection::Orthographic;
-    double rotate = 0.0, azimuth = 0.0, elevation = 0.0, zoom = 1.0, fov = 40.0;
-    std::optional<double> frame;
+    double rotate = 0.0, azimuth = 0.0, elevation = 0.0, zoom = 1.0;
+    std::optional<double> fov, frame; ///< each for one projection only
+
     std::string eye, lookAt, up, size;
     int axis = 2;
     std::string window;
@@ -100,7 +101,14 @@ render::CameraSettings cameraSettings(const RenderOptions& o) {
     c.azimuthDeg = o.azimuth;
     c.elevationDeg = o.elevation;
     c.zoom = o.zoom;
-    c.fovDeg = o.fov;
+    // An option of the other projection would be ignored without a word: refuse it.
+    const bool persp = o.camera == render::Projection::Perspective;
+    if (o.fov && !persp)
+        throw Error("--fov", "only applies to --camera persp");
+    if (o.frame && persp)
+        throw Error("--frame", "only applies to --camera ortho");
+    if (o.fov)
+        c.fovDeg = *o.fov;
     c.frame = o.frame;
     if (!o.eye.empty())
         c.eye = vec3(o.eye, "--eye");
@@ -451,11 +459,12 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--zoom", o.zoom, "Magnification")
         ->check(numberIn(1e-3, 1e3))
         ->capture_default_str();
-    cmd->add_option("--frame", o.frame, "Orthographic frame width (world units)")
+    cmd->add_option("--frame", o.frame,
+                    "Frame width of --camera ortho (world units; default: fits the box)")
         ->check(kFinite & CLI::PositiveNumber);
-    cmd->add_option("--fov", o.fov, "Vertical field of view of --camera persp (degrees)")
-        ->check(kFinite)
-        ->capture_default_str();
+    cmd->add_option("--fov", o.fov,
+                    "Vertical field of view of --camera persp (degrees, default 40)")
+        ->check(kFinite);
     cmd->add_option("--eye", o.eye, "Eye position X,Y,Z (world)")->check(kVec3);
     cmd->add_option("--lookat", o.lookAt, "Point looked at X,Y,Z (default: box centre)")
         ->check(kVec3);

@@ -77,6 +77,17 @@ refuse "--tiles with a .den file" "--tile/--tiles: only apply to a mosaic image"
   "$exe" convert "$den" --tiles 2x2 -o "$out"
 refuse "--sweep without --frames" "--sweep: needs --frames" -- \
   "$exe" render "$tmp/head.vdb" --sweep azimuth 0,90 -o "$tmp/out/a.gif"
+refuse "--fov with the default orthographic camera" "--fov: only applies to --camera persp" -- \
+  "$exe" render "$tmp/head.vdb" --fov 30 -o "$tmp/out/a.png"
+refuse "--frame with a perspective camera" "--frame: only applies to --camera ortho" -- \
+  "$exe" render "$tmp/head.vdb" --camera persp --frame 100 -o "$tmp/out/a.png"
+# ... and each is taken with its own projection.
+if "$exe" render "$tmp/head.vdb" --camera persp --fov 30 --size 32x32 -o "$tmp/p.png" 2>/dev/null &&
+   "$exe" render "$tmp/head.vdb" --camera ortho --frame 100 --size 32x32 -o "$tmp/o.png" 2>/dev/null; then
+  echo "ok: --fov with persp and --frame with ortho"
+else
+  echo "FAIL: --fov with persp or --frame with ortho"; fail=1
+fi
 # An explicit slice list is read in name order, and the run says so when that is not the order given.
 mkdir "$tmp/st"
 for i in 2 10; do "$exe" render "$tmp/head.vdb" --mode slice --index $((i * 4)) -o "$tmp/st/s$i.png" 2>/dev/null; done
