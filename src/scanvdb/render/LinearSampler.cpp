@@ -37,7 +37,7 @@ int LinearSampler::sampleBlock(const RaySteps& steps, int first, int end, float*
         enterBlock(c);
     // The block's steps go as one run where it has a brick or one value and runs pay on this
     // CPU. The run computes p as above, so it takes step `first` at least; should it take
-    // none, the scalar sample below still makes progress.
+    // none, the scalar samples below still make progress.
     if (mRuns && (mBrick || mConstant)) {
         const RunBlock block{{mBlockOrigin.x(), mBlockOrigin.y(), mBlockOrigin.z()},
                              mBrick,
@@ -45,8 +45,17 @@ int LinearSampler::sampleBlock(const RaySteps& steps, int first, int end, float*
         if (const int took = render::sampleRun(block, steps, first, end, out))
             return took;
     }
+    // One by one while the points stay in this block (a MIP asks block by block).
     out[0] = sample(p);
-    return 1;
+    int took = 1;
+    for (int k = first + 1; k < end; ++k, ++took) {
+        const openvdb::Vec3d q = stepPoint(steps, k);
+        const openvdb::Coord qc = kernels::cellOf(q, t);
+        if (kernels::leafOrigin(qc) != mBlockOrigin)
+            break;
+        out[took] = sample(q);
+    }
+    return took;
 }
 
 void LinearSampler::sampleRun(const RaySteps& steps, int first, int end, float* out) {
