@@ -48,7 +48,7 @@ HWY_INLINE int RunImpl(const RunBlock& block, const RaySteps& s, int first, int 
     HWY_ALIGN float tail[HWY_MAX_BYTES / sizeof(float)];
     int k = first;
     while (k < end) {
-        // As LinearSampler's callers compute a point: t0 + (k + 0.5) * dt, then origin + dir * t.
+        // As LinearSampler::stepPoint() computes it: t0 + (k + 0.5) * dt, then origin + dir * t.
         const auto t = hn::Add(
             t0, hn::Mul(hn::Add(hn::PromoteTo(dd, hn::Add(lane, hn::Set(di, k))), half), dt));
         const auto px = hn::Add(ox, hn::Mul(dx, t)), py = hn::Add(oy, hn::Mul(dy, t)),

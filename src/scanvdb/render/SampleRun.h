@@ -6,18 +6,19 @@
 /// step of every ray.
 ///
 /// The kernel is written once with Highway and compiled for each instruction set Highway
-/// targets on the build's architecture (SSE4, AVX2, AVX-512 on x86-64); the widest one the
-/// CPU has is chosen at run time. Every lane computes what LinearSampler::sample() computes
-/// for its point, operation for operation and in the same precision, and the file is built
-/// without fused multiply-adds, so the samples are the same to the last bit on every target
-/// and every CPU (tests/render/SampleRunTest.cpp checks each target the CPU runs).
+/// targets above the build's baseline (on x86-64 at x86-64-v2: SSSE3, SSE4, AVX2, AVX-512);
+/// the widest one the CPU has is chosen at run time. Every lane computes what
+/// LinearSampler::sample() computes for its point, operation for operation and in the same
+/// precision, and the file is built without fused multiply-adds, so the samples are the same
+/// to the last bit on every target and every CPU (tests/render/SampleRunTest.cpp checks each
+/// target the CPU runs).
 ///
 /// Deliberately free of OpenVDB: the kernel's translation unit is compiled once per target.
 
 namespace scanvdb::render {
 
 /// Points p_k = origin + dir * (t0 + (k + 0.5) * dt) of an index-space ray: the midpoints of
-/// a march's steps of length dt, computed as LinearSampler's callers compute them.
+/// a march's steps of length dt, computed as LinearSampler::stepPoint() computes them.
 struct RaySteps {
     double origin[3];
     double dir[3];
