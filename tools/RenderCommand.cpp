@@ -25,6 +25,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <sstream>
 
 namespace scanvdb::cli {
 
@@ -46,7 +47,6 @@ struct RenderOptions {
     render::Projection camera = render::Projection::Orthographic;
     double rotate = 0.0, azimuth = 0.0, elevation = 0.0, zoom = 1.0;
     std::optional<double> fov, frame; ///< each for one projection only
-
     std::string eye, lookAt, up, size;
     int axis = 2;
     std::string window;
@@ -462,9 +462,11 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--frame", o.frame,
                     "Frame width of --camera ortho (world units; default: fits the box)")
         ->check(kFinite & CLI::PositiveNumber);
-    cmd->add_option("--fov", o.fov,
-                    "Vertical field of view of --camera persp (degrees, default 40)")
-        ->check(kFinite);
+    std::ostringstream defaultFov; // the camera's own default, shown in the help
+    defaultFov << render::CameraSettings{}.fovDeg;
+    cmd->add_option("--fov", o.fov, "Vertical field of view of --camera persp (degrees)")
+        ->check(kFinite)
+        ->default_str(defaultFov.str());
     cmd->add_option("--eye", o.eye, "Eye position X,Y,Z (world)")->check(kVec3);
     cmd->add_option("--lookat", o.lookAt, "Point looked at X,Y,Z (default: box centre)")
         ->check(kVec3);

@@ -25,7 +25,7 @@ void LinearSampler::enterBlock(const openvdb::Coord& c) {
     if (!mBrick && !mLeafData) {
         const VolumeScene::Range r = mScene->blockRange(c);
         mConstant = r.min == r.max;
-        mConstantValue = r.min;
+        mConstantValue = float(double(r.min) + 0.0);
     }
 }
 
@@ -39,9 +39,8 @@ int LinearSampler::sampleBlock(const RaySteps& steps, int first, int end, float*
     // CPU. The run computes p as above, so it takes step `first` at least; should it take
     // none, the scalar samples below still make progress.
     if (mRuns && (mBrick || mConstant)) {
-        const RunBlock block{{mBlockOrigin.x(), mBlockOrigin.y(), mBlockOrigin.z()},
-                             mBrick,
-                             float(double(mConstantValue) + 0.0)};
+        const RunBlock block{
+            {mBlockOrigin.x(), mBlockOrigin.y(), mBlockOrigin.z()}, mBrick, mConstantValue};
         if (const int took = render::sampleRun(block, steps, first, end, out))
             return took;
     }

@@ -38,9 +38,8 @@ public:
         const openvdb::Coord c = kernels::cellOf(p, t);
         if (kernels::leafOrigin(c) != mBlockOrigin)
             enterBlock(c);
-        // As trilinear() of eight equal corners computes it (v + 0 * u): -0 reads as +0.
         if (mConstant)
-            return float(double(mConstantValue) + 0.0);
+            return mConstantValue;
         if (!mBrick)
             return sampleLeaf(c, t);
         // The block's brick holds the far faces too: every cell reads it directly.
@@ -85,8 +84,10 @@ private:
     openvdb::Coord mBlockOrigin{std::numeric_limits<int>::max()};
     const float* mBrick = nullptr;
     const float* mLeafData = nullptr;
-    /// Neither, and the block's widened range is the one value mConstantValue: x-ray and MIP
-    /// march through air, where every sample would otherwise read its corners piecewise.
+    /// Neither, and the block's widened range is one value: x-ray and MIP march through air,
+    /// where every sample would otherwise read its corners piecewise. mConstantValue is then
+    /// every sample's value there, as trilinear() of eight equal corners computes it (v + 0 * u,
+    /// so -0 reads as +0).
     bool mConstant = false;
     float mConstantValue = 0.f;
     /// sampleRun() takes runs with SIMD (render/SampleRun.h: where they are faster).
