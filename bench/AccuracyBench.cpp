@@ -316,7 +316,8 @@ double defaultRenderMrays(const Case& c, const AccuracyBenchOptions& o) {
     return renderMrays;
 }
 
-/// Normals study: every operator at the true surface points @a pts and at the default's hits.
+/// Normals study: every operator at the true surface points @a pts and at the default's hits,
+/// leaving out the face hits as the render rows do (every filter reads the background there).
 void normalsStudy(const Case& c, const std::vector<Vec3d>& pts, ReportTables& tables) {
     std::vector<Vec3d> hitPts;
     {
@@ -326,7 +327,7 @@ void normalsStudy(const Case& c, const std::vector<Vec3d>& pts, ReportTables& ta
         for (int j = 0; j < c.camera->height(); ++j)
             for (int i = 0; i < c.camera->width(); ++i)
                 if (auto hit = isect.intersect(c.camera->pixelRay(i, j)))
-                    if (!hit->enteredInside)
+                    if (!hit->enteredInside && !nearFace(c, hit->world))
                         hitPts.push_back(hit->world);
     }
     for (const auto& op : analysis::standardNormalOperators()) {
