@@ -450,12 +450,15 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--size", o.size, "Image size (default 512x512; slices: one pixel per voxel)")
         ->check(kSize);
     cmd->add_option("--rotate", o.rotate, "Turn the volume about the vertical z axis (degrees)")
-        ->check(kFinite);
+        ->check(kFinite)
+        ->capture_default_str();
     cmd->add_option("--azimuth", o.azimuth,
                     "Orbit about z; 0 looks along +y, 90 along -x (degrees)")
-        ->check(kFinite);
+        ->check(kFinite)
+        ->capture_default_str();
     cmd->add_option("--elevation", o.elevation, "Orbit up (degrees, |e| < 90)")
-        ->check(numberIn(-89.99, 89.99));
+        ->check(numberIn(-89.99, 89.99))
+        ->capture_default_str();
     cmd->add_option("--zoom", o.zoom, "Magnification")
         ->check(numberIn(1e-3, 1e3))
         ->capture_default_str();
@@ -479,7 +482,8 @@ void addRenderCommand(CLI::App& app) {
            "Slice axis")
         ->check(CLI::IsMember({"x", "y", "z"}))
         ->default_str("z");
-    auto* index = cmd->add_option("--index", o.index, "Slice index (index space)");
+    auto* index = cmd->add_option(
+        "--index", o.index, "Slice index (index space; default: the middle of the active box)");
     cmd->add_option("--at", o.at, "Slice at this world coordinate")
         ->check(kFinite)
         ->excludes(index);

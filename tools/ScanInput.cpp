@@ -26,8 +26,12 @@ void addScanInputOptions(CLI::App& cmd, ScanInputOptions& o) {
                   {io::ChannelChoice::Rgb});
     auto* raw = c->add_option_group("raw", "Raw volume");
     raw->add_option("--raw", o.raw, "Raw volume dimensions X,Y,Z");
-    addEnumOption(raw, "--type", o.rawType, io::kSampleTypeNames,
-                  "Raw sample type (u8, u16, i16 or f32)");
+    // The table also names the types other readers meet (u32, f16); a raw volume holds none.
+    std::vector<io::SampleType> notRaw;
+    for (const auto& entry : io::kSampleTypeNames.entries())
+        if (!io::isRawType(entry.first))
+            notRaw.push_back(entry.first);
+    addEnumOption(raw, "--type", o.rawType, io::kSampleTypeNames, "Raw sample type", notRaw);
     addEnumOption(raw, "--endian", o.endian, io::kEndianNames, "Raw byte order");
     raw->add_option("--header-bytes", o.headerBytes, "Bytes to skip before the samples");
     c->add_option("--spacing", o.spacing,
@@ -111,8 +115,6 @@ io::SourceOptions sourceOptions(const ScanInputOptions& o) {
             *d[a] = int(dims[a]);
         }
         layout.type = o.rawType.value_or(io::SampleType::UInt8);
-        if (!io::isRawType(layout.type))
-            throw Error("--type", "a raw volume holds u8, u16, i16 or f32 samples");
         layout.endian = o.endian.value_or(io::Endian::Little);
         layout.headerBytes = o.headerBytes.value_or(0);
         s.raw = layout;

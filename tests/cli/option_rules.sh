@@ -61,6 +61,9 @@ refuse "--header-bytes beyond the file says so" "--header-bytes" "need 0" -- \
   "$exe" convert "$tmp/r16.u8" --raw 16,16,16 --header-bytes 18446744073709551615 -o "$out"
 
 # --- 12. Options that would be ignored are refused.
+# The sample-type table also names u32 and f16, which no raw volume holds: not offered.
+refuse "--type u32 is not a raw type" "--type: u32 not in {u8,u16,i16,f32}" -- \
+  "$exe" convert "$tmp/r16.u8" --raw 16,16,16 --type u32 -o "$out"
 refuse "--type without --raw" "--type: only applies with --raw" -- "$exe" convert "$den" --type u16 -o "$out"
 refuse "--header-bytes without --raw" "--header-bytes: only applies with --raw" -- \
   "$exe" convert "$den" --header-bytes 62 -o "$out"
