@@ -48,4 +48,18 @@ double linearDeterminant(const Affine& m) {
            m[2] * (m[4] * m[9] - m[5] * m[8]);
 }
 
+std::string affineProblem(const Affine& m) {
+    for (double v : m)
+        if (!std::isfinite(v))
+            return "is not finite";
+    double scale = 0.0;
+    for (int c = 0; c < 3; ++c)
+        scale = std::max(scale, axisSpacing(m, c));
+    // Relative to the largest voxel step: a map of 1e-5 mm voxels is fine, a flat one is not.
+    if (!(std::abs(linearDeterminant(m)) > 1e-12 * scale * scale * scale) || m[12] != 0.0 ||
+        m[13] != 0.0 || m[14] != 0.0 || m[15] != 1.0)
+        return "is singular or not affine";
+    return "";
+}
+
 } // namespace scanvdb::io

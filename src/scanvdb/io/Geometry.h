@@ -43,4 +43,9 @@ double axisSpacing(const Affine& m, int c);
 /// The determinant of the upper 3x3 (negative for a mirrored, "radiological", storage).
 double linearDeterminant(const Affine& m);
 
+/// What makes @a m unusable as a grid's transform ("is not finite", "is singular or not
+/// affine"), or "" when it is usable: the one test of it. A reader calls it to refuse the map
+/// in a line that names its file; the grid builder (volume::makeTransform) calls it too.
+std::string affineProblem(const Affine& m);
+
 } // namespace scanvdb::io

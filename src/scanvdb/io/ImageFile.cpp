@@ -7,6 +7,9 @@
 #include <OpenImageIO/imageio.h>
 
 #include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <type_traits>
 #include <vector>
@@ -71,6 +74,59 @@ void convertRows(const unsigned char* raw, std::size_t pixels, int stride, bool 
     }
 }
 
+/// A PNG's header may claim any size up to 2^31-1 pixels square, and a reader that believes
+/// it allocates rows for it before the missing data shows (a 74-byte file claiming 10^6 x
+/// 10^6 pixels cost 5 GB and 14 s): a PNG whose decoded samples its file cannot hold is
+/// refused before anything is allocated. The bound is sound for PNG only: its samples are one
+/// zlib stream inside the file, and deflate expands at most 1032:1 (a 258-byte match in two
+/// bits), so the samples' bytes (filter bytes left out) are at most about 1032 times the
+/// file's. Other formats OIIO reads have no such bound: JPEG's end-of-band runs, zstd's and
+/// RLE's runs, TIFF's and EXR's absent or shared blocks make few bytes stand for any number of
+/// pixels; their sizes are bounded by the memory check of the reader that allocates (mosaic).
+void checkPngClaim(const std::string& path) {
+    unsigned char h[33];
+    std::ifstream in(path, std::ios::binary);
+    if (!in.read(reinterpret_cast<char*>(h), sizeof(h)) ||
+        std::memcmp(h, "\x89PNG\r\n\x1a\n", 8) != 0 || std::memcmp(h + 12, "IHDR", 4) != 0)
+        return; // not a PNG (or too short for one): OIIO says what it is
+    auto be32 = [&](int at) {
+        return uint32_t(h[at]) << 24 | uint32_t(h[at + 1]) << 16 | uint32_t(h[at + 2]) << 8 |
+               uint32_t(h[at + 3]);
+    };
+    const uint32_t width = be32(16), height = be32(20);
+    const int depth = h[24], colour = h[25];
+    int samples = 0; // per pixel, as stored (a palette image stores one index)
+    switch (colour) {
+    case 0:
+    case 3:
+        samples = 1;
+        break;
+    case 2:
+        samples = 3;
+        break;
+    case 4:
+        samples = 2;
+        break;
+    case 6:
+        samples = 4;
+        break;
+    default:
+        return; // libpng refuses it
+    }
+    std::error_code ec;
+    const std::uintmax_t fileBytes = std::filesystem::file_size(path, ec);
+    if (ec)
+        return;
+    // Interlaced or not, the rows hold at least every pixel's bits, packed.
+    const long double stored = (long double)width * height * samples * depth / 8;
+    const long double most = 1100.0L * (long double)fileBytes + 4096.0L;
+    if (stored > most)
+        throw Error(path, "is a PNG of " + std::to_string(width) + "x" + std::to_string(height) +
+                              " pixels: their " + std::to_string(uint64_t(stored)) +
+                              " bytes cannot come from a file of " + std::to_string(fileBytes) +
+                              " bytes (deflate expands at most 1032 times)");
+}
+
 } // namespace
 
 struct ImageFile::Impl {
@@ -86,6 +142,7 @@ struct ImageFile::Impl {
 ImageFile::ImageFile(const std::string& path, ChannelChoice channel)
     : mImpl(std::make_unique<Impl>()), mPath(path) {
     core::requireReadable(path);
+    checkPngClaim(path);
     core::StderrCapture capture;
     mImpl->input = OIIO::ImageInput::open(path);
     if (!mImpl->input) {

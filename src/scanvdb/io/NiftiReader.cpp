@@ -2,7 +2,7 @@
 #include <scanvdb/io/NiftiReader.h>
 
 #include <scanvdb/core/Error.h>
-#include <scanvdb/core/StderrCapture.h>
+#include <scanvdb/io/GzipStream.h>
 
 #include <nifti2_io.h>
 #include <zlib.h>
@@ -11,6 +11,7 @@
 #include <cctype>
 #include <climits>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -35,17 +36,36 @@ int64_t gzipSize(const std::string& path) {
     return int64_t(b[0]) | int64_t(b[1]) << 8 | int64_t(b[2]) << 16 | int64_t(b[3]) << 24;
 }
 
+/// A header field's value as the header holds it: "352", "1e+20", "nan".
+std::string text(double v) {
+    char s[32];
+    std::snprintf(s, sizeof(s), "%.9g", v);
+    return s;
+}
+
 /// niftilib trusts the header's dimension count (a NIfTI-2 dim[0] past 7 overruns its stack)
 /// and reads text ("ASCII NIfTI") files too: before it sees @a path, the header must be a
 /// binary NIfTI-1/Analyze (348 bytes) or NIfTI-2 (540 bytes) header, in either byte order,
-/// with 1 to 7 dimensions and a scalar sample type scanvdb reads. Plain and gzip files are read
-/// alike (zlib reads both).
-void checkNiftiHeader(const std::string& path) {
+/// with 1 to 7 dimensions, a scalar sample type scanvdb reads and a usable vox_offset. Plain
+/// and gzip files are read alike (zlib reads both). Returns the vox_offset: where the samples
+/// start in the image file.
+int64_t checkNiftiHeader(const std::string& path) {
     unsigned char h[540] = {};
     gzFile f = gzopen(path.c_str(), "rb");
     if (!f)
         throw Error(path, "cannot be opened");
     const int got = gzread(f, h, sizeof(h));
+    if (got < 0) {
+        // A small file is inflated whole by this first read, its trailer checked: zlib's
+        // message is "<path>: what is wrong".
+        int code = Z_OK;
+        std::string why = gzerror(f, &code);
+        const std::size_t colon = why.rfind(": ");
+        if (colon != std::string::npos)
+            why = why.substr(colon + 2);
+        gzclose(f);
+        throw Error(path, "gzip data is damaged: " + why);
+    }
     gzclose(f);
     auto number = [&](int at, int bytes, bool swap) {
         uint64_t v = 0;
@@ -77,6 +97,32 @@ void checkNiftiHeader(const std::string& path) {
     if (std::find(std::begin(kScalar), std::end(kScalar), type) == std::end(kScalar))
         throw Error(path, std::string("holds ") + nifti_datatype_string(type) +
                               " samples; only scalar volumes are read");
+
+    // niftilib turns a NIfTI-1 vox_offset (a float) into an int unchecked (NaN and 1e20 are
+    // undefined behaviour) and raises one inside a single file's header to 348: the header
+    // and its 4-byte extension flag would then be read as samples. A single file ("n+1",
+    // "n+2") holds its samples after the header and that flag (352 or 544 bytes); a header of
+    // a pair (.hdr/.img, and Analyze, which has no magic) may say 0, the start of the .img.
+    const bool single =
+        hdr == 348 ? std::memcmp(&h[344], "n+1", 4) == 0 : std::memcmp(&h[4], "n+2", 4) == 0;
+    const int64_t least = single ? int64_t(hdr) + 4 : 0;
+    const std::string where =
+        single ? " (a single-file NIfTI holds its samples from byte " + std::to_string(least) + ")"
+               : "";
+    if (hdr == 348) {
+        const uint32_t bits = uint32_t(number(108, 4, swap));
+        float offset;
+        std::memcpy(&offset, &bits, sizeof(offset));
+        if (!(offset >= float(least) && offset <= float(INT_MAX)) || offset != std::floor(offset))
+            throw Error(path, "header's vox_offset " + text(offset) +
+                                  " is not a byte offset in the image file" + where);
+        return int64_t(offset);
+    }
+    const int64_t offset = int64_t(number(168, 8, swap));
+    if (offset < least)
+        throw Error(path, "header's vox_offset " + std::to_string(offset) +
+                              " is not a byte offset in the image file" + where);
+    return offset;
 }
 
 /// The bytes of @a voxels samples of @a bytes each, times @a volumes; -1 past 2^62.
@@ -94,14 +140,31 @@ bool isNiftiName(const std::string& path) {
 
 struct NiftiReader::Impl {
     nifti_image* header = nullptr;
-    znzFile file = nullptr;
-    int64_t dataStart = 0; ///< byte of the chosen volume's first sample in the image file
-    int64_t next = 0;      ///< next slice the stream is at
+    /// The image file, read here rather than through niftilib: nifti_read_buffer() sets every
+    /// NaN and Inf float to 0 without a word, and znzlib stops where the samples end, before
+    /// the gzip trailer that proves them (and hides zlib's errors).
+    std::FILE* file = nullptr;
+    std::unique_ptr<GzipStream> gz; ///< reads from file when it is gzip
+    int64_t dataStart = 0;          ///< byte of the chosen volume's first sample in the image file
+    int64_t next = 0;               ///< next slice the stream is at
+    bool swap = false;              ///< samples are stored in the other byte order
     std::vector<char> buffer;
 
+    /// Puts the stream at byte @a at of the (uncompressed) image file; false if it is not there.
+    bool seek(int64_t at, int64_t from) {
+        if (!gz)
+            return fseeko(file, off_t(at), SEEK_SET) == 0;
+        if (at < from) {
+            gz->rewind();
+            from = 0;
+        }
+        return gz->skip(uint64_t(at - from)) == uint64_t(at - from);
+    }
+
     ~Impl() {
+        gz.reset();
         if (file)
-            znzclose(file);
+            std::fclose(file);
         if (header)
             nifti_image_free(header);
     }
@@ -110,11 +173,14 @@ struct NiftiReader::Impl {
 NiftiReader::NiftiReader(const std::string& path, int volume)
     : mPath(path), mImpl(std::make_unique<Impl>()) {
     nifti_set_debug_level(0); // niftilib prints its own errors otherwise; ours name the file
-    checkNiftiHeader(path);
+    const int64_t voxOffset = checkNiftiHeader(path);
     nifti_image* h = nifti_image_read(path.c_str(), 0);
     if (!h)
         throw Error(path, "is not a readable NIfTI file (bad or truncated header)");
     mImpl->header = h;
+    if (h->iname_offset != voxOffset) // checkNiftiHeader() read another header than niftilib
+        throw Error(path, "niftilib reads the samples at byte " + std::to_string(h->iname_offset) +
+                              ", the header's vox_offset says " + std::to_string(voxOffset));
 
     for (int d = 1; d <= 7; ++d)
         if (h->dim[d] < 1 && d <= h->dim[0])
@@ -182,30 +248,25 @@ NiftiReader::NiftiReader(const std::string& path, int volume)
         const int64_t trailer = gzipSize(h->iname);
         available = need < (int64_t(1) << 32) ? trailer : std::min(need, onDisk * 1032);
     }
+    if (h->iname_offset >= available)
+        throw Error(path, "header's vox_offset " + std::to_string(h->iname_offset) +
+                              " lies past the end of the image data (" + std::to_string(available) +
+                              " bytes in " + h->iname + ")");
     if (available < need)
         throw Error(h->iname, "header claims " + std::to_string(need) + " bytes (" +
                                   std::to_string(h->nx) + "x" + std::to_string(h->ny) + "x" +
                                   std::to_string(h->nz) + " " + nifti_datatype_string(h->datatype) +
                                   "), the file holds " + std::to_string(available));
 
-    {
-        // niftilib prints "** ERROR: nifti_image_open(...)" whatever its debug level: a failed
-        // open reports only the one line below.
-        core::StderrCapture capture;
-        mImpl->file = nifti_image_open(path.c_str(), const_cast<char*>("rb"), &h);
-        if (!mImpl->file)
-            capture.failed();
-    }
-    // nifti_image_open reads the header again into a new image, and keeps it even when it
-    // fails (it returns no file then): ours to free either way.
-    if (h != mImpl->header) {
-        nifti_image_free(mImpl->header);
-        mImpl->header = h;
-    }
-    if (!mImpl->file || !h)
-        throw Error(path, "image data cannot be opened");
+    mImpl->file = std::fopen(h->iname, "rb");
+    if (!mImpl->file)
+        throw Error(h->iname, "image data cannot be opened");
+    // gzip or plain by the file's first bytes, as zlib's gzopen (which niftilib uses) decides.
+    if (startsGzip(mImpl->file, 0))
+        mImpl->gz = std::make_unique<GzipStream>(mImpl->file, 0, h->iname);
+    mImpl->swap = h->swapsize > 1 && h->byteorder != nifti_short_order();
     mImpl->dataStart = h->iname_offset + t * volBytes;
-    if (znzseek(mImpl->file, long(mImpl->dataStart), SEEK_SET) < 0)
+    if (!mImpl->seek(mImpl->dataStart, 0))
         throw Error(h->iname, "cannot seek to volume " + std::to_string(t));
 
     nifti_dmat44 m;
@@ -230,6 +291,9 @@ NiftiReader::NiftiReader(const std::string& path, int volume)
             ras[std::size_t(r * 4 + c)] = m.m[r][c];
     ras[12] = ras[13] = ras[14] = 0.0;
     ras[15] = 1.0;
+    // The grid builder refuses such a map too, in a line that cannot name the file.
+    if (const std::string problem = affineProblem(ras); !problem.empty())
+        throw Error(path, "index-to-world map (" + source + ") " + problem);
     mInfo.indexToWorld = convertFrame(ras, WorldFrame::RAS); // negating x, y is its own inverse
 
     mInfo.nx = int(h->nx);
@@ -256,14 +320,28 @@ void NiftiReader::readSlices(int k0, int count, float* out) {
     const std::size_t n = mInfo.sliceVoxels();
     const int64_t sliceBytes = int64_t(n) * h->nbyper;
     if (k0 != mImpl->next) {
-        if (znzseek(mImpl->file, long(mImpl->dataStart + k0 * sliceBytes), SEEK_SET) < 0)
+        if (!mImpl->seek(mImpl->dataStart + k0 * sliceBytes,
+                         mImpl->dataStart + mImpl->next * sliceBytes))
             throw Error(mPath, "cannot seek to slice " + std::to_string(k0));
     }
     mImpl->buffer.resize(std::size_t(sliceBytes));
     const double slope = mInfo.rescaleSlope, inter = mInfo.rescaleIntercept;
     for (int k = k0; k < k0 + count; ++k) {
-        if (nifti_read_buffer(mImpl->file, mImpl->buffer.data(), sliceBytes, h) != sliceBytes)
+        char* to = mImpl->buffer.data();
+        const std::size_t got = mImpl->gz ? mImpl->gz->read(to, std::size_t(sliceBytes))
+                                          : std::fread(to, 1, std::size_t(sliceBytes), mImpl->file);
+        if (got != std::size_t(sliceBytes))
             throw Error(mPath, "truncated: slice " + std::to_string(k) + " cannot be read");
+        // The gzip trailer (CRC-32 and length) is the only proof that the samples are the ones
+        // written: once the chosen volume's last slice is read, the rest of the stream is read
+        // to check it. A slab of a split conversion that ends before the last slice checks
+        // nothing; the slab that holds the last slice has read the whole stream up to it and
+        // checks it all.
+        if (k == mInfo.nz - 1 && mImpl->gz)
+            mImpl->gz->verifyToEnd();
+        if (mImpl->swap)
+            for (std::size_t p = 0; p < std::size_t(sliceBytes); p += std::size_t(h->swapsize))
+                std::reverse(&mImpl->buffer[p], &mImpl->buffer[p + std::size_t(h->swapsize)]);
         float* o = out + std::size_t(k - k0) * n;
         auto convert = [&](auto tag) {
             using T = decltype(tag);

@@ -2,9 +2,9 @@
 #include <scanvdb/io/NrrdReader.h>
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/io/GzipStream.h>
 
 #include <teem/nrrd.h>
-#include <zlib.h>
 
 #include <algorithm>
 #include <cctype>
@@ -14,7 +14,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <unistd.h>
 #include <vector>
 
 namespace scanvdb::io {
@@ -90,7 +89,7 @@ bool isNrrdName(const std::string& path) {
 struct NrrdReader::Impl {
     Nrrd* nrrd = nullptr;
     NrrdIoState* nio = nullptr;
-    gzFile gz = nullptr;
+    std::unique_ptr<GzipStream> gz; ///< reads from raw, for the gzip encoding
     /// The data file Teem left open (keepNrrdDataFileOpen): Teem never closes it, so this does.
     std::FILE* raw = nullptr;
     bool swap = false;
@@ -100,8 +99,7 @@ struct NrrdReader::Impl {
     int next = 0; ///< the slice the stream is at
 
     ~Impl() {
-        if (gz)
-            gzclose(gz);
+        gz.reset();
         if (nio && nio->dataFile)
             std::fclose(nio->dataFile);
         if (nio) {
@@ -178,12 +176,9 @@ NrrdReader::NrrdReader(const std::string& path) : mPath(path), mImpl(std::make_u
                                   std::to_string(end - std::max(0L, start)));
         std::fseek(im.raw, start, SEEK_SET);
     } else {
-        const int fd = dup(fileno(im.raw));
-        if (fd < 0 || lseek(fd, start, SEEK_SET) < 0)
+        if (start < 0)
             throw Error(path, "data file cannot be read");
-        im.gz = gzdopen(fd, "rb");
-        if (!im.gz)
-            throw Error(path, "gzip data cannot be opened");
+        im.gz = std::make_unique<GzipStream>(im.raw, int64_t(start), path);
     }
 
     // Geometry.
@@ -213,6 +208,8 @@ NrrdReader::NrrdReader(const std::string& path) : mPath(path), mImpl(std::make_u
     for (double v : m)
         if (!std::isfinite(v))
             throw Error(path, "has incomplete space directions");
+    if (const std::string problem = affineProblem(m); !problem.empty())
+        throw Error(path, "index-to-world map (space directions) " + problem);
     mInfo.indexToWorld = m;
     mInfo.format = "nrrd";
     mInfo.physicalValues = true;
@@ -234,13 +231,18 @@ void NrrdReader::readSlices(int k0, int count, float* out) {
         throw Error(mPath, "slice " + std::to_string(k0) + " requested after slice " +
                                std::to_string(im.next - 1) + " (slices are read in order)");
     auto readOne = [&](int k) {
-        const bool ok =
-            im.gz ? gzread(im.gz, im.buffer.data(), unsigned(sliceBytes)) == int(sliceBytes)
-                  : std::fread(im.buffer.data(), 1, sliceBytes, im.raw) == sliceBytes;
+        const bool ok = im.gz ? im.gz->read(im.buffer.data(), sliceBytes) == sliceBytes
+                              : std::fread(im.buffer.data(), 1, sliceBytes, im.raw) == sliceBytes;
         if (!ok)
             throw Error(mPath,
                         "truncated or damaged: slice " + std::to_string(k) + " cannot be read");
         im.next = k + 1;
+        // The gzip trailer (CRC-32 and length) is the only proof that the samples are the ones
+        // written: once the last slice is read, the rest of the stream is read to check it.
+        // A slab of a split conversion that ends before the last slice checks nothing; the slab
+        // that holds the last slice has read the whole stream and checks it all.
+        if (im.gz && im.next == mInfo.nz)
+            im.gz->verifyToEnd();
     };
     while (im.next < k0)
         readOne(im.next);

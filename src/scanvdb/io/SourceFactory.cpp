@@ -23,6 +23,9 @@ std::unique_ptr<VolumeSource> openSource(const SourceOptions& options) {
     const bool single = inputs.size() == 1;
     const bool directory = single && fs::is_directory(inputs[0]);
 
+    // Checked first: every other kind of input would ignore it.
+    if (options.volume >= 0 && !(single && !directory && isNiftiName(inputs[0])))
+        throw ParameterError("volume", "only applies to a 4D NIfTI file", inputs[0]);
     if (options.raw) {
         if (!single || directory)
             throw ParameterError("raw", "a raw volume is exactly one file", inputs[0]);
@@ -34,8 +37,6 @@ std::unique_ptr<VolumeSource> openSource(const SourceOptions& options) {
     if (single && !directory && core::lowerExtension(inputs[0]) == ".den") {
         return std::make_unique<RawReader>(inputs[0], readDenHeader(inputs[0]), "den");
     }
-    if (options.volume >= 0 && !(single && !directory && isNiftiName(inputs[0])))
-        throw ParameterError("volume", "only applies to a 4D NIfTI file", inputs[0]);
     if (single && !directory && isNiftiName(inputs[0])) {
         if (options.isMosaic())
             throw ParameterError("mosaic", "a NIfTI volume has no tile layout", inputs[0]);
