@@ -132,7 +132,7 @@ target_link_libraries(scanvdb PRIVATE scanvdb_lib CLI11::CLI11 nlohmann_json::nl
 target_compile_options(scanvdb PRIVATE ${SCANVDB_WARNINGS} ${SCANVDB_CODE_OPTIONS})
 # The executable's allocator (docs/BUILDING.md, "Allocator"): mimalloc, which replaces malloc in
 # the whole process and is asked for 2 MiB pages before any library's constructor allocates
-# (tools/HugePages.cpp). "system" keeps glibc's malloc: the sanitizer build, whose own allocator
+# (tools/Allocator.cpp). "system" keeps glibc's malloc: the sanitizer build, whose own allocator
 # must see every allocation. The library never chooses an allocator.
 set(SCANVDB_ALLOCATOR "mimalloc" CACHE STRING "Allocator of the scanvdb executable: mimalloc or system")
 set_property(CACHE SCANVDB_ALLOCATOR PROPERTY STRINGS mimalloc system)

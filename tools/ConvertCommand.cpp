@@ -133,6 +133,14 @@ std::string addLevelSet(const ConvertOptions& o, const openvdb::FloatGrid& densi
 }
 
 /// The Vec3 grid 'color' of --rgb (half float), added to @a grids; returns its summary line.
+/// Every file this conversion reads, so that no output replaces one of them.
+void protectInputs(const ConvertOptions& o, core::OutputSet& outputs) {
+    for (const std::string& input : o.inputs)
+        outputs.protectInput(input);
+    if (!o.labels.empty())
+        outputs.protectInput(o.labels);
+}
+
 std::string addColor(const ConvertOptions& o, const io::SourceOptions& srcOpt, io::SampleType type,
                      const volume::BuildOptions& build, const openvdb::FloatGrid& density,
                      openvdb::GridPtrVec& grids) {
@@ -209,6 +217,7 @@ void runLabels(const ConvertOptions& o, const io::SourceOptions& srcOpt, io::Vol
         throw Error(o.output, "the output must be a .vdb file");
     store::requireCompression(o.compression);
     core::OutputSet outputs(o.force);
+    protectInputs(o, outputs);
     core::PendingOutput& vdbOut = outputs.add(o.output);
     const std::vector<int> labels = volume::findLabels(source);
     if (labels.empty())
@@ -271,6 +280,7 @@ void runConvert(const ConvertOptions& o) {
     if (o.labelsGiven)
         return runLabels(o, srcOpt, *source, build);
     core::OutputSet outputs(o.force);
+    protectInputs(o, outputs);
     const ConvertOutputs out = checkPlan(o, build, outputs);
 
     ProgressBar bar("converting");

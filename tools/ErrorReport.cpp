@@ -39,6 +39,7 @@ constexpr std::pair<const char*, const char*> kFlags[] = {
     {"type", "--type"},
     {"endian", "--endian"},
     {"headerBytes", "--header-bytes"},
+    {"valueMapping", "--scale/--offset"},
     {"filter", "--filter"},
     {"refine", "--refine"},
     {"gradient", "--gradient"},

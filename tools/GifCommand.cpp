@@ -25,6 +25,8 @@ struct GifOptions {
 
 void run(const GifOptions& o) {
     core::OutputSet outputs(o.force);
+    for (const std::string& frame : o.frames)
+        outputs.protectInput(frame);
     output::assembleGif(outputs, o.output, o.frames, o.fps);
     outputs.commit();
     std::printf("%zu frames -> %s\n", o.frames.size(), o.output.c_str());

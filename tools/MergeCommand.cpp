@@ -33,6 +33,8 @@ void run(const MergeOptions& o) {
     if (std::filesystem::path(o.output).extension() != ".vdb")
         throw Error(o.output, "the output must be a .vdb file");
     core::OutputSet outputs(o.force);
+    for (const std::string& path : o.parts)
+        outputs.protectInput(path);
     core::PendingOutput& out = outputs.add(o.output);
     std::vector<volume::SlabPart> parts;
     for (const std::string& path : o.parts) {

@@ -151,6 +151,14 @@ render::RenderSettings renderSettings(const RenderOptions& o) {
             s.window = render::windowFromLevelWidth(lw[0], lw[1]);
         }
     }
+    // Options of a kind of picture the mode does not make would be silently ignored.
+    const bool shaded = s.mode == render::Mode::Normals || s.mode == render::Mode::Phong;
+    if (o.levelSet && !render::isIsoMode(s.mode))
+        throw Error("--levelset", "only applies to the iso-surface modes (iso, normals, phong)");
+    if (o.gradient != render::GradientKind::Auto && !shaded)
+        throw Error("--gradient", "only applies to --mode normals or phong, which shade normals");
+    if (o.normals8 && (!shaded || o.gradient != render::GradientKind::HandFD))
+        throw Error("--normals8", "only applies with --gradient handfd in --mode normals or phong");
     s.slice.index = o.index;
     s.slice.at = o.at;
     s.slice.pixelPerVoxel = o.size.empty();
@@ -227,6 +235,7 @@ void run(const RenderOptions& o) {
         throw Error(o.output, "an animation needs a .gif file or a name with '#' (frame_###.png)");
     // Claim every output before any work; they appear together at the end, or not at all.
     core::OutputSet outputs(o.force);
+    outputs.protectInput(o.input);
     std::unique_ptr<output::AnimationWriter> animation;
     core::PendingOutput* imageOut = nullptr;
     core::PendingOutput* aovOut = nullptr;
@@ -243,6 +252,10 @@ void run(const RenderOptions& o) {
         if (!o.aov.empty())
             aovOut = &outputs.add(o.aov);
     }
+    // A size the format cannot hold is refused before any work; without --size a slice has
+    // one pixel per voxel, known only from the grid, and the writer checks it then.
+    if (!o.size.empty())
+        output::requireImageSize(o.output, cam.width, cam.height);
 
     // Wall time of each part, for --stats (the process start before this is the caller's to
     // measure: scanvdb_bench render reports it).

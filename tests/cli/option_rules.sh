@@ -41,6 +41,19 @@ png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 100000, 1000
 png += chunk(b"IDAT", zlib.compress(b"\0" * 16)) + chunk(b"IEND", b"")
 open(sys.argv[1], "wb").write(png)
 PY
+"$py" - "$tmp/mosaic/big.png" <<'PY'
+# A real 30000x30000 gray PNG of zeros: under 1 MB of file, 900 MB of pixels, all there.
+import struct, sys, zlib
+def chunk(kind, data):
+    return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+n = 30000
+z = zlib.compressobj(9)
+row = b"\0" * (n + 1)  # the filter byte and the row
+data = b"".join(z.compress(row * 100) for _ in range(n // 100)) + z.flush()
+png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", n, n, 8, 0, 0, 0, 0))
+png += chunk(b"IDAT", data) + chunk(b"IEND", b"")
+open(sys.argv[1], "wb").write(png)
+PY
 
 # --- 11. Messages name the option and the real rule.
 refuse "--gutter -1 states the range" "--gutter" -- \
@@ -64,6 +77,16 @@ refuse "--header-bytes beyond the file says so" "--header-bytes" "need 0" -- \
 # The sample-type table also names u32 and f16, which no raw volume holds: not offered.
 refuse "--type u32 is not a raw type" "--type: u32 not in {u8,u16,i16,f32}" -- \
   "$exe" convert "$tmp/r16.u8" --raw 16,16,16 --type u32 -o "$out"
+refuse "--volume with a .den file" "--volume" -- "$exe" convert "$den" --volume 0 -o "$out"
+refuse "--volume with a raw volume" "--volume" -- "$exe" convert "$tmp/r16.u8" --raw 16,16,16 --volume 0 -o "$out"
+refuse "--levelset with --mode slice" "--levelset: only applies to the iso-surface modes" -- \
+  "$exe" render "$tmp/head.vdb" --mode slice --levelset -o "$tmp/out/x.png"
+refuse "--gradient with --mode xray" "--gradient: only applies to --mode normals or phong" -- \
+  "$exe" render "$tmp/head.vdb" --mode xray --gradient cd2 -o "$tmp/out/x.png"
+refuse "--normals8 without --gradient handfd" "--normals8: only applies with --gradient handfd" -- \
+  "$exe" render "$tmp/head.vdb" --normals8 -o "$tmp/out/x.png"
+refuse "--normals8 with --mode xray" "only applies to --mode normals or phong" -- \
+  "$exe" render "$tmp/head.vdb" --gradient handfd --normals8 --mode xray -o "$tmp/out/x.png"
 refuse "--type without --raw" "--type: only applies with --raw" -- "$exe" convert "$den" --type u16 -o "$out"
 refuse "--header-bytes without --raw" "--header-bytes: only applies with --raw" -- \
   "$exe" convert "$den" --header-bytes 62 -o "$out"
@@ -128,10 +151,20 @@ if grep -q __asan_init "$exe"; then
 else
   refuse "--size 16000x16000 under a 4 GiB limit" "--size: an image of 16000x16000 needs" -- \
     limit "$exe" render "$tmp/head.vdb" --size 16000x16000 -o "$tmp/out/big.png"
-  refuse "a PNG claiming 100000x100000 with --tile 100000x10000" "huge.png: a row of 100000x10000 pixels of tiles needs" -- \
+  # The PNG's header claims more pixels than its bytes can inflate to: refused from the header.
+  refuse "a PNG claiming 100000x100000 with --tile 100000x10000" "huge.png: is a PNG of 100000x100000 pixels" -- \
     limit "$exe" convert "$tmp/mosaic/huge.png" --tile 100000x10000 -o "$out"
-  refuse "the same PNG as a stack slice" "slices of 100000x100000 voxels needs" -- \
+  refuse "the same PNG as a stack slice" "huge.png: is a PNG of 100000x100000 pixels" -- \
     limit "$exe" convert "$tmp/mosaic/huge.png" "$tmp/mosaic/huge.png" -o "$out"
+  # A PNG whose pixels are all there is refused by the memory its reading needs.
+  refuse "a real 30000x30000 PNG with --tile 30000x10000 under a 4 GiB limit" "big.png: a row of 30000x10000 pixels of tiles needs" -- \
+    limit "$exe" convert "$tmp/mosaic/big.png" --tile 30000x10000 -o "$out"
+  # Past the checks, running out of memory is still one line and no output: mimalloc's own
+  # operator new would abort() with no message and leave the temporary (tools/Allocator.cpp).
+  # The film fits under 3.5 GB; its 8-bit copy for the PNG, after the trace, does not.
+  refuse "out of memory after the size check is one line, not an abort" "out of memory" -- \
+    bash -c "ulimit -v 3500000; exec \"\$@\"" limit "$exe" render "$tmp/head.vdb" --mode slice \
+    --size 11000x11000 -o "$tmp/out/big.png"
 fi
 
 exit $fail

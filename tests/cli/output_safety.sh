@@ -170,4 +170,24 @@ check "20 frames use no more memory than 2 (+$(( (many - few) / 1024 )) MiB)" \
   bash -c "[ $few -gt 0 ] && [ $many -gt 0 ] && [ $(( many - few )) -lt 24576 ]"
 check "all 20 numbered frames were written" bash -c "[ \$(ls '$anim' | grep -c '^f_[0-9][0-9][0-9].png$') -eq 20 ]"
 
+# --- 7. Inputs are never replaced, not even with --force (by name, or by another name of the
+# same file); sizes a format cannot hold and values beyond a float stop the run before work.
+keep=$tmp/keep; mkdir "$keep"
+"$exe" convert "$den" -o "$keep/a.vdb" >/dev/null
+ln "$keep/a.vdb" "$keep/b.vdb"
+before=$(sha256sum <"$keep/a.vdb")
+expect_clean_failure "merge -o onto its own input is refused, even with --force" "is also an input" "$keep" a.vdb b.vdb -- \
+  "$exe" merge "$keep/a.vdb" -o "$keep/a.vdb" --force
+expect_clean_failure "merge -o onto a hard link of its input is refused" "is also an input" "$keep" a.vdb b.vdb -- \
+  "$exe" merge "$keep/a.vdb" -o "$keep/b.vdb" --force
+"$exe" render "$vdb" --size 16x16 -o "$keep/f.gif" >/dev/null
+expect_clean_failure "gif -o onto one of its frames is refused" "is also an input" "$keep" a.vdb b.vdb f.gif -- \
+  "$exe" gif "$keep/f.gif" -o "$keep/f.gif" --force
+check "the inputs are unchanged" bash -c "[ \"\$(sha256sum <'$keep/a.vdb')\" = '$before' ]"
+# OpenImageIO's GIF writer crashed on 4096x4200 (an int overflow above ~16.9 million pixels).
+expect_clean_failure "a GIF frame over 4096x4096 pixels is refused before rendering" "at most 4096x4096" "$keep" a.vdb b.vdb f.gif -- \
+  "$exe" render "$vdb" --size 4096x4097 -o "$keep/big.gif"
+expect_clean_failure "--scale that leaves a float's range is refused" "leaves a float's range (--scale/--offset)" "$keep" a.vdb b.vdb f.gif -- \
+  "$exe" convert "$den" --scale 1e38 -o "$keep/inf.vdb"
+
 exit $fail

@@ -334,3 +334,42 @@ TEST(ImageWriter, RefusalsLeaveFilesAlone) {
     for (const auto& e : fs::directory_iterator(dir.path()))
         EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
 }
+
+/// OpenImageIO 2.4's GIF writer overflows an int above about 16.9 million pixels and crashes
+/// (4096x4200 did): the largest frame allowed, 4096x4096, with as many colours as a palette can
+/// be asked for, is written and reads back whole; one row more is refused before any byte.
+TEST(ImageWriter, GifFramesHoldAtMost4096x4096AndJpegSides65500) {
+    test::ScratchDir dir("gifsize");
+    const int n = 4096;
+    render::Film film(n, n);
+    for (int y = 0; y < n; ++y)
+        for (int x = 0; x < n; ++x) {
+            render::PixelSample s;
+            s.rgba = {float(x % 256) / 255.f, float(y % 256) / 255.f, float((x ^ y) % 256) / 255.f,
+                      1.f};
+            s.hit = true;
+            film.set(x, y, s);
+        }
+    output::writeImage(dir / "max.gif", film, false);
+    auto in = OIIO::ImageInput::open((dir / "max.gif").string());
+    ASSERT_TRUE(in);
+    EXPECT_EQ(in->spec().width, n);
+    EXPECT_EQ(in->spec().height, n);
+    in->close();
+
+    EXPECT_NO_THROW(output::requireImageSize(dir / "a.gif", n, n));
+    EXPECT_THROW(output::requireImageSize(dir / "a.gif", n, n + 1), Error);
+    EXPECT_THROW(output::requireImageSize(dir / "f_##.GIF", n + 1, n), Error);
+    EXPECT_NO_THROW(output::requireImageSize(dir / "a.png", n + 1, n));
+    EXPECT_NO_THROW(output::requireImageSize(dir / "a.jpg", 65500, 1));
+    EXPECT_THROW(output::requireImageSize(dir / "a.jpg", 1, 65501), Error);
+    try {
+        output::writeImage(dir / "over.gif", render::Film(n, n + 1), false);
+        ADD_FAILURE() << "a 4096x4097 GIF was not refused";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("over.gif"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir / "over.gif"));
+    for (const auto& entry : fs::directory_iterator(dir.path()))
+        EXPECT_EQ(entry.path().filename().string().find("scanvdb-tmp"), std::string::npos);
+}

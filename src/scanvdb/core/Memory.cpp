@@ -27,6 +27,8 @@ std::string formatBytes(double bytes) {
     if (bytes >= 1024.0 * 1024.0 * 1024.0 * 1024.0 * 1024.0)
         std::snprintf(buf, sizeof(buf), "%.3g PiB",
                       bytes / (1024.0 * 1024.0 * 1024.0 * 1024.0 * 1024.0));
+    else if (bytes >= 1024.0 * 1024.0 * 1024.0 * 1024.0)
+        std::snprintf(buf, sizeof(buf), "%.1f TiB", bytes / (1024.0 * 1024.0 * 1024.0 * 1024.0));
     else if (bytes >= 1024.0 * 1024.0 * 1024.0)
         std::snprintf(buf, sizeof(buf), "%.1f GiB", bytes / (1024.0 * 1024.0 * 1024.0));
     else

@@ -17,6 +17,18 @@
 
 namespace fs = std::filesystem;
 
+// AddressSanitizer's build: GCC defines __SANITIZE_ADDRESS__, clang has the feature test.
+#if defined(__SANITIZE_ADDRESS__)
+#define SCANVDB_ADDRESS_SANITIZER 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define SCANVDB_ADDRESS_SANITIZER 1
+#endif
+#endif
+#ifndef SCANVDB_ADDRESS_SANITIZER
+#define SCANVDB_ADDRESS_SANITIZER 0
+#endif
+
 namespace scanvdb::core {
 
 namespace {
@@ -55,6 +67,10 @@ void endBySignal(int sig) {
     removeLiveTemps();
     std::signal(sig, SIG_DFL);
     std::raise(sig);
+}
+
+extern "C" void onCrashSignal(int sig) {
+    endBySignal(sig);
 }
 
 extern "C" void onTerminatingSignal(int sig) {
@@ -207,6 +223,12 @@ OutputSet::~OutputSet() {
     }
 }
 
+void OutputSet::protectInput(const fs::path& input) {
+    struct stat st;
+    if (::stat(input.c_str(), &st) == 0 && S_ISREG(st.st_mode))
+        mInputs.emplace_back(std::uint64_t(st.st_dev), std::uint64_t(st.st_ino));
+}
+
 PendingOutput& OutputSet::add(const fs::path& target) {
     const std::string name = target.string();
     if (target.empty())
@@ -224,6 +246,10 @@ PendingOutput& OutputSet::add(const fs::path& target) {
         if (!S_ISREG(st.st_mode))
             throw Error(name, "exists and is not a regular file (a device, FIFO or socket); "
                               "it is never replaced, whether overwriting is allowed or not");
+        for (const auto& [dev, ino] : mInputs)
+            if (std::uint64_t(st.st_dev) == dev && std::uint64_t(st.st_ino) == ino)
+                throw Error(name, "is also an input of this run; an output never replaces an "
+                                  "input, whether overwriting is allowed or not");
         if (!mOverwrite)
             throw OutputExistsError(name);
     }
@@ -361,6 +387,18 @@ void installSignalCleanup() {
             ::sigaction(sig, &sa, nullptr);
         }
         std::signal(SIGXFSZ, SIG_IGN);
+#if !SCANVDB_ADDRESS_SANITIZER
+        // A crash (a bug here or in a library) still leaves no temporary: remove them, then
+        // end by the same signal, so the exit status and any core dump stay the crash's.
+        // AddressSanitizer's build keeps its own handlers, whose report says where it was.
+        struct sigaction crash;
+        std::memset(&crash, 0, sizeof(crash));
+        crash.sa_handler = onCrashSignal;
+        sigemptyset(&crash.sa_mask);
+        crash.sa_flags = SA_RESETHAND;
+        for (int sig : {SIGSEGV, SIGABRT, SIGFPE, SIGILL})
+            ::sigaction(sig, &crash, nullptr);
+#endif
     });
 }
 

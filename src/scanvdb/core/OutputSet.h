@@ -16,7 +16,8 @@
 ///   if its target appeared meanwhile (renameat2 RENAME_NOREPLACE, else link() + unlink());
 ///   when overwriting, an existing target is exchanged (RENAME_EXCHANGE) so that a later
 ///   failure can put it back. An OutputSet that is destroyed uncommitted removes its
-///   temporaries; so do SIGINT, SIGTERM and SIGHUP once installSignalCleanup() has run.
+///   temporaries; so do SIGINT, SIGTERM, SIGHUP and crashes once installSignalCleanup() has
+///   run.
 /// - Temporaries left by a process that died without cleaning up (kill -9, power loss) are
 ///   removed by the next run that adds the same target, once their PID names no live process.
 ///
@@ -25,6 +26,7 @@
 
 #include <scanvdb/core/CheckedFile.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -67,6 +69,10 @@ public:
     /// Claims @a target (see the file comment for the checks). Throws scanvdb::Error naming
     /// the target, or OutputExistsError. The reference stays valid for the set's lifetime.
     PendingOutput& add(const std::filesystem::path& target);
+    /// Marks @a input, a file this run reads, as never to be replaced: add() refuses a target
+    /// that is the same file (by device and inode: another name or a hard link of it too),
+    /// even when overwriting. Call it before add(); a path that is not a file is ignored.
+    void protectInput(const std::filesystem::path& input);
 
     bool overwrite() const { return mOverwrite; }
     std::size_t size() const { return mOutputs.size(); }
@@ -82,12 +88,14 @@ private:
     bool mOverwrite;
     bool mCommitted = false;
     std::vector<std::unique_ptr<PendingOutput>> mOutputs;
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> mInputs;     ///< protectInput()'s files
     std::set<std::string> mScannedDirs;                               ///< directories listed
     std::map<std::string, std::vector<std::filesystem::path>> mStale; ///< by "dir/target name"
 };
 
-/// Removes the temporaries of every live OutputSet on SIGINT, SIGTERM and SIGHUP, then ends
-/// the process by the same signal. Also ignores SIGXFSZ, so that a file-size limit
+/// Removes the temporaries of every live OutputSet on SIGINT, SIGTERM and SIGHUP, and on a
+/// crash (SIGSEGV, SIGABRT, SIGFPE, SIGILL; not in an AddressSanitizer build), then ends the
+/// process by the same signal. Also ignores SIGXFSZ, so that a file-size limit
 /// (RLIMIT_FSIZE) fails a write with EFBIG instead of killing the process. Idempotent.
 void installSignalCleanup();
 

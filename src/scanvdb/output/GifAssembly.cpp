@@ -33,7 +33,10 @@ struct Frame {
     throw Error(path, what + ": " + core::firstLine(why));
 }
 
-Frame readFrame(const std::string& path) {
+/// @a path's frame for @a gif; when @a first is given, @a path must have its size. Both are
+/// checked from the header, before any pixel is decoded.
+Frame readFrame(const std::string& path, const std::string& gif, const Frame* first,
+                const std::string& firstPath) {
     core::requireReadable(path);
     core::StderrCapture capture;
     // PNG keeps colour apart from alpha, and so does the GIF (which drops alpha): read it so,
@@ -51,6 +54,12 @@ Frame readFrame(const std::string& path) {
     const int n = spec.nchannels;
     if (f.width < 1 || f.height < 1 || spec.depth > 1 || n < 1)
         throw Error(path, "is not a 2D image");
+    if (first && (f.width != first->width || f.height != first->height))
+        throw Error(path, "is " + std::to_string(f.width) + "x" + std::to_string(f.height) +
+                              ", but the first frame (" + firstPath + ") is " +
+                              std::to_string(first->width) + "x" + std::to_string(first->height));
+    if (!first)
+        requireImageSize(gif, f.width, f.height);
     const std::size_t pixels = std::size_t(f.width) * std::size_t(f.height);
     const bool floats = spec.format.is_floating_point();
     // Grey frames repeat their one channel; colour frames give R, G, B (alpha is dropped).
@@ -96,17 +105,14 @@ void assembleGif(core::OutputSet& outputs, const std::string& path,
     if (isFramePattern(path) || core::lowerExtension(path) != ".gif")
         throw Error(path, "the assembled animation must be a .gif file");
     AnimationWriter writer(outputs, path, int(frames.size()), fps);
-    int width = 0, height = 0;
+    Frame first;
     for (std::size_t i = 0; i < frames.size(); ++i) {
-        const Frame f = readFrame(frames[i]);
-        if (i > 0 && (f.width != width || f.height != height))
-            throw Error(frames[i], "is " + std::to_string(f.width) + "x" +
-                                       std::to_string(f.height) + ", but the first frame (" +
-                                       frames[0] + ") is " + std::to_string(width) + "x" +
-                                       std::to_string(height));
-        width = f.width;
-        height = f.height;
+        Frame f = readFrame(frames[i], path, i > 0 ? &first : nullptr, frames[0]);
         writer.addRgb(f.rgb.data(), f.width, f.height);
+        if (i == 0) {
+            first.width = f.width;
+            first.height = f.height;
+        }
     }
     writer.finish();
 }

@@ -151,6 +151,15 @@ void writeOne(core::PendingOutput& pending, const render::Film& film,
     if (film.width() < 1 || film.height() < 1)
         throw Error(target.string(), "empty image");
     const FormatInfo fmt = formatFor(target);
+    requireImageSize(target, film.width(), film.height());
+    // The pixels in the file's form first: an allocation that fails then fails before the
+    // image library has an open file, which it would complain about on stderr when dropped.
+    std::vector<float> associated;
+    std::vector<std::uint8_t> bytes;
+    if (fmt.encoding == Encoding::Float)
+        associated = associatedRgba(film);
+    else
+        bytes = encodeBytes(film, fmt.channels);
     core::CheckedFile& file = pending.open();
     CheckedProxy proxy(file, target.string());
     auto out = createOutput(target, proxy);
@@ -172,15 +181,10 @@ void writeOne(core::PendingOutput& pending, const render::Film& film,
         setPngEncoding(spec, kPngFileEncoding);
     if (!out->open(target.string(), spec))
         fail(target, *out, "cannot open for writing", &file);
-    bool ok;
-    if (fmt.encoding == Encoding::Float) {
-        const std::vector<float> associated = associatedRgba(film);
-        ok = out->write_image(OIIO::TypeDesc::FLOAT,
-                              associated.empty() ? film.rgba() : associated.data());
-    } else {
-        const std::vector<std::uint8_t> bytes = encodeBytes(film, fmt.channels);
-        ok = out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
-    }
+    const bool ok = fmt.encoding == Encoding::Float
+                        ? out->write_image(OIIO::TypeDesc::FLOAT,
+                                           associated.empty() ? film.rgba() : associated.data())
+                        : out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
     if (!ok)
         fail(target, *out, "cannot write image", &file);
     if (!out->close())
@@ -197,6 +201,20 @@ std::uint8_t displayByte(float linear) {
 
 void requireImageFormat(const fs::path& path) {
     formatFor(path);
+}
+
+void requireImageSize(const fs::path& path, int width, int height) {
+    const fs::path named =
+        isFramePattern(path.string()) ? fs::path(frameFileName(path.string(), 0)) : path;
+    const std::string ext = core::lowerExtension(named);
+    const std::string size = std::to_string(width) + "x" + std::to_string(height);
+    constexpr long long kMaxGifPixels = 4096LL * 4096LL;
+    if (ext == ".gif" && (long long)width * height > kMaxGifPixels)
+        throw Error(path.string(), "a GIF frame holds at most 4096x4096 pixels (16777216), not " +
+                                       size + " (use .png)");
+    constexpr int kMaxJpegSide = 65500;
+    if ((ext == ".jpg" || ext == ".jpeg") && (width > kMaxJpegSide || height > kMaxJpegSide))
+        throw Error(path.string(), "a JPEG side is at most 65500 pixels, not " + size);
 }
 
 void requireAovFormat(const fs::path& path) {
@@ -349,6 +367,7 @@ void AnimationWriter::addRgb(const std::uint8_t* rgb, int width, int height) {
         throw Error(mPath, "more frames than announced");
     if (width < 1 || height < 1)
         throw Error(mPath, "empty frame");
+    requireImageSize(mPath, width, height);
     if (mWritten > 0 && (width != mWidth || height != mHeight))
         throw Error(mPath, "animation frames differ in size");
     mWidth = width;

@@ -30,8 +30,10 @@ float srgbToLinear(float x) {
 Film::Film(int width, int height, bool aovs)
     : mWidth(std::max(width, 0)), mHeight(std::max(height, 0)), mAovs(aovs) {
     const std::size_t n = pixelCount();
-    // Colour and value floats plus the hit flag per pixel; with AOVs depth, point and normal.
-    core::requireMemory(double(n) * ((aovs ? 12 : 5) * sizeof(float) + 1),
+    // Colour and value floats plus the hit flag per pixel; with AOVs depth, point and normal;
+    // and the 8-bit copy (up to 4 bytes a pixel) that a picture is encoded from afterwards,
+    // which would otherwise be the allocation that fails, after the whole trace.
+    core::requireMemory(double(n) * ((aovs ? 12 : 5) * sizeof(float) + 1 + 4),
                         "an image of " + std::to_string(mWidth) + "x" + std::to_string(mHeight), "",
                         "width");
     mRgba.resize(4 * n);

@@ -2,6 +2,7 @@
 
 #include <scanvdb/core/Error.h>
 #include <scanvdb/core/Memory.h>
+#include <scanvdb/io/Geometry.h>
 
 #include <openvdb/tools/ChangeBackground.h>
 #include <openvdb/tools/Prune.h>
@@ -47,6 +48,15 @@ void checkIsoInBand(double iso, const BuildOptions& build, const std::string& pa
                              "] (widen it with the threshold or the iso range)");
 }
 
+namespace {
+/// @a v in the fewest digits that say it (%g): for messages.
+std::string text(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%g", v);
+    return std::string(buf);
+}
+} // namespace
+
 /// OpenVDB's scale maps require |det| >= 3 * Tolerance<double> (3e-15).
 constexpr double kMinVoxelVolume = 3e-15;
 /// The farthest origin, in voxel sizes, that OpenVDB's transform keeps exact enough.
@@ -54,11 +64,6 @@ constexpr double kMaxOriginVoxels = 1e15;
 
 openvdb::math::Transform::Ptr makeTransform(const openvdb::Vec3d& spacing,
                                             const openvdb::Vec3d& origin) {
-    auto text = [](double v) {
-        char buf[32];
-        std::snprintf(buf, sizeof(buf), "%g", v);
-        return std::string(buf);
-    };
     for (int a = 0; a < 3; ++a) {
         if (!std::isfinite(spacing[a]) || spacing[a] <= 0.0)
             throw ParameterError("spacing", "voxel spacing must be finite and positive, got " +
@@ -92,16 +97,9 @@ openvdb::math::Transform::Ptr makeTransform(const openvdb::Vec3d& spacing,
 }
 
 openvdb::math::Transform::Ptr makeTransform(const io::Affine& m) {
-    for (double v : m)
-        if (!std::isfinite(v))
-            throw ParameterError("indexToWorld", "index-to-world map is not finite");
-    const double det = io::linearDeterminant(m);
-    double scale = 0.0;
-    for (int c = 0; c < 3; ++c)
-        scale = std::max(scale, io::axisSpacing(m, c));
-    if (!(std::abs(det) > 1e-12 * scale * scale * scale) || m[12] != 0.0 || m[13] != 0.0 ||
-        m[14] != 0.0 || m[15] != 1.0)
-        throw ParameterError("indexToWorld", "index-to-world map is singular or not affine");
+    // The readers refuse such a map first, naming their file (io::affineProblem()).
+    if (const std::string problem = io::affineProblem(m); !problem.empty())
+        throw ParameterError("indexToWorld", "index-to-world map " + problem);
     const bool axisAligned = m[1] == 0.0 && m[2] == 0.0 && m[4] == 0.0 && m[6] == 0.0 &&
                              m[8] == 0.0 && m[9] == 0.0 && m[0] > 0.0 && m[5] > 0.0 && m[10] > 0.0;
     if (axisAligned)
@@ -286,6 +284,13 @@ void SlabPipeline::store(int k, const float* stored) {
         if (band)
             s.flags[p] = uint8_t((v <= upper) | ((v >= lower) << 1));
     }
+    // A mapping can take finite samples beyond a float (a scale of 1e38): the grid would hold
+    // infinite values, which every reader refuses.
+    if (!std::isfinite(lo) || !std::isfinite(hi))
+        throw ParameterError("valueMapping",
+                             "slice " + std::to_string(k) + ": value = sample * " + text(scale) +
+                                 " + " + text(offset) + " leaves a float's range",
+                             mSource.path());
     s.lo = lo;
     s.hi = hi;
     if (integers) {
