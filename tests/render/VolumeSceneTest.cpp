@@ -160,6 +160,47 @@ TEST_F(VolumeSceneTest, SparseTableEqualsTheNeighbourhoodOfEveryBlock) {
     EXPECT_GT(varying, 1000u);
 }
 
+TEST_F(VolumeSceneTest, EqualTilesMarkOnlyTheOuterFacesOfTheirSolid) {
+    // A solid cube of 8^3 active 128^3 tiles of one value (a small file can hold a huge one):
+    // the faces between equal tiles are no boundary, so only the super-blocks near the cube's
+    // outer faces are busy. The same cube with the tiles' values in a checkerboard has a
+    // boundary at every face, so every super-block is busy, and its table holds more. Either
+    // way, each block reads the range of the 27 blocks around it, computed here with no table.
+    auto cube = [](bool checkerboard) {
+        auto grid = openvdb::FloatGrid::create(0.f);
+        for (int i = 0; i < 8; ++i)
+            for (int j = 0; j < 8; ++j)
+                for (int k = 0; k < 8; ++k)
+                    grid->tree().addTile(2, Coord(i * 128, j * 128, k * 128),
+                                         checkerboard && (i + j + k) % 2 ? 2.f : 1.f, true);
+        return grid;
+    };
+    const auto solid = cube(false), checked = cube(true);
+    const VolumeScene a(solid), b(checked);
+    // 10^3 super-blocks (the table widens the 1024^3 box by a block); the 6^3 inside the
+    // solid's outer band are not busy: each busy one holds its chunks' first-use state.
+    EXPECT_LT(double(a.tableBytes()), 0.85 * double(b.tableBytes()));
+    for (const auto* grid : {&solid, &checked}) {
+        const VolumeScene& scene = grid == &solid ? a : b;
+        // Blocks along lines across the outer faces and the faces between tiles.
+        for (const Coord& line : {Coord(0, 500, 500), Coord(0, 128, 124), Coord(0, 64, 640)})
+            for (int x = -8; x <= 1024; x += 8) {
+                const Coord origin(x, line.y() & ~7, line.z() & ~7);
+                VolumeScene::Range want{1e30f, -1e30f};
+                for (int di = -8; di <= 8; di += 8)
+                    for (int dj = -8; dj <= 8; dj += 8)
+                        for (int dk = -8; dk <= 8; dk += 8) {
+                            const auto r = rawRange(**grid, origin.offsetBy(di, dj, dk));
+                            want.min = std::min(want.min, r.min);
+                            want.max = std::max(want.max, r.max);
+                        }
+                const VolumeScene::Range got = scene.blockRange(origin);
+                ASSERT_EQ(got.min, want.min) << origin << (grid == &solid ? " solid" : " checked");
+                ASSERT_EQ(got.max, want.max) << origin << (grid == &solid ? " solid" : " checked");
+            }
+    }
+}
+
 TEST_F(VolumeSceneTest, TablesFollowTheDataNotTheBox) {
     // Three voxels 800 apart: an active box of 1601^3 voxels, 8.1 million blocks. A dense
     // block table would hold at least 12 bytes per block (a range and a slot): 97 MB. The

@@ -3,6 +3,7 @@
 
 #include <scanvdb/render/BSplineCoefficients.h>
 
+#include <scanvdb/core/Memory.h>
 #include <scanvdb/render/Kernels.h>
 
 #include <tbb/blocked_range.h>
@@ -158,6 +159,21 @@ BSplineCoefficients::BSplineCoefficients(const openvdb::FloatGrid& grid)
     // The super-blocks that hold a leaf of prefilterBSpline()'s coefficients: those within
     // kReach leaves of a leaf of the grid or of a tile of another value (within the active
     // box). Only the leaf origins and the tiles are read, no voxel.
+    // Each super-block of the index costs its entry and its slot, built or not: a small file
+    // of large tiles of another value would ask for more than the machine has (a solid cube
+    // of 40960^3 voxels in 17 KB of tiles, 2 billion super-blocks). Counted with overlaps, so
+    // an upper bound; refused before anything is allocated.
+    double supers = 0.0;
+    forEachSignalBox(grid, mActive, [&](const openvdb::CoordBBox& box) {
+        constexpr int L = SuperLog2, Margin = kReach * kLeafDim;
+        double n = 1.0;
+        for (int a = 0; a < 3; ++a)
+            n *= double(((box.max()[a] + Margin) >> L) - ((box.min()[a] - Margin) >> L) + 1);
+        supers += n;
+    });
+    constexpr double kBytesPerSuper = sizeof(Super) + 4.0 * sizeof(void*) + sizeof(openvdb::Coord);
+    core::requireMemory(std::min(supers, double(mActive.volume()) / 8.0 + 64.0) * kBytesPerSuper,
+                        "the B-spline coefficients' index of the grid's tiles", grid.getName());
     std::vector<openvdb::Coord> origins;
     auto note = [&](const openvdb::Coord& s) {
         if (mIndex.emplace(s, origins.size()).second)

@@ -4,6 +4,7 @@
 #include <scanvdb/render/VolumeScene.h>
 
 #include <scanvdb/core/Error.h>
+#include <scanvdb/core/Memory.h>
 #include <scanvdb/render/BSplineCoefficients.h>
 #include <scanvdb/render/Filter.h>
 #include <scanvdb/volume/NoiseEstimate.h>
@@ -250,19 +251,44 @@ std::vector<char> VolumeScene::markBusySupers() const {
         mark(openvdb::CoordBBox(b.offsetBy(-1), b.offsetBy(1)), openvdb::CoordBBox());
     }
     // A tile of another value than the background changes the ranges along its boundary: the
-    // blocks within one block of its faces, inside or out. Deeper inside, it is constant.
+    // blocks within one block of its faces, inside or out. Deeper inside, it is constant. A
+    // face whose other side is a tile of the same value, at the tile's level or above (tiles
+    // are aligned to their size, so that one covers the whole face), is no boundary: a solid
+    // of many equal tiles marks only its outer faces, not every face between its tiles.
     const float background = mGrid->background();
+    auto acc = mGrid->getConstAccessor();
     auto tile = mGrid->tree().cbeginValueAll();
     tile.setMaxDepth(openvdb::FloatTree::ValueAllCIter::LEAF_DEPTH - 1);
     for (; tile; ++tile) {
         if (*tile == background)
             continue;
-        openvdb::CoordBBox box;
-        tile.getBoundingBox(box);
-        box >>= size_t(BlockLog2);
-        mark(openvdb::CoordBBox(box.min().offsetBy(-1), box.max().offsetBy(1)),
-             openvdb::CoordBBox(box.min().offsetBy(1), box.max().offsetBy(-1)));
+        openvdb::CoordBBox voxels;
+        tile.getBoundingBox(voxels);
+        const int depth = int(tile.getDepth());
+        const openvdb::CoordBBox box = voxels >> size_t(BlockLog2);
+        for (int a = 0; a < 3; ++a)
+            for (int side = 0; side < 2; ++side) {
+                openvdb::Coord beyond = voxels.min();
+                beyond[a] = side ? voxels.max()[a] + 1 : voxels.min()[a] - 1;
+                const int d = acc.getValueDepth(beyond);
+                if (d >= 0 && d <= depth && acc.getValue(beyond) == *tile)
+                    continue;
+                // The blocks within one block of this face, inside and out, along its whole
+                // extent widened by a block.
+                openvdb::CoordBBox band(box.min().offsetBy(-1), box.max().offsetBy(1));
+                const int face = side ? box.max()[a] : box.min()[a];
+                band.min()[a] = face - 1;
+                band.max()[a] = face + 1;
+                mark(band, openvdb::CoordBBox());
+            }
     }
+    // The tables of the busy super-blocks (their chunks' slots now, their blocks when first
+    // reached) are the scene's memory: a small file of large tiles can ask for more than the
+    // machine has; say so before allocating.
+    const double busyCount = double(std::count(busy.begin(), busy.end(), char(1)));
+    core::requireMemory(double(busy.size()) * sizeof(Super) +
+                            busyCount * (sizeof(openvdb::Coord) + ChunksPerSuper * sizeof(Lazy)),
+                        "the renderer's block tables", mGrid->getName());
     return busy;
 }
 
