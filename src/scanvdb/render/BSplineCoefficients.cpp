@@ -163,16 +163,20 @@ BSplineCoefficients::BSplineCoefficients(const openvdb::FloatGrid& grid)
     // of large tiles of another value would ask for more than the machine has (a solid cube
     // of 40960^3 voxels in 17 KB of tiles, 2 billion super-blocks). Counted with overlaps, so
     // an upper bound; refused before anything is allocated.
-    double supers = 0.0;
-    forEachSignalBox(grid, mActive, [&](const openvdb::CoordBBox& box) {
+    auto supersAround = [](const openvdb::CoordBBox& box) {
         constexpr int L = SuperLog2, Margin = kReach * kLeafDim;
         double n = 1.0;
         for (int a = 0; a < 3; ++a)
             n *= double(((box.max()[a] + Margin) >> L) - ((box.min()[a] - Margin) >> L) + 1);
-        supers += n;
-    });
+        return n;
+    };
+    double supers = 0.0;
+    forEachSignalBox(grid, mActive,
+                     [&](const openvdb::CoordBBox& box) { supers += supersAround(box); });
+    // No more than the super-blocks around the active box, however the boxes overlap.
+    supers = std::min(supers, supersAround(mActive));
     constexpr double kBytesPerSuper = sizeof(Super) + 4.0 * sizeof(void*) + sizeof(openvdb::Coord);
-    core::requireMemory(std::min(supers, double(mActive.volume()) / 8.0 + 64.0) * kBytesPerSuper,
+    core::requireMemory(supers * kBytesPerSuper,
                         "the B-spline coefficients' index of the grid's tiles", grid.getName());
     std::vector<openvdb::Coord> origins;
     auto note = [&](const openvdb::Coord& s) {
