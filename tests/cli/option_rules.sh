@@ -121,6 +121,8 @@ for i in 2 10; do "$exe" render "$tmp/head.vdb" --mode slice --index $((i * 4)) 
 if grep -q "name order" "$tmp/stderr"; then echo "ok: a reordered slice list is announced"; else echo "FAIL: a reordered slice list is not announced"; fail=1; fi
 "$exe" convert "$tmp/st/s2.png" "$tmp/st/s10.png" -o "$tmp/st/b.vdb" >/dev/null 2>"$tmp/stderr"
 if [ ! -s "$tmp/stderr" ]; then echo "ok: a list in name order converts silently"; else echo "FAIL: a sorted list warns"; fail=1; fi
+refuse "a slice named twice" "is named twice as a slice" -- \
+  "$exe" convert "$tmp/st/s2.png" "$tmp/st/s10.png" "$tmp/st/./s2.png" -o "$out"
 
 # --- 13. zip: refused with the reason where OpenVDB would write the grids raw (it drops zip
 # for fog volumes and level sets), else it must compress this two-level label volume.
@@ -154,8 +156,9 @@ else
   # The PNG's header claims more pixels than its bytes can inflate to: refused from the header.
   refuse "a PNG claiming 100000x100000 with --tile 100000x10000" "huge.png: is a PNG of 100000x100000 pixels" -- \
     limit "$exe" convert "$tmp/mosaic/huge.png" --tile 100000x10000 -o "$out"
+  cp "$tmp/mosaic/huge.png" "$tmp/mosaic/huge2.png"
   refuse "the same PNG as a stack slice" "huge.png: is a PNG of 100000x100000 pixels" -- \
-    limit "$exe" convert "$tmp/mosaic/huge.png" "$tmp/mosaic/huge.png" -o "$out"
+    limit "$exe" convert "$tmp/mosaic/huge.png" "$tmp/mosaic/huge2.png" -o "$out"
   # A PNG whose pixels are all there is refused by the memory its reading needs.
   refuse "a real 30000x30000 PNG with --tile 30000x10000 under a 4 GiB limit" "big.png: a row of 30000x10000 pixels of tiles needs" -- \
     limit "$exe" convert "$tmp/mosaic/big.png" --tile 30000x10000 -o "$out"

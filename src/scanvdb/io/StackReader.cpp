@@ -165,6 +165,15 @@ std::vector<std::string> listStackFiles(const std::vector<std::string>& inputs) 
             throw Error(inputs[0], "directory holds no image files");
     } else {
         files = inputs;
+        // The same slice twice (a glob given twice, a name and a link to it) would stack
+        // a copy of it as another slice, and every slice above it one place too high.
+        for (std::size_t i = 0; i < files.size(); ++i)
+            for (std::size_t j = 0; j < i; ++j) {
+                std::error_code ec;
+                if (fs::equivalent(files[i], files[j], ec))
+                    throw Error(files[i], "is named twice as a slice (also as " + files[j] +
+                                              "); every slice is one file");
+            }
     }
     std::sort(files.begin(), files.end(), [](const std::string& a, const std::string& b) {
         return naturalLess(fs::path(a).filename().string(), fs::path(b).filename().string());
