@@ -113,6 +113,15 @@ CLI::Validator wholeNumberIn(long lo, long hi) {
         std::to_string(lo) + ".." + std::to_string(hi));
 }
 
+const CLI::Validator kPositive(
+    [](std::string& text) -> std::string {
+        double v = 0;
+        if (parseDouble(text, v) && std::isfinite(v) && v > 0.0)
+            return {};
+        return "must be a number above 0, got '" + text + "'";
+    },
+    "POSITIVE");
+
 CLI::Validator numberIn(double lo, double hi) {
     const std::string rule = "must be a number from " + shortNumber(lo) + " to " + shortNumber(hi);
     return CLI::Validator(

@@ -47,6 +47,9 @@ CLI::Validator wholeNumberIn(long lo, long hi);
 /// Accepts finite numbers in [lo, hi]: "must be a number from LO to HI, got 'X'" (bounds
 /// printed with %g).
 CLI::Validator numberIn(double lo, double hi);
+/// Accepts finite numbers above 0: "must be a number above 0, got 'X'" (CLI11's own
+/// PositiveNumber prints its bound as a 309-digit number).
+extern const CLI::Validator kPositive;
 
 /// The value of @a table named @a name in any case (`--world lps` is LPS); throws the table's
 /// ParameterError, listing the names, for anything else.

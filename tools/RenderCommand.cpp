@@ -477,7 +477,7 @@ void addRenderCommand(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--frame", o.frame,
                     "Frame width of --camera ortho (world units; default: fits the box)")
-        ->check(kFinite & CLI::PositiveNumber);
+        ->check(kPositive);
     std::ostringstream defaultFov; // the camera's own default, shown in the help
     defaultFov << render::CameraSettings{}.fovDeg;
     cmd->add_option("--fov", o.fov, "Vertical field of view of --camera persp (degrees)")

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <tuple>
 
 namespace scanvdb::cli {
@@ -33,7 +34,8 @@ void addScanInputOptions(CLI::App& cmd, ScanInputOptions& o) {
             notRaw.push_back(entry.first);
     addEnumOption(raw, "--type", o.rawType, io::kSampleTypeNames, "Raw sample type", notRaw);
     addEnumOption(raw, "--endian", o.endian, io::kEndianNames, "Raw byte order");
-    raw->add_option("--header-bytes", o.headerBytes, "Bytes to skip before the samples");
+    raw->add_option("--header-bytes", o.headerBytes, "Bytes to skip before the samples")
+        ->check(wholeNumberIn(0, std::numeric_limits<long>::max())); // "-1" would wrap
     c->add_option("--spacing", o.spacing,
                   "Voxel size SX,SY,SZ in world units (e.g. mm; default 1,1,1; refused for "
                   "DICOM/NIfTI/NRRD, which carry their own)");
@@ -49,7 +51,7 @@ void addScanInputOptions(CLI::App& cmd, ScanInputOptions& o) {
                       "Fill missing DICOM slices with the smallest value beside the gap instead "
                       "of refusing");
     scanner->add_option("--volume", o.volume, "Time point T of a 4D NIfTI (from 0)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(wholeNumberIn(0, 1000000));
     addEnumOption(scanner, "--world", o.world, io::kWorldFrameNames,
                   "World frame of scanner geometry: LPS (DICOM) or RAS (NIfTI, Slicer)");
     c->add_option("--scale", o.scale,

@@ -87,6 +87,10 @@ refuse "--normals8 without --gradient handfd" "--normals8: only applies with --g
   "$exe" render "$tmp/head.vdb" --normals8 -o "$tmp/out/x.png"
 refuse "--normals8 with --mode xray" "only applies to --mode normals or phong" -- \
   "$exe" render "$tmp/head.vdb" --gradient handfd --normals8 --mode xray -o "$tmp/out/x.png"
+refuse "--header-bytes -1 is refused, not wrapped" "--header-bytes: must be a whole number from 0" -- \
+  "$exe" convert "$tmp/r16.u8" --raw 16,16,16 --header-bytes -1 -o "$out"
+refuse "--frame 0 states its rule in words" "--frame: must be a number above 0, got '0'" -- \
+  "$exe" render "$tmp/head.vdb" --frame 0 -o "$tmp/out/x.png"
 refuse "--type without --raw" "--type: only applies with --raw" -- "$exe" convert "$den" --type u16 -o "$out"
 refuse "--header-bytes without --raw" "--header-bytes: only applies with --raw" -- \
   "$exe" convert "$den" --header-bytes 62 -o "$out"
