@@ -2,6 +2,7 @@
 
 #include <scanvdb/core/Error.h>
 
+#include <cstdio>
 #include <new>
 #include <stdexcept>
 #include <utility>
@@ -68,7 +69,26 @@ std::string flagForParameter(const std::string& parameter) {
     return parameter;
 }
 
-std::string describeError(const std::exception& e) {
+namespace {
+
+/// @a text with its control characters (a newline, a raw byte of a binary file quoted in a
+/// message) written as \xNN, so that an error stays one printable line.
+std::string printable(const std::string& text) {
+    std::string out;
+    for (const char c : text) {
+        const auto u = static_cast<unsigned char>(c);
+        if (u < 0x20 || u == 0x7f) {
+            char buf[8];
+            std::snprintf(buf, sizeof(buf), "\\x%02x", u);
+            out += buf;
+        } else {
+            out += c;
+        }
+    }
+    return out;
+}
+
+std::string describe(const std::exception& e) {
     if (const auto* p = dynamic_cast<const ParameterError*>(&e)) {
         const std::string flag = flagForParameter(p->parameter());
         if (p->subject() == p->parameter())
@@ -88,6 +108,12 @@ std::string describeError(const std::exception& e) {
     if (dynamic_cast<const std::length_error*>(&e) || dynamic_cast<const std::out_of_range*>(&e))
         return std::string("internal error: a size or index out of range (") + e.what() + ")";
     return std::string("internal error: ") + e.what();
+}
+
+} // namespace
+
+std::string describeError(const std::exception& e) {
+    return printable(describe(e));
 }
 
 } // namespace scanvdb::cli

@@ -16,7 +16,8 @@ namespace scanvdb::cli {
 std::string flagForParameter(const std::string& parameter);
 
 /// The message for @a e, without the "scanvdb: " prefix: a ParameterError is named by its flag,
-/// an OutputExistsError says how to overwrite, anything else is its what().
+/// an OutputExistsError says how to overwrite, anything else is its what(); control characters
+/// are written as \xNN, so that it is one printable line.
 std::string describeError(const std::exception& e);
 
 } // namespace scanvdb::cli

@@ -91,6 +91,10 @@ refuse "--header-bytes -1 is refused, not wrapped" "--header-bytes: must be a wh
   "$exe" convert "$tmp/r16.u8" --raw 16,16,16 --header-bytes -1 -o "$out"
 refuse "--frame 0 states its rule in words" "--frame: must be a number above 0, got '0'" -- \
   "$exe" render "$tmp/head.vdb" --frame 0 -o "$tmp/out/x.png"
+# A message quoting a binary file's bytes stays one printable line.
+printf '1 ok\n\001\002bad\n2\n' >"$tmp/binary.lut"
+refuse "control bytes in a message are written as \\xNN" 'line 2: '"'"'\x01\x02bad'"'"' is not an integer' -- \
+  "$exe" convert "$den" --labels "$tmp/binary.lut" -o "$out"
 refuse "--type without --raw" "--type: only applies with --raw" -- "$exe" convert "$den" --type u16 -o "$out"
 refuse "--header-bytes without --raw" "--header-bytes: only applies with --raw" -- \
   "$exe" convert "$den" --header-bytes 62 -o "$out"
