@@ -184,7 +184,7 @@ expect_clean_failure "merge -o onto a hard link of its input is refused" "is als
 expect_clean_failure "gif -o onto one of its frames is refused" "is also an input" "$keep" a.vdb b.vdb f.gif -- \
   "$exe" gif "$keep/f.gif" -o "$keep/f.gif" --force
 check "the inputs are unchanged" bash -c "[ \"\$(sha256sum <'$keep/a.vdb')\" = '$before' ]"
-# OpenImageIO's GIF writer crashed on 4096x4200 (an int overflow above ~16.9 million pixels).
+# OpenImageIO's GIF writer crashed on 4096x4200 (4097x4097 wrote).
 expect_clean_failure "a GIF frame over 4096x4096 pixels is refused before rendering" "at most 4096x4096" "$keep" a.vdb b.vdb f.gif -- \
   "$exe" render "$vdb" --size 4096x4097 -o "$keep/big.gif"
 expect_clean_failure "--scale that leaves a float's range is refused" "leaves a float's range (--scale/--offset)" "$keep" a.vdb b.vdb f.gif -- \

@@ -335,8 +335,8 @@ TEST(ImageWriter, RefusalsLeaveFilesAlone) {
         EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos);
 }
 
-/// OpenImageIO 2.4's GIF writer overflows an int above about 16.9 million pixels and crashes
-/// (4096x4200 did): the largest frame allowed, 4096x4096, with as many colours as a palette can
+/// OpenImageIO 2.4's GIF writer crashes on large frames (4097x4097 wrote, 4096x4200
+/// crashed): the largest frame allowed, 4096x4096, with as many colours as a palette can
 /// be asked for, is written and reads back whole; one row more is refused before any byte.
 TEST(ImageWriter, GifFramesHoldAtMost4096x4096AndJpegSides65500) {
     test::ScratchDir dir("gifsize");

@@ -133,10 +133,6 @@ void GzipStream::verifyToEnd() {
         mImpl->damaged("unexpected end of file");
 }
 
-bool GzipStream::truncated() const {
-    return mImpl->cut;
-}
-
 bool startsGzip(std::FILE* file, int64_t start) {
     unsigned char magic[2] = {};
     return fseeko(file, off_t(start), SEEK_SET) == 0 && std::fread(magic, 1, 2, file) == 2 &&

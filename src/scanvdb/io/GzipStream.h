@@ -28,7 +28,7 @@ public:
     GzipStream& operator=(const GzipStream&) = delete;
 
     /// Decompresses up to @a bytes into @a out and returns how many it wrote: fewer only where
-    /// the data end, or where the file ends inside them (truncated() then says so). Members of
+    /// the data end, or where the file ends inside them. Members of
     /// a concatenated stream are read as one; bytes after the last are ignored, as zlib does.
     /// Throws scanvdb::Error(path, "gzip data is damaged: <zlib's message>") on damage,
     /// a wrong CRC-32 or length among it.
@@ -41,8 +41,6 @@ public:
     /// read() does, and "gzip data is damaged: unexpected end of file" when the file ends
     /// before the last trailer.
     void verifyToEnd();
-    /// True when the file ended inside a member (the data are cut off).
-    bool truncated() const;
 
 private:
     struct Impl;

@@ -54,9 +54,10 @@ void requireImageFormat(const std::filesystem::path& path);
 void requireAovFormat(const std::filesystem::path& path);
 /// Throws scanvdb::Error naming @a path when a picture of @a width x @a height cannot be
 /// written in its format (a name with '#' stands for its frames' format). A GIF frame holds at
-/// most 4096x4096 pixels: OpenImageIO 2.4's GIF writer builds its palette with an int product
-/// of the pixel count and 127 that overflows above about 16.9 million pixels, and crashes. A
-/// JPEG side is at most 65500 pixels (libjpeg's JPEG_MAX_DIMENSION).
+/// most 4096x4096 pixels: OpenImageIO 2.4's GIF writer crashes on larger frames (4097x4097
+/// wrote, 4096x4200 crashed in GifWriteFrame at a negative index, which an int product of
+/// the pixel count and 127, overflowing above 16.9 million pixels, would explain). A JPEG side
+/// is at most 65500 pixels (libjpeg's JPEG_MAX_DIMENSION).
 void requireImageSize(const std::filesystem::path& path, int width, int height);
 
 /// Writes the film's RGBA in the format of @a path's extension. @a matrices, when given, are
